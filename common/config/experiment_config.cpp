@@ -1,0 +1,292 @@
+#include "config/experiment_config.hpp"
+
+#include <yaml-cpp/yaml.h>
+
+#include <cmath>
+#include <fstream>
+#include <functional>
+#include <limits>
+#include <set>
+#include <sstream>
+
+namespace flexarm {
+namespace {
+
+std::string describe(const YAML::Node& n) {
+  if (!n.IsDefined() || n.IsNull()) return "null";
+  if (n.IsScalar()) return "'" + n.Scalar() + "'";
+  YAML::Emitter e;
+  e << YAML::Flow << n;
+  return e.c_str();
+}
+
+[[noreturn]] void fail(const std::string& key, const std::string& what) {
+  throw ConfigError(key, "config: " + key + ": " + what);
+}
+
+/// A mapping whose keys are all accounted for: each get marks its key as known, finish()
+/// rejects the rest.
+class Section {
+ public:
+  Section(const YAML::Node& node, std::string path) : node_(node), path_(std::move(path)) {
+    if (!node_.IsMap()) fail(path_.empty() ? "document" : path_, "expected a mapping, got " +
+                                                                     describe(node_));
+  }
+
+  std::string key(const std::string& name) const { return path_.empty() ? name : path_ + "." + name; }
+
+  bool has(const std::string& name) {
+    known_.insert(name);
+    return node_[name].IsDefined() && !node_[name].IsNull();
+  }
+
+  YAML::Node required(const std::string& name) {
+    if (!has(name)) fail(key(name), "required key is missing");
+    return node_[name];
+  }
+
+  double number(const std::string& name, const YAML::Node& n) const {
+    if (!n.IsScalar()) fail(key(name), "expected a number, got " + describe(n));
+    double v = 0.0;
+    try {
+      v = n.as<double>();
+    } catch (const YAML::Exception&) {
+      fail(key(name), "expected a number, got " + describe(n));
+    }
+    if (!std::isfinite(v)) fail(key(name), "must be finite, got " + describe(n));
+    return v;
+  }
+
+  /// A number; `ok` states the admissible range in words for the message.
+  double getNumber(const std::string& name, bool required_key, double fallback,
+                   const std::function<bool(double)>& valid, const char* ok) {
+    if (!has(name)) {
+      if (required_key) fail(key(name), "required key is missing");
+      return fallback;
+    }
+    const YAML::Node n = node_[name];
+    const double v = number(name, n);
+    if (!valid(v)) fail(key(name), std::string("must be ") + ok + ", got " + describe(n));
+    return v;
+  }
+
+  long long getInteger(const std::string& name, bool required_key, long long fallback,
+                       long long lo, long long hi) {
+    if (!has(name)) {
+      if (required_key) fail(key(name), "required key is missing");
+      return fallback;
+    }
+    const YAML::Node n = node_[name];
+    const double v = number(name, n);
+    if (v != std::floor(v) || v < static_cast<double>(lo) || v > static_cast<double>(hi)) {
+      std::ostringstream ok;
+      ok << "an integer in [" << lo << ", " << hi << "], got " << describe(n);
+      fail(key(name), "must be " + ok.str());
+    }
+    return static_cast<long long>(v);
+  }
+
+  bool getBool(const std::string& name, bool fallback) {
+    if (!has(name)) return fallback;
+    const YAML::Node n = node_[name];
+    bool v = false;
+    if (!n.IsScalar() || !YAML::convert<bool>::decode(n, v))
+      fail(key(name), "expected true or false, got " + describe(n));
+    return v;
+  }
+
+  std::string getString(const std::string& name, const std::string& fallback) {
+    if (!has(name)) return fallback;
+    const YAML::Node n = node_[name];
+    if (!n.IsScalar()) fail(key(name), "expected a string, got " + describe(n));
+    return n.Scalar();
+  }
+
+  void finish() const {
+    for (const auto& kv : node_) {
+      const std::string k = kv.first.as<std::string>();
+      if (!known_.count(k)) fail(key(k), "unknown key");
+    }
+  }
+
+ private:
+  YAML::Node node_;
+  std::string path_;
+  std::set<std::string> known_;
+};
+
+const auto positive = [](double v) { return v > 0.0; };
+const auto non_negative = [](double v) { return v >= 0.0; };
+const auto any = [](double) { return true; };
+
+FlexibleJointParams parseModel(const YAML::Node& node, const std::string& path, bool required_keys,
+                               const FlexibleJointParams& fallback) {
+  Section s(node, path);
+  FlexibleJointParams p;
+  p.Ja = s.getNumber("Ja", required_keys, fallback.Ja, positive, "> 0");
+  p.k = s.getNumber("k", required_keys, fallback.k, positive, "> 0");
+  p.b = s.getNumber("b", required_keys, fallback.b, positive, "> 0");
+  p.f = s.getNumber("f", required_keys, fallback.f, positive, "> 0");
+  p.ktau = s.getNumber("ktau", required_keys, fallback.ktau, positive, "> 0");
+  p.Jm = s.getNumber("Jm", required_keys, fallback.Jm, positive, "> 0");
+  p.r = s.getNumber("r", required_keys, fallback.r, positive, "> 0");
+  s.finish();
+  return p;
+}
+
+SCurveSpec parseReference(const YAML::Node& node) {
+  Section s(node, "reference");
+  SCurveSpec r;
+  r.final_angle =
+      s.getNumber("final_angle", true, 0.0, [](double v) { return v != 0.0; }, "non-zero");
+  r.rest_before = s.getNumber("rest_before", true, 0.0, non_negative, ">= 0");
+  r.accel_time = s.getNumber("accel_time", true, 0.0, positive, "> 0");
+  r.duration = s.getNumber("duration", true, 0.0, positive, "> 0");
+  s.finish();
+  if (r.rest_before + 2.0 * r.accel_time > r.duration) {
+    std::ostringstream msg;
+    msg << "must be at least rest_before + 2 accel_time = " << r.rest_before + 2.0 * r.accel_time
+        << ", got " << r.duration;
+    fail("reference.duration", msg.str());
+  }
+  return r;
+}
+
+LqgWeights parseLqg(const YAML::Node& node) {
+  Section s(node, "lqg");
+  LqgWeights w;
+  const YAML::Node q = s.required("Q");
+  if (!q.IsSequence() || q.size() != 4)
+    fail("lqg.Q", "expected a list of 4 numbers (diagonal state weight), got " + describe(q));
+  for (std::size_t i = 0; i < 4; ++i) {
+    const std::string name = "Q[" + std::to_string(i) + "]";
+    const double v = s.number(name, q[i]);
+    if (v < 0.0) fail(s.key(name), "must be >= 0, got " + describe(q[i]));
+    w.Q(static_cast<Eigen::Index>(i)) = v;
+  }
+  w.R = s.getNumber("R", true, 0.0, positive, "> 0");
+  Section pn(s.required("process_noise"), "lqg.process_noise");
+  w.sigma_motor_input = pn.getNumber("motor_input", true, 0.0, non_negative, ">= 0 (a std)");
+  w.sigma_arm_torque = pn.getNumber("arm_torque", true, 0.0, non_negative, ">= 0 (a std)");
+  pn.finish();
+  w.sigma_measurement = s.getNumber("measurement_noise", true, 0.0, positive, "> 0 (a std)");
+  w.observer_sees_ilc = s.getBool("observer_sees_ilc", false);
+  s.finish();
+  return w;
+}
+
+IlcSettings parseIlc(const YAML::Node& node) {
+  Section s(node, "ilc");
+  IlcSettings i;
+  i.lambda = s.getNumber("lambda", true, 0.0, positive, "> 0");
+  i.rho = s.getNumber("rho", true, 0.0, non_negative, ">= 0");
+  i.iterations = static_cast<int>(s.getInteger("iterations", true, 0, 0, 100000));
+  s.finish();
+  return i;
+}
+
+EstimatorSettings parseEstimator(const YAML::Node& node) {
+  Section s(node, "estimator");
+  EstimatorSettings e;
+  e.kind = s.getString("kind", e.kind);
+  if (e.kind != "accelerometer" && e.kind != "kalman" && e.kind != "model" && e.kind != "encoder")
+    fail("estimator.kind", "must be accelerometer, kalman, model or encoder, got '" + e.kind + "'");
+  e.R1 = s.getNumber("R1", false, e.R1, positive, "> 0");
+  e.R2 = s.getNumber("R2", false, e.R2, positive, "> 0");
+  e.fa = s.getNumber("fa", false, e.fa, non_negative, ">= 0");
+  e.Ja = s.getNumber("Ja", false, e.Ja, positive, "> 0");
+  e.k = s.getNumber("k", false, e.k, positive, "> 0");
+  s.finish();
+  return e;
+}
+
+SimulatorSettings parseSimulator(const YAML::Node& node, const FlexibleJointParams& model) {
+  Section s(node, "simulator");
+  SimulatorSettings sim;
+  sim.plant = s.has("model") ? parseModel(node["model"], "simulator.model", false, model) : model;
+  sim.imperfections = s.getBool("imperfections", sim.imperfections);
+  sim.motor_counts_per_rev = static_cast<int>(
+      s.getInteger("motor_counts_per_rev", false, sim.motor_counts_per_rev, 1, 1LL << 30));
+  sim.arm_counts_per_rev = static_cast<int>(
+      s.getInteger("arm_counts_per_rev", false, sim.arm_counts_per_rev, 1, 1LL << 30));
+  sim.accel_noise_std = s.getNumber("accel_noise_std", false, sim.accel_noise_std, non_negative, ">= 0");
+  sim.accel_bias = s.getNumber("accel_bias", false, sim.accel_bias, any, "finite");
+  sim.u_max = s.getNumber("u_max", false, sim.u_max, positive, "> 0");
+  sim.coulomb_friction =
+      s.getNumber("coulomb_friction", false, sim.coulomb_friction, non_negative, ">= 0");
+  sim.seed = static_cast<std::uint64_t>(
+      s.getInteger("seed", false, static_cast<long long>(sim.seed), 0, 1LL << 53));
+  s.finish();
+  return sim;
+}
+
+ControllerSettings parseController(const YAML::Node& node) {
+  Section s(node, "controller");
+  ControllerSettings c;
+  c.u_max = s.getNumber("u_max", false, c.u_max, positive, "> 0");
+  c.stale_timeout = s.getNumber("stale_timeout", false, c.stale_timeout, positive, "> 0");
+  s.finish();
+  return c;
+}
+
+}  // namespace
+
+int ExperimentConfig::trialSamples() const {
+  return flexarm::trialSamples(reference.duration, sample_time);
+}
+
+ExperimentConfig parseExperimentConfig(const std::string& yaml_text) {
+  YAML::Node root;
+  try {
+    root = YAML::Load(yaml_text);
+  } catch (const YAML::Exception& e) {
+    std::ostringstream msg;
+    msg << "not valid YAML at line " << e.mark.line + 1 << ", column " << e.mark.column + 1
+        << ": " << e.msg;
+    fail("document", msg.str());
+  }
+  Section top(root, "");
+  ExperimentConfig cfg;
+  cfg.model = parseModel(top.required("model"), "model", true, FlexibleJointParams{});
+  cfg.sample_time = top.getNumber("sample_time", true, 0.0, positive, "> 0");
+  cfg.reference = parseReference(top.required("reference"));
+  try {
+    (void)cfg.trialSamples();
+  } catch (const std::invalid_argument& e) {
+    fail("sample_time", e.what());
+  }
+  cfg.lqg = parseLqg(top.required("lqg"));
+  cfg.ilc = parseIlc(top.required("ilc"));
+  if (top.has("estimator")) cfg.estimator = parseEstimator(root["estimator"]);
+  cfg.simulator.plant = cfg.model;
+  if (top.has("simulator")) cfg.simulator = parseSimulator(root["simulator"], cfg.model);
+  if (top.has("controller")) cfg.controller = parseController(root["controller"]);
+  top.finish();
+  return cfg;
+}
+
+ExperimentConfig loadExperimentConfig(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) fail("file", "cannot read '" + path + "'");
+  std::stringstream ss;
+  ss << in.rdbuf();
+  try {
+    return parseExperimentConfig(ss.str());
+  } catch (const ConfigError& e) {
+    throw ConfigError(e.key(), path + ": " + e.what());
+  }
+}
+
+ArmEstimatorParams estimatorParams(const ExperimentConfig& cfg) {
+  ArmEstimatorParams p;
+  p.Ja = cfg.estimator.Ja > 0.0 ? cfg.estimator.Ja : cfg.model.Ja;
+  p.k = cfg.estimator.k > 0.0 ? cfg.estimator.k : cfg.model.k;
+  p.r = cfg.model.r;
+  p.fa = cfg.estimator.fa >= 0.0 ? cfg.estimator.fa : cfg.model.b;
+  p.T = cfg.sample_time;
+  p.R1 = cfg.estimator.R1;
+  p.R2 = cfg.estimator.R2;
+  return p;
+}
+
+}  // namespace flexarm

@@ -1,0 +1,113 @@
+#include "ilc/lifted_ilc.hpp"
+
+#include <cmath>
+#include <sstream>
+#include <stdexcept>
+
+namespace flexarm {
+namespace {
+
+Eigen::VectorXd weightVector(const Eigen::VectorXd& w, Eigen::Index N, double fill,
+                             const char* name) {
+  if (w.size() == 0) return Eigen::VectorXd::Constant(N, fill);
+  if (w.size() != N) {
+    std::ostringstream msg;
+    msg << "LiftedIlc: " << name << " has " << w.size() << " entries, the trial " << N;
+    throw std::invalid_argument(msg.str());
+  }
+  for (Eigen::Index i = 0; i < N; ++i) {
+    if (!std::isfinite(w(i)) || w(i) < 0.0) {
+      std::ostringstream msg;
+      msg << "LiftedIlc: " << name << "[" << i << "] must be finite and >= 0, got " << w(i);
+      throw std::invalid_argument(msg.str());
+    }
+  }
+  return w;
+}
+
+}  // namespace
+
+LiftedIlc::LiftedIlc(const Eigen::Ref<const Eigen::MatrixXd>& Tu, const IlcWeights& weights) {
+  const Eigen::Index N = Tu.rows();
+  if (N == 0 || Tu.cols() != N) {
+    std::ostringstream msg;
+    msg << "LiftedIlc: Tu must be N x N with N >= 1, got " << Tu.rows() << "x" << Tu.cols();
+    throw std::invalid_argument(msg.str());
+  }
+  if (!Tu.allFinite()) throw std::invalid_argument("LiftedIlc: Tu has non-finite entries");
+  if (!std::isfinite(weights.lambda) || weights.lambda <= 0.0) {
+    std::ostringstream msg;
+    msg << "LiftedIlc: lambda must be finite and > 0, got " << weights.lambda;
+    throw std::invalid_argument(msg.str());
+  }
+  if (weights.wu.size() == 0 && (!std::isfinite(weights.rho) || weights.rho < 0.0)) {
+    std::ostringstream msg;
+    msg << "LiftedIlc: rho must be finite and >= 0, got " << weights.rho;
+    throw std::invalid_argument(msg.str());
+  }
+  const Eigen::VectorXd we = weightVector(weights.we, N, 1.0, "we");
+  const Eigen::VectorXd wu = weightVector(weights.wu, N, weights.rho, "wu");
+
+  const Eigen::MatrixXd TuTWe = Tu.transpose() * we.asDiagonal();  // Tu^T We
+  Eigen::MatrixXd A1 = TuTWe * Tu;                                  // Tu^T We Tu
+  A1.diagonal().array() += weights.lambda;                          // + lambda I
+  Eigen::MatrixXd A2 = A1;
+  A2.diagonal() += wu;                                              // + Wu
+
+  Eigen::LLT<Eigen::MatrixXd> llt1(A1);
+  if (llt1.info() != Eigen::Success)
+    throw std::runtime_error("LiftedIlc: lambda I + Tu^T We Tu is not positive definite");
+  Eigen::LLT<Eigen::MatrixXd> llt2(A2);
+  if (llt2.info() != Eigen::Success)
+    throw std::runtime_error("LiftedIlc: Wu + lambda I + Tu^T We Tu is not positive definite");
+  L_ = llt1.solve(TuTWe);
+  Q_ = llt2.solve(A1);
+}
+
+Eigen::VectorXd LiftedIlc::update(const Eigen::Ref<const Eigen::VectorXd>& U,
+                                  const Eigen::Ref<const Eigen::VectorXd>& E) const {
+  if (U.size() != Q_.rows() || E.size() != Q_.rows()) return Eigen::VectorXd();
+  return Q_ * (U + L_ * E);
+}
+
+IlcPrediction predictIlc(const LiftedIlc& ilc, const IlcPlantChannels& p,
+                         const Eigen::Ref<const Eigen::VectorXd>& ref_in,
+                         const Eigen::Ref<const Eigen::VectorXd>& ref_out, int iterations) {
+  const Eigen::Index N = ilc.samples();
+  auto square = [N](const Eigen::MatrixXd& M) { return M.rows() == N && M.cols() == N; };
+  if (!square(p.Tu_learn) || !square(p.Tr_learn) || !square(p.Tu_eval) || !square(p.Tr_eval) ||
+      ref_in.size() != N || ref_out.size() != N || iterations < 0) {
+    std::ostringstream msg;
+    msg << "predictIlc: every matrix must be " << N << "x" << N << " and both references of "
+        << "length " << N << " (got " << ref_in.size() << ", " << ref_out.size()
+        << "), iterations >= 0 (got " << iterations << ")";
+    throw std::invalid_argument(msg.str());
+  }
+  IlcPrediction out;
+  const Eigen::MatrixXd I = Eigen::MatrixXd::Identity(N, N);
+  const Eigen::MatrixXd G = ilc.Q() * (I - ilc.L() * p.Tu_learn);
+  Eigen::EigenSolver<Eigen::MatrixXd> es(G, /*computeEigenvectors=*/false);
+  if (es.info() != Eigen::Success)
+    throw std::runtime_error("predictIlc: eigenvalues of Q (I - L Tu) did not converge");
+  out.spectral_radius = es.eigenvalues().cwiseAbs().maxCoeff();
+  Eigen::BDCSVD<Eigen::MatrixXd> svd(G);
+  if (svd.info() != Eigen::Success)
+    throw std::runtime_error("predictIlc: singular values of Q (I - L Tu) did not converge");
+  out.norm2 = svd.singularValues()(0);
+
+  const Eigen::VectorXd free_learn = ref_out - p.Tr_learn * ref_in;
+  const Eigen::VectorXd free_eval = ref_out - p.Tr_eval * ref_in;
+  Eigen::VectorXd U = Eigen::VectorXd::Zero(N);
+  out.max_error.resize(iterations + 1);
+  out.rms_error.resize(iterations + 1);
+  for (int k = 0; k <= iterations; ++k) {
+    const Eigen::VectorXd e_eval = free_eval - p.Tu_eval * U;
+    out.max_error(k) = e_eval.cwiseAbs().maxCoeff();
+    out.rms_error(k) = std::sqrt(e_eval.squaredNorm() / static_cast<double>(N));
+    if (k < iterations) U = ilc.update(U, free_learn - p.Tu_learn * U);
+  }
+  out.final_input = U;
+  return out;
+}
+
+}  // namespace flexarm

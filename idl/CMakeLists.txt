@@ -1,0 +1,28 @@
+# Topic types: generated from the IDL by fastddsgen at build time, never committed.
+find_program(FASTDDSGEN fastddsgen REQUIRED)
+
+set(FLEXARM_IDL_FILES ${CMAKE_CURRENT_SOURCE_DIR}/flexarm.idl)
+set(gen_dir ${CMAKE_CURRENT_BINARY_DIR}/gen/flexarm_idl)
+set(gen_sources)
+foreach(idl ${FLEXARM_IDL_FILES})
+  get_filename_component(name ${idl} NAME_WE)
+  set(outs
+    ${gen_dir}/${name}.h ${gen_dir}/${name}.cxx
+    ${gen_dir}/${name}PubSubTypes.h ${gen_dir}/${name}PubSubTypes.cxx
+    ${gen_dir}/${name}TypeObject.h ${gen_dir}/${name}TypeObject.cxx)
+  add_custom_command(
+    OUTPUT ${outs}
+    COMMAND ${CMAKE_COMMAND} -E make_directory ${gen_dir}
+    COMMAND ${FASTDDSGEN} -typeobject -cs -replace -d ${gen_dir} ${idl}
+    DEPENDS ${idl}
+    COMMENT "fastddsgen ${name}.idl"
+    VERBATIM)
+  list(APPEND gen_sources ${outs})
+endforeach()
+
+add_library(flexarm_idl STATIC ${gen_sources})
+target_include_directories(flexarm_idl PUBLIC ${CMAKE_CURRENT_BINARY_DIR}/gen)
+target_link_libraries(flexarm_idl PUBLIC fastrtps fastcdr)
+set_target_properties(flexarm_idl PROPERTIES POSITION_INDEPENDENT_CODE ON)
+# Generated code is not ours to warn about.
+target_compile_options(flexarm_idl PRIVATE -w)

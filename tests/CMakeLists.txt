@@ -1,0 +1,28 @@
+include(GoogleTest)
+
+# The reference set-up computed with GNU Octave (see data/paper_setup.README.md).
+set(FLEXARM_REFERENCE_JSON ${CMAKE_CURRENT_SOURCE_DIR}/data/paper_setup.json)
+
+# flexarm_add_test(NAME name SOURCES ... LIBS ... LABELS ...)
+function(flexarm_add_test)
+  cmake_parse_arguments(T "" "NAME" "SOURCES;LIBS;LABELS" ${ARGN})
+  add_executable(${T_NAME} ${T_SOURCES})
+  target_link_libraries(${T_NAME} PRIVATE ${T_LIBS} GTest::gtest_main nlohmann_json::nlohmann_json
+    flexarm_warnings)
+  target_include_directories(${T_NAME} PRIVATE ${CMAKE_CURRENT_FUNCTION_LIST_DIR})
+  target_compile_definitions(${T_NAME} PRIVATE
+    FLEXARM_REFERENCE_JSON="${FLEXARM_REFERENCE_JSON}"
+    FLEXARM_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+    FLEXARM_BIN_DIR="${CMAKE_BINARY_DIR}/bin")
+  set_target_properties(${T_NAME} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/tests)
+  gtest_discover_tests(${T_NAME} DISCOVERY_TIMEOUT 30 PROPERTIES LABELS "${T_LABELS}")
+endfunction()
+
+add_subdirectory(common)
+add_subdirectory(tools)
+if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/services/CMakeLists.txt)
+  add_subdirectory(services)
+endif()
+if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/integration/CMakeLists.txt)
+  add_subdirectory(integration)
+endif()

@@ -1,0 +1,95 @@
+#include "model/closed_loop.hpp"
+
+#include <gtest/gtest.h>
+
+#include "reference/s_curve.hpp"
+#include "reference_data.hpp"
+
+namespace flexarm {
+namespace {
+
+using test::referenceData;
+using test::relativeError;
+using test::vectorOf;
+
+struct Nominal {
+  LqgDesign lqg = designLqg(FlexibleJointParams{}, 0.016, LqgWeights{});
+  ClosedLoop cl = composeClosedLoop(FlexibleJointParams{}, 0.016, lqg);
+};
+
+// Reference: paper_setup.json "impulse" (Octave, h(1..10) of the closed loop). 1e-9 relative
+// per coefficient.
+TEST(ClosedLoop, ImpulseResponsesMatchReference) {
+  Nominal n;
+  const auto& ref = referenceData()["impulse"];
+  EXPECT_LT(relativeError(impulseResponse(n.cl.A, n.cl.B_ilc, n.cl.C_arm, 10),
+                          vectorOf(ref["h_uilc_to_theta_a"])), 1e-9);
+  EXPECT_LT(relativeError(impulseResponse(n.cl.A, n.cl.B_ref, n.cl.C_arm, 10),
+                          vectorOf(ref["h_ref_to_theta_a"])), 1e-9);
+  EXPECT_LT(relativeError(impulseResponse(n.cl.A, n.cl.B_ilc, n.cl.C_motor, 10),
+                          vectorOf(ref["h_uilc_to_theta_m"])), 1e-9);
+  const Eigen::RowVectorXd est = accelerometerEstimateRow(n.cl, 5.0, 0.0991 / 35.1);
+  EXPECT_LT(relativeError(impulseResponse(n.cl.A, n.cl.B_ilc, est, 10),
+                          vectorOf(ref["h_uilc_to_theta_a_hat"])), 1e-9);
+}
+
+TEST(ClosedLoop, ObserverAwareVariantMatchesReference) {
+  LqgWeights w;
+  w.observer_sees_ilc = true;
+  const LqgDesign lqg = designLqg(FlexibleJointParams{}, 0.016, w);
+  const ClosedLoop cl = composeClosedLoop(FlexibleJointParams{}, 0.016, lqg);
+  EXPECT_LT(relativeError(impulseResponse(cl.A, cl.B_ilc, cl.C_arm, 10),
+                          vectorOf(referenceData()["impulse"]["h_uilc_to_theta_a_aware"])),
+            1e-9);
+}
+
+// Property: lifted Y = Tr Rin + Tu U equals a time-domain simulation of the same closed loop
+// for an arbitrary input (1e-12 relative to the output's size).
+TEST(ClosedLoop, LiftedMatchesTimeDomainSimulation) {
+  Nominal n;
+  const int N = 375;
+  const LiftedChannel ch = liftClosedLoop(n.cl, n.cl.C_arm, N);
+  const Eigen::VectorXd ref = sampleSCurve(SCurveSpec{}, 0.016).angle.head(N);
+  Eigen::VectorXd u(N);
+  for (int t = 0; t < N; ++t) u(t) = 0.3 * std::sin(0.05 * t) + 0.1 * ((t * 7919) % 13 - 6);
+  const Eigen::VectorXd y_sim = simulateClosedLoop(n.cl, n.cl.C_arm, ref, u);
+  const Eigen::VectorXd y_lift = ch.Tr * ref + ch.Tu * u;
+  EXPECT_LT((y_sim - y_lift).cwiseAbs().maxCoeff(), 1e-12 * y_sim.cwiseAbs().maxCoeff());
+}
+
+// Reference: no_ilc.emax = 0.185538 rad at t = 2.64 s (Octave lsim). 1e-6 relative.
+TEST(ClosedLoop, TrialZeroErrorMatchesReference) {
+  Nominal n;
+  const int N = 375;
+  const Eigen::VectorXd r = sampleSCurve(SCurveSpec{}, 0.016).angle;
+  const Eigen::VectorXd y =
+      simulateClosedLoop(n.cl, n.cl.C_arm, r.head(N), Eigen::VectorXd::Zero(N));
+  const Eigen::VectorXd e = r.tail(N) - y;
+  Eigen::Index at = 0;
+  const double emax = e.cwiseAbs().maxCoeff(&at);
+  const auto& ref = referenceData()["no_ilc"];
+  EXPECT_LT(std::abs(emax - ref["emax"].get<double>()) / ref["emax"].get<double>(), 1e-6);
+  EXPECT_NEAR((at + 1) * 0.016, ref["t_of_emax"].get<double>(), 1e-9);
+}
+
+// A plant that differs from the model still closes a stable loop, and the model-as-plant
+// closed loop is stable with the LQG's poles (separation principle: eig = controller + observer).
+TEST(ClosedLoop, SeparationPrinciple) {
+  Nominal n;
+  Eigen::EigenSolver<Eigen::MatrixXd> es(n.cl.A, false);
+  ASSERT_EQ(es.info(), Eigen::Success);
+  Eigen::VectorXd got = es.eigenvalues().cwiseAbs();
+  Eigen::VectorXd want(8);
+  want << n.lqg.controller_poles.cwiseAbs(), n.lqg.observer_poles.cwiseAbs();
+  std::sort(got.data(), got.data() + 8);
+  std::sort(want.data(), want.data() + 8);
+  EXPECT_LT((got - want).cwiseAbs().maxCoeff(), 1e-9);
+}
+
+TEST(ClosedLoop, RejectsWrongOutputRow) {
+  Nominal n;
+  EXPECT_THROW(liftClosedLoop(n.cl, Eigen::RowVectorXd::Zero(4), 10), std::invalid_argument);
+}
+
+}  // namespace
+}  // namespace flexarm

@@ -1,0 +1,90 @@
+// The design tool as a user runs it: `flexarm-design --json` must reproduce the reference
+// numbers of tests/data/paper_setup.json (Octave); a bad config must exit with status 2 and name
+// the key.
+#include <gtest/gtest.h>
+
+#include <array>
+#include <cstdio>
+#include <fstream>
+#include <memory>
+#include <string>
+
+#include "reference_data.hpp"
+
+namespace flexarm {
+namespace {
+
+using test::matrixOf;
+using test::referenceData;
+using test::relativeError;
+using test::vectorOf;
+
+struct Result {
+  int status = -1;
+  std::string out;
+};
+
+Result runTool(const std::string& args) {
+  const std::string cmd = std::string(FLEXARM_BIN_DIR) + "/flexarm-design " + args + " 2>&1";
+  Result r;
+  FILE* pipe = popen(cmd.c_str(), "r");
+  if (!pipe) return r;
+  std::array<char, 4096> buf{};
+  std::size_t n = 0;
+  while ((n = fread(buf.data(), 1, buf.size(), pipe)) > 0) r.out.append(buf.data(), n);
+  const int raw = pclose(pipe);
+  r.status = WIFEXITED(raw) ? WEXITSTATUS(raw) : -1;
+  return r;
+}
+
+const std::string kPaper = std::string(FLEXARM_SOURCE_DIR) + "/deploy/config/paper.yaml";
+
+TEST(DesignTool, JsonReproducesTheReference) {
+  const Result r = runTool("--json --config " + kPaper);
+  ASSERT_EQ(r.status, 0) << r.out;
+  const nlohmann::json j = nlohmann::json::parse(r.out);
+  const auto& ref = referenceData();
+  // 1e-9 relative per entry: Ad, Bd, K, Nbar, L and the impulse coefficients.
+  EXPECT_LT(relativeError(matrixOf(j["Ad"]), matrixOf(ref["Ad"])), 1e-9);
+  EXPECT_LT(relativeError(vectorOf(j["Bd"]), vectorOf(ref["Bd"])), 1e-9);
+  EXPECT_LT(relativeError(vectorOf(j["lqr_gain"]), vectorOf(ref["lqg"]["K"])), 1e-9);
+  EXPECT_NEAR(j["nbar"].get<double>() / ref["lqg"]["Nbar"].get<double>(), 1.0, 1e-9);
+  EXPECT_LT(relativeError(vectorOf(j["kalman_gain"]), vectorOf(ref["lqg"]["L_predictor"])), 1e-9);
+  const Eigen::VectorXd h = vectorOf(j["impulse_u_to_arm"]);
+  ASSERT_EQ(h.size(), 20);
+  EXPECT_LT(relativeError(h.head(10), vectorOf(ref["impulse"]["h_uilc_to_theta_a"])), 1e-9);
+  // 1e-6 relative: the nominal predicted max|e_k| curve, k = 0..20, and max|e0|. paper.yaml
+  // gives lambda and rho to 11 digits, which moves these by about 1e-11.
+  const Eigen::VectorXd pred = vectorOf(j["predicted_max_error"]);
+  const Eigen::VectorXd want = vectorOf(ref["cases"][0]["emax"]);
+  ASSERT_EQ(pred.size(), want.size());
+  EXPECT_LT(relativeError(pred, want), 1e-6);
+  EXPECT_NEAR(pred(0) / ref["no_ilc"]["emax"].get<double>(), 1.0, 1e-6);
+  EXPECT_NEAR(j["spectral_radius"].get<double>(), ref["cases"][0]["spectral_radius"].get<double>(),
+              1e-8);
+}
+
+TEST(DesignTool, TableIsReadable) {
+  const Result r = runTool("--config " + kPaper);
+  ASSERT_EQ(r.status, 0) << r.out;
+  EXPECT_NE(r.out.find("spectral_radius"), std::string::npos);
+  EXPECT_NE(r.out.find("lqr_gain"), std::string::npos);
+  EXPECT_NE(r.out.find("3.929%"), std::string::npos) << r.out;  // ratio at k = 5
+}
+
+TEST(DesignTool, BadConfigExitsWithTwoNamingTheKey) {
+  const std::string path = ::testing::TempDir() + "/bad_design.yaml";
+  {
+    std::ifstream in(kPaper);
+    std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    text.replace(text.find("Jm: 0.0021"), 10, "Jm: -2");
+    std::ofstream(path) << text;
+  }
+  const Result r = runTool("--json --config " + path);
+  EXPECT_EQ(r.status, 2) << r.out;
+  EXPECT_NE(r.out.find("model.Jm"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("-2"), std::string::npos) << r.out;
+}
+
+}  // namespace
+}  // namespace flexarm
