@@ -4,6 +4,7 @@ add_library(flexarm_common STATIC
   model/flexible_joint.cpp
   model/discretize.cpp
   model/closed_loop.cpp
+  model/rig_simulator.cpp
   control/dare.cpp
   control/lqr.cpp
   control/lqg.cpp
@@ -11,6 +12,7 @@ add_library(flexarm_common STATIC
   estimation/arm_angle_estimator.cpp
   ilc/lifted_ilc.cpp
   ilc/experiment_design.cpp
+  ilc/trial_metrics.cpp
   config/experiment_config.cpp
 )
 target_include_directories(flexarm_common PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})

@@ -1,0 +1,370 @@
+<?xml version="1.0" encoding="UTF-8" ?>
+<!--
+  QoS and transport profiles of flexarm-ilc (Fast DDS 2.9 XML schema).
+
+  Loaded by every service through DdsOptions::profile_file (or FASTRTPS_DEFAULT_PROFILES_FILE).
+  Code selects profiles by name only (services/dds/topics.hpp); change QoS here.
+
+  Topic                    writer profile    reader profile(s)
+  flexarm/sensor           loop_writer       loop_reader, recorder_reader
+  flexarm/command          loop_writer       loop_reader, recorder_reader
+  flexarm/arm_estimate     loop_writer       loop_reader, recorder_reader
+  flexarm/ilc_input        trial_writer      trial_reader
+  flexarm/plant_trial      trial_writer      trial_reader
+  flexarm/estimate_trial   trial_writer      trial_reader
+  flexarm/trial_control    control_writer    control_reader
+  flexarm/trial_state      control_writer    control_reader
+  flexarm/status           status_writer     status_reader
+
+  Matching rules that these pairs respect (a broken rule gives no match and no error):
+  a RELIABLE reader needs a RELIABLE writer; a TRANSIENT_LOCAL reader needs a TRANSIENT_LOCAL
+  writer. Every reader below asks for at most what its writers offer.
+-->
+<dds xmlns="http://www.eprosima.com/XMLSchemas/fastRTPS_Profiles">
+  <profiles>
+    <transport_descriptors>
+      <!-- Shared memory between participants on one host. 4 MiB segments so that a whole
+           trial-level sample (up to 4 x 65536 doubles, about 2 MiB) fits in flight. -->
+      <transport_descriptor>
+        <transport_id>flexarm_shm</transport_id>
+        <type>SHM</type>
+        <segment_size>4194304</segment_size>
+      </transport_descriptor>
+      <!-- UDPv4 on every interface: services on several hosts. -->
+      <transport_descriptor>
+        <transport_id>flexarm_udp</transport_id>
+        <type>UDPv4</type>
+      </transport_descriptor>
+      <!-- UDPv4 on 127.0.0.1 only. The whitelist alone is not enough (the default multicast
+           discovery would still go out on every interface): the loopback participant profile
+           also fixes its unicast locators and initial peer to 127.0.0.1. maxInitialPeersRange:
+           the initial peer 127.0.0.1 is tried at the well-known ports of participant ids
+           0 .. 31, so up to 32 participants on the host find each other (default 4). -->
+      <transport_descriptor>
+        <transport_id>flexarm_udp_loopback</transport_id>
+        <type>UDPv4</type>
+        <interfaceWhiteList>
+          <address>127.0.0.1</address>
+        </interfaceWhiteList>
+        <maxInitialPeersRange>32</maxInitialPeersRange>
+      </transport_descriptor>
+    </transport_descriptors>
+
+    <!-- Deployment on one or more hosts: SHM between local participants, UDPv4 (default
+         multicast discovery) between hosts. Lease 10 s with an announcement every 2 s: a
+         crashed service is noticed within 10 s (Fast DDS default: 20 s / 3 s). -->
+    <participant profile_name="flexarm_participant">
+      <rtps>
+        <name>flexarm</name>
+        <builtin>
+          <discovery_config>
+            <leaseDuration>
+              <sec>10</sec>
+            </leaseDuration>
+            <leaseAnnouncement>
+              <sec>2</sec>
+            </leaseAnnouncement>
+          </discovery_config>
+        </builtin>
+        <userTransports>
+          <transport_id>flexarm_shm</transport_id>
+          <transport_id>flexarm_udp</transport_id>
+        </userTransports>
+        <useBuiltinTransports>false</useBuiltinTransports>
+      </rtps>
+    </participant>
+
+    <!-- Tests and single-host runs: no packet to any address but 127.0.0.1, no multicast.
+         Discovery: metatraffic unicast on 127.0.0.1 and initial peer 127.0.0.1 (giving a
+         metatraffic unicast locator also drops the default multicast one, and the initial
+         peer replaces the default multicast peer).
+         User data: the default unicast locators are left to the transports on purpose. The
+         loopback transport's whitelist makes its locator 127.0.0.1 only, and SHM adds its own
+         locator, so user data between the host's participants goes through shared memory.
+         Listing a UDPv4 127.0.0.1 locator here would remove the SHM locator (the XML has no
+         SHM locator kind) and send every sample, fragmented, over UDP instead. -->
+    <participant profile_name="flexarm_participant_loopback">
+      <rtps>
+        <name>flexarm_loopback</name>
+        <builtin>
+          <discovery_config>
+            <leaseDuration>
+              <sec>10</sec>
+            </leaseDuration>
+            <leaseAnnouncement>
+              <sec>2</sec>
+            </leaseAnnouncement>
+          </discovery_config>
+          <metatrafficUnicastLocatorList>
+            <locator>
+              <udpv4>
+                <address>127.0.0.1</address>
+              </udpv4>
+            </locator>
+          </metatrafficUnicastLocatorList>
+          <initialPeersList>
+            <locator>
+              <udpv4>
+                <address>127.0.0.1</address>
+              </udpv4>
+            </locator>
+          </initialPeersList>
+        </builtin>
+        <userTransports>
+          <transport_id>flexarm_shm</transport_id>
+          <transport_id>flexarm_udp_loopback</transport_id>
+        </userTransports>
+        <useBuiltinTransports>false</useBuiltinTransports>
+      </rtps>
+    </participant>
+
+    <!-- Loop topics (sensor, command, arm_estimate), one sample per control period.
+         The writer is RELIABLE with KEEP_LAST 256, VOLATILE; the real-time readers
+         (loop_reader) are BEST_EFFORT, so they never wait for a retransmission: a lost sample
+         is replaced by the next period's. The recorder's reader is RELIABLE and gets a lost
+         sample repaired from the writer's last 256 (a KEEP_LAST writer never blocks: it drops
+         its oldest sample when full). Heartbeat 50 ms: repairs arrive within a few periods.
+         Keep last 256 also lets data-sharing (these types are plain and unkeyed) hold samples
+         until a reader that fell behind has taken them. -->
+    <data_writer profile_name="loop_writer">
+      <topic>
+        <historyQos>
+          <kind>KEEP_LAST</kind>
+          <depth>256</depth>
+        </historyQos>
+      </topic>
+      <qos>
+        <reliability>
+          <kind>RELIABLE</kind>
+        </reliability>
+        <durability>
+          <kind>VOLATILE</kind>
+        </durability>
+        <publishMode>
+          <kind>SYNCHRONOUS</kind>
+        </publishMode>
+      </qos>
+      <times>
+        <heartbeatPeriod>
+          <sec>0</sec>
+          <nanosec>50000000</nanosec>
+        </heartbeatPeriod>
+      </times>
+      <historyMemoryPolicy>PREALLOCATED_WITH_REALLOC</historyMemoryPolicy>
+    </data_writer>
+
+    <!-- Controller, estimator, monitors on loop topics. Matches loop_writer (same
+         reliability and durability). Keep last 32: the listener takes every sample at once,
+         the depth only covers a burst. -->
+    <data_reader profile_name="loop_reader">
+      <topic>
+        <historyQos>
+          <kind>KEEP_LAST</kind>
+          <depth>32</depth>
+        </historyQos>
+      </topic>
+      <qos>
+        <reliability>
+          <kind>BEST_EFFORT</kind>
+        </reliability>
+        <durability>
+          <kind>VOLATILE</kind>
+        </durability>
+      </qos>
+      <historyMemoryPolicy>PREALLOCATED_WITH_REALLOC</historyMemoryPolicy>
+    </data_reader>
+
+    <!-- Recorder on loop topics. RELIABLE (the loop writers are reliable): nothing is lost
+         on the way to the database. To keep up while the disk is busy it holds a deep history
+         (keep last 4096, about 4 s at 1 kHz) and turns data-sharing off, so samples are copied
+         into its own history instead of being read from the writer's 32-deep pool. -->
+    <data_reader profile_name="recorder_reader">
+      <topic>
+        <historyQos>
+          <kind>KEEP_LAST</kind>
+          <depth>4096</depth>
+        </historyQos>
+        <resourceLimitsQos>
+          <max_samples>4096</max_samples>
+          <max_instances>1</max_instances>
+          <max_samples_per_instance>4096</max_samples_per_instance>
+          <allocated_samples>256</allocated_samples>
+        </resourceLimitsQos>
+      </topic>
+      <qos>
+        <reliability>
+          <kind>RELIABLE</kind>
+        </reliability>
+        <durability>
+          <kind>VOLATILE</kind>
+        </durability>
+        <data_sharing>
+          <kind>OFF</kind>
+        </data_sharing>
+      </qos>
+      <historyMemoryPolicy>PREALLOCATED_WITH_REALLOC</historyMemoryPolicy>
+    </data_reader>
+
+    <!-- Trial-level topics (ilc_input, plant_trial, estimate_trial): one sample per trial and
+         plant, keyed by plant id. RELIABLE + TRANSIENT_LOCAL, keep last 1 per instance: a
+         service that starts or restarts late still gets the last trial of every plant.
+         Heartbeat 100 ms (default 3 s) so that a lost fragment is repaired within ~0.1 s.
+         Memory: a sample may reach ~2 MiB (sequences bounded at 65536 doubles) and
+         PREALLOCATED pools reserve the maximum size per allocated sample, so the pool starts
+         with 2 samples and may grow to 16 (16 plants x 1) instead of Fast DDS's default of
+         100 preallocated samples (~200 MiB). ASYNCHRONOUS: write() returns at once instead of
+         pushing ~35 fragments from the caller's thread. -->
+    <data_writer profile_name="trial_writer">
+      <topic>
+        <historyQos>
+          <kind>KEEP_LAST</kind>
+          <depth>1</depth>
+        </historyQos>
+        <resourceLimitsQos>
+          <max_samples>16</max_samples>
+          <max_instances>16</max_instances>
+          <max_samples_per_instance>1</max_samples_per_instance>
+          <allocated_samples>2</allocated_samples>
+          <extra_samples>1</extra_samples>
+        </resourceLimitsQos>
+      </topic>
+      <qos>
+        <reliability>
+          <kind>RELIABLE</kind>
+        </reliability>
+        <durability>
+          <kind>TRANSIENT_LOCAL</kind>
+        </durability>
+        <publishMode>
+          <kind>ASYNCHRONOUS</kind>
+        </publishMode>
+      </qos>
+      <times>
+        <heartbeatPeriod>
+          <sec>0</sec>
+          <nanosec>100000000</nanosec>
+        </heartbeatPeriod>
+      </times>
+      <historyMemoryPolicy>PREALLOCATED_WITH_REALLOC</historyMemoryPolicy>
+    </data_writer>
+
+    <!-- Learner, recorder, supervisor on trial-level topics. Matches trial_writer. Same
+         memory bounds as the writer, for the same reason. -->
+    <data_reader profile_name="trial_reader">
+      <topic>
+        <historyQos>
+          <kind>KEEP_LAST</kind>
+          <depth>1</depth>
+        </historyQos>
+        <resourceLimitsQos>
+          <max_samples>16</max_samples>
+          <max_instances>16</max_instances>
+          <max_samples_per_instance>1</max_samples_per_instance>
+          <allocated_samples>2</allocated_samples>
+          <extra_samples>1</extra_samples>
+        </resourceLimitsQos>
+      </topic>
+      <qos>
+        <reliability>
+          <kind>RELIABLE</kind>
+        </reliability>
+        <durability>
+          <kind>TRANSIENT_LOCAL</kind>
+        </durability>
+      </qos>
+      <historyMemoryPolicy>PREALLOCATED_WITH_REALLOC</historyMemoryPolicy>
+    </data_reader>
+
+    <!-- Experiment control (trial_control, trial_state): small keyed commands that must all
+         arrive in order. RELIABLE + TRANSIENT_LOCAL keep last 8 per plant: a late joiner sees
+         the recent commands (start/stop/abort of the current trial), and a burst such as
+         STOP then RESET then START is not collapsed to its last command. Heartbeat 100 ms. -->
+    <data_writer profile_name="control_writer">
+      <topic>
+        <historyQos>
+          <kind>KEEP_LAST</kind>
+          <depth>8</depth>
+        </historyQos>
+      </topic>
+      <qos>
+        <reliability>
+          <kind>RELIABLE</kind>
+        </reliability>
+        <durability>
+          <kind>TRANSIENT_LOCAL</kind>
+        </durability>
+      </qos>
+      <times>
+        <heartbeatPeriod>
+          <sec>0</sec>
+          <nanosec>100000000</nanosec>
+        </heartbeatPeriod>
+      </times>
+      <historyMemoryPolicy>PREALLOCATED_WITH_REALLOC</historyMemoryPolicy>
+    </data_writer>
+
+    <data_reader profile_name="control_reader">
+      <topic>
+        <historyQos>
+          <kind>KEEP_LAST</kind>
+          <depth>8</depth>
+        </historyQos>
+      </topic>
+      <qos>
+        <reliability>
+          <kind>RELIABLE</kind>
+        </reliability>
+        <durability>
+          <kind>TRANSIENT_LOCAL</kind>
+        </durability>
+      </qos>
+      <historyMemoryPolicy>PREALLOCATED_WITH_REALLOC</historyMemoryPolicy>
+    </data_reader>
+
+    <!-- Service health (status), keyed by role and plant id, about once a second. Only the
+         newest status of each service matters: RELIABLE + TRANSIENT_LOCAL keep last 1, so a
+         supervisor started late sees every service's current state at once. Heartbeat 500 ms:
+         the next status follows within a second anyway. -->
+    <data_writer profile_name="status_writer">
+      <topic>
+        <historyQos>
+          <kind>KEEP_LAST</kind>
+          <depth>1</depth>
+        </historyQos>
+      </topic>
+      <qos>
+        <reliability>
+          <kind>RELIABLE</kind>
+        </reliability>
+        <durability>
+          <kind>TRANSIENT_LOCAL</kind>
+        </durability>
+      </qos>
+      <times>
+        <heartbeatPeriod>
+          <sec>0</sec>
+          <nanosec>500000000</nanosec>
+        </heartbeatPeriod>
+      </times>
+      <historyMemoryPolicy>PREALLOCATED_WITH_REALLOC</historyMemoryPolicy>
+    </data_writer>
+
+    <data_reader profile_name="status_reader">
+      <topic>
+        <historyQos>
+          <kind>KEEP_LAST</kind>
+          <depth>1</depth>
+        </historyQos>
+      </topic>
+      <qos>
+        <reliability>
+          <kind>RELIABLE</kind>
+        </reliability>
+        <durability>
+          <kind>TRANSIENT_LOCAL</kind>
+        </durability>
+      </qos>
+      <historyMemoryPolicy>PREALLOCATED_WITH_REALLOC</historyMemoryPolicy>
+    </data_reader>
+  </profiles>
+</dds>

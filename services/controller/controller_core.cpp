@@ -1,0 +1,271 @@
+#include "controller/controller_core.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <new>
+#include <utility>
+
+#include "reference/s_curve.hpp"
+
+namespace flexarm::controller {
+namespace {
+
+constexpr double kSampleTimeTolerance = 1e-12;  // [s], IlcInput.sample_time vs the config's
+
+std::string text(double v) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.12g", v);
+  return buf;
+}
+
+template <class Int>
+std::string text(Int v) {
+  return std::to_string(v);
+}
+
+std::uint64_t toNs(double seconds) {
+  return seconds > 0.0 ? static_cast<std::uint64_t>(std::llround(seconds * 1e9)) : 0;
+}
+
+}  // namespace
+
+ControllerCore::ControllerCore(const ExperimentConfig& cfg, std::uint32_t plant_id)
+    : plant_id_(plant_id),
+      n_(static_cast<std::uint32_t>(cfg.trialSamples())),
+      sample_time_(cfg.sample_time),
+      u_max_(cfg.controller.u_max),
+      stale_ns_(toNs(cfg.controller.stale_timeout)),
+      lqg_(designLqg(cfg.model, cfg.sample_time, cfg.lqg)),
+      ref_(sampleSCurve(cfg.reference, cfg.sample_time).angle),
+      active_u_(n_, 0.0) {}
+
+void ControllerCore::ignore() noexcept {
+  last_ = Disposition::kIgnored;
+  ++ignored_;
+}
+
+void ControllerCore::reject(std::string field, std::string value, std::string why) {
+  last_ = Disposition::kRejected;
+  rejection_.field = std::move(field);
+  rejection_.value = std::move(value);
+  rejection_.why = std::move(why);
+}
+
+void ControllerCore::resetFor(std::int32_t trial) noexcept {
+  lqg_.reset();
+  trial_ = trial;
+  phase_ = Phase::kIdle;
+  next_ = 0;
+  stale_sent_ = false;
+}
+
+// The trial's first sample: bind its input (zeros when none is held) and forget inputs of
+// earlier iterations, which no later trial can use.
+void ControllerCore::begin() noexcept {
+  summary_ = TrialSummary{};
+  summary_.trial = trial_;
+  summary_ready_ = false;
+  const auto it = inputs_.find(trial_);
+  if (it != inputs_.end()) {
+    std::copy(it->second.begin(), it->second.end(), active_u_.begin());
+  } else {
+    std::fill(active_u_.begin(), active_u_.end(), 0.0);
+    summary_.zero_input = true;
+    without_input_notice_ = true;
+  }
+  inputs_.erase(inputs_.begin(), inputs_.lower_bound(trial_));
+  phase_ = Phase::kRunning;
+}
+
+ilc::ActuatorCommand ControllerCore::answer(const ilc::SensorSample& sample) noexcept {
+  const std::uint32_t t = sample.index();
+  // Samples next_ .. t-1 were lost: predict through them without a measurement.
+  for (; next_ < t; ++next_) {
+    const double predicted = lqg_.design().C.dot(lqg_.stateEstimate());
+    lqg_.step(predicted, ref_(next_), active_u_[next_]);
+    ++summary_.lost;
+  }
+  const double u_ilc = active_u_[t];
+  const LqgController::Step step = lqg_.step(sample.theta_m(), ref_(t), u_ilc);
+  const double wanted = step.u_fb + u_ilc;
+  const double u = std::clamp(wanted, -u_max_, u_max_);
+  if (u != wanted) ++summary_.clamped;
+  ++summary_.answered;
+  next_ = t + 1;
+
+  ilc::ActuatorCommand cmd;
+  cmd.plant_id(plant_id_);
+  cmd.trial(trial_);
+  cmd.index(t);
+  cmd.sensor_stamp_ns(sample.stamp_ns());
+  cmd.u_fb(step.u_fb);
+  cmd.u_ilc(u_ilc);
+  cmd.u(u);
+  return cmd;
+}
+
+std::optional<ilc::ActuatorCommand> ControllerCore::onSensor(const ilc::SensorSample& sample,
+                                                             std::uint64_t received_ns) {
+  if (sample.plant_id() != plant_id_) {
+    ignore();
+    return std::nullopt;
+  }
+  if (!std::isfinite(sample.theta_m())) {
+    reject("theta_m", text(sample.theta_m()), "not finite");
+    return std::nullopt;
+  }
+  const std::uint32_t t = sample.index();
+  if (t > n_) {
+    reject("index", text(t), "beyond the trial's last sample N = " + text(n_));
+    return std::nullopt;
+  }
+  const std::int32_t k = sample.trial();
+  if (k >= 0 && k == trial_ + 1) {
+    resetFor(k);  // the first sample of the next trial resets as RESET k would
+  } else if (k < 0 || k != trial_) {
+    reject("trial", text(k), "neither the current trial " + text(trial_) + " nor the next one");
+    return std::nullopt;
+  }
+  switch (phase_) {
+    case Phase::kStopped:
+      reject("trial", text(k), "the trial was stopped");
+      return std::nullopt;
+    case Phase::kFinished:
+      reject("index", text(t), "trial " + text(k) + " already ended with sample N");
+      return std::nullopt;
+    case Phase::kIdle:
+      begin();
+      break;
+    case Phase::kRunning:
+      break;
+  }
+  if (t < next_) {
+    reject("index", text(t), "duplicate or out of order: expected " + text(next_) + " or later");
+    return std::nullopt;
+  }
+  last_ = Disposition::kUsed;
+  last_rx_ns_ = received_ns;
+  stale_sent_ = false;
+  if (t == n_) {
+    summary_.lost += n_ - next_;
+    next_ = n_ + 1;
+    phase_ = Phase::kFinished;
+    summary_ready_ = true;
+    return std::nullopt;
+  }
+  return answer(sample);
+}
+
+Disposition ControllerCore::onIlcInput(const ilc::IlcInput& input) {
+  if (input.plant_id() != plant_id_) {
+    ignore();
+    return last_;
+  }
+  if (input.iteration() < 0) {
+    reject("iteration", text(input.iteration()), "must be >= 0");
+    return last_;
+  }
+  if (!(std::abs(input.sample_time() - sample_time_) <= kSampleTimeTolerance)) {
+    reject("sample_time", text(input.sample_time()),
+           "differs from the configured sample time " + text(sample_time_));
+    return last_;
+  }
+  const std::vector<double>& u = input.u();
+  if (u.size() != n_) {
+    reject("u.size()", text(u.size()), "expected N = " + text(n_));
+    return last_;
+  }
+  for (std::size_t i = 0; i < u.size(); ++i) {
+    if (!std::isfinite(u[i])) {
+      reject("u[" + text(i) + "]", text(u[i]), "not finite");
+      return last_;
+    }
+    if (std::abs(u[i]) > u_max_) {
+      reject("u[" + text(i) + "]", text(u[i]), "exceeds u_max = " + text(u_max_));
+      return last_;
+    }
+  }
+  inputs_[input.iteration()] = u;
+  last_ = Disposition::kUsed;
+  return last_;
+}
+
+Disposition ControllerCore::onControl(const ilc::TrialControl& control) {
+  if (control.plant_id() != plant_id_) {
+    ignore();
+    return last_;
+  }
+  const std::int32_t k = control.trial();
+  if (k < 0) {
+    reject("trial", text(k), "must be >= 0");
+    return last_;
+  }
+  switch (control.command()) {
+    case ilc::TRIAL_RESET:
+    case ilc::TRIAL_START:
+      if (control.samples() != n_) {
+        reject("samples", text(control.samples()), "expected N = " + text(n_));
+        return last_;
+      }
+      // START of a trial the core is not set up for (its RESET went missing, or a repeat).
+      if (control.command() == ilc::TRIAL_RESET || k != trial_ ||
+          (phase_ != Phase::kIdle && phase_ != Phase::kRunning)) {
+        resetFor(k);
+      }
+      break;
+    case ilc::TRIAL_STOP:
+    case ilc::TRIAL_ABORT:
+      if (k == trial_) phase_ = Phase::kStopped;
+      break;
+    case ilc::EXPERIMENT_DONE:
+      phase_ = Phase::kStopped;
+      done_ = true;
+      break;
+    default:
+      reject("command", text(static_cast<std::uint32_t>(control.command())), "unknown command");
+      return last_;
+  }
+  last_ = Disposition::kUsed;
+  return last_;
+}
+
+std::optional<std::uint64_t> ControllerCore::staleDeadline() const noexcept {
+  if (stale_ns_ == 0 || phase_ != Phase::kRunning || next_ >= n_ || stale_sent_) {
+    return std::nullopt;
+  }
+  return last_rx_ns_ + stale_ns_;
+}
+
+std::optional<ilc::ActuatorCommand> ControllerCore::staleCommand(std::uint64_t now_ns) noexcept {
+  const std::optional<std::uint64_t> deadline = staleDeadline();
+  if (!deadline || now_ns <= *deadline) return std::nullopt;
+  stale_sent_ = true;
+  ilc::ActuatorCommand cmd;
+  cmd.plant_id(plant_id_);
+  cmd.trial(trial_);
+  cmd.index(next_);
+  cmd.sensor_stamp_ns(0);
+  cmd.u_fb(0.0);
+  cmd.u_ilc(0.0);
+  cmd.u(0.0);
+  return cmd;
+}
+
+std::int32_t ControllerCore::readyTrial() const noexcept {
+  return inputs_.empty() ? -1 : inputs_.rbegin()->first;
+}
+
+std::optional<std::int32_t> ControllerCore::takeTrialWithoutInput() noexcept {
+  if (!without_input_notice_) return std::nullopt;
+  without_input_notice_ = false;
+  return summary_.trial;
+}
+
+std::optional<TrialSummary> ControllerCore::takeFinishedTrial() noexcept {
+  if (!summary_ready_) return std::nullopt;
+  summary_ready_ = false;
+  return summary_;
+}
+
+}  // namespace flexarm::controller

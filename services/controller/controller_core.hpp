@@ -1,0 +1,163 @@
+#pragma once
+// ControllerCore: the controller of protocol step 5 without DDS. It takes decoded
+// SensorSample / IlcInput / TrialControl messages and returns the ActuatorCommand to publish.
+//
+// Per sample t < N of the running trial k:
+//   u_fb(t) = LQG step(theta_m(t), ref(t), u_k(t))      LqgController, designLqg(model, T, lqg)
+//   u(t)    = clamp(u_fb(t) + u_k(t), -u_max, u_max)     cfg.controller.u_max
+// with ref = sampleSCurve(cfg.reference, T).angle and u_k the IlcInput held for iteration k
+// (zeros when none is held when the trial begins).
+//
+// Samples must come in order: a trial begins with its first sample (normally t = 0) after a
+// RESET k, or with the first sample of trial current + 1, which resets the observer as RESET
+// does. Within a trial an index below the next expected one (duplicate, out of order) is
+// rejected. An index above it means samples were lost on the way: the observer is advanced
+// through the missing samples with its own prediction (zero innovation,
+//   xhat(j+1) = Ad xhat(j) + Bd u_fb(j)  [+ Bd u_k(j) if the observer sees the ILC])
+// and then the sample is answered. Sample N ends the trial and is not answered.
+//
+// Not thread-safe; one loop owns it. Answering a sample (onSensor, staleCommand) does not
+// allocate; a rejection does (it builds its message).
+#include <cstdint>
+#include <map>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <Eigen/Dense>
+
+#include "config/experiment_config.hpp"
+#include "control/lqg.hpp"
+#include "flexarm_idl/flexarm.h"
+
+namespace flexarm::controller {
+
+// What became of the last message handed to the core.
+enum class Disposition {
+  kUsed,      // valid and acted on (it may still produce nothing, e.g. sample N)
+  kIgnored,   // for another plant: counted, not an error
+  kRejected,  // malformed or inconsistent: see lastRejection()
+};
+
+// Why a message was dropped, in the terms StatusReporter::reject logs: "field = value: why".
+struct Rejection {
+  std::string field;  // e.g. "theta_m", "u[12]", "index"
+  std::string value;  // the offending value as text, e.g. "nan"
+  std::string why;    // e.g. "not finite"
+};
+
+// One trial as the controller saw it; available once its sample N arrived.
+struct TrialSummary {
+  std::int32_t trial = -1;
+  std::uint32_t answered = 0;  // commands produced from samples
+  std::uint32_t lost = 0;      // samples 0 .. N never received (coasted over or skipped)
+  std::uint32_t clamped = 0;   // commands where |u_fb + u_ilc| > u_max
+  bool zero_input = false;     // ran with zeros because no IlcInput was held
+};
+
+class ControllerCore {
+ public:
+  // Designs the LQG (designLqg(cfg.model, cfg.sample_time, cfg.lqg)) and samples the
+  // reference for N = cfg.trialSamples(). cfg.controller.stale_timeout <= 0 switches the stale
+  // command off. Throws what designLqg and sampleSCurve throw (std::invalid_argument,
+  // std::runtime_error).
+  ControllerCore(const ExperimentConfig& cfg, std::uint32_t plant_id);
+
+  // A sensor sample received at `received_ns` (CLOCK_MONOTONIC, the node's clock). Returns the
+  // command answering it, or nullopt: for t = N (Disposition kUsed), another plant (kIgnored),
+  // or a rejection (kRejected): theta_m not finite, index > N, a trial other than the
+  // current or next one, a trial stopped by the supervisor, an index already passed. Only
+  // theta_m is checked for finiteness: the other channels do not enter the feedback law.
+  // Allocates only to describe a rejection; throws std::bad_alloc at most.
+  std::optional<ilc::ActuatorCommand> onSensor(const ilc::SensorSample& sample,
+                                               std::uint64_t received_ns);
+
+  // Stores the feed-forward input for input.iteration (the newest per iteration wins; an input
+  // for the trial that is running takes effect from the trial's next run). Rejected, keeping
+  // what was held: iteration < 0, |sample_time - T| > 1e-12, u.size() != N, a u value that is
+  // not finite or exceeds u_max. Throws std::bad_alloc at most.
+  Disposition onIlcInput(const ilc::IlcInput& input);
+
+  // TRIAL_RESET k: resets the observer and expects trial k from t = 0. TRIAL_START k: the
+  // same if the core was not already reset for (or running) k. TRIAL_STOP / TRIAL_ABORT k:
+  // trial k ends (its later samples are rejected, no stale command). EXPERIMENT_DONE: as STOP,
+  // and experimentDone() becomes true. Rejected: trial < 0, samples != N (RESET, START), an
+  // unknown command. Throws std::bad_alloc at most.
+  Disposition onControl(const ilc::TrialControl& control);
+
+  // The 0 V command {u = u_fb = u_ilc = 0, sensor_stamp_ns = 0} for the next index, once per
+  // gap, when a trial is running, a command is still due (next index < N), and no sample has
+  // been received for longer than the stale timeout before `now_ns`. Never throws.
+  std::optional<ilc::ActuatorCommand> staleCommand(std::uint64_t now_ns) noexcept;
+
+  // When staleCommand() will next produce a command if no sample arrives (CLOCK_MONOTONIC ns);
+  // nullopt when it will not. Never throws.
+  std::optional<std::uint64_t> staleDeadline() const noexcept;
+
+  // The highest iteration an input is held for; -1 when none. Never throws.
+  std::int32_t readyTrial() const noexcept;
+
+  // Once per trial that began without an IlcInput: its number (then nullopt until the next
+  // such trial). Never throws.
+  std::optional<std::int32_t> takeTrialWithoutInput() noexcept;
+
+  // Once per trial whose sample N arrived: what happened in it. Never throws.
+  std::optional<TrialSummary> takeFinishedTrial() noexcept;
+
+  bool experimentDone() const noexcept { return done_; }
+
+  Disposition lastDisposition() const noexcept { return last_; }
+  // Meaningful when lastDisposition() is kRejected.
+  const Rejection& lastRejection() const noexcept { return rejection_; }
+
+  // Messages for another plant, counted since construction.
+  std::uint64_t ignoredCount() const noexcept { return ignored_; }
+
+  std::int32_t currentTrial() const noexcept { return trial_; }
+  // The sample index the core expects next in the current trial.
+  std::uint32_t nextIndex() const noexcept { return next_; }
+  std::uint32_t trialSamples() const noexcept { return n_; }
+  const LqgController& lqg() const noexcept { return lqg_; }
+
+ private:
+  enum class Phase {
+    kIdle,      // reset for trial_, no sample yet
+    kRunning,   // samples 0 .. next_-1 seen, next_ <= N
+    kFinished,  // sample N seen
+    kStopped,   // STOP/ABORT/EXPERIMENT_DONE
+  };
+
+  void resetFor(std::int32_t trial) noexcept;
+  void begin() noexcept;
+  ilc::ActuatorCommand answer(const ilc::SensorSample& sample) noexcept;
+  void ignore() noexcept;
+  void reject(std::string field, std::string value, std::string why);
+
+  std::uint32_t plant_id_;
+  std::uint32_t n_;
+  double sample_time_;
+  double u_max_;
+  std::uint64_t stale_ns_;  // 0: no stale command
+  LqgController lqg_;
+  Eigen::VectorXd ref_;  // N + 1
+
+  std::map<std::int32_t, std::vector<double>> inputs_;  // iteration -> u (N values)
+  std::vector<double> active_u_;                        // the running trial's u (N values)
+
+  std::int32_t trial_ = -1;
+  Phase phase_ = Phase::kIdle;
+  std::uint32_t next_ = 0;
+  std::uint64_t last_rx_ns_ = 0;
+  bool stale_sent_ = false;
+  bool done_ = false;
+
+  TrialSummary summary_;
+  bool summary_ready_ = false;
+  bool without_input_notice_ = false;
+
+  Disposition last_ = Disposition::kUsed;
+  Rejection rejection_;
+  std::uint64_t ignored_ = 0;
+};
+
+}  // namespace flexarm::controller

@@ -1,0 +1,53 @@
+#pragma once
+// ControllerNode: the controller process's DDS side. Wires a ControllerCore to
+//   flexarm/sensor        Reader<SensorSample>    loop_reader,    Queue (every sample answered)
+//   flexarm/ilc_input     Reader<IlcInput>        trial_reader,   Queue
+//   flexarm/trial_control Reader<TrialControl>    control_reader, Queue
+//   flexarm/command       Writer<ActuatorCommand> loop_writer
+// and a StatusReporter(ROLE_CONTROLLER) whose ready_trial is the highest iteration an input
+// is held for. The loop wakes on the readers' shared Notifier, handles control and inputs
+// before samples (a RESET k is acted on before the samples of trial k it precedes), answers
+// every queued sample at once, and wakes by itself for the stale-data deadline.
+#include <memory>
+
+#include "controller/controller_core.hpp"
+#include "dds/notifier.hpp"
+#include "dds/participant.hpp"
+#include "dds/reader.hpp"
+#include "dds/writer.hpp"
+#include "node/service_options.hpp"
+#include "node/status_reporter.hpp"
+
+namespace flexarm::controller {
+
+class ControllerNode {
+ public:
+  // `cfg` is the experiment to serve (normally opts.config, possibly with overrides).
+  // Throws what ControllerCore, DdsParticipant, Reader and Writer throw.
+  ControllerNode(const node::ServiceOptions& opts, const ExperimentConfig& cfg);
+
+  ControllerNode(const ControllerNode&) = delete;
+  ControllerNode& operator=(const ControllerNode&) = delete;
+
+  // Serves until EXPERIMENT_DONE for its plant or node::stopRequested(); returns the exit
+  // code (0).
+  int run();
+
+ private:
+  void handleControl();
+  void handleIlcInputs();
+  void serveSensor(const ilc::SensorSample& sample);
+  void publish(const ilc::ActuatorCommand& command);
+  void afterSample();
+
+  ControllerCore core_;
+  dds::DdsParticipant participant_;
+  std::shared_ptr<dds::Notifier> notifier_;
+  dds::Writer<ilc::ActuatorCommand> command_;
+  node::StatusReporter reporter_;
+  dds::Reader<ilc::TrialControl> control_;
+  dds::Reader<ilc::IlcInput> ilc_input_;
+  dds::Reader<ilc::SensorSample> sensor_;  // last: its listener starts after the rest exists
+};
+
+}  // namespace flexarm::controller

@@ -1,0 +1,221 @@
+// Reader<T>: a typed DataReader on one topic whose listener only takes samples and hands them
+// to the application's loop.
+//
+// Two modes, chosen at construction:
+//   ReaderMode::Queue   every valid sample is kept, in arrival order, in an unbounded queue
+//                       (trial-level topics, control, status: nothing may be skipped);
+//   ReaderMode::Latest  only the newest valid sample is kept (loop topics: a late sample is
+//                       worth less than the next one).
+// Samples whose SampleInfo.valid_data is false (dispose/unregister notices) are dropped.
+// The listener neither logs nor computes; several readers can share one Notifier so that one
+// loop can wait for any of them (see notifier.hpp).
+#pragma once
+
+#include <chrono>
+#include <cstddef>
+#include <cstdint>
+#include <deque>
+#include <memory>
+#include <mutex>
+#include <optional>
+#include <string>
+#include <string_view>
+#include <utility>
+#include <vector>
+
+#include <fastdds/dds/subscriber/DataReader.hpp>
+#include <fastdds/dds/subscriber/SampleInfo.hpp>
+
+#include "dds/idl_types.hpp"
+#include "dds/notifier.hpp"
+#include "dds/participant.hpp"
+
+namespace flexarm::dds {
+
+enum class ReaderMode { Queue, Latest };
+
+namespace detail {
+
+// Receives the samples of one DataReader; called from Fast DDS's listener thread.
+class SampleSink {
+ public:
+  virtual void take_all(eprosima::fastdds::dds::DataReader& reader) noexcept = 0;
+
+ protected:
+  ~SampleSink() = default;
+};
+
+// The untyped part of Reader<T>: creation, matching, deletion.
+class ReaderEndpoint {
+ public:
+  // `sink` must outlive the endpoint. Throws std::runtime_error when `profile` is not a known
+  // data_reader profile (naming it and the profiles file to load) or when Fast DDS cannot
+  // create the DataReader; throws what DdsParticipant::topic throws.
+  ReaderEndpoint(DdsParticipant& participant, std::string_view topic_name,
+                 std::string_view type_name, std::string_view profile, SampleSink& sink);
+  ~ReaderEndpoint();
+  ReaderEndpoint(const ReaderEndpoint&) = delete;
+  ReaderEndpoint& operator=(const ReaderEndpoint&) = delete;
+
+  std::size_t matched() const noexcept;
+  std::uint64_t incompatible_qos() const noexcept;
+  bool wait_for_matched(std::size_t n, std::chrono::milliseconds timeout) const noexcept;
+  const std::string& topic_name() const noexcept;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace detail
+
+// RAII DataReader for the IDL type T. Non-copyable, non-movable (Fast DDS holds its
+// listener). All member functions are thread-safe. The participant's entities stay alive as
+// long as the reader does.
+template <class T>
+class Reader {
+ public:
+  using Type = T;
+
+  // Creates a DataReader on `topic_name` with the QoS of data_reader profile `profile`.
+  // `notifier`: shared with other readers to wait on all of them; null: a private one.
+  // Throws std::invalid_argument when `topic_name` is a system topic of another type, and
+  // std::runtime_error when the profile is unknown or Fast DDS returns null.
+  Reader(DdsParticipant& participant, std::string_view topic_name, std::string_view profile,
+         ReaderMode mode, std::shared_ptr<Notifier> notifier = nullptr)
+      : store_(mode, notifier ? std::move(notifier) : std::make_shared<Notifier>()),
+        endpoint_(participant, topic_name, IdlType<T>::kTypeName, profile, store_) {}
+
+  Reader(const Reader&) = delete;
+  Reader& operator=(const Reader&) = delete;
+
+  // The oldest queued sample (Queue) or the newest one (Latest), removed; nullopt when none.
+  // Throws only what T's move constructor throws (std::bad_alloc at most).
+  std::optional<T> try_pop() { return store_.pop(); }
+
+  // Every sample held, oldest first, removed (Latest: at most one). Throws std::bad_alloc.
+  std::vector<T> drain() { return store_.drain(); }
+
+  // Waits until a sample is available or the timeout passes; returns whether one is.
+  // Returns at once when one is already available. Never throws.
+  bool wait(std::chrono::milliseconds timeout) const noexcept {
+    const auto deadline = std::chrono::steady_clock::now() + timeout;
+    for (;;) {
+      const std::uint64_t seen = store_.notifier().generation();
+      if (store_.size() > 0) {
+        return true;
+      }
+      if (!store_.notifier().wait_until_change(seen, deadline)) {
+        return store_.size() > 0;
+      }
+    }
+  }
+
+  // Samples held now (Latest: 0 or 1). Never throws.
+  std::size_t available() const noexcept { return store_.size(); }
+
+  // Valid samples taken from DDS since construction, including any replaced in Latest mode.
+  std::uint64_t received() const noexcept { return store_.received(); }
+
+  // Remote writers currently matched. Never throws.
+  std::size_t matched() const noexcept { return endpoint_.matched(); }
+
+  // Writers that were discovered on the topic but refused for incompatible QoS. Never throws.
+  std::uint64_t incompatible_qos() const noexcept { return endpoint_.incompatible_qos(); }
+
+  // Waits until at least `n` writers are matched; returns whether they are. Never throws.
+  bool wait_for_matched(std::size_t n, std::chrono::milliseconds timeout) const noexcept {
+    return endpoint_.wait_for_matched(n, timeout);
+  }
+
+  ReaderMode mode() const noexcept { return store_.mode(); }
+  Notifier& notifier() const noexcept { return store_.notifier(); }
+  const std::string& topic_name() const noexcept { return endpoint_.topic_name(); }
+
+ private:
+  class Store final : public detail::SampleSink {
+   public:
+    Store(ReaderMode mode, std::shared_ptr<Notifier> notifier)
+        : mode_(mode), notifier_(std::move(notifier)) {}
+
+    // Listener thread: take everything, keep valid samples, wake the loop.
+    void take_all(eprosima::fastdds::dds::DataReader& reader) noexcept override {
+      eprosima::fastdds::dds::SampleInfo info;
+      T sample;
+      bool any = false;
+      while (reader.take_next_sample(&sample, &info) ==
+             eprosima::fastrtps::types::ReturnCode_t::RETCODE_OK) {
+        if (!info.valid_data) {
+          continue;
+        }
+        std::lock_guard<std::mutex> lock(mutex_);
+        if (mode_ == ReaderMode::Queue) {
+          queue_.push_back(std::move(sample));
+        } else {
+          latest_ = std::move(sample);
+        }
+        ++received_;
+        any = true;
+      }
+      if (any) {
+        notifier_->notify();
+      }
+    }
+
+    std::optional<T> pop() {
+      std::lock_guard<std::mutex> lock(mutex_);
+      std::optional<T> out;
+      if (mode_ == ReaderMode::Latest) {
+        out.swap(latest_);
+      } else if (!queue_.empty()) {
+        out.emplace(std::move(queue_.front()));
+        queue_.pop_front();
+      }
+      return out;
+    }
+
+    std::vector<T> drain() {
+      std::vector<T> out;
+      std::lock_guard<std::mutex> lock(mutex_);
+      if (mode_ == ReaderMode::Latest) {
+        if (latest_) {
+          out.push_back(std::move(*latest_));
+          latest_.reset();
+        }
+      } else {
+        out.reserve(queue_.size());
+        for (T& sample : queue_) {
+          out.push_back(std::move(sample));
+        }
+        queue_.clear();
+      }
+      return out;
+    }
+
+    std::size_t size() const noexcept {
+      std::lock_guard<std::mutex> lock(mutex_);
+      return mode_ == ReaderMode::Latest ? (latest_ ? 1 : 0) : queue_.size();
+    }
+
+    std::uint64_t received() const noexcept {
+      std::lock_guard<std::mutex> lock(mutex_);
+      return received_;
+    }
+
+    ReaderMode mode() const noexcept { return mode_; }
+    Notifier& notifier() const noexcept { return *notifier_; }
+
+   private:
+    const ReaderMode mode_;
+    const std::shared_ptr<Notifier> notifier_;
+    mutable std::mutex mutex_;
+    std::deque<T> queue_;
+    std::optional<T> latest_;
+    std::uint64_t received_ = 0;
+  };
+
+  Store store_;                      // declared first: outlives the endpoint's listener
+  detail::ReaderEndpoint endpoint_;  // deleted first, so no callback reaches a dead store
+};
+
+}  // namespace flexarm::dds

@@ -1,0 +1,115 @@
+#pragma once
+// LearnerCore: the ILC update of protocol step 7, per plant, without DDS.
+//
+// Per served plant it holds the current iteration k, the input U_k (N values u_k(0..N-1)) and
+// the records of trial k received so far. When it holds both PlantTrial k and EstimateTrial k
+// (in either order) it checks them and computes
+//   E_k     = [r(1) .. r(N)] - theta_a_hat[1 .. N]
+//   U_{k+1} = Q (U_k + L E_k)                        (LiftedIlc::update)
+// and returns IlcInput{plant, k+1, T, U_{k+1}} to publish. A record that fails a check is
+// refused (nothing to publish, both held records of trial k are dropped, the iteration stays
+// k: the supervisor repeats trial k and the controller keeps U_k).
+#include <chrono>
+#include <cstdint>
+#include <map>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <Eigen/Dense>
+
+#include "config/experiment_config.hpp"
+#include "flexarm_idl/flexarm.h"
+#include "ilc/lifted_ilc.hpp"
+
+namespace flexarm::learner {
+
+// What became of one received record.
+enum class Disposition {
+  kHeld,        // valid for the current iteration; waiting for the other record of the trial
+  kUpdated,     // both records were there and valid: `input` holds U_{k+1}
+  kOtherPlant,  // for a plant this learner does not serve (not an error: plants share domains)
+  kIgnored,     // trial number is not the current iteration (stale, duplicate or future)
+  kRefused,     // a check failed; the trial must be repeated
+};
+
+const char* toString(Disposition d) noexcept;
+
+// "3, 17, 18" for a log line; after `max_listed` indices: ", ... (n more)".
+std::string formatIndices(const std::vector<std::uint32_t>& indices, std::size_t max_listed = 20);
+
+struct Outcome {
+  Disposition disposition = Disposition::kHeld;
+  std::optional<ilc::IlcInput> input;  // set only for kUpdated: publish it
+  // kIgnored / kRefused: what failed, in StatusReporter::reject's terms.
+  std::string field;  // e.g. "trial", "outcome", "theta_a_hat.size", "theta_a_hat[17]"
+  std::string value;  // the offending value, printed
+  std::string why;    // e.g. "not finite", "expected N + 1 = 376"
+  // Indices the estimator never received live (EstimateTrial.missing of the pair used or
+  // refused); for the log only: the estimate itself is recomputed over the whole record.
+  std::vector<std::uint32_t> missing;
+  // kUpdated: steady_clock time from the arrival of the second record of the pair to U_{k+1}
+  // being ready (checks, error, update, range check, message built).
+  std::chrono::nanoseconds update_time{0};
+
+  // "field = value: why", or "" when there is nothing to report.
+  std::string reason() const;
+};
+
+class LearnerCore {
+ public:
+  // Designs the ILC on the nominal closed loop (designExperiment(cfg).ilc, ref_out = r(1..N)).
+  // Throws what designExperiment throws (std::invalid_argument, std::runtime_error).
+  explicit LearnerCore(const ExperimentConfig& cfg);
+
+  // Starts serving `plant` at iteration 0 with U_0 = 0, dropping any state it had, and returns
+  // IlcInput{plant, 0, T, N zeros} to publish. Never throws except std::bad_alloc.
+  ilc::IlcInput initialInput(std::uint32_t plant);
+
+  // A record of trial k for a served plant. `received`: when it arrived (the update time is
+  // measured from the arrival of the second record of a pair). Never throws except
+  // std::bad_alloc.
+  Outcome onPlantTrial(const ilc::PlantTrial& trial,
+                       std::chrono::steady_clock::time_point received =
+                           std::chrono::steady_clock::now());
+  Outcome onEstimateTrial(const ilc::EstimateTrial& estimate,
+                          std::chrono::steady_clock::time_point received =
+                              std::chrono::steady_clock::now());
+
+  bool serves(std::uint32_t plant) const noexcept { return plants_.count(plant) != 0; }
+  // The iteration whose records the learner waits for (= that of the newest input it
+  // returned), or -1 when `plant` is not served. Never throws.
+  std::int32_t iteration(std::uint32_t plant) const noexcept;
+  // U_k of `plant` (N values); empty when not served.
+  Eigen::VectorXd input(std::uint32_t plant) const;
+
+  int samples() const noexcept { return N_; }
+  double sampleTime() const noexcept { return T_; }
+  double inputLimit() const noexcept { return u_max_; }
+  const LiftedIlc& ilc() const noexcept { return *ilc_; }
+  const Eigen::VectorXd& refOut() const noexcept { return ref_out_; }
+
+ private:
+  struct PlantState {
+    std::int32_t iteration = 0;
+    Eigen::VectorXd U;
+    std::optional<ilc::PlantTrial> plant_trial;
+    std::optional<ilc::EstimateTrial> estimate_trial;
+  };
+
+  // Trial number check shared by both records; fills `out` and returns null when ignored.
+  PlantState* stateFor(std::uint32_t plant, std::int32_t trial, Outcome& out);
+  // Both records held: check them, update, or refuse.
+  Outcome tryUpdate(std::uint32_t plant, PlantState& s,
+                    std::chrono::steady_clock::time_point received);
+
+  int N_ = 0;
+  double T_ = 0.0;
+  double u_max_ = 0.0;
+  std::shared_ptr<const LiftedIlc> ilc_;
+  Eigen::VectorXd ref_out_;  // r(1) .. r(N)
+  std::map<std::uint32_t, PlantState> plants_;
+};
+
+}  // namespace flexarm::learner

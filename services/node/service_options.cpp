@@ -1,0 +1,92 @@
+#include "node/service_options.hpp"
+
+#include <spdlog/sinks/stdout_color_sinks.h>
+#include <spdlog/spdlog.h>
+
+#include <csignal>
+#include <cstdlib>
+#include <exception>
+
+namespace flexarm::node {
+namespace {
+
+std::atomic<bool> g_stop{false};
+
+extern "C" void onSignal(int) { g_stop.store(true); }
+
+std::string envOr(const char* name, const std::string& fallback) {
+  const char* v = std::getenv(name);
+  return (v && *v) ? std::string(v) : fallback;
+}
+
+}  // namespace
+
+bool stopRequested() noexcept { return g_stop.load(std::memory_order_relaxed); }
+void requestStop() noexcept { g_stop.store(true); }
+
+dds::DdsOptions ServiceOptions::ddsOptions() const {
+  dds::DdsOptions o;
+  o.domain_id = domain_id;
+  o.profile_file = profile_file;
+  o.participant_profile = participant_profile;
+  o.name = "flexarm-" + service + "-" + std::to_string(plant_id);
+  return o;
+}
+
+void addCommonOptions(CLI::App& app, ServiceOptions& opts) {
+  opts.config_path = FLEXARM_SOURCE_DIR "/deploy/config/paper.yaml";
+  opts.domain_id = std::atoi(envOr("FLEXARM_DOMAIN", "0").c_str());
+  opts.profile_file = envOr("FASTRTPS_DEFAULT_PROFILES_FILE",
+                            FLEXARM_SOURCE_DIR "/deploy/profiles/flexarm.xml");
+  opts.participant_profile = envOr("FLEXARM_PARTICIPANT_PROFILE", "flexarm_participant");
+  app.add_option("--config", opts.config_path, "experiment YAML")->capture_default_str();
+  app.add_option("--domain", opts.domain_id, "DDS domain id")
+      ->check(CLI::Range(0, 232))
+      ->capture_default_str();
+  app.add_option("--profile", opts.profile_file, "Fast DDS XML profiles file")
+      ->capture_default_str();
+  app.add_option("--participant-profile", opts.participant_profile,
+                 "participant profile in the XML file")
+      ->capture_default_str();
+  app.add_option("--plant-id", opts.plant_id, "which plant this process serves")
+      ->capture_default_str();
+  app.add_option("--log-level", opts.log_level, "trace, debug, info, warn, error")
+      ->check(CLI::IsMember({"trace", "debug", "info", "warn", "error"}))
+      ->capture_default_str();
+}
+
+int runService(int argc, char** argv, const std::string& service,
+               const std::function<void(CLI::App&)>& extra,
+               const std::function<int(const ServiceOptions&)>& body) {
+  ServiceOptions opts;
+  opts.service = service;
+  CLI::App app{"flexarm-" + service};
+  addCommonOptions(app, opts);
+  if (extra) extra(app);
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    const int rc = app.exit(e);
+    return rc == 0 ? 0 : 2;
+  }
+  auto logger = spdlog::stderr_color_mt(service);
+  spdlog::set_default_logger(logger);
+  spdlog::set_pattern("%H:%M:%S.%e %n[%P] %^%l%$ %v");
+  spdlog::set_level(spdlog::level::from_str(opts.log_level));
+  try {
+    opts.config = loadExperimentConfig(opts.config_path);
+  } catch (const ConfigError& e) {
+    spdlog::error("{}", e.what());
+    return 2;
+  }
+  std::signal(SIGINT, onSignal);
+  std::signal(SIGTERM, onSignal);
+  try {
+    return body(opts);
+  } catch (const std::exception& e) {
+    spdlog::critical("{} failed: {}", service, e.what());
+    return 1;
+  }
+}
+
+}  // namespace flexarm::node

@@ -1,0 +1,51 @@
+#pragma once
+// What every service process is told on its command line, and the one way to start it.
+//
+//   flexarm-<name> --config FILE [--domain ID] [--profile XML] [--participant-profile NAME]
+//                  [--plant-id ID] [--log-level LEVEL]
+//
+// Defaults: --config deploy/config/paper.yaml of the source tree; --domain from FLEXARM_DOMAIN
+// (else 0); --profile from FASTRTPS_DEFAULT_PROFILES_FILE (else deploy/profiles/flexarm.xml);
+// --participant-profile from FLEXARM_PARTICIPANT_PROFILE (else flexarm_participant).
+#include <CLI/CLI.hpp>
+#include <atomic>
+#include <cstdint>
+#include <functional>
+#include <string>
+
+#include "config/experiment_config.hpp"
+#include "dds/participant.hpp"
+
+namespace flexarm::node {
+
+struct ServiceOptions {
+  std::string service;  ///< e.g. "plant"
+  std::string config_path;
+  int domain_id = 0;
+  std::string profile_file;
+  std::string participant_profile = "flexarm_participant";
+  std::uint32_t plant_id = 0;
+  std::string log_level = "info";
+  ExperimentConfig config;  ///< loaded from config_path
+
+  dds::DdsOptions ddsOptions() const;
+};
+
+/// Set by SIGINT/SIGTERM (installed by runService). Loops poll it.
+bool stopRequested() noexcept;
+/// Asks the loops to stop (as a signal would).
+void requestStop() noexcept;
+
+/// Adds the common options to `app` (service-specific ones may be added before parsing).
+void addCommonOptions(CLI::App& app, ServiceOptions& opts);
+
+/// The body of every service's main():
+///   parse options (CLI errors: exit 2), load the config (ConfigError: message, exit 2),
+///   set up logging, route SIGINT/SIGTERM to stop, run `body` (returns the exit code),
+///   catch any exception once (logged, exit 1).
+/// `extra` may add service-specific options to the CLI app before parsing.
+int runService(int argc, char** argv, const std::string& service,
+               const std::function<void(CLI::App&)>& extra,
+               const std::function<int(const ServiceOptions&)>& body);
+
+}  // namespace flexarm::node

@@ -1,0 +1,345 @@
+#include "plant/plant_core.hpp"
+
+#include <cmath>
+#include <exception>
+#include <sstream>
+#include <stdexcept>
+#include <utility>
+
+namespace flexarm::plant {
+namespace {
+
+constexpr const char* kControlTopic = "flexarm/trial_control";
+constexpr const char* kCommandTopic = "flexarm/command";
+constexpr std::size_t kMaxReason = 255;
+
+const char* phaseName(ilc::TrialPhase phase) {
+  switch (phase) {
+    case ilc::PHASE_IDLE:
+      return "IDLE";
+    case ilc::PHASE_RESETTING:
+      return "RESETTING";
+    case ilc::PHASE_READY:
+      return "READY";
+    case ilc::PHASE_RUNNING:
+      return "RUNNING";
+    case ilc::PHASE_COMPLETED:
+      return "COMPLETED";
+    case ilc::PHASE_ABORTED:
+      return "ABORTED";
+  }
+  return "?";
+}
+
+std::string number(double v) {
+  std::ostringstream out;
+  out.precision(17);
+  out << v;
+  return out.str();
+}
+
+std::string seconds(double s) {
+  std::ostringstream out;
+  out << s << " s";
+  return out.str();
+}
+
+}  // namespace
+
+const char* clockModeName(ClockMode mode) noexcept {
+  return mode == ClockMode::Lockstep ? "lockstep" : "realtime";
+}
+
+PlantCore::PlantCore(const PlantCoreSettings& settings, PlantDriver& driver)
+    : settings_(settings), driver_(driver) {
+  if (settings_.samples <= 0 ||
+      static_cast<std::uint64_t>(settings_.samples) + 1 > ilc::kMaxTrialSamples) {
+    std::ostringstream msg;
+    msg << "PlantCore: samples must be in 1 .. " << ilc::kMaxTrialSamples - 1 << ", got "
+        << settings_.samples;
+    throw std::invalid_argument(msg.str());
+  }
+}
+
+ilc::TrialState PlantCore::state(ilc::TrialPhase phase, std::uint32_t index) const {
+  ilc::TrialState s;
+  s.plant_id(settings_.plant_id);
+  s.trial(trial_);
+  s.phase(phase);
+  s.index(index);
+  return s;
+}
+
+Rejection PlantCore::reject(const std::string& topic, const std::string& field,
+                            const std::string& value, const std::string& why) const {
+  return Rejection{topic, field, value, why};
+}
+
+ControlResult PlantCore::onControl(const ilc::TrialControl& c, std::uint64_t now_ns) {
+  ControlResult result;
+  using Kind = ControlResult::Kind;
+  if (c.plant_id() != settings_.plant_id) {
+    result.kind = Kind::kOtherPlant;
+    return result;
+  }
+  const std::int32_t k = c.trial();
+  const bool trial_command = c.command() == ilc::TRIAL_RESET || c.command() == ilc::TRIAL_START;
+  if (trial_command) {
+    if (k < 0) {
+      result.kind = Kind::kRejected;
+      result.rejection = reject(kControlTopic, "trial", std::to_string(k), "must be >= 0");
+      return result;
+    }
+    if (c.samples() != static_cast<std::uint32_t>(settings_.samples)) {
+      result.kind = Kind::kRejected;
+      result.rejection = reject(kControlTopic, "samples", std::to_string(c.samples()),
+                                "the plant runs N = " + std::to_string(settings_.samples));
+      return result;
+    }
+  }
+
+  switch (c.command()) {
+    case ilc::TRIAL_RESET: {
+      if (running())
+        result.out = endTrial(ilc::TRIAL_ABORTED,
+                              "reset to trial " + std::to_string(k) + " while running", now_ns);
+      held_.reset();
+      awaiting_ = false;
+      index_ = 0;
+      trial_ = k;
+      try {
+        driver_.reset(k);
+      } catch (const std::exception& e) {
+        phase_ = ilc::PHASE_IDLE;
+        result.kind = Kind::kRejected;
+        result.rejection = reject(kControlTopic, "command", "TRIAL_RESET",
+                                  std::string("reset failed: ") + e.what());
+        result.out.states.push_back(state(ilc::PHASE_IDLE, 0));
+        return result;
+      }
+      phase_ = ilc::PHASE_READY;
+      result.kind = Kind::kReset;
+      result.out.states.push_back(state(ilc::PHASE_READY, 0));
+      return result;
+    }
+    case ilc::TRIAL_START: {
+      if (running() && trial_ == k) {
+        result.kind = Kind::kIgnored;
+        return result;
+      }
+      if (phase_ != ilc::PHASE_READY || trial_ != k) {
+        result.kind = Kind::kRejected;
+        std::string why = "the plant is not reset for this trial (";
+        why += phaseName(phase_);
+        if (trial_ >= 0) why += " trial " + std::to_string(trial_);
+        why += ")";
+        result.rejection = reject(kControlTopic, "trial", std::to_string(k), why);
+        return result;
+      }
+      phase_ = ilc::PHASE_RUNNING;
+      index_ = 0;
+      awaiting_ = false;
+      missed_ = 0;
+      previous_u_ = 0.0;
+      held_.reset();
+      record_ = ilc::PlantTrial{};
+      record_.plant_id(settings_.plant_id);
+      record_.trial(k);
+      record_.start_ns(now_ns);
+      const auto n = static_cast<std::size_t>(settings_.samples);
+      record_.theta_m().reserve(n + 1);
+      record_.arm_acc().reserve(n + 1);
+      record_.theta_a_encoder().reserve(n + 1);
+      record_.u().reserve(n);
+      result.kind = Kind::kStarted;
+      result.out.states.push_back(state(ilc::PHASE_RUNNING, 0));
+      return result;
+    }
+    case ilc::TRIAL_STOP:
+    case ilc::TRIAL_ABORT: {
+      if (!running() || trial_ != k) {
+        result.kind = Kind::kIgnored;
+        return result;
+      }
+      result.kind = Kind::kEnded;
+      result.out = endTrial(ilc::TRIAL_ABORTED,
+                            c.command() == ilc::TRIAL_STOP ? "stopped by the supervisor"
+                                                           : "aborted by the supervisor",
+                            now_ns);
+      return result;
+    }
+    case ilc::EXPERIMENT_DONE: {
+      if (running())
+        result.out =
+            endTrial(ilc::TRIAL_ABORTED, "experiment done while the trial was running", now_ns);
+      done_ = true;
+      driver_.stop();
+      result.kind = Kind::kExperimentDone;
+      return result;
+    }
+  }
+  result.kind = Kind::kRejected;
+  result.rejection =
+      reject(kControlTopic, "command", std::to_string(static_cast<std::uint32_t>(c.command())),
+             "unknown command");
+  return result;
+}
+
+SampleResult PlantCore::nextSample(std::uint64_t now_ns) {
+  SampleResult result;
+  if (!wantsSample()) return result;
+  PlantReading r;
+  try {
+    r = driver_.read();
+  } catch (const std::exception& e) {
+    result.out =
+        endTrial(ilc::TRIAL_ABORTED,
+                 "sensor read failed at t = " + std::to_string(index_) + ": " + e.what(), now_ns);
+    return result;
+  }
+  const std::pair<const char*, double> values[] = {
+      {"theta_m", r.theta_m}, {"arm_acc", r.arm_acc}, {"theta_a_encoder", r.theta_a_encoder}};
+  for (const auto& [name, value] : values) {
+    if (!std::isfinite(value)) {
+      result.out = endTrial(ilc::TRIAL_ABORTED,
+                            std::string("sensor ") + name + " = " + number(value) +
+                                " at t = " + std::to_string(index_),
+                            now_ns);
+      return result;
+    }
+  }
+  record_.theta_m().push_back(r.theta_m);
+  record_.arm_acc().push_back(r.arm_acc);
+  record_.theta_a_encoder().push_back(r.theta_a_encoder);
+
+  ilc::SensorSample s;
+  s.plant_id(settings_.plant_id);
+  s.trial(trial_);
+  s.index(index_);
+  s.stamp_ns(now_ns);
+  s.theta_m(r.theta_m);
+  s.arm_acc(r.arm_acc);
+  s.theta_a_encoder(r.theta_a_encoder);
+  result.sample = s;
+
+  if (index_ == static_cast<std::uint32_t>(settings_.samples))
+    result.out = endTrial(ilc::TRIAL_COMPLETED, "", now_ns);
+  else
+    awaiting_ = true;
+  return result;
+}
+
+std::optional<Publications> PlantCore::write(double u, std::uint64_t now_ns) {
+  double applied = 0.0;
+  try {
+    applied = driver_.write(u);
+  } catch (const std::exception& e) {
+    return endTrial(ilc::TRIAL_ABORTED,
+                    "actuator write failed at t = " + std::to_string(index_) + ": " + e.what(),
+                    now_ns);
+  }
+  record_.u().push_back(applied);
+  previous_u_ = u;
+  held_.reset();
+  awaiting_ = false;
+  ++index_;
+  return std::nullopt;
+}
+
+CommandResult PlantCore::onCommand(const ilc::ActuatorCommand& c, std::uint64_t now_ns) {
+  CommandResult result;
+  using Kind = CommandResult::Kind;
+  if (c.plant_id() != settings_.plant_id) {
+    result.kind = Kind::kOtherPlant;
+    return result;
+  }
+  result.kind = Kind::kRejected;
+  if (!running()) {
+    std::string why = "no trial is running";
+    if (trial_ >= 0)
+      why += std::string(" (trial ") + std::to_string(trial_) + " " + phaseName(phase_) + ")";
+    result.rejection = reject(kCommandTopic, "trial", std::to_string(c.trial()), why);
+    return result;
+  }
+  if (c.trial() != trial_) {
+    result.rejection = reject(kCommandTopic, "trial", std::to_string(c.trial()),
+                              "trial " + std::to_string(trial_) + " is running");
+    return result;
+  }
+  if (!awaiting_ || c.index() != index_) {
+    std::string why;
+    if (c.index() < index_)
+      why = "late: the plant is at sample " + std::to_string(index_);
+    else if (awaiting_)
+      why = "the plant waits for index " + std::to_string(index_);
+    else
+      why = "ahead: sample " + std::to_string(index_) + " is not taken yet";
+    result.rejection = reject(kCommandTopic, "index", std::to_string(c.index()), why);
+    return result;
+  }
+  if (!std::isfinite(c.u())) {
+    result.rejection = reject(kCommandTopic, "u", number(c.u()), "not finite");
+    return result;
+  }
+  if (settings_.clock == ClockMode::Realtime) {
+    if (held_) {
+      result.rejection = reject(kCommandTopic, "index", std::to_string(c.index()),
+                                "a command for this index was already accepted");
+      return result;
+    }
+    held_ = c.u();
+    result.kind = Kind::kAccepted;
+    return result;
+  }
+  result.kind = Kind::kAccepted;
+  if (auto ended = write(c.u(), now_ns)) result.out = std::move(*ended);
+  return result;
+}
+
+ApplyResult PlantCore::applyPoint(std::uint64_t now_ns) {
+  ApplyResult result;
+  if (!awaitingCommand()) return result;
+  result.missed = !held_;
+  const double u = held_ ? *held_ : previous_u_;
+  if (result.missed) ++missed_;
+  if (auto ended = write(u, now_ns)) {
+    result.out = std::move(*ended);
+    return result;
+  }
+  result.applied = record_.u().back();
+  return result;
+}
+
+Publications PlantCore::commandTimeout(std::uint64_t now_ns, double timeout_s) {
+  if (!awaitingCommand()) return {};
+  return endTrial(ilc::TRIAL_ABORTED,
+                  "no command for t = " + std::to_string(index_) + " within " + seconds(timeout_s),
+                  now_ns);
+}
+
+Publications PlantCore::abort(const std::string& reason, std::uint64_t now_ns) {
+  if (!running()) return {};
+  return endTrial(ilc::TRIAL_ABORTED, reason, now_ns);
+}
+
+Publications PlantCore::endTrial(ilc::TrialOutcome outcome, const std::string& reason,
+                                 std::uint64_t now_ns) {
+  const bool completed = outcome == ilc::TRIAL_COMPLETED;
+  record_.outcome(outcome);
+  record_.end_ns(now_ns);
+  record_.missed_commands(missed_);
+  record_.reason(reason.size() > kMaxReason ? reason.substr(0, kMaxReason) : reason);
+  phase_ = completed ? ilc::PHASE_COMPLETED : ilc::PHASE_ABORTED;
+  awaiting_ = false;
+  held_.reset();
+  driver_.stop();
+
+  Publications out;
+  out.trial = std::move(record_);
+  record_ = ilc::PlantTrial{};
+  out.states.push_back(
+      state(phase_, completed ? static_cast<std::uint32_t>(settings_.samples) : index_));
+  return out;
+}
+
+}  // namespace flexarm::plant

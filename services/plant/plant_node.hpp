@@ -1,0 +1,97 @@
+#pragma once
+// PlantNode: the plant process's DDS side. Wires a PlantCore (and its PlantDriver) to
+//   flexarm/trial_control Reader<TrialControl>  control_reader, Queue
+//   flexarm/command       Reader<ActuatorCommand> loop_reader, Queue
+//   flexarm/sensor        Writer<SensorSample>  loop_writer
+//   flexarm/plant_trial   Writer<PlantTrial>    trial_writer
+//   flexarm/trial_state   Writer<TrialState>    the writer profile of the topic table
+//                                               (services/dds/topics.cpp)
+// and a StatusReporter(ROLE_PLANT) whose ready_trial is the trial it was last reset for.
+// Both readers share one Notifier: the loop sleeps on it and wakes for a command or a control
+// message, never by polling. Sensor samples are published only while a trial runs.
+//
+// Clocks (see plant_driver.hpp for the contract with the driver):
+//   lockstep  sample t+1 is taken as soon as the command for t is accepted; waiting for a
+//             command costs one Notifier wait. No command within --command-timeout: abort.
+//   realtime  samples at absolute deadlines t0 + t T (clock_nanosleep TIMER_ABSTIME on
+//             CLOCK_MONOTONIC), the command applied at t0 + t T + budget T; a command not
+//             accepted by then is a miss and the previous command is held.
+#include <CLI/CLI.hpp>
+#include <cstdint>
+#include <memory>
+
+#include "dds/notifier.hpp"
+#include "dds/participant.hpp"
+#include "dds/reader.hpp"
+#include "dds/writer.hpp"
+#include "node/service_options.hpp"
+#include "node/status_reporter.hpp"
+#include "plant/plant_core.hpp"
+#include "plant/plant_driver.hpp"
+
+namespace flexarm::plant {
+
+struct PlantOptions {
+  ClockMode clock = ClockMode::Lockstep;
+  double command_timeout = 2.0;  ///< lockstep: [s] to wait for each command
+  double budget = 0.5;           ///< realtime: apply point as a fraction of T, in (0, 1)
+
+  /// Throws std::invalid_argument naming the option: command_timeout finite and > 0,
+  /// budget in (0, 1).
+  void validate() const;
+};
+
+/// --clock lockstep|realtime, --command-timeout SECONDS, --budget FRACTION.
+void addPlantOptions(CLI::App& app, PlantOptions& options);
+
+class PlantNode {
+ public:
+  /// Serves `service.plant_id` with `driver` and the experiment of service.config.
+  /// Throws std::invalid_argument for invalid options or a lockstep clock with a driver that
+  /// does not advance on write(); throws what DdsParticipant, Reader and Writer throw.
+  PlantNode(const node::ServiceOptions& service, const PlantOptions& options,
+            std::unique_ptr<PlantDriver> driver);
+  ~PlantNode();
+
+  PlantNode(const PlantNode&) = delete;
+  PlantNode& operator=(const PlantNode&) = delete;
+
+  /// Serves trial after trial until EXPERIMENT_DONE for its plant or node::stopRequested();
+  /// returns the exit code (0).
+  int run();
+
+ private:
+  void serveControl();
+  void serveCommands();
+  void handleControl(const ilc::TrialControl& control);
+  void handleCommand(const ilc::ActuatorCommand& command);
+  void publish(const Publications& out);
+  void publishSample(const SampleResult& result);
+  void runTrial();
+  void runLockstep();
+  void runRealtime();
+  void waitForLoopPeers();
+  bool abortOnStop();
+
+  PlantOptions options_;
+  std::uint32_t plant_id_;
+  double sample_time_;
+  std::unique_ptr<PlantDriver> driver_;
+  PlantCore core_;
+  dds::DdsParticipant participant_;
+  std::shared_ptr<dds::Notifier> notifier_;
+  dds::Writer<ilc::SensorSample> sensor_;
+  dds::Writer<ilc::PlantTrial> plant_trial_;
+  dds::Writer<ilc::TrialState> trial_state_;
+  node::StatusReporter reporter_;
+  dds::Reader<ilc::TrialControl> control_;
+  dds::Reader<ilc::ActuatorCommand> command_;  // last: its listener starts after the rest
+  std::uint64_t other_plant_ = 0;              ///< messages for other plants, ignored
+  std::uint64_t overruns_ = 0;  ///< realtime: periods that started after their deadline
+};
+
+/// The plant service's body: a SimulatedPlantDriver over service.config.simulator at
+/// service.config.sample_time, served by a PlantNode.
+int runPlant(const node::ServiceOptions& service, const PlantOptions& options);
+
+}  // namespace flexarm::plant

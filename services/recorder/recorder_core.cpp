@@ -1,0 +1,376 @@
+#include "recorder/recorder_core.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <sstream>
+#include <utility>
+
+#include "ilc/trial_metrics.hpp"
+#include "reference/s_curve.hpp"
+
+namespace flexarm::recorder {
+namespace {
+
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+
+const char* commandName(ilc::TrialCommandKind c) {
+  switch (c) {
+    case ilc::TRIAL_START: return "start";
+    case ilc::TRIAL_STOP: return "stop";
+    case ilc::TRIAL_ABORT: return "abort";
+    case ilc::TRIAL_RESET: return "reset";
+    case ilc::EXPERIMENT_DONE: return "experiment_done";
+  }
+  return "unknown";
+}
+
+const char* phaseName(ilc::TrialPhase p) {
+  switch (p) {
+    case ilc::PHASE_IDLE: return "idle";
+    case ilc::PHASE_RESETTING: return "resetting";
+    case ilc::PHASE_READY: return "ready";
+    case ilc::PHASE_RUNNING: return "running";
+    case ilc::PHASE_COMPLETED: return "completed";
+    case ilc::PHASE_ABORTED: return "aborted";
+  }
+  return "unknown";
+}
+
+const char* roleName(ilc::ServiceRole r) {
+  switch (r) {
+    case ilc::ROLE_PLANT: return "plant";
+    case ilc::ROLE_ESTIMATOR: return "estimator";
+    case ilc::ROLE_CONTROLLER: return "controller";
+    case ilc::ROLE_LEARNER: return "learner";
+    case ilc::ROLE_RECORDER: return "recorder";
+    case ilc::ROLE_SUPERVISOR: return "supervisor";
+  }
+  return "unknown";
+}
+
+// max_error_encoder / trial 0's; NaN while trial 0's is unknown or not a positive number.
+double ratioTo(double max_error, double trial0) {
+  if (!std::isfinite(trial0) || trial0 <= 0.0) return kNaN;
+  return max_error / trial0;
+}
+
+bool sameValue(double a, double b) { return a == b || (std::isnan(a) && std::isnan(b)); }
+
+std::string joined(const std::vector<std::uint32_t>& v) {
+  std::string out;
+  for (std::size_t i = 0; i < v.size(); ++i) {
+    if (i > 0) out += ",";
+    out += std::to_string(v[i]);
+  }
+  return out;
+}
+
+// The error measures of one series against r(0..N); NaN when y is not N + 1 finite values.
+TrialErrors seriesErrors(const Eigen::VectorXd& reference, const std::vector<double>& y) {
+  const Eigen::Map<const Eigen::VectorXd> v(y.data(), static_cast<Eigen::Index>(y.size()));
+  return trialErrors(reference, v);
+}
+
+}  // namespace
+
+RecorderCore::RecorderCore(recorder_db::RunDatabase& db, const ExperimentConfig& cfg,
+                           std::set<std::uint32_t> plants)
+    : db_(db),
+      N_(cfg.trialSamples()),
+      T_(cfg.sample_time),
+      reference_(sampleSCurve(cfg.reference, cfg.sample_time).angle) {
+  for (std::uint32_t p : plants) plants_[p];
+}
+
+void RecorderCore::writeMeta(const RunMeta& meta) {
+  db_.set_meta("config_path", meta.config_path);
+  db_.set_meta("config", meta.config_text);
+  db_.set_meta("seed", std::to_string(meta.seed));
+  db_.set_meta("started_at", meta.started_at);
+  db_.set_meta("domain", std::to_string(meta.domain));
+  db_.set_meta("samples", std::to_string(N_));
+  std::ostringstream T;
+  T.precision(17);
+  T << T_;
+  db_.set_meta("sample_time", T.str());
+  std::string ids;
+  for (const auto& [plant, state] : plants_) {
+    (void)state;
+    ids += (ids.empty() ? "" : ",") + std::to_string(plant);
+  }
+  db_.set_meta("plant_ids", ids);
+}
+
+Received RecorderCore::reject(std::string field, std::string value, std::string why) {
+  ++counts_.rejected;
+  Received r;
+  r.verdict = Verdict::kRejected;
+  r.field = std::move(field);
+  r.value = std::move(value);
+  r.why = std::move(why);
+  return r;
+}
+
+RecorderCore::PlantState* RecorderCore::accept(std::uint32_t plant, std::int32_t trial,
+                                               Received& r) {
+  const auto it = plants_.find(plant);
+  if (it == plants_.end()) {
+    ++counts_.other_plant;
+    r.verdict = Verdict::kOtherPlant;
+    r.field = "plant_id";
+    r.value = std::to_string(plant);
+    r.why = "not served";
+    return nullptr;
+  }
+  if (trial < 0) {
+    r = reject("trial", std::to_string(trial), "must be >= 0");
+    return nullptr;
+  }
+  return &it->second;
+}
+
+Received RecorderCore::stored(PlantState& s, std::int32_t trial) {
+  ++counts_.stored;
+  s.with_data.insert(trial);
+  return Received{};
+}
+
+Received RecorderCore::onSensor(const ilc::SensorSample& m) {
+  Received r;
+  PlantState* s = accept(m.plant_id(), m.trial(), r);
+  if (s == nullptr) return r;
+  if (m.index() > static_cast<std::uint32_t>(N_)) {
+    return reject("index", std::to_string(m.index()), "outside 0 .. N = " + std::to_string(N_));
+  }
+  db_.insert(recorder_db::SensorRow{m.plant_id(), m.trial(), m.index(), m.stamp_ns(),
+                                    m.theta_m(), m.arm_acc(), m.theta_a_encoder()});
+  return stored(*s, m.trial());
+}
+
+Received RecorderCore::onCommand(const ilc::ActuatorCommand& m) {
+  Received r;
+  PlantState* s = accept(m.plant_id(), m.trial(), r);
+  if (s == nullptr) return r;
+  if (m.index() > static_cast<std::uint32_t>(N_)) {
+    return reject("index", std::to_string(m.index()), "outside 0 .. N = " + std::to_string(N_));
+  }
+  db_.insert(recorder_db::CommandRow{m.plant_id(), m.trial(), m.index(), m.sensor_stamp_ns(),
+                                     m.u_fb(), m.u_ilc(), m.u()});
+  return stored(*s, m.trial());
+}
+
+Received RecorderCore::onArmEstimate(const ilc::ArmAngleEstimate& m) {
+  Received r;
+  PlantState* s = accept(m.plant_id(), m.trial(), r);
+  if (s == nullptr) return r;
+  if (m.index() > static_cast<std::uint32_t>(N_)) {
+    return reject("index", std::to_string(m.index()), "outside 0 .. N = " + std::to_string(N_));
+  }
+  db_.insert(recorder_db::EstimateRow{m.plant_id(), m.trial(), m.index(), m.theta_a_hat()});
+  return stored(*s, m.trial());
+}
+
+Received RecorderCore::onIlcInput(const ilc::IlcInput& m) {
+  Received r;
+  PlantState* s = accept(m.plant_id(), m.iteration(), r);
+  if (s == nullptr) {
+    if (r.field == "trial") r.field = "iteration";
+    return r;
+  }
+  if (m.u().size() > static_cast<std::size_t>(N_)) {
+    return reject("u.size", std::to_string(m.u().size()),
+                  "more than N = " + std::to_string(N_) + " values");
+  }
+  for (std::size_t t = 0; t < m.u().size(); ++t) {
+    db_.insert(recorder_db::IlcInputRow{m.plant_id(), m.iteration(),
+                                        static_cast<std::uint32_t>(t), m.u()[t]});
+  }
+  ++counts_.stored;  // an input belongs to no attempt of a trial: not trial data
+  return Received{};
+}
+
+Received RecorderCore::onPlantTrial(const ilc::PlantTrial& m) {
+  Received r;
+  PlantState* s = accept(m.plant_id(), m.trial(), r);
+  if (s == nullptr) return r;
+  const std::size_t max_samples = static_cast<std::size_t>(N_) + 1;
+  const std::pair<const char*, const std::vector<double>*> series[] = {
+      {"theta_m", &m.theta_m()}, {"arm_acc", &m.arm_acc()},
+      {"theta_a_encoder", &m.theta_a_encoder()}};
+  for (const auto& [name, v] : series) {
+    if (v->size() > max_samples) {
+      return reject(std::string(name) + ".size", std::to_string(v->size()),
+                    "more than N + 1 = " + std::to_string(max_samples) + " samples");
+    }
+  }
+  if (m.u().size() > static_cast<std::size_t>(N_)) {
+    return reject("u.size", std::to_string(m.u().size()),
+                  "more than N = " + std::to_string(N_) + " values");
+  }
+
+  db_.insert(recorder_db::PlantTrialRow{
+      m.plant_id(), m.trial(), m.outcome() == ilc::TRIAL_COMPLETED ? "completed" : "aborted",
+      m.start_ns(), m.end_ns(), m.missed_commands(), m.reason().to_string(),
+      static_cast<std::uint32_t>(m.theta_m().size())});
+  // Back-fill: a sensor row per index all three series reach; INSERT OR IGNORE keeps the live
+  // rows, and stamp_ns 0 marks the rows that came from here.
+  const std::size_t filled =
+      std::min({m.theta_m().size(), m.arm_acc().size(), m.theta_a_encoder().size()});
+  for (std::size_t t = 0; t < filled; ++t) {
+    db_.insert(recorder_db::SensorRow{m.plant_id(), m.trial(), static_cast<std::uint32_t>(t), 0,
+                                      m.theta_m()[t], m.arm_acc()[t], m.theta_a_encoder()[t]});
+  }
+  counts_.backfilled += filled;
+  for (std::size_t t = 0; t < m.u().size(); ++t) {
+    db_.insert(recorder_db::AppliedInputRow{m.plant_id(), m.trial(),
+                                            static_cast<std::uint32_t>(t), m.u()[t]});
+  }
+
+  r = stored(*s, m.trial());
+  s->pending[m.trial()].plant_trial = m;
+  tryTrialRow(m.plant_id(), *s, m.trial(), r);
+  return r;
+}
+
+Received RecorderCore::onEstimateTrial(const ilc::EstimateTrial& m) {
+  Received r;
+  PlantState* s = accept(m.plant_id(), m.trial(), r);
+  if (s == nullptr) return r;
+  const std::size_t max_samples = static_cast<std::size_t>(N_) + 1;
+  if (m.theta_a_hat().size() > max_samples) {
+    return reject("theta_a_hat.size", std::to_string(m.theta_a_hat().size()),
+                  "more than N + 1 = " + std::to_string(max_samples) + " samples");
+  }
+  const std::vector<std::uint32_t> missing(m.missing().begin(), m.missing().end());
+  db_.insert(recorder_db::EstimateTrialRow{m.plant_id(), m.trial(), m.estimator().to_string(),
+                                           static_cast<std::uint32_t>(m.theta_a_hat().size()),
+                                           static_cast<std::uint32_t>(missing.size()),
+                                           joined(missing)});
+  for (std::size_t t = 0; t < m.theta_a_hat().size(); ++t) {
+    db_.insert(recorder_db::TrialEstimateRow{m.plant_id(), m.trial(),
+                                             static_cast<std::uint32_t>(t), m.theta_a_hat()[t]});
+    // Back-fill of the live estimates: INSERT OR IGNORE keeps every row that arrived live.
+    db_.insert(recorder_db::EstimateRow{m.plant_id(), m.trial(), static_cast<std::uint32_t>(t),
+                                        m.theta_a_hat()[t]});
+  }
+  counts_.backfilled += m.theta_a_hat().size();
+
+  r = stored(*s, m.trial());
+  s->pending[m.trial()].estimate_trial = m;
+  tryTrialRow(m.plant_id(), *s, m.trial(), r);
+  return r;
+}
+
+void RecorderCore::tryTrialRow(std::uint32_t plant, PlantState& s, std::int32_t trial,
+                               Received& r) {
+  const auto it = s.pending.find(trial);
+  if (it == s.pending.end()) return;
+  const Pending& p = it->second;
+  if (!p.plant_trial || !p.estimate_trial || p.plant_trial->outcome() != ilc::TRIAL_COMPLETED) {
+    return;
+  }
+  const TrialErrors enc = seriesErrors(reference_, p.plant_trial->theta_a_encoder());
+  const TrialErrors est = seriesErrors(reference_, p.estimate_trial->theta_a_hat());
+  if (std::isnan(enc.max_abs) || std::isnan(est.max_abs)) {
+    r.note = "trial " + std::to_string(trial) +
+             ": error metrics undefined (stored as NULL): theta_a_encoder has " +
+             std::to_string(p.plant_trial->theta_a_encoder().size()) + " samples, theta_a_hat " +
+             std::to_string(p.estimate_trial->theta_a_hat().size()) + " (N + 1 = " +
+             std::to_string(N_ + 1) + " finite values each are needed)";
+  }
+  recorder_db::TrialRow row;
+  row.plant_id = plant;
+  row.iteration = trial;
+  row.start_ns = p.plant_trial->start_ns();
+  row.end_ns = p.plant_trial->end_ns();
+  row.samples = static_cast<std::uint32_t>(N_);
+  row.max_error_encoder = enc.max_abs;
+  row.max_error_estimate = est.max_abs;
+  row.rms_error_encoder = enc.rms;
+  row.rms_error_estimate = est.rms;
+  const auto trial0 = s.rows.find(0);
+  row.ratio = trial == 0 ? ratioTo(enc.max_abs, enc.max_abs)
+                         : ratioTo(enc.max_abs, trial0 == s.rows.end()
+                                                    ? kNaN
+                                                    : trial0->second.max_error_encoder);
+  s.pending.erase(it);
+  s.rows[trial] = row;
+  db_.insert(row);
+  ++counts_.trial_rows;
+  r.trial_rows.push_back(trial);
+  if (trial == 0) refreshRatios(s, r);
+}
+
+void RecorderCore::refreshRatios(PlantState& s, Received& r) {
+  const auto trial0 = s.rows.find(0);
+  const double base = trial0 == s.rows.end() ? kNaN : trial0->second.max_error_encoder;
+  for (auto& [trial, row] : s.rows) {
+    const double ratio = ratioTo(row.max_error_encoder, base);
+    if (sameValue(ratio, row.ratio)) continue;
+    row.ratio = ratio;
+    db_.insert(row);
+    ++counts_.trial_rows;
+    r.trial_rows.push_back(trial);
+  }
+}
+
+Received RecorderCore::onTrialControl(const ilc::TrialControl& m, std::uint64_t received_ns) {
+  Received r;
+  // Control messages are stored whatever their trial number (EXPERIMENT_DONE carries K).
+  PlantState* served = accept(m.plant_id(), 0, r);
+  if (served == nullptr) return r;
+  PlantState& s = *served;
+  db_.insert(recorder_db::ControlRow{received_ns, m.plant_id(), m.trial(),
+                                     commandName(m.command()), m.samples()});
+  ++counts_.stored;
+  if (m.command() == ilc::TRIAL_START && s.with_data.count(m.trial()) != 0) {
+    // A repeated trial: its earlier attempt's samples and trial row make way for the new one.
+    db_.delete_trial(m.plant_id(), m.trial());
+    s.with_data.erase(m.trial());
+    s.pending.erase(m.trial());
+    const bool had_row = s.rows.erase(m.trial()) != 0;
+    if (had_row && m.trial() == 0) refreshRatios(s, r);
+    ++counts_.repeats;
+    r.note = "trial " + std::to_string(m.trial()) +
+             " is repeated: the data of its earlier attempt was deleted";
+  }
+  return r;
+}
+
+Received RecorderCore::onTrialState(const ilc::TrialState& m, std::uint64_t received_ns) {
+  Received r;
+  // Stored whatever the trial number (a plant may report -1 outside a trial).
+  if (accept(m.plant_id(), 0, r) == nullptr) return r;
+  db_.insert(recorder_db::TrialStateRow{received_ns, m.plant_id(), m.trial(),
+                                        phaseName(m.phase()), m.index()});
+  ++counts_.stored;
+  return r;
+}
+
+Received RecorderCore::onStatus(const ilc::ServiceStatus& m) {
+  db_.insert(recorder_db::StatusRow{m.stamp_ns(), roleName(m.role()), m.plant_id(),
+                                    m.ready_trial(), m.messages_in(), m.messages_rejected(),
+                                    m.messages_out(), m.last_error().to_string()});
+  ++counts_.stored;
+  return Received{};
+}
+
+std::int32_t RecorderCore::highestTrialRow(std::uint32_t plant) const noexcept {
+  const auto it = plants_.find(plant);
+  if (it == plants_.end() || it->second.rows.empty()) return -1;
+  return it->second.rows.rbegin()->first;
+}
+
+std::vector<recorder_db::TrialRow> RecorderCore::trialRows(std::uint32_t plant) const {
+  std::vector<recorder_db::TrialRow> out;
+  const auto it = plants_.find(plant);
+  if (it == plants_.end()) return out;
+  for (const auto& [trial, row] : it->second.rows) {
+    (void)trial;
+    out.push_back(row);
+  }
+  return out;
+}
+
+}  // namespace flexarm::recorder

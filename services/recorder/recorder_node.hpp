@@ -1,0 +1,71 @@
+#pragma once
+// RecorderNode: RecorderCore on DDS for one plant (--plant-id), writing one SQLite file (--db).
+//
+//   reads  flexarm/sensor, flexarm/command, flexarm/arm_estimate   (recorder_reader, Queue)
+//          flexarm/ilc_input, flexarm/plant_trial, flexarm/estimate_trial,
+//          flexarm/trial_state                                       (trial_reader, Queue)
+//          flexarm/trial_control                                     (control_reader, Queue)
+//          flexarm/status                                            (status_reader, Queue)
+//   writes flexarm/status (ROLE_RECORDER from start-up; ready_trial = the highest trial whose
+//          trial row is committed, -1 before)
+// The DDS listeners only queue samples; run() writes them in the calling thread in batched
+// transactions (committed when a trial row is written, at least once a second, and at exit).
+// On TrialControl{P, EXPERIMENT_DONE} it keeps draining for kDrainTime for stragglers, then
+// flushes and returns 0; on SIGINT/SIGTERM it flushes and returns 0.
+#include <chrono>
+#include <cstdint>
+#include <memory>
+#include <string>
+
+#include "dds/notifier.hpp"
+#include "dds/participant.hpp"
+#include "dds/reader.hpp"
+#include "node/service_options.hpp"
+#include "node/status_reporter.hpp"
+#include "recorder/recorder_core.hpp"
+#include "recorder_db/run_database.hpp"
+
+namespace flexarm::recorder {
+
+class RecorderNode {
+ public:
+  static constexpr std::chrono::milliseconds kDrainTime{500};
+
+  // Opens (or creates) the database at `db_path`, writes the meta rows and creates the DDS
+  // entities. Throws std::runtime_error when the database cannot be opened or the config file
+  // cannot be read again for the meta row, and what the DDS layer throws.
+  RecorderNode(const node::ServiceOptions& options, const std::string& db_path);
+
+  RecorderNode(const RecorderNode&) = delete;
+  RecorderNode& operator=(const RecorderNode&) = delete;
+
+  // The loop; returns the process exit code.
+  int run();
+
+ private:
+  // Drains every reader once; returns the number of samples handled.
+  std::size_t drainAll(bool& done);
+  void handle(const Received& r, const char* topic);
+  void commit();
+
+  std::uint32_t plant_;
+  recorder_db::RunDatabase db_;
+  RecorderCore core_;
+  std::shared_ptr<dds::Notifier> notifier_;
+  dds::DdsParticipant participant_;
+  dds::Reader<ilc::SensorSample> sensor_;
+  dds::Reader<ilc::ActuatorCommand> command_;
+  dds::Reader<ilc::ArmAngleEstimate> estimate_;
+  dds::Reader<ilc::IlcInput> ilc_input_;
+  dds::Reader<ilc::PlantTrial> plant_trial_;
+  dds::Reader<ilc::EstimateTrial> estimate_trial_;
+  dds::Reader<ilc::TrialState> trial_state_;
+  dds::Reader<ilc::TrialControl> control_;
+  dds::Reader<ilc::ServiceStatus> status_;
+  node::StatusReporter reporter_;
+
+  bool commit_now_ = false;  // a trial row was written since the last commit
+  std::chrono::steady_clock::time_point last_commit_;
+};
+
+}  // namespace flexarm::recorder

@@ -1,0 +1,26 @@
+// flexarm-supervisor: sequences the experiment (trial 0 without ILC, then the learning trials).
+#include "node/service_options.hpp"
+#include "supervisor/supervisor_node.hpp"
+
+int main(int argc, char** argv) {
+  int iterations = -1;
+  int max_repeats = 3;
+  return flexarm::node::runService(
+      argc, argv, "supervisor",
+      [&](CLI::App& app) {
+        app.add_option("--iterations", iterations, "learning trials (default: ilc.iterations)")
+            ->check(CLI::NonNegativeNumber);
+        app.add_option("--max-repeats", max_repeats, "repeats of a failed trial")
+            ->check(CLI::NonNegativeNumber)
+            ->capture_default_str();
+      },
+      [&](const flexarm::node::ServiceOptions& o) {
+        flexarm::supervisor::SupervisorSettings s;
+        s.plant_id = o.plant_id;
+        s.iterations = iterations >= 0 ? iterations : o.config.ilc.iterations;
+        s.samples = o.config.trialSamples();
+        s.max_repeats = max_repeats;
+        flexarm::supervisor::SupervisorNode node(o, s);
+        return node.run();
+      });
+}

@@ -1,0 +1,212 @@
+#include "supervisor/supervisor_core.hpp"
+
+#include <cmath>
+#include <cstdio>
+#include <sstream>
+#include <stdexcept>
+
+#include "ilc/trial_metrics.hpp"
+
+namespace flexarm::supervisor {
+namespace {
+
+constexpr ilc::ServiceRole kNeeded[] = {ilc::ROLE_PLANT, ilc::ROLE_CONTROLLER, ilc::ROLE_ESTIMATOR,
+                                        ilc::ROLE_LEARNER, ilc::ROLE_RECORDER};
+
+const char* roleName(ilc::ServiceRole r) {
+  switch (r) {
+    case ilc::ROLE_PLANT: return "plant";
+    case ilc::ROLE_ESTIMATOR: return "estimator";
+    case ilc::ROLE_CONTROLLER: return "controller";
+    case ilc::ROLE_LEARNER: return "learner";
+    case ilc::ROLE_RECORDER: return "recorder";
+    case ilc::ROLE_SUPERVISOR: return "supervisor";
+  }
+  return "?";
+}
+
+Eigen::VectorXd asVector(const std::vector<double>& v) {
+  return Eigen::Map<const Eigen::VectorXd>(v.data(), static_cast<Eigen::Index>(v.size()));
+}
+
+}  // namespace
+
+SupervisorCore::SupervisorCore(const SupervisorSettings& settings, Eigen::VectorXd reference)
+    : settings_(settings), reference_(std::move(reference)) {
+  if (reference_.size() != settings_.samples + 1) {
+    std::ostringstream msg;
+    msg << "SupervisorCore: reference has " << reference_.size() << " samples, expected N + 1 = "
+        << settings_.samples + 1;
+    throw std::invalid_argument(msg.str());
+  }
+  if (settings_.iterations < 0)
+    throw std::invalid_argument("SupervisorCore: iterations must be >= 0, got " +
+                                std::to_string(settings_.iterations));
+}
+
+void SupervisorCore::onStatus(const ilc::ServiceStatus& s) {
+  if (s.plant_id() != settings_.plant_id) return;
+  ready_[static_cast<int>(s.role())] = s.ready_trial();
+}
+
+void SupervisorCore::onTrialState(const ilc::TrialState& s) {
+  if (s.plant_id() == settings_.plant_id) plant_state_ = s;
+}
+
+void SupervisorCore::onPlantTrial(const ilc::PlantTrial& t) {
+  if (t.plant_id() == settings_.plant_id && t.trial() == trial_) plant_trial_ = t;
+}
+
+void SupervisorCore::onEstimateTrial(const ilc::EstimateTrial& t) {
+  if (t.plant_id() == settings_.plant_id && t.trial() == trial_) estimate_trial_ = t;
+}
+
+std::int32_t SupervisorCore::ready(ilc::ServiceRole role) const {
+  const auto it = ready_.find(static_cast<int>(role));
+  return it == ready_.end() ? std::numeric_limits<std::int32_t>::min() : it->second;
+}
+
+ilc::TrialControl SupervisorCore::control(ilc::TrialCommandKind kind) const {
+  ilc::TrialControl c;
+  c.plant_id(settings_.plant_id);
+  c.trial(trial_);
+  c.command(kind);
+  c.samples(static_cast<std::uint32_t>(settings_.samples));
+  return c;
+}
+
+void SupervisorCore::enter(State s, double now) {
+  state_ = s;
+  entered_ = now;
+}
+
+void SupervisorCore::repeatOrFail(Action& a, double now, const std::string& why) {
+  if (attempt_ >= settings_.max_repeats) {
+    failure_ = "trial " + std::to_string(trial_) + ": " + why + " (after " +
+               std::to_string(attempt_) + " repeats)";
+    a.log.push_back("giving up: " + failure_);
+    enter(State::kFailed, now);
+    return;
+  }
+  ++attempt_;
+  ++repeats_total_;
+  a.log.push_back("trial " + std::to_string(trial_) + ": " + why + "; repeating (attempt " +
+                  std::to_string(attempt_ + 1) + ")");
+  plant_trial_.reset();
+  estimate_trial_.reset();
+  a.control = control(ilc::TRIAL_RESET);
+  enter(State::kResetting, now);
+}
+
+SupervisorCore::Action SupervisorCore::step(double now) {
+  Action a;
+  if (entered_ < 0.0) entered_ = now;
+  const double waited = now - entered_;
+  switch (state_) {
+    case State::kWaitServices: {
+      std::string missing;
+      for (ilc::ServiceRole r : kNeeded)
+        if (ready(r) == std::numeric_limits<std::int32_t>::min())
+          missing += std::string(missing.empty() ? "" : ", ") + roleName(r);
+      if (missing.empty()) {
+        a.log.push_back("all services up; starting trial 0 of " +
+                        std::to_string(settings_.iterations));
+        a.control = control(ilc::TRIAL_RESET);
+        enter(State::kResetting, now);
+      } else if (waited > settings_.ready_timeout) {
+        failure_ = "services not up after " + std::to_string(settings_.ready_timeout) +
+                   " s: " + missing;
+        a.log.push_back(failure_);
+        enter(State::kFailed, now);
+      }
+      break;
+    }
+    case State::kResetting: {
+      const bool plant_ready = plant_state_ && plant_state_->trial() == trial_ &&
+                               plant_state_->phase() == ilc::PHASE_READY;
+      if (plant_ready && ready(ilc::ROLE_CONTROLLER) >= trial_ &&
+          ready(ilc::ROLE_ESTIMATOR) >= trial_) {
+        a.control = control(ilc::TRIAL_START);
+        enter(State::kRunning, now);
+      } else if (waited > settings_.ready_timeout) {
+        std::ostringstream why;
+        why << "not ready after " << settings_.ready_timeout << " s (plant "
+            << (plant_ready ? "ready" : "not ready") << ", controller holds input "
+            << ready(ilc::ROLE_CONTROLLER) << ", estimator " << ready(ilc::ROLE_ESTIMATOR) << ")";
+        repeatOrFail(a, now, why.str());
+      }
+      break;
+    }
+    case State::kRunning: {
+      if (plant_trial_) {
+        if (plant_trial_->outcome() != ilc::TRIAL_COMPLETED) {
+          repeatOrFail(a, now, "aborted by the plant: " + plant_trial_->reason().to_string());
+        } else {
+          enter(State::kFinishing, now);
+          return step(now);
+        }
+      } else if (waited > settings_.trial_timeout) {
+        repeatOrFail(a, now, "no trial record after " + std::to_string(settings_.trial_timeout) + " s");
+      }
+      break;
+    }
+    case State::kFinishing: {
+      if (estimate_trial_) {
+        TrialProgress p;
+        p.trial = trial_;
+        p.attempt = attempt_;
+        const Eigen::VectorXd enc = asVector(plant_trial_->theta_a_encoder());
+        const Eigen::VectorXd est = asVector(estimate_trial_->theta_a_hat());
+        p.max_error_encoder = trialErrors(reference_, enc).max_abs;
+        p.max_error_estimate = trialErrors(reference_, est).max_abs;
+        if (trial_ == 0) trial0_error_ = p.max_error_encoder;
+        p.ratio = trial0_error_ ? p.max_error_encoder / *trial0_error_ : std::nan("");
+        char line[200];
+        std::snprintf(line, sizeof line,
+                      "trial %d of %d: max|e| %.4e rad (arm encoder), %.4e rad (estimate), "
+                      "%.2f %% of trial 0",
+                      trial_, settings_.iterations, p.max_error_encoder, p.max_error_estimate,
+                      100.0 * p.ratio);
+        a.log.push_back(line);
+        a.progress = p;
+        finished_.push_back(p);
+        enter(trial_ == settings_.iterations ? State::kWaitRecorder : State::kWaitInput, now);
+      } else if (waited > settings_.record_timeout) {
+        repeatOrFail(a, now, "no estimate record after " + std::to_string(settings_.record_timeout) + " s");
+      }
+      break;
+    }
+    case State::kWaitInput: {
+      if (ready(ilc::ROLE_CONTROLLER) >= trial_ + 1) {
+        ++trial_;
+        attempt_ = 0;
+        plant_trial_.reset();
+        estimate_trial_.reset();
+        a.control = control(ilc::TRIAL_RESET);
+        enter(State::kResetting, now);
+      } else if (waited > settings_.record_timeout) {
+        finished_.pop_back();
+        repeatOrFail(a, now, "no ILC input for the next trial (refused by the learner?)");
+      }
+      break;
+    }
+    case State::kWaitRecorder: {
+      if (ready(ilc::ROLE_RECORDER) >= trial_ || waited > settings_.record_timeout) {
+        if (ready(ilc::ROLE_RECORDER) < trial_)
+          a.log.push_back("recorder has not confirmed trial " + std::to_string(trial_) +
+                          "; finishing anyway");
+        a.control = control(ilc::EXPERIMENT_DONE);
+        a.log.push_back("experiment done: " + std::to_string(finished_.size()) + " trials, " +
+                        std::to_string(repeats_total_) + " repeated");
+        enter(State::kDone, now);
+      }
+      break;
+    }
+    case State::kDone:
+    case State::kFailed:
+      break;
+  }
+  return a;
+}
+
+}  // namespace flexarm::supervisor

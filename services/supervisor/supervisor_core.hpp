@@ -1,0 +1,89 @@
+#pragma once
+// SupervisorCore: sequences the experiment for one plant (DDS-free).
+//
+//   wait until plant, controller, estimator, learner and recorder report status
+//   for k = 0 .. K:  RESET k -> plant READY k, controller and estimator ready for k -> START k
+//                    -> PlantTrial k (aborted: repeat) -> EstimateTrial k (progress line)
+//                    -> controller holds U(k+1) (else the learner refused: repeat trial k)
+//   recorder has written trial K -> EXPERIMENT_DONE
+// A trial is repeated at most `max_repeats` times; a step that waits longer than its timeout
+// repeats the trial (or fails the run when nothing can be repeated).
+#include <cstdint>
+#include <map>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <Eigen/Dense>
+
+#include "flexarm_idl/flexarm.h"
+
+namespace flexarm::supervisor {
+
+struct SupervisorSettings {
+  std::uint32_t plant_id = 0;
+  int iterations = 20;        ///< K: trials 0 .. K
+  int samples = 375;          ///< N
+  int max_repeats = 3;        ///< per trial
+  double ready_timeout = 30.0;   ///< [s] services up, plant READY, inputs arrived
+  double trial_timeout = 120.0;  ///< [s] from START to PlantTrial
+  double record_timeout = 15.0;  ///< [s] EstimateTrial, next input, recorder row
+};
+
+struct TrialProgress {
+  int trial = 0;
+  int attempt = 0;
+  double max_error_encoder = 0.0;
+  double max_error_estimate = 0.0;
+  double ratio = 0.0;  ///< max_error_encoder / trial 0's
+};
+
+class SupervisorCore {
+ public:
+  /// `reference`: r(0) .. r(N). Throws std::invalid_argument when its size is not N + 1.
+  SupervisorCore(const SupervisorSettings& settings, Eigen::VectorXd reference);
+
+  void onStatus(const ilc::ServiceStatus& s);
+  void onTrialState(const ilc::TrialState& s);
+  void onPlantTrial(const ilc::PlantTrial& t);
+  void onEstimateTrial(const ilc::EstimateTrial& t);
+
+  struct Action {
+    std::optional<ilc::TrialControl> control;  ///< to publish
+    std::vector<std::string> log;              ///< progress and warnings, one line each
+    std::optional<TrialProgress> progress;     ///< a trial has finished
+  };
+  /// Advances the state machine; `now` is monotonic time in seconds.
+  Action step(double now);
+
+  bool done() const noexcept { return state_ == State::kDone; }
+  bool failed() const noexcept { return state_ == State::kFailed; }
+  const std::string& failure() const noexcept { return failure_; }
+  const std::vector<TrialProgress>& trials() const noexcept { return finished_; }
+  int repeats() const noexcept { return repeats_total_; }
+
+ private:
+  enum class State { kWaitServices, kResetting, kRunning, kFinishing, kWaitInput, kWaitRecorder,
+                     kDone, kFailed };
+  ilc::TrialControl control(ilc::TrialCommandKind kind) const;
+  void enter(State s, double now);
+  void repeatOrFail(Action& a, double now, const std::string& why);
+  std::int32_t ready(ilc::ServiceRole role) const;
+
+  SupervisorSettings settings_;
+  Eigen::VectorXd reference_;
+  State state_ = State::kWaitServices;
+  double entered_ = -1.0;
+  int trial_ = 0;
+  int attempt_ = 0;
+  int repeats_total_ = 0;
+  std::string failure_;
+  std::map<int, std::int32_t> ready_;  // role -> ready_trial
+  std::optional<ilc::TrialState> plant_state_;
+  std::optional<ilc::PlantTrial> plant_trial_;
+  std::optional<ilc::EstimateTrial> estimate_trial_;
+  std::optional<double> trial0_error_;
+  std::vector<TrialProgress> finished_;
+};
+
+}  // namespace flexarm::supervisor

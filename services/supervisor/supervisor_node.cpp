@@ -1,0 +1,74 @@
+#include "supervisor/supervisor_node.hpp"
+
+#include <spdlog/spdlog.h>
+
+#include <chrono>
+#include <cstdio>
+#include <thread>
+
+#include "dds/topics.hpp"
+#include "reference/s_curve.hpp"
+
+namespace flexarm::supervisor {
+
+namespace {
+double nowSeconds() { return static_cast<double>(node::monotonicNs()) * 1e-9; }
+}  // namespace
+
+SupervisorNode::SupervisorNode(const node::ServiceOptions& o, const SupervisorSettings& s)
+    : notifier_(std::make_shared<dds::Notifier>()),
+      participant_(o.ddsOptions()),
+      status_(participant_, dds::topic::kStatus, dds::profile::kStatusReader,
+              dds::ReaderMode::Queue, notifier_),
+      state_(participant_, dds::topic::kTrialState, dds::profile::kTrialReader,
+             dds::ReaderMode::Queue, notifier_),
+      plant_trial_(participant_, dds::topic::kPlantTrial, dds::profile::kTrialReader,
+                   dds::ReaderMode::Queue, notifier_),
+      estimate_trial_(participant_, dds::topic::kEstimateTrial, dds::profile::kTrialReader,
+                      dds::ReaderMode::Queue, notifier_),
+      control_(participant_, dds::topic::kTrialControl, dds::profile::kControlWriter),
+      reporter_(participant_, ilc::ROLE_SUPERVISOR, o.plant_id),
+      plant_id_(o.plant_id),
+      core_(s, sampleSCurve(o.config.reference, o.config.sample_time).angle) {}
+
+void SupervisorNode::publish(const ilc::TrialControl& c) {
+  if (!control_.write(c)) spdlog::error("could not publish trial control for trial {}", c.trial());
+  reporter_.countOut();
+}
+
+int SupervisorNode::run() {
+  reporter_.publish();
+  while (!node::stopRequested()) {
+    const std::uint64_t seen = notifier_->generation();
+    for (auto& m : status_.drain()) core_.onStatus(m);
+    for (auto& m : state_.drain()) core_.onTrialState(m);
+    for (auto& m : plant_trial_.drain()) core_.onPlantTrial(m);
+    for (auto& m : estimate_trial_.drain()) core_.onEstimateTrial(m);
+    const SupervisorCore::Action a = core_.step(nowSeconds());
+    for (const std::string& line : a.log) {
+      std::printf("%s\n", line.c_str());
+      std::fflush(stdout);
+    }
+    if (a.control) {
+      publish(*a.control);
+      reporter_.setReadyTrial(a.control->trial());
+    }
+    if (core_.done() || core_.failed()) break;
+    reporter_.tick();
+    notifier_->wait_for_change(seen, std::chrono::milliseconds(50));
+  }
+  if (!core_.done()) {
+    // Failed or interrupted: tell every service to finish so that nothing is left running.
+    ilc::TrialControl c;
+    c.plant_id(plant_id_);
+    c.command(ilc::EXPERIMENT_DONE);
+    publish(c);
+  }
+  // Give the reliable trial-control writer time to deliver the last command.
+  control_.wait_for_matched(1, std::chrono::milliseconds(100));
+  std::this_thread::sleep_for(std::chrono::milliseconds(500));
+  if (node::stopRequested() && !core_.done()) return 130;
+  return core_.done() ? 0 : 1;
+}
+
+}  // namespace flexarm::supervisor

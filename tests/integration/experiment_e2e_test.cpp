@@ -1,0 +1,157 @@
+// End-to-end tests: flexarm-run starts every service as its own process on a private domain
+// (loopback-only participant profile), and the tests judge the run by what the recorder
+// stored in run.db and by summary.json.
+#include <gtest/gtest.h>
+#include <sqlite3.h>
+#include <sys/wait.h>
+
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <regex>
+#include <string>
+
+#include "config/experiment_config.hpp"
+#include "ilc/experiment_design.hpp"
+
+namespace fs = std::filesystem;
+
+namespace {
+
+struct RunResult {
+  int status = -1;
+  std::string output;
+  fs::path out;
+  double seconds = 0.0;
+  nlohmann::json summary;
+};
+
+// Runs flexarm-run under `timeout`, on domain `domain`, into a fresh folder.
+RunResult runExperiment(const std::string& name, int domain, const std::string& extra,
+                  int timeout_s = 240) {
+  RunResult r;
+  r.out = fs::path(::testing::TempDir()) / ("flexarm_e2e_" + name);
+  fs::remove_all(r.out);
+  const std::string cmd = "timeout -k 5 " + std::to_string(timeout_s) + " " FLEXARM_BIN_DIR
+                          "/flexarm-run --bin-dir " FLEXARM_BIN_DIR " --root " FLEXARM_SOURCE_DIR
+                          " --domain " + std::to_string(domain) + " --out " + r.out.string() +
+                          " " + extra + " 2>&1";
+  const auto t0 = std::chrono::steady_clock::now();
+  FILE* pipe = popen(cmd.c_str(), "r");
+  if (!pipe) return r;
+  char buf[4096];
+  std::size_t n = 0;
+  while ((n = fread(buf, 1, sizeof buf, pipe)) > 0) r.output.append(buf, n);
+  const int raw = pclose(pipe);
+  r.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  r.status = WIFEXITED(raw) ? WEXITSTATUS(raw) : -1;
+  std::ifstream in(r.out / "summary.json");
+  if (in) r.summary = nlohmann::json::parse(in, nullptr, false);
+  return r;
+}
+
+class Db {
+ public:
+  explicit Db(const fs::path& p) {
+    if (sqlite3_open_v2(p.c_str(), &db_, SQLITE_OPEN_READONLY, nullptr) != SQLITE_OK)
+      ADD_FAILURE() << "cannot open " << p;
+  }
+  ~Db() { sqlite3_close(db_); }
+  double scalar(const std::string& sql) {
+    sqlite3_stmt* st = nullptr;
+    double v = std::nan("");
+    if (sqlite3_prepare_v2(db_, sql.c_str(), -1, &st, nullptr) != SQLITE_OK) {
+      ADD_FAILURE() << sql << ": " << sqlite3_errmsg(db_);
+      return v;
+    }
+    if (sqlite3_step(st) == SQLITE_ROW) v = sqlite3_column_double(st, 0);
+    sqlite3_finalize(st);
+    return v;
+  }
+
+ private:
+  sqlite3* db_ = nullptr;
+};
+
+std::string writeConfig(const std::string& name, const std::string& from, const std::string& to) {
+  std::ifstream in(FLEXARM_SOURCE_DIR "/deploy/config/paper.yaml");
+  std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  const std::string edited = std::regex_replace(text, std::regex(from), to);
+  EXPECT_NE(edited, text) << from;
+  const fs::path p = fs::path(::testing::TempDir()) / (name + ".yaml");
+  std::ofstream(p) << edited;
+  return p.string();
+}
+
+// A short experiment: every trial stored completely, errors decreasing.
+TEST(ExperimentE2E, ShortRunStoresEveryTrialCompletely) {
+  const RunResult r = runExperiment("short", 141, "--iterations 3");
+  ASSERT_EQ(r.status, 0) << r.output;
+  ASSERT_TRUE(r.summary.is_object()) << r.output;
+  EXPECT_TRUE(r.summary["completed"].get<bool>());
+  ASSERT_EQ(r.summary["trials"].size(), 4u);
+  Db db(r.out / "run.db");
+  for (int k = 0; k <= 3; ++k) {
+    SCOPED_TRACE("trial " + std::to_string(k));
+    const std::string w = " WHERE plant_id = 0 AND trial = " + std::to_string(k);
+    // N + 1 = 376 sensor rows, indices 0..375 without gaps; 375 commands; 376 estimates.
+    EXPECT_EQ(db.scalar("SELECT COUNT(*) FROM sensor" + w), 376);
+    EXPECT_EQ(db.scalar("SELECT COUNT(DISTINCT idx) FROM sensor" + w), 376);
+    EXPECT_EQ(db.scalar("SELECT MAX(idx) FROM sensor" + w), 375);
+    EXPECT_EQ(db.scalar("SELECT COUNT(*) FROM command" + w), 375);
+    EXPECT_EQ(db.scalar("SELECT COUNT(*) FROM estimate" + w), 376);
+  }
+  // U0 = 0, then U1 .. U4: the learner updates after every trial, the last one included.
+  EXPECT_EQ(db.scalar("SELECT COUNT(DISTINCT iteration) FROM ilc_input"), 5);
+  EXPECT_EQ(db.scalar("SELECT MAX(ABS(u)) FROM ilc_input WHERE iteration = 0"), 0.0);
+  EXPECT_EQ(db.scalar("SELECT COUNT(*) FROM ilc_input WHERE iteration = 1"), 375);
+  // Learning works: each trial's max error below the previous one.
+  for (int k = 1; k <= 3; ++k) {
+    EXPECT_LT(db.scalar("SELECT max_error_encoder FROM trial WHERE iteration = " +
+                        std::to_string(k)),
+              db.scalar("SELECT max_error_encoder FROM trial WHERE iteration = " +
+                        std::to_string(k - 1)));
+  }
+  // Every applied command stayed within the actuator limit (10 V).
+  EXPECT_LE(db.scalar("SELECT MAX(ABS(u)) FROM command"), 10.0);
+  // The table is printed.
+  EXPECT_NE(r.output.find("iteration"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("trial 3 of 3"), std::string::npos) << r.output;
+}
+
+// With the simulator's imperfections off, the distributed run is the lifted prediction of the
+// design tool (model = plant; the ILC learns on the eq. (10) estimate): max|e_k| within 1 %.
+TEST(ExperimentE2E, IdealRigMatchesTheDesignPrediction) {
+  const std::string cfg_path =
+      writeConfig("ideal", "imperfections: true", "imperfections: false");
+  const RunResult r = runExperiment("ideal", 142, "--iterations 5 --config " + cfg_path);
+  ASSERT_EQ(r.status, 0) << r.output;
+  const flexarm::ExperimentConfig cfg = flexarm::loadExperimentConfig(cfg_path);
+  const flexarm::ExperimentDesign d = flexarm::designExperiment(cfg);
+  const flexarm::IlcPrediction p = flexarm::predictNominal(d, 5, /*learn_on_estimate=*/true);
+  ASSERT_EQ(r.summary["trials"].size(), 6u);
+  for (int k = 0; k <= 5; ++k) {
+    const double got = r.summary["trials"][k]["max_error_encoder"].get<double>();
+    EXPECT_NEAR(got / p.max_error(k), 1.0, 0.01) << "iteration " << k;
+  }
+}
+
+// The report's result on the simulated rig with every default: 21 trials, max|e5| <= 5 % and
+// max|e20| <= 4 % of max|e0| on the arm encoder, no divergence. (Its wall time is reported in
+// summary.json as elapsed_s, not asserted: timing belongs to benchmarks.)
+TEST(ExperimentE2E, FullRunReachesTheReportsResult) {
+  const RunResult r = runExperiment("full", 143, "");
+  ASSERT_EQ(r.status, 0) << r.output;
+  const auto& t = r.summary["trials"];
+  ASSERT_EQ(t.size(), 21u);
+  EXPECT_LE(t[5]["ratio"].get<double>(), 0.05);
+  EXPECT_LE(t[20]["ratio"].get<double>(), 0.04);
+  for (int k = 6; k <= 20; ++k) EXPECT_LE(t[k]["ratio"].get<double>(), 0.06) << "iteration " << k;
+  RecordProperty("elapsed_s", std::to_string(r.seconds));
+  std::printf("full run: %.1f s, ratio(5) = %.4f, ratio(20) = %.4f\n", r.seconds,
+              t[5]["ratio"].get<double>(), t[20]["ratio"].get<double>());
+}
+
+}  // namespace

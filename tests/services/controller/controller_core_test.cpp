@@ -1,0 +1,440 @@
+// ControllerCore without DDS: its commands against a direct LqgController run on the same
+// samples, clamping, every rejection, the stale-data command, and trial resets.
+#include "controller/controller_core.hpp"
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <optional>
+#include <vector>
+
+#include "config/experiment_config.hpp"
+#include "control/lqg.hpp"
+#include "reference/s_curve.hpp"
+
+namespace flexarm::controller {
+namespace {
+
+constexpr std::uint32_t kPlant = 3;
+constexpr double kPi = 3.14159265358979323846;
+
+class ControllerCoreTest : public ::testing::Test {
+ protected:
+  ControllerCoreTest()
+      : cfg_(loadExperimentConfig(FLEXARM_SOURCE_DIR "/deploy/config/paper.yaml")),
+        n_(static_cast<std::uint32_t>(cfg_.trialSamples())),
+        ref_(sampleSCurve(cfg_.reference, cfg_.sample_time).angle) {}
+
+  // A feed-forward input well inside +-u_max: 2 sin(2 pi t / N) [V].
+  std::vector<double> smoothInput() const {
+    std::vector<double> u(n_);
+    for (std::uint32_t t = 0; t < n_; ++t) u[t] = 2.0 * std::sin(2.0 * kPi * t / n_);
+    return u;
+  }
+
+  ilc::IlcInput input(std::int32_t iteration, std::vector<double> u) const {
+    ilc::IlcInput in;
+    in.plant_id(kPlant);
+    in.iteration(iteration);
+    in.sample_time(cfg_.sample_time);
+    in.u(std::move(u));
+    return in;
+  }
+
+  // A motor angle near the reference (motor side: r times the arm reference) with a ripple,
+  // so that the observer's innovation is never zero.
+  double thetaM(std::uint32_t t) const {
+    return cfg_.model.r * ref_(t) * 0.97 + 2e-3 * std::sin(0.37 * t);
+  }
+
+  ilc::SensorSample sample(std::int32_t trial, std::uint32_t t, double theta_m) const {
+    ilc::SensorSample s;
+    s.plant_id(kPlant);
+    s.trial(trial);
+    s.index(t);
+    s.stamp_ns(1'000'000ull * t + 17);
+    s.theta_m(theta_m);
+    s.arm_acc(0.1);
+    s.theta_a_encoder(0.2);
+    return s;
+  }
+
+  ilc::SensorSample sample(std::int32_t trial, std::uint32_t t) const {
+    return sample(trial, t, thetaM(t));
+  }
+
+  ilc::TrialControl control(std::int32_t trial, ilc::TrialCommandKind kind) const {
+    ilc::TrialControl c;
+    c.plant_id(kPlant);
+    c.trial(trial);
+    c.command(kind);
+    c.samples(n_);
+    return c;
+  }
+
+  LqgController directLqg() const {
+    return LqgController(designLqg(cfg_.model, cfg_.sample_time, cfg_.lqg));
+  }
+
+  void expectRejected(const ControllerCore& core, const std::string& field) const {
+    EXPECT_EQ(core.lastDisposition(), Disposition::kRejected);
+    EXPECT_EQ(core.lastRejection().field, field) << core.lastRejection().why;
+  }
+
+  ExperimentConfig cfg_;
+  std::uint32_t n_;
+  Eigen::VectorXd ref_;
+};
+
+// The reference run: LqgController::step on the same theta_m, ref and u_ilc, sample by
+// sample, then u = clamp(u_fb + u_ilc). Same operations in the same order, so the numbers
+// must agree exactly (EXPECT_EQ on doubles).
+TEST_F(ControllerCoreTest, CommandsOfATrialEqualADirectLqgRun) {
+  ControllerCore core(cfg_, kPlant);
+  const std::vector<double> u_ilc = smoothInput();
+  ASSERT_EQ(core.onIlcInput(input(0, u_ilc)), Disposition::kUsed);
+  ASSERT_EQ(core.onControl(control(0, ilc::TRIAL_RESET)), Disposition::kUsed);
+  LqgController direct = directLqg();
+  for (std::uint32_t t = 0; t < n_; ++t) {
+    const std::optional<ilc::ActuatorCommand> cmd = core.onSensor(sample(0, t), 5'000 + t);
+    ASSERT_TRUE(cmd) << "t = " << t << ": " << core.lastRejection().why;
+    const LqgController::Step want = direct.step(thetaM(t), ref_(t), u_ilc[t]);
+    ASSERT_TRUE(want.ok);
+    EXPECT_EQ(cmd->plant_id(), kPlant);
+    EXPECT_EQ(cmd->trial(), 0);
+    EXPECT_EQ(cmd->index(), t);
+    EXPECT_EQ(cmd->sensor_stamp_ns(), 1'000'000ull * t + 17);
+    EXPECT_EQ(cmd->u_fb(), want.u_fb) << "t = " << t;
+    EXPECT_EQ(cmd->u_ilc(), u_ilc[t]);
+    EXPECT_EQ(cmd->u(),
+              std::clamp(want.u_fb + u_ilc[t], -cfg_.controller.u_max, cfg_.controller.u_max));
+  }
+  // Sample N ends the trial and is not answered.
+  EXPECT_FALSE(core.onSensor(sample(0, n_), 9'000));
+  EXPECT_EQ(core.lastDisposition(), Disposition::kUsed);
+  const std::optional<TrialSummary> summary = core.takeFinishedTrial();
+  ASSERT_TRUE(summary);
+  EXPECT_EQ(summary->trial, 0);
+  EXPECT_EQ(summary->answered, n_);
+  EXPECT_EQ(summary->lost, 0u);
+  EXPECT_FALSE(summary->zero_input);
+  EXPECT_FALSE(core.takeTrialWithoutInput());
+}
+
+// u_ilc = +-u_max (allowed) and a motor angle far on the other side of the reference, so the
+// feedback pushes further out: u is clamped to +-u_max while u_fb is reported unclamped and
+// equal to the direct LQG's.
+TEST_F(ControllerCoreTest, ClampsTheCommandToUMax) {
+  const double u_max = cfg_.controller.u_max;
+  for (const double sign : {1.0, -1.0}) {
+    ControllerCore core(cfg_, kPlant);
+    ASSERT_EQ(core.onIlcInput(input(0, std::vector<double>(n_, sign * u_max))), Disposition::kUsed);
+    LqgController direct = directLqg();
+    std::uint32_t clamped = 0;
+    for (std::uint32_t t = 0; t < 20; ++t) {
+      const double theta_m = -sign * 2.0;  // [rad]: feedback of the sign of the input
+      const std::optional<ilc::ActuatorCommand> cmd = core.onSensor(sample(0, t, theta_m), t);
+      ASSERT_TRUE(cmd);
+      const LqgController::Step want = direct.step(theta_m, ref_(t), sign * u_max);
+      EXPECT_EQ(cmd->u_fb(), want.u_fb);
+      EXPECT_EQ(cmd->u_ilc(), sign * u_max);
+      if (sign * want.u_fb > 0.0) {
+        EXPECT_EQ(cmd->u(), sign * u_max) << "t = " << t;
+        ++clamped;
+      }
+      EXPECT_LE(std::abs(cmd->u()), u_max);
+    }
+    EXPECT_GT(clamped, 10u) << "the set-up must drive the command into the clamp";
+  }
+}
+
+TEST_F(ControllerCoreTest, RejectsNonFiniteMotorAngleAndKeepsTheObserver) {
+  ControllerCore core(cfg_, kPlant);
+  LqgController direct = directLqg();
+  for (std::uint32_t t = 0; t < 3; ++t) {
+    ASSERT_TRUE(core.onSensor(sample(0, t), t));
+    direct.step(thetaM(t), ref_(t), 0.0);
+  }
+  const double bad[] = {std::numeric_limits<double>::quiet_NaN(),
+                        std::numeric_limits<double>::infinity(),
+                        -std::numeric_limits<double>::infinity()};
+  for (const double v : bad) {
+    EXPECT_FALSE(core.onSensor(sample(0, 3, v), 3));
+    expectRejected(core, "theta_m");
+    EXPECT_NE(core.lastRejection().value.find(std::isnan(v) ? "nan" : "inf"), std::string::npos)
+        << core.lastRejection().value;
+  }
+  // The rejected samples did not touch the observer: sample 3 is still answered exactly.
+  const std::optional<ilc::ActuatorCommand> cmd = core.onSensor(sample(0, 3), 3);
+  ASSERT_TRUE(cmd);
+  EXPECT_EQ(cmd->u_fb(), direct.step(thetaM(3), ref_(3), 0.0).u_fb);
+}
+
+TEST_F(ControllerCoreTest, IgnoresOtherPlantsWithoutRejecting) {
+  ControllerCore core(cfg_, kPlant);
+  ilc::SensorSample s = sample(0, 0);
+  s.plant_id(kPlant + 1);
+  EXPECT_FALSE(core.onSensor(s, 0));
+  EXPECT_EQ(core.lastDisposition(), Disposition::kIgnored);
+  ilc::IlcInput in = input(0, smoothInput());
+  in.plant_id(kPlant + 1);
+  EXPECT_EQ(core.onIlcInput(in), Disposition::kIgnored);
+  EXPECT_EQ(core.readyTrial(), -1);
+  ilc::TrialControl c = control(0, ilc::EXPERIMENT_DONE);
+  c.plant_id(kPlant + 1);
+  EXPECT_EQ(core.onControl(c), Disposition::kIgnored);
+  EXPECT_FALSE(core.experimentDone());
+  EXPECT_EQ(core.ignoredCount(), 3u);
+}
+
+TEST_F(ControllerCoreTest, RejectsTrialsOtherThanTheCurrentOrNext) {
+  ControllerCore core(cfg_, kPlant);
+  ASSERT_EQ(core.onControl(control(4, ilc::TRIAL_RESET)), Disposition::kUsed);
+  for (const std::int32_t k : {-1, 2, 3, 6}) {
+    EXPECT_FALSE(core.onSensor(sample(k, 0), 0));
+    expectRejected(core, "trial");
+    EXPECT_EQ(core.lastRejection().value, std::to_string(k));
+  }
+  EXPECT_TRUE(core.onSensor(sample(4, 0), 0));
+  EXPECT_TRUE(core.onSensor(sample(5, 0), 0)) << "the next trial starts with its sample 0";
+  EXPECT_EQ(core.currentTrial(), 5);
+  EXPECT_FALSE(core.onSensor(sample(4, 1), 0));
+  expectRejected(core, "trial");
+}
+
+TEST_F(ControllerCoreTest, RejectsDuplicateOutOfOrderAndOutOfRangeIndices) {
+  ControllerCore core(cfg_, kPlant);
+  for (std::uint32_t t = 0; t < 3; ++t) ASSERT_TRUE(core.onSensor(sample(0, t), t));
+  EXPECT_FALSE(core.onSensor(sample(0, 2), 3));  // duplicate
+  expectRejected(core, "index");
+  EXPECT_EQ(core.lastRejection().value, "2");
+  EXPECT_FALSE(core.onSensor(sample(0, 0), 3));  // out of order
+  expectRejected(core, "index");
+  EXPECT_FALSE(core.onSensor(sample(0, n_ + 1), 3));  // no such sample
+  expectRejected(core, "index");
+  EXPECT_EQ(core.lastRejection().value, std::to_string(n_ + 1));
+  EXPECT_EQ(core.nextIndex(), 3u);
+  // After sample N the trial is over: nothing of it is accepted again.
+  ASSERT_FALSE(core.onSensor(sample(0, n_), 4));
+  ASSERT_EQ(core.lastDisposition(), Disposition::kUsed);
+  EXPECT_FALSE(core.onSensor(sample(0, 5), 5));
+  expectRejected(core, "index");
+}
+
+TEST_F(ControllerCoreTest, RejectsSamplesOfAStoppedTrial) {
+  ControllerCore core(cfg_, kPlant);
+  ASSERT_TRUE(core.onSensor(sample(0, 0), 0));
+  ASSERT_EQ(core.onControl(control(0, ilc::TRIAL_ABORT)), Disposition::kUsed);
+  EXPECT_FALSE(core.onSensor(sample(0, 1), 1));
+  expectRejected(core, "trial");
+  EXPECT_FALSE(core.staleCommand(1'000'000'000'000ull));
+}
+
+TEST_F(ControllerCoreTest, RejectsMalformedIlcInputsAndKeepsThePreviousOne) {
+  ControllerCore core(cfg_, kPlant);
+  const std::vector<double> good = smoothInput();
+  ASSERT_EQ(core.onIlcInput(input(1, good)), Disposition::kUsed);
+  EXPECT_EQ(core.readyTrial(), 1);
+
+  EXPECT_EQ(core.onIlcInput(input(-1, good)), Disposition::kRejected);
+  expectRejected(core, "iteration");
+
+  ilc::IlcInput off_t = input(1, std::vector<double>(n_, 0.5));
+  off_t.sample_time(cfg_.sample_time + 1e-9);
+  EXPECT_EQ(core.onIlcInput(off_t), Disposition::kRejected);
+  expectRejected(core, "sample_time");
+
+  EXPECT_EQ(core.onIlcInput(input(1, std::vector<double>(n_ - 1, 0.5))), Disposition::kRejected);
+  expectRejected(core, "u.size()");
+  EXPECT_EQ(core.lastRejection().value, std::to_string(n_ - 1));
+  EXPECT_EQ(core.onIlcInput(input(1, std::vector<double>(n_ + 1, 0.5))), Disposition::kRejected);
+  expectRejected(core, "u.size()");
+
+  std::vector<double> nan_u(n_, 0.5);
+  nan_u[5] = std::numeric_limits<double>::quiet_NaN();
+  EXPECT_EQ(core.onIlcInput(input(1, nan_u)), Disposition::kRejected);
+  expectRejected(core, "u[5]");
+
+  std::vector<double> big_u(n_, 0.5);
+  big_u[7] = -(cfg_.controller.u_max + 0.5);
+  EXPECT_EQ(core.onIlcInput(input(2, big_u)), Disposition::kRejected);
+  expectRejected(core, "u[7]");
+  EXPECT_EQ(core.lastRejection().value, "-10.5");
+
+  EXPECT_EQ(core.readyTrial(), 1) << "rejected inputs do not count";
+  // Trial 1 runs with the input accepted first, not with any of the rejected ones.
+  ASSERT_EQ(core.onControl(control(1, ilc::TRIAL_RESET)), Disposition::kUsed);
+  for (std::uint32_t t = 0; t < 10; ++t) {
+    const std::optional<ilc::ActuatorCommand> cmd = core.onSensor(sample(1, t), t);
+    ASSERT_TRUE(cmd);
+    EXPECT_EQ(cmd->u_ilc(), good[t]);
+  }
+
+  // A sample time within 1e-12 s of the configured one is the same sample time.
+  ilc::IlcInput close_t = input(2, good);
+  close_t.sample_time(cfg_.sample_time + 5e-13);
+  EXPECT_EQ(core.onIlcInput(close_t), Disposition::kUsed);
+  EXPECT_EQ(core.readyTrial(), 2);
+}
+
+TEST_F(ControllerCoreTest, RejectsMalformedTrialControl) {
+  ControllerCore core(cfg_, kPlant);
+  ilc::TrialControl c = control(0, ilc::TRIAL_RESET);
+  c.samples(n_ + 1);
+  EXPECT_EQ(core.onControl(c), Disposition::kRejected);
+  expectRejected(core, "samples");
+  EXPECT_EQ(core.onControl(control(-2, ilc::TRIAL_RESET)), Disposition::kRejected);
+  expectRejected(core, "trial");
+  EXPECT_EQ(core.onControl(control(0, ilc::EXPERIMENT_DONE)), Disposition::kUsed);
+  EXPECT_TRUE(core.experimentDone());
+}
+
+// The stale timeout of paper.yaml is 0.1 s. After the last sample at time t0 the 0 V
+// command for the next index comes once the stream has been silent for more than that, once
+// per gap.
+TEST_F(ControllerCoreTest, StaleStreamGivesOneZeroVoltCommandForTheNextIndex) {
+  ControllerCore core(cfg_, kPlant);
+  ASSERT_EQ(core.onIlcInput(input(0, smoothInput())), Disposition::kUsed);
+  const std::uint64_t timeout = static_cast<std::uint64_t>(cfg_.controller.stale_timeout * 1e9);
+  ASSERT_EQ(timeout, 100'000'000u);
+  EXPECT_FALSE(core.staleDeadline()) << "no trial running yet";
+  EXPECT_FALSE(core.staleCommand(10 * timeout));
+
+  const std::uint64_t t0 = 50'000'000'000ull;
+  for (std::uint32_t t = 0; t < 10; ++t) ASSERT_TRUE(core.onSensor(sample(0, t), t0));
+  ASSERT_TRUE(core.staleDeadline());
+  EXPECT_EQ(*core.staleDeadline(), t0 + timeout);
+  EXPECT_FALSE(core.staleCommand(t0 + timeout));
+
+  const std::optional<ilc::ActuatorCommand> stale = core.staleCommand(t0 + timeout + 1);
+  ASSERT_TRUE(stale);
+  EXPECT_EQ(stale->plant_id(), kPlant);
+  EXPECT_EQ(stale->trial(), 0);
+  EXPECT_EQ(stale->index(), 10u);
+  EXPECT_EQ(stale->sensor_stamp_ns(), 0u);
+  EXPECT_EQ(stale->u(), 0.0);
+  EXPECT_EQ(stale->u_fb(), 0.0);
+  EXPECT_EQ(stale->u_ilc(), 0.0);
+  EXPECT_FALSE(core.staleCommand(t0 + 5 * timeout)) << "one command per gap";
+  EXPECT_FALSE(core.staleDeadline());
+
+  // The stream resumes: the sample is answered, and a later gap gives a new command.
+  const std::uint64_t t1 = t0 + 6 * timeout;
+  ASSERT_TRUE(core.onSensor(sample(0, 10), t1));
+  EXPECT_FALSE(core.staleCommand(t1 + timeout / 2));
+  const std::optional<ilc::ActuatorCommand> again = core.staleCommand(t1 + 2 * timeout);
+  ASSERT_TRUE(again);
+  EXPECT_EQ(again->index(), 11u);
+
+  // No command is due after sample N-1 is answered or once the trial ended.
+  for (std::uint32_t t = 11; t < n_; ++t) ASSERT_TRUE(core.onSensor(sample(0, t), t1));
+  EXPECT_FALSE(core.staleCommand(t1 + 10 * timeout));
+  ASSERT_FALSE(core.onSensor(sample(0, n_), t1));
+  EXPECT_FALSE(core.staleCommand(t1 + 10 * timeout));
+}
+
+TEST_F(ControllerCoreTest, StaleTimeoutZeroSwitchesTheStaleCommandOff) {
+  ExperimentConfig cfg = cfg_;
+  cfg.controller.stale_timeout = 0.0;
+  ControllerCore core(cfg, kPlant);
+  ASSERT_TRUE(core.onSensor(sample(0, 0), 0));
+  EXPECT_FALSE(core.staleDeadline());
+  EXPECT_FALSE(core.staleCommand(1'000'000'000'000ull));
+}
+
+// After 50 samples of trial 0 the observer state is far from zero; the first sample of
+// trial 1 (with or without a RESET before it) must be answered as by a fresh LqgController.
+TEST_F(ControllerCoreTest, ANewTrialResetsTheObserver) {
+  for (const bool with_reset : {false, true}) {
+    ControllerCore core(cfg_, kPlant);
+    for (std::uint32_t t = 0; t < 50; ++t) ASSERT_TRUE(core.onSensor(sample(0, t), t));
+    ASSERT_GT(core.lqg().stateEstimate().norm(), 1e-3);
+    if (with_reset) {
+      ASSERT_EQ(core.onControl(control(1, ilc::TRIAL_RESET)), Disposition::kUsed);
+      EXPECT_EQ(core.lqg().stateEstimate().norm(), 0.0);
+    }
+    LqgController fresh = directLqg();
+    for (std::uint32_t t = 0; t < 5; ++t) {
+      const std::optional<ilc::ActuatorCommand> cmd = core.onSensor(sample(1, t), 100 + t);
+      ASSERT_TRUE(cmd);
+      EXPECT_EQ(cmd->trial(), 1);
+      EXPECT_EQ(cmd->u_fb(), fresh.step(thetaM(t), ref_(t), 0.0).u_fb) << "t = " << t;
+    }
+  }
+}
+
+// A repeated trial (RESET k again after an abort) starts over from sample 0 with a fresh
+// observer and the same input.
+TEST_F(ControllerCoreTest, ResetRepeatsTheSameTrial) {
+  ControllerCore core(cfg_, kPlant);
+  const std::vector<double> u = smoothInput();
+  ASSERT_EQ(core.onIlcInput(input(0, u)), Disposition::kUsed);
+  for (std::uint32_t t = 0; t < 30; ++t) ASSERT_TRUE(core.onSensor(sample(0, t), t));
+  ASSERT_EQ(core.onControl(control(0, ilc::TRIAL_ABORT)), Disposition::kUsed);
+  ASSERT_EQ(core.onControl(control(0, ilc::TRIAL_RESET)), Disposition::kUsed);
+  LqgController fresh = directLqg();
+  for (std::uint32_t t = 0; t < 5; ++t) {
+    const std::optional<ilc::ActuatorCommand> cmd = core.onSensor(sample(0, t), 100 + t);
+    ASSERT_TRUE(cmd);
+    EXPECT_EQ(cmd->u_ilc(), u[t]);
+    EXPECT_EQ(cmd->u_fb(), fresh.step(thetaM(t), ref_(t), u[t]).u_fb);
+  }
+}
+
+// Samples 5 and 6 lost on the way: the observer predicts through them with zero innovation
+// (the direct run feeds theta_m = C xhat there), and sample 7 is answered.
+TEST_F(ControllerCoreTest, LostSamplesAreBridgedByTheObserversPrediction) {
+  ControllerCore core(cfg_, kPlant);
+  const std::vector<double> u = smoothInput();
+  ASSERT_EQ(core.onIlcInput(input(0, u)), Disposition::kUsed);
+  LqgController direct = directLqg();
+  for (std::uint32_t t = 0; t < 12; ++t) {
+    if (t == 5 || t == 6) {
+      direct.step(direct.design().C.dot(direct.stateEstimate()), ref_(t), u[t]);
+      continue;
+    }
+    const std::optional<ilc::ActuatorCommand> cmd = core.onSensor(sample(0, t), t);
+    ASSERT_TRUE(cmd);
+    EXPECT_EQ(cmd->index(), t);
+    EXPECT_EQ(cmd->u_fb(), direct.step(thetaM(t), ref_(t), u[t]).u_fb) << "t = " << t;
+  }
+  for (std::uint32_t t = 12; t < n_ - 3; ++t) ASSERT_TRUE(core.onSensor(sample(0, t), t));
+  ASSERT_FALSE(core.onSensor(sample(0, n_), n_));  // n_-3 .. n_-1 lost too
+  const std::optional<TrialSummary> summary = core.takeFinishedTrial();
+  ASSERT_TRUE(summary);
+  EXPECT_EQ(summary->lost, 5u);
+  EXPECT_EQ(summary->answered, n_ - 5);
+}
+
+TEST_F(ControllerCoreTest, ATrialWithoutInputRunsWithZerosAndSaysSo) {
+  ControllerCore core(cfg_, kPlant);
+  ASSERT_EQ(core.onIlcInput(input(1, smoothInput())), Disposition::kUsed);
+  EXPECT_EQ(core.readyTrial(), 1);
+  const std::optional<ilc::ActuatorCommand> cmd = core.onSensor(sample(0, 0), 0);
+  ASSERT_TRUE(cmd);
+  EXPECT_EQ(cmd->u_ilc(), 0.0);
+  EXPECT_EQ(core.takeTrialWithoutInput(), std::optional<std::int32_t>(0));
+  EXPECT_FALSE(core.takeTrialWithoutInput()) << "once per trial";
+  EXPECT_EQ(core.readyTrial(), 1);
+}
+
+// ready_trial is the highest iteration held; starting trial k forgets inputs below k only.
+TEST_F(ControllerCoreTest, ReadyTrialIsTheHighestIterationHeld) {
+  ControllerCore core(cfg_, kPlant);
+  EXPECT_EQ(core.readyTrial(), -1);
+  ASSERT_EQ(core.onIlcInput(input(0, smoothInput())), Disposition::kUsed);
+  ASSERT_EQ(core.onIlcInput(input(2, std::vector<double>(n_, 1.0))), Disposition::kUsed);
+  ASSERT_EQ(core.onIlcInput(input(1, std::vector<double>(n_, -1.0))), Disposition::kUsed);
+  EXPECT_EQ(core.readyTrial(), 2);
+  ASSERT_TRUE(core.onSensor(sample(0, 0), 0));
+  ASSERT_TRUE(core.onSensor(sample(1, 0), 0));
+  const std::optional<ilc::ActuatorCommand> cmd = core.onSensor(sample(1, 1), 0);
+  ASSERT_TRUE(cmd);
+  EXPECT_EQ(cmd->u_ilc(), -1.0);
+  EXPECT_EQ(core.readyTrial(), 2);
+}
+
+}  // namespace
+}  // namespace flexarm::controller

@@ -1,0 +1,309 @@
+// EstimatorCore without DDS: live estimates against the per-trial recomputation and a direct
+// ArmAngleEstimator run, the `missing` list, and the validation of samples and records.
+#include "estimator/estimator_core.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <functional>
+#include <limits>
+#include <optional>
+#include <set>
+#include <string>
+#include <vector>
+
+#include "config/experiment_config.hpp"
+#include "control/lqg.hpp"
+#include "estimation/arm_angle_estimator.hpp"
+#include "model/closed_loop.hpp"
+#include "reference/s_curve.hpp"
+
+namespace flexarm::estimator {
+namespace {
+
+constexpr std::uint32_t kPlant = 2;
+
+class EstimatorCoreTest : public ::testing::Test {
+ protected:
+  EstimatorCoreTest()
+      : cfg_(loadExperimentConfig(FLEXARM_SOURCE_DIR "/deploy/config/paper.yaml")),
+        n_(static_cast<std::uint32_t>(cfg_.trialSamples())) {
+    // A trial of the nominal closed loop following the S-curve, with a deterministic ripple
+    // on the accelerometer so that the estimators have something to filter.
+    const LqgDesign lqg = designLqg(cfg_.model, cfg_.sample_time, cfg_.lqg);
+    const ClosedLoop cl = composeClosedLoop(cfg_.model, cfg_.sample_time, lqg);
+    const Eigen::VectorXd r = sampleSCurve(cfg_.reference, cfg_.sample_time).angle;
+    Eigen::VectorXd z = Eigen::VectorXd::Zero(cl.A.rows());
+    for (Eigen::Index t = 0; t < r.size(); ++t) {
+      theta_m_.push_back(cl.C_motor.dot(z));
+      arm_acc_.push_back(cl.C_arm_acc.dot(z) + 0.05 * std::sin(1.3 * static_cast<double>(t)));
+      theta_a_.push_back(cl.C_arm.dot(z));
+      z = cl.A * z + cl.B_ref * r(t);
+    }
+  }
+
+  ExperimentConfig configFor(const std::string& kind) const {
+    ExperimentConfig cfg = cfg_;
+    cfg.estimator.kind = kind;
+    return cfg;
+  }
+
+  ilc::SensorSample sample(std::int32_t trial, std::uint32_t t) const {
+    ilc::SensorSample s;
+    s.plant_id(kPlant);
+    s.trial(trial);
+    s.index(t);
+    s.stamp_ns(1000ull * t);
+    s.theta_m(theta_m_[t]);
+    s.arm_acc(arm_acc_[t]);
+    s.theta_a_encoder(theta_a_[t]);
+    return s;
+  }
+
+  ilc::PlantTrial record(std::int32_t trial) const {
+    ilc::PlantTrial p;
+    p.plant_id(kPlant);
+    p.trial(trial);
+    p.outcome(ilc::TRIAL_COMPLETED);
+    p.theta_m(theta_m_);
+    p.arm_acc(arm_acc_);
+    p.theta_a_encoder(theta_a_);
+    p.u(std::vector<double>(n_, 0.0));
+    return p;
+  }
+
+  ilc::TrialControl control(std::int32_t trial, ilc::TrialCommandKind kind) const {
+    ilc::TrialControl c;
+    c.plant_id(kPlant);
+    c.trial(trial);
+    c.command(kind);
+    c.samples(n_);
+    return c;
+  }
+
+  // The reference: a freshly made estimator of `kind` over the whole record.
+  std::vector<double> directRun(const std::string& kind) const {
+    const ExperimentConfig cfg = configFor(kind);
+    const auto e = makeArmAngleEstimator(kind, estimatorParams(cfg));
+    std::vector<double> out;
+    for (std::size_t t = 0; t < theta_m_.size(); ++t)
+      out.push_back(e->step(ArmSensorReading{theta_m_[t], arm_acc_[t], theta_a_[t]}));
+    return out;
+  }
+
+  void expectRejected(const EstimatorCore& core, const std::string& field) const {
+    EXPECT_EQ(core.lastDisposition(), Disposition::kRejected);
+    EXPECT_EQ(core.lastRejection().field, field) << core.lastRejection().why;
+  }
+
+  ExperimentConfig cfg_;
+  std::uint32_t n_;
+  std::vector<double> theta_m_, arm_acc_, theta_a_;
+};
+
+// Nothing lost: the live estimates, the recomputed EstimateTrial and a direct run of a fresh
+// estimator are the same numbers (same code, same inputs, same initial state: EXPECT_EQ).
+TEST_F(EstimatorCoreTest, LiveEstimatesEqualTheRecomputedTrialWhenNothingIsLost) {
+  for (const std::string kind : {"accelerometer", "kalman", "model", "encoder"}) {
+    SCOPED_TRACE(kind);
+    EstimatorCore core(configFor(kind), kPlant);
+    ASSERT_EQ(core.onControl(control(0, ilc::TRIAL_RESET)), Disposition::kUsed);
+    std::vector<double> live;
+    for (std::uint32_t t = 0; t <= n_; ++t) {
+      const std::optional<ilc::ArmAngleEstimate> e = core.onSensor(sample(0, t));
+      ASSERT_TRUE(e) << "t = " << t << ": " << core.lastRejection().why;
+      EXPECT_EQ(e->plant_id(), kPlant);
+      EXPECT_EQ(e->trial(), 0);
+      EXPECT_EQ(e->index(), t);
+      live.push_back(e->theta_a_hat());
+    }
+    const std::optional<ilc::EstimateTrial> out = core.onPlantTrial(record(0));
+    ASSERT_TRUE(out) << core.lastRejection().field << ": " << core.lastRejection().why;
+    EXPECT_EQ(out->plant_id(), kPlant);
+    EXPECT_EQ(out->trial(), 0);
+    EXPECT_EQ(out->estimator().to_string(), kind);
+    EXPECT_TRUE(out->missing().empty());
+    ASSERT_EQ(out->theta_a_hat().size(), n_ + 1);
+    const std::vector<double> direct = directRun(kind);
+    for (std::uint32_t t = 0; t <= n_; ++t) {
+      EXPECT_EQ(out->theta_a_hat()[t], live[t]) << "t = " << t;
+      EXPECT_EQ(out->theta_a_hat()[t], direct[t]) << "t = " << t;
+    }
+  }
+}
+
+// Samples 0, 10, 11 and N lost on the way: they are listed in `missing`, and the EstimateTrial
+// is still complete and equal to a full recomputation (the Kalman estimator has state, so
+// the live estimates after the gap differ from it; the record does not).
+TEST_F(EstimatorCoreTest, AGapIsListedInMissingAndTheTrialIsStillComplete) {
+  EstimatorCore core(configFor("kalman"), kPlant);
+  const std::set<std::uint32_t> lost = {0, 10, 11, n_};
+  std::vector<double> live(n_ + 1, std::numeric_limits<double>::quiet_NaN());
+  for (std::uint32_t t = 0; t <= n_; ++t) {
+    if (lost.count(t)) continue;
+    const std::optional<ilc::ArmAngleEstimate> e = core.onSensor(sample(0, t));
+    ASSERT_TRUE(e) << "t = " << t;
+    live[t] = e->theta_a_hat();
+  }
+  EXPECT_EQ(core.receivedCount(), n_ + 1 - lost.size());
+  const std::optional<ilc::EstimateTrial> out = core.onPlantTrial(record(0));
+  ASSERT_TRUE(out);
+  EXPECT_EQ(out->missing(), (std::vector<std::uint32_t>{0, 10, 11, n_}));
+  ASSERT_EQ(out->theta_a_hat().size(), n_ + 1);
+  const std::vector<double> direct = directRun("kalman");
+  for (std::uint32_t t = 0; t <= n_; ++t) EXPECT_EQ(out->theta_a_hat()[t], direct[t]) << t;
+  std::size_t differ = 0;
+  for (std::uint32_t t = 1; t < n_; ++t) differ += !lost.count(t) && live[t] != direct[t];
+  EXPECT_GT(differ, 0u) << "the live run lost state; the recomputation must not depend on it";
+}
+
+// Every record is recomputed from rest: the second trial's EstimateTrial equals a fresh run
+// too, although the estimator that computed the first one ended in a moving state.
+TEST_F(EstimatorCoreTest, EachRecordIsRecomputedFromRest) {
+  EstimatorCore core(configFor("model"), kPlant);
+  const std::vector<double> direct = directRun("model");
+  for (const std::int32_t k : {0, 1}) {
+    ASSERT_EQ(core.onControl(control(k, ilc::TRIAL_RESET)), Disposition::kUsed);
+    const std::optional<ilc::EstimateTrial> out = core.onPlantTrial(record(k));
+    ASSERT_TRUE(out);
+    EXPECT_EQ(out->missing().size(), n_ + 1) << "no sample was received live";
+    for (std::uint32_t t = 0; t <= n_; ++t) EXPECT_EQ(out->theta_a_hat()[t], direct[t]) << t;
+  }
+}
+
+TEST_F(EstimatorCoreTest, RejectsMalformedPlantTrialVectorsNamingTheField) {
+  EstimatorCore core(cfg_, kPlant);
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  const double inf = std::numeric_limits<double>::infinity();
+  struct Case {
+    std::string field;
+    std::function<void(ilc::PlantTrial&)> spoil;
+  };
+  const std::vector<Case> cases = {
+      {"theta_m.size()", [&](ilc::PlantTrial& p) { p.theta_m().pop_back(); }},
+      {"arm_acc.size()", [&](ilc::PlantTrial& p) { p.arm_acc().push_back(0.0); }},
+      {"theta_a_encoder.size()", [&](ilc::PlantTrial& p) { p.theta_a_encoder().clear(); }},
+      {"theta_m[0]", [&](ilc::PlantTrial& p) { p.theta_m()[0] = nan; }},
+      {"arm_acc[17]", [&](ilc::PlantTrial& p) { p.arm_acc()[17] = -inf; }},
+      {"theta_a_encoder[" + std::to_string(n_) + "]",
+       [&](ilc::PlantTrial& p) { p.theta_a_encoder()[n_] = inf; }},
+  };
+  for (const Case& c : cases) {
+    ilc::PlantTrial p = record(0);
+    c.spoil(p);
+    EXPECT_FALSE(core.onPlantTrial(p));
+    expectRejected(core, c.field);
+  }
+  EXPECT_EQ(core.lastRejection().value, "inf");
+  // A good record is still answered after the rejections.
+  EXPECT_TRUE(core.onPlantTrial(record(0)));
+}
+
+TEST_F(EstimatorCoreTest, RecordsOfOtherTrialsAbortedOrRepeatedGiveNoEstimate) {
+  EstimatorCore core(cfg_, kPlant);
+  EXPECT_FALSE(core.onPlantTrial(record(1)));
+  expectRejected(core, "trial");
+  ilc::PlantTrial other = record(0);
+  other.plant_id(kPlant + 1);
+  EXPECT_FALSE(core.onPlantTrial(other));
+  EXPECT_EQ(core.lastDisposition(), Disposition::kIgnored);
+  ilc::PlantTrial aborted = record(0);
+  aborted.outcome(ilc::TRIAL_ABORTED);
+  aborted.theta_m().resize(12);  // an aborted record is as long as it got
+  EXPECT_FALSE(core.onPlantTrial(aborted));
+  EXPECT_EQ(core.lastDisposition(), Disposition::kUsed);
+  ASSERT_TRUE(core.onPlantTrial(record(0)));
+  EXPECT_FALSE(core.onPlantTrial(record(0)));
+  expectRejected(core, "trial");
+  // After RESET 0 (the trial is repeated) its record is answered again.
+  ASSERT_EQ(core.onControl(control(0, ilc::TRIAL_RESET)), Disposition::kUsed);
+  EXPECT_TRUE(core.onPlantTrial(record(0)));
+}
+
+TEST_F(EstimatorCoreTest, RejectsMalformedLiveSamples) {
+  EstimatorCore core(cfg_, kPlant);
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  ilc::SensorSample s = sample(0, 0);
+  s.theta_m(nan);
+  EXPECT_FALSE(core.onSensor(s));
+  expectRejected(core, "theta_m");
+  s = sample(0, 0);
+  s.arm_acc(std::numeric_limits<double>::infinity());
+  EXPECT_FALSE(core.onSensor(s));
+  expectRejected(core, "arm_acc");
+  s = sample(0, 0);
+  s.theta_a_encoder(nan);
+  EXPECT_FALSE(core.onSensor(s));
+  expectRejected(core, "theta_a_encoder");
+
+  ASSERT_TRUE(core.onSensor(sample(0, 0)));
+  ASSERT_TRUE(core.onSensor(sample(0, 1)));
+  EXPECT_FALSE(core.onSensor(sample(0, 1)));
+  expectRejected(core, "index");
+  EXPECT_EQ(core.lastRejection().why.rfind("duplicate", 0), 0u) << core.lastRejection().why;
+  ASSERT_TRUE(core.onSensor(sample(0, 4)));
+  EXPECT_FALSE(core.onSensor(sample(0, 3)));
+  expectRejected(core, "index");
+  EXPECT_EQ(core.lastRejection().why.rfind("out of order", 0), 0u) << core.lastRejection().why;
+  ilc::SensorSample beyond = sample(0, 5);
+  beyond.index(n_ + 1);
+  EXPECT_FALSE(core.onSensor(beyond));
+  expectRejected(core, "index");
+  EXPECT_FALSE(core.onSensor(sample(2, 5)));
+  expectRejected(core, "trial");
+  EXPECT_FALSE(core.onSensor(sample(-1, 5)));
+  expectRejected(core, "trial");
+  EXPECT_EQ(core.receivedCount(), 3u);
+
+  ilc::SensorSample other = sample(0, 6);
+  other.plant_id(kPlant + 1);
+  EXPECT_FALSE(core.onSensor(other));
+  EXPECT_EQ(core.lastDisposition(), Disposition::kIgnored);
+  EXPECT_EQ(core.ignoredCount(), 1u);
+}
+
+TEST_F(EstimatorCoreTest, RejectsMalformedTrialControl) {
+  EstimatorCore core(cfg_, kPlant);
+  ilc::TrialControl c = control(1, ilc::TRIAL_RESET);
+  c.samples(n_ - 1);
+  EXPECT_EQ(core.onControl(c), Disposition::kRejected);
+  expectRejected(core, "samples");
+  EXPECT_EQ(core.onControl(control(-1, ilc::TRIAL_RESET)), Disposition::kRejected);
+  expectRejected(core, "trial");
+  EXPECT_EQ(core.readyTrial(), 0);
+}
+
+// ready_trial: 0 at start-up (trial 0 may start), k after RESET k, and k after the first
+// sample of trial k = current + 1.
+TEST_F(EstimatorCoreTest, ReadyTrialIsTheTrialResetFor) {
+  EstimatorCore core(cfg_, kPlant);
+  EXPECT_EQ(core.readyTrial(), 0);
+  ASSERT_EQ(core.onControl(control(3, ilc::TRIAL_RESET)), Disposition::kUsed);
+  EXPECT_EQ(core.readyTrial(), 3);
+  ASSERT_TRUE(core.onSensor(sample(4, 0)));
+  EXPECT_EQ(core.readyTrial(), 4);
+  ASSERT_EQ(core.onControl(control(4, ilc::EXPERIMENT_DONE)), Disposition::kUsed);
+  EXPECT_TRUE(core.experimentDone());
+}
+
+// The Kalman estimator carries state across samples; after most of trial 0 the first samples
+// of trial 1 must be estimated as by a fresh estimator (reset at t = 0, with or without RESET).
+TEST_F(EstimatorCoreTest, ANewTrialResetsTheLiveEstimator) {
+  const std::vector<double> direct = directRun("kalman");
+  for (const bool with_reset : {false, true}) {
+    EstimatorCore core(configFor("kalman"), kPlant);
+    for (std::uint32_t t = 0; t < 200; ++t) ASSERT_TRUE(core.onSensor(sample(0, t)));
+    if (with_reset) {
+      ASSERT_EQ(core.onControl(control(1, ilc::TRIAL_RESET)), Disposition::kUsed);
+    }
+    for (std::uint32_t t = 0; t < 5; ++t) {
+      const std::optional<ilc::ArmAngleEstimate> e = core.onSensor(sample(1, t));
+      ASSERT_TRUE(e);
+      EXPECT_EQ(e->theta_a_hat(), direct[t]) << "t = " << t;
+    }
+    EXPECT_EQ(core.receivedCount(), 5u);
+  }
+}
+
+}  // namespace
+}  // namespace flexarm::estimator

@@ -1,0 +1,388 @@
+// RecorderCore without DDS: rows in a temporary database, validation, back-fill, trial rows.
+#include "recorder/recorder_core.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <limits>
+#include <string>
+#include <unistd.h>
+#include <vector>
+
+#include "reference/s_curve.hpp"
+
+namespace flexarm::recorder {
+namespace {
+
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+
+// N = 1.0 / 0.1 = 10 samples; S-curve to 1 rad, at rest for 0.2 s, 0.4 s of +a and -a.
+ExperimentConfig smallConfig() {
+  ExperimentConfig cfg;
+  cfg.sample_time = 0.1;
+  cfg.reference.final_angle = 1.0;
+  cfg.reference.rest_before = 0.2;
+  cfg.reference.accel_time = 0.4;
+  cfg.reference.duration = 1.0;
+  return cfg;
+}
+
+constexpr int kN = 10;
+
+Eigen::VectorXd reference() { return sampleSCurve(smallConfig().reference, 0.1).angle; }
+
+// y(t) = r(t) - e(t): the trial's error is e by construction (t = 0 excluded from metrics).
+std::vector<double> withError(const std::vector<double>& e) {
+  const Eigen::VectorXd r = reference();
+  std::vector<double> y(kN + 1);
+  for (int t = 0; t <= kN; ++t) y[t] = r(t) - e[t];
+  return y;
+}
+
+// Error of the arm encoder: a large e(0) that must not count, then 0.1, -0.3, 0.2 at t = 1..3.
+std::vector<double> encoderError(double scale) {
+  std::vector<double> e(kN + 1, 0.0);
+  e[0] = 5.0;
+  e[1] = 0.1 * scale;
+  e[2] = -0.3 * scale;
+  e[3] = 0.2 * scale;
+  return e;
+}
+
+// Error of the estimate: 0.05 at t = 3, -0.02 at t = 7.
+std::vector<double> estimateError() {
+  std::vector<double> e(kN + 1, 0.0);
+  e[3] = 0.05;
+  e[7] = -0.02;
+  return e;
+}
+
+ilc::PlantTrial plantTrial(std::uint32_t plant, std::int32_t trial, double scale) {
+  ilc::PlantTrial t;
+  t.plant_id(plant);
+  t.trial(trial);
+  t.outcome(ilc::TRIAL_COMPLETED);
+  t.start_ns(1'000'000 + 10 * static_cast<std::uint64_t>(trial));
+  t.end_ns(2'000'000 + 10 * static_cast<std::uint64_t>(trial));
+  t.missed_commands(0);
+  std::vector<double> theta_m(kN + 1), acc(kN + 1), u(kN);
+  for (int i = 0; i <= kN; ++i) {
+    theta_m[i] = 0.01 * i;
+    acc[i] = -0.5 * i;
+  }
+  for (int i = 0; i < kN; ++i) u[i] = 0.1 * i;
+  t.theta_m(theta_m);
+  t.arm_acc(acc);
+  t.theta_a_encoder(withError(encoderError(scale)));
+  t.u(u);
+  return t;
+}
+
+ilc::EstimateTrial estimateTrial(std::uint32_t plant, std::int32_t trial) {
+  ilc::EstimateTrial e;
+  e.plant_id(plant);
+  e.trial(trial);
+  e.estimator("accelerometer");
+  e.theta_a_hat(withError(estimateError()));
+  e.missing({4, 6});
+  return e;
+}
+
+ilc::SensorSample sensor(std::uint32_t plant, std::int32_t trial, std::uint32_t index,
+                         double theta_m) {
+  ilc::SensorSample s;
+  s.plant_id(plant);
+  s.trial(trial);
+  s.index(index);
+  s.stamp_ns(5000 + index);
+  s.theta_m(theta_m);
+  s.arm_acc(1.5);
+  s.theta_a_encoder(0.25);
+  return s;
+}
+
+ilc::TrialControl control(std::int32_t trial, ilc::TrialCommandKind kind) {
+  ilc::TrialControl c;
+  c.plant_id(0);
+  c.trial(trial);
+  c.command(kind);
+  c.samples(kN);
+  return c;
+}
+
+class RecorderCoreTest : public ::testing::Test {
+ protected:
+  RecorderCoreTest()
+      : path_(std::filesystem::path(::testing::TempDir()) /
+              ("recorder_core_" + std::to_string(::getpid()) + "_" +
+               ::testing::UnitTest::GetInstance()->current_test_info()->name() + ".sqlite")) {
+    removeFiles();
+    db_ = std::make_unique<recorder_db::RunDatabase>(path_.string());
+    core_ = std::make_unique<RecorderCore>(*db_, smallConfig(), std::set<std::uint32_t>{0});
+  }
+  ~RecorderCoreTest() override {
+    core_.reset();
+    db_.reset();
+    removeFiles();
+  }
+  void removeFiles() {
+    for (const char* suffix : {"", "-wal", "-shm"}) {
+      std::filesystem::remove(path_.string() + suffix);
+    }
+  }
+
+  std::filesystem::path path_;
+  std::unique_ptr<recorder_db::RunDatabase> db_;
+  std::unique_ptr<RecorderCore> core_;
+};
+
+TEST_F(RecorderCoreTest, SamplesOfEveryTopicLandInTheDatabase) {
+  EXPECT_EQ(core_->onSensor(sensor(0, 2, 3, 0.75)).verdict, Verdict::kStored);
+  ilc::ActuatorCommand c;
+  c.plant_id(0);
+  c.trial(2);
+  c.index(3);
+  c.sensor_stamp_ns(5003);
+  c.u_fb(1.0);
+  c.u_ilc(-0.5);
+  c.u(0.5);
+  EXPECT_EQ(core_->onCommand(c).verdict, Verdict::kStored);
+  ilc::ArmAngleEstimate a;
+  a.plant_id(0);
+  a.trial(2);
+  a.index(3);
+  a.theta_a_hat(0.125);
+  EXPECT_EQ(core_->onArmEstimate(a).verdict, Verdict::kStored);
+  ilc::IlcInput in;
+  in.plant_id(0);
+  in.iteration(2);
+  in.sample_time(0.1);
+  in.u(std::vector<double>(kN, 0.5));
+  EXPECT_EQ(core_->onIlcInput(in).verdict, Verdict::kStored);
+  EXPECT_EQ(core_->onTrialControl(control(2, ilc::TRIAL_RESET), 77).verdict, Verdict::kStored);
+  ilc::TrialState st;
+  st.plant_id(0);
+  st.trial(2);
+  st.phase(ilc::PHASE_READY);
+  st.index(0);
+  EXPECT_EQ(core_->onTrialState(st, 78).verdict, Verdict::kStored);
+  ilc::ServiceStatus status;
+  status.role(ilc::ROLE_LEARNER);
+  status.plant_id(4);  // status rows are kept for every plant
+  status.stamp_ns(99);
+  status.ready_trial(3);
+  status.last_error("none");
+  EXPECT_EQ(core_->onStatus(status).verdict, Verdict::kStored);
+  EXPECT_EQ(core_->onEstimateTrial(estimateTrial(0, 2)).verdict, Verdict::kStored);
+  core_->writeMeta({"/tmp/x.yaml", "sample_time: 0.1\n", 42, "2026-01-01T00:00:00Z", 17});
+  db_->flush();
+
+  // Read back through a second connection: the rows are committed to the file.
+  recorder_db::RunDatabase reader(path_.string());
+  EXPECT_EQ(reader.sensor_rows(0, 2),
+            (std::vector<recorder_db::SensorRow>{{0, 2, 3, 5003, 0.75, 1.5, 0.25}}));
+  EXPECT_EQ(reader.command_rows(0, 2),
+            (std::vector<recorder_db::CommandRow>{{0, 2, 3, 5003, 1.0, -0.5, 0.5}}));
+  // The live estimate, with the other indices filled from the EstimateTrial.
+  const auto estimates = reader.estimate_rows(0, 2);
+  ASSERT_EQ(estimates.size(), static_cast<std::size_t>(kN + 1));
+  EXPECT_EQ(estimates[3], (recorder_db::EstimateRow{0, 2, 3, 0.125}));
+  EXPECT_EQ(reader.count("ilc_input", 0, 2), kN);
+  EXPECT_EQ(reader.control_rows(),
+            (std::vector<recorder_db::ControlRow>{{77, 0, 2, "reset", kN}}));
+  EXPECT_EQ(reader.trial_state_rows(),
+            (std::vector<recorder_db::TrialStateRow>{{78, 0, 2, "ready", 0}}));
+  ASSERT_EQ(reader.status_rows().size(), 1u);
+  EXPECT_EQ(reader.status_rows()[0].role, "learner");
+  EXPECT_EQ(reader.status_rows()[0].plant_id, 4u);
+  EXPECT_EQ(reader.estimate_trial_rows(0),
+            (std::vector<recorder_db::EstimateTrialRow>{{0, 2, "accelerometer", kN + 1, 2, "4,6"}}));
+  EXPECT_EQ(reader.count("trial_estimate", 0, 2), kN + 1);
+  EXPECT_EQ(reader.meta("config_path"), std::optional<std::string>("/tmp/x.yaml"));
+  EXPECT_EQ(reader.meta("config"), std::optional<std::string>("sample_time: 0.1\n"));
+  EXPECT_EQ(reader.meta("seed"), std::optional<std::string>("42"));
+  EXPECT_EQ(reader.meta("started_at"), std::optional<std::string>("2026-01-01T00:00:00Z"));
+  EXPECT_EQ(reader.meta("domain"), std::optional<std::string>("17"));
+  EXPECT_EQ(reader.meta("samples"), std::optional<std::string>("10"));
+  EXPECT_EQ(core_->counts().stored, 8u);
+  EXPECT_EQ(core_->counts().rejected, 0u);
+}
+
+TEST_F(RecorderCoreTest, MalformedSamplesAreRejectedAndCounted) {
+  Received r = core_->onSensor(sensor(0, 0, kN + 1, 0.0));
+  EXPECT_EQ(r.verdict, Verdict::kRejected);
+  EXPECT_EQ(r.field, "index");
+  EXPECT_EQ(r.value, "11");
+  r = core_->onSensor(sensor(0, -1, 0, 0.0));
+  EXPECT_EQ(r.verdict, Verdict::kRejected);
+  EXPECT_EQ(r.field, "trial");
+  EXPECT_EQ(r.value, "-1");
+  r = core_->onSensor(sensor(3, 0, 0, 0.0));
+  EXPECT_EQ(r.verdict, Verdict::kOtherPlant);
+  ilc::PlantTrial too_long = plantTrial(0, 0, 1.0);
+  too_long.theta_m().resize(kN + 2);
+  r = core_->onPlantTrial(too_long);
+  EXPECT_EQ(r.verdict, Verdict::kRejected);
+  EXPECT_EQ(r.field, "theta_m.size");
+  EXPECT_EQ(core_->counts().rejected, 3u);
+  EXPECT_EQ(core_->counts().other_plant, 1u);
+  EXPECT_EQ(core_->counts().stored, 0u);
+  EXPECT_EQ(db_->count("sensor", 0, 0), 0);
+  EXPECT_EQ(db_->count("sensor", 3, 0), 0);
+  EXPECT_EQ(db_->count("plant_trial", 0, 0), 0);
+}
+
+TEST_F(RecorderCoreTest, NonFiniteValuesAreStoredAsTheyArrived) {
+  EXPECT_EQ(core_->onSensor(sensor(0, 0, 1, kNaN)).verdict, Verdict::kStored);
+  const auto rows = db_->sensor_rows(0, 0);
+  ASSERT_EQ(rows.size(), 1u);
+  EXPECT_TRUE(std::isnan(rows[0].theta_m));
+}
+
+TEST_F(RecorderCoreTest, BackFillFillsGapsWithoutDuplicatingLiveRows) {
+  for (std::uint32_t t : {0u, 2u, 5u}) core_->onSensor(sensor(0, 1, t, 100.0 + t));
+  ASSERT_EQ(core_->onPlantTrial(plantTrial(0, 1, 1.0)).verdict, Verdict::kStored);
+  core_->onPlantTrial(plantTrial(0, 1, 1.0));  // delivered twice
+  const auto rows = db_->sensor_rows(0, 1);
+  ASSERT_EQ(rows.size(), static_cast<std::size_t>(kN + 1));
+  EXPECT_EQ(db_->count("sensor", 0, 1), kN + 1);
+  const std::vector<double> enc = withError(encoderError(1.0));
+  for (std::uint32_t t = 0; t <= kN; ++t) {
+    SCOPED_TRACE(t);
+    EXPECT_EQ(rows[t].idx, t);
+    if (t == 0 || t == 2 || t == 5) {  // live row kept: its stamp and values
+      EXPECT_EQ(rows[t].stamp_ns, 5000u + t);
+      EXPECT_EQ(rows[t].theta_m, 100.0 + t);
+    } else {  // back-filled from the record: stamp 0
+      EXPECT_EQ(rows[t].stamp_ns, 0u);
+      EXPECT_EQ(rows[t].theta_m, 0.01 * t);
+      EXPECT_EQ(rows[t].arm_acc, -0.5 * t);
+      EXPECT_EQ(rows[t].theta_a_encoder, enc[t]);
+    }
+  }
+  EXPECT_EQ(db_->count("applied_input", 0, 1), kN);
+
+  // The whole-record estimate fills the live estimate table's gaps the same way.
+  ilc::ArmAngleEstimate live;
+  live.plant_id(0);
+  live.trial(1);
+  live.index(4);
+  live.theta_a_hat(-7.0);
+  core_->onArmEstimate(live);
+  core_->onEstimateTrial(estimateTrial(0, 1));
+  const auto estimates = db_->estimate_rows(0, 1);
+  ASSERT_EQ(estimates.size(), static_cast<std::size_t>(kN + 1));
+  const std::vector<double> hat = withError(estimateError());
+  for (std::uint32_t t = 0; t <= kN; ++t) {
+    EXPECT_EQ(estimates[t].theta_a_hat, t == 4 ? -7.0 : hat[t]) << t;
+  }
+  EXPECT_EQ(db_->count("trial_estimate", 0, 1), kN + 1);
+
+  const auto summary = db_->plant_trial_rows(0);
+  ASSERT_EQ(summary.size(), 1u);
+  EXPECT_EQ(summary[0].outcome, "completed");
+  EXPECT_EQ(summary[0].samples, static_cast<std::uint32_t>(kN + 1));
+}
+
+// Hand computation, e(t) for t = 1 .. N = 10 (t = 0 excluded):
+//   encoder  e = 0.1, -0.3, 0.2, 0 ...: max 0.3, rms sqrt((0.01 + 0.09 + 0.04) / 10)
+//   estimate e = 0, 0, 0.05, 0, 0, 0, -0.02, 0 ...: max 0.05, rms sqrt((0.0025 + 0.0004) / 10)
+// Tolerance 1e-12: y = r - e and e = r - y lose at most a few ulps of r (|r| <= 1).
+TEST_F(RecorderCoreTest, TrialRowMetricsMatchHandComputation) {
+  EXPECT_EQ(core_->highestTrialRow(0), -1);
+  Received r = core_->onEstimateTrial(estimateTrial(0, 0));
+  EXPECT_TRUE(r.trial_rows.empty());  // no row before both records are there
+  EXPECT_EQ(db_->count("trial", 0, 0), 0);
+  r = core_->onPlantTrial(plantTrial(0, 0, 1.0));
+  EXPECT_EQ(r.trial_rows, std::vector<std::int32_t>{0});
+  const auto rows = db_->trial_rows(0);
+  ASSERT_EQ(rows.size(), 1u);
+  const recorder_db::TrialRow& row = rows[0];
+  EXPECT_EQ(row.iteration, 0);
+  EXPECT_EQ(row.start_ns, 1'000'000u);
+  EXPECT_EQ(row.end_ns, 2'000'000u);
+  EXPECT_EQ(row.samples, static_cast<std::uint32_t>(kN));
+  EXPECT_NEAR(row.max_error_encoder, 0.3, 1e-12);
+  EXPECT_NEAR(row.rms_error_encoder, std::sqrt(0.14 / 10.0), 1e-12);
+  EXPECT_NEAR(row.max_error_estimate, 0.05, 1e-12);
+  EXPECT_NEAR(row.rms_error_estimate, std::sqrt(0.0029 / 10.0), 1e-12);
+  EXPECT_DOUBLE_EQ(row.ratio, 1.0);
+  EXPECT_EQ(core_->highestTrialRow(0), 0);
+}
+
+TEST_F(RecorderCoreTest, AbortedTrialGetsNoTrialRow) {
+  ilc::PlantTrial aborted = plantTrial(0, 0, 1.0);
+  aborted.outcome(ilc::TRIAL_ABORTED);
+  aborted.reason("command timeout");
+  core_->onPlantTrial(aborted);
+  const Received r = core_->onEstimateTrial(estimateTrial(0, 0));
+  EXPECT_TRUE(r.trial_rows.empty());
+  EXPECT_EQ(db_->count("trial", 0, 0), 0);
+  ASSERT_EQ(db_->plant_trial_rows(0).size(), 1u);
+  EXPECT_EQ(db_->plant_trial_rows(0)[0].outcome, "aborted");
+  EXPECT_EQ(db_->plant_trial_rows(0)[0].reason, "command timeout");
+}
+
+// Trial 1's errors are trial 0's scaled by 0.25, so its ratio is 0.075 / 0.3 = 0.25.
+TEST_F(RecorderCoreTest, RatioIsUpdatedWhenTrialZeroArrivesLate) {
+  core_->onPlantTrial(plantTrial(0, 1, 0.25));
+  Received r = core_->onEstimateTrial(estimateTrial(0, 1));
+  EXPECT_EQ(r.trial_rows, std::vector<std::int32_t>{1});
+  auto rows = db_->trial_rows(0);
+  ASSERT_EQ(rows.size(), 1u);
+  EXPECT_TRUE(std::isnan(rows[0].ratio));  // NULL until trial 0 is known
+  EXPECT_EQ(core_->highestTrialRow(0), 1);
+
+  core_->onEstimateTrial(estimateTrial(0, 0));
+  r = core_->onPlantTrial(plantTrial(0, 0, 1.0));
+  EXPECT_EQ(r.trial_rows, (std::vector<std::int32_t>{0, 1}));
+  rows = db_->trial_rows(0);
+  ASSERT_EQ(rows.size(), 2u);
+  EXPECT_DOUBLE_EQ(rows[0].ratio, 1.0);
+  EXPECT_NEAR(rows[1].ratio, 0.25, 1e-12);
+  EXPECT_NEAR(rows[1].max_error_encoder, 0.075, 1e-12);
+  EXPECT_EQ(core_->highestTrialRow(0), 1);
+}
+
+TEST_F(RecorderCoreTest, StartOfARepeatedTrialDeletesTheEarlierAttempt) {
+  core_->onSensor(sensor(0, 0, 0, 9.0));
+  core_->onPlantTrial(plantTrial(0, 0, 1.0));
+  core_->onEstimateTrial(estimateTrial(0, 0));
+  ASSERT_EQ(db_->count("trial", 0, 0), 1);
+  // The first START of a trial deletes nothing.
+  EXPECT_TRUE(core_->onTrialControl(control(1, ilc::TRIAL_START), 1).note.empty());
+  const Received r = core_->onTrialControl(control(0, ilc::TRIAL_START), 2);
+  EXPECT_FALSE(r.note.empty());
+  EXPECT_EQ(db_->count("sensor", 0, 0), 0);
+  EXPECT_EQ(db_->count("trial", 0, 0), 0);
+  EXPECT_EQ(db_->count("trial_estimate", 0, 0), 0);
+  EXPECT_EQ(db_->count("applied_input", 0, 0), 0);
+  EXPECT_EQ(core_->highestTrialRow(0), -1);
+  EXPECT_EQ(core_->counts().repeats, 1u);
+  // The new attempt's live sample is stored, not ignored as a duplicate.
+  core_->onSensor(sensor(0, 0, 0, 3.0));
+  const auto rows = db_->sensor_rows(0, 0);
+  ASSERT_EQ(rows.size(), 1u);
+  EXPECT_EQ(rows[0].theta_m, 3.0);
+}
+
+// A completed trial whose estimate is not finite still gets its row: the encoder metrics,
+// NULL for the estimate's, and a note saying why.
+TEST_F(RecorderCoreTest, NonFiniteEstimateGivesNullEstimateMetrics) {
+  ilc::EstimateTrial e = estimateTrial(0, 0);
+  e.theta_a_hat()[4] = kNaN;
+  core_->onPlantTrial(plantTrial(0, 0, 1.0));
+  const Received r = core_->onEstimateTrial(e);
+  EXPECT_EQ(r.trial_rows, std::vector<std::int32_t>{0});
+  EXPECT_NE(r.note.find("undefined"), std::string::npos) << r.note;
+  const auto rows = db_->trial_rows(0);
+  ASSERT_EQ(rows.size(), 1u);
+  EXPECT_NEAR(rows[0].max_error_encoder, 0.3, 1e-12);
+  EXPECT_TRUE(std::isnan(rows[0].max_error_estimate));
+  EXPECT_TRUE(std::isnan(rows[0].rms_error_estimate));
+}
+
+}  // namespace
+}  // namespace flexarm::recorder

@@ -1,0 +1,189 @@
+#include "supervisor/supervisor_core.hpp"
+
+#include <gtest/gtest.h>
+
+namespace flexarm::supervisor {
+namespace {
+
+constexpr int kN = 4;
+
+SupervisorSettings settings(int iterations) {
+  SupervisorSettings s;
+  s.iterations = iterations;
+  s.samples = kN;
+  s.max_repeats = 2;
+  s.ready_timeout = 5.0;
+  s.trial_timeout = 5.0;
+  s.record_timeout = 5.0;
+  return s;
+}
+
+Eigen::VectorXd reference() { return Eigen::VectorXd::LinSpaced(kN + 1, 0.0, 1.0); }
+
+ilc::ServiceStatus status(ilc::ServiceRole role, int ready) {
+  ilc::ServiceStatus s;
+  s.role(role);
+  s.plant_id(0);
+  s.ready_trial(ready);
+  return s;
+}
+
+ilc::TrialState state(int trial, ilc::TrialPhase phase) {
+  ilc::TrialState s;
+  s.plant_id(0);
+  s.trial(trial);
+  s.phase(phase);
+  return s;
+}
+
+// A plant record whose arm encoder lags the reference by `lag` everywhere after t = 0, so
+// max|e| = lag exactly.
+ilc::PlantTrial plantTrial(int trial, double lag, bool completed = true) {
+  ilc::PlantTrial t;
+  t.plant_id(0);
+  t.trial(trial);
+  t.outcome(completed ? ilc::TRIAL_COMPLETED : ilc::TRIAL_ABORTED);
+  std::vector<double> enc(kN + 1);
+  const Eigen::VectorXd r = reference();
+  for (int i = 0; i <= kN; ++i) enc[i] = i == 0 ? 0.0 : r(i) - lag;
+  t.theta_a_encoder(enc);
+  if (!completed) t.reason("no command for sample 2");
+  return t;
+}
+
+ilc::EstimateTrial estimateTrial(int trial) {
+  ilc::EstimateTrial t;
+  t.plant_id(0);
+  t.trial(trial);
+  const Eigen::VectorXd r = reference();
+  std::vector<double> v(r.data(), r.data() + kN + 1);
+  t.theta_a_hat(v);
+  return t;
+}
+
+void allUp(SupervisorCore& c, int ready) {
+  for (auto r : {ilc::ROLE_PLANT, ilc::ROLE_CONTROLLER, ilc::ROLE_ESTIMATOR, ilc::ROLE_LEARNER,
+                 ilc::ROLE_RECORDER})
+    c.onStatus(status(r, ready));
+}
+
+// Drives one trial from RESET to its progress line; returns the commands seen.
+void runTrial(SupervisorCore& c, int k, double lag, double& now) {
+  c.onTrialState(state(k, ilc::PHASE_READY));
+  auto a = c.step(now += 0.1);
+  ASSERT_TRUE(a.control);
+  EXPECT_EQ(a.control->command(), ilc::TRIAL_START);
+  EXPECT_EQ(a.control->trial(), k);
+  EXPECT_EQ(a.control->samples(), static_cast<unsigned>(kN));
+  c.onPlantTrial(plantTrial(k, lag));
+  c.onEstimateTrial(estimateTrial(k));
+  a = c.step(now += 0.1);
+  ASSERT_TRUE(a.progress);
+  EXPECT_NEAR(a.progress->max_error_encoder, lag, 1e-15);
+  EXPECT_DOUBLE_EQ(a.progress->max_error_estimate, 0.0);
+}
+
+TEST(SupervisorCore, SequencesTrialsAndFinishes) {
+  SupervisorCore c(settings(2), reference());
+  double now = 0.0;
+  EXPECT_FALSE(c.step(now).control);  // nobody is up yet
+  allUp(c, 0);
+  auto a = c.step(now += 0.1);
+  ASSERT_TRUE(a.control);
+  EXPECT_EQ(a.control->command(), ilc::TRIAL_RESET);
+  EXPECT_EQ(a.control->trial(), 0);
+  runTrial(c, 0, 0.2, now);
+  // Trial 1 waits for the controller to hold U(1).
+  EXPECT_FALSE(c.step(now += 0.1).control);
+  c.onStatus(status(ilc::ROLE_CONTROLLER, 1));
+  c.onStatus(status(ilc::ROLE_ESTIMATOR, 1));
+  a = c.step(now += 0.1);
+  ASSERT_TRUE(a.control);
+  EXPECT_EQ(a.control->command(), ilc::TRIAL_RESET);
+  EXPECT_EQ(a.control->trial(), 1);
+  runTrial(c, 1, 0.02, now);
+  c.onStatus(status(ilc::ROLE_CONTROLLER, 2));
+  c.onStatus(status(ilc::ROLE_ESTIMATOR, 2));
+  c.step(now += 0.1);
+  runTrial(c, 2, 0.01, now);
+  // The recorder confirms the last trial: done.
+  EXPECT_FALSE(c.done());
+  c.onStatus(status(ilc::ROLE_RECORDER, 2));
+  a = c.step(now += 0.1);
+  ASSERT_TRUE(a.control);
+  EXPECT_EQ(a.control->command(), ilc::EXPERIMENT_DONE);
+  EXPECT_TRUE(c.done());
+  ASSERT_EQ(c.trials().size(), 3u);
+  EXPECT_NEAR(c.trials()[1].ratio, 0.1, 1e-14);  // 0.02 / 0.2
+  EXPECT_EQ(c.repeats(), 0);
+}
+
+TEST(SupervisorCore, RepeatsAnAbortedTrialThenGivesUp) {
+  SupervisorCore c(settings(1), reference());
+  double now = 0.0;
+  allUp(c, 0);
+  c.step(now);
+  for (int attempt = 0; attempt <= 2; ++attempt) {
+    c.onTrialState(state(0, ilc::PHASE_READY));
+    auto a = c.step(now += 0.1);
+    ASSERT_TRUE(a.control);
+    EXPECT_EQ(a.control->command(), ilc::TRIAL_START);
+    c.onTrialState(state(0, ilc::PHASE_ABORTED));
+    c.onPlantTrial(plantTrial(0, 0.1, false));
+    a = c.step(now += 0.1);
+    ASSERT_FALSE(a.log.empty());
+    if (attempt < 2) {
+      ASSERT_TRUE(a.control);
+      EXPECT_EQ(a.control->command(), ilc::TRIAL_RESET);
+      EXPECT_NE(a.log.front().find("no command for sample 2"), std::string::npos) << a.log.front();
+    }
+  }
+  EXPECT_TRUE(c.failed());
+  EXPECT_NE(c.failure().find("trial 0"), std::string::npos) << c.failure();
+}
+
+TEST(SupervisorCore, RepeatsATrialTheLearnerRefused) {
+  SupervisorCore c(settings(1), reference());
+  double now = 0.0;
+  allUp(c, 0);
+  c.step(now);
+  runTrial(c, 0, 0.2, now);
+  // No U(1) within record_timeout: trial 0 is run again.
+  auto a = c.step(now += 6.0);
+  ASSERT_TRUE(a.control);
+  EXPECT_EQ(a.control->command(), ilc::TRIAL_RESET);
+  EXPECT_EQ(a.control->trial(), 0);
+  EXPECT_EQ(c.repeats(), 1);
+  EXPECT_TRUE(c.trials().empty());
+}
+
+TEST(SupervisorCore, FailsWhenServicesNeverComeUp) {
+  SupervisorCore c(settings(1), reference());
+  c.onStatus(status(ilc::ROLE_PLANT, 0));
+  c.step(0.0);
+  c.step(6.0);
+  EXPECT_TRUE(c.failed());
+  EXPECT_NE(c.failure().find("controller"), std::string::npos) << c.failure();
+  EXPECT_EQ(c.failure().find("plant"), std::string::npos) << c.failure();
+}
+
+TEST(SupervisorCore, IgnoresOtherPlantsAndStaleTrials) {
+  SupervisorCore c(settings(1), reference());
+  ilc::ServiceStatus other = status(ilc::ROLE_CONTROLLER, 5);
+  other.plant_id(7);
+  c.onStatus(other);
+  allUp(c, 0);
+  double now = 0.0;
+  c.step(now);
+  c.onTrialState(state(0, ilc::PHASE_READY));
+  c.step(now += 0.1);
+  c.onPlantTrial(plantTrial(3, 0.1));  // not the current trial
+  EXPECT_FALSE(c.step(now += 0.1).progress);
+}
+
+TEST(SupervisorCore, RejectsReferenceOfWrongLength) {
+  EXPECT_THROW(SupervisorCore(settings(1), Eigen::VectorXd::Zero(kN)), std::invalid_argument);
+}
+
+}  // namespace
+}  // namespace flexarm::supervisor

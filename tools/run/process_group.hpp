@@ -1,0 +1,50 @@
+#pragma once
+// ProcessGroup: the service processes of one run, started with posix_spawn and stopped
+// together (SIGTERM, then SIGKILL after a grace period). Not thread-safe.
+#include <sys/types.h>
+
+#include <chrono>
+#include <map>
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace flexarm::run {
+
+struct ProcessSpec {
+  std::string name;               ///< e.g. "plant"
+  std::vector<std::string> argv;  ///< argv[0] is the executable path
+  std::string log_file;           ///< stdout and stderr go here; empty: inherit ours
+};
+
+struct Exit {
+  std::string name;
+  int code = 0;  ///< exit status, or 128 + signal number
+};
+
+class ProcessGroup {
+ public:
+  ProcessGroup() = default;
+  ProcessGroup(const ProcessGroup&) = delete;
+  ProcessGroup& operator=(const ProcessGroup&) = delete;
+  /// Stops whatever still runs.
+  ~ProcessGroup();
+
+  /// Starts a process with `env` added to ours. Throws std::runtime_error naming the
+  /// executable when it cannot be started.
+  void start(const ProcessSpec& spec, const std::vector<std::string>& env);
+
+  /// Reaps any exited child without blocking.
+  std::vector<Exit> poll();
+
+  bool running(const std::string& name) const;
+  std::size_t runningCount() const { return pids_.size(); }
+
+  /// SIGTERM to every running process, SIGKILL to those still alive after `grace`.
+  std::vector<Exit> stopAll(std::chrono::milliseconds grace);
+
+ private:
+  std::map<pid_t, std::string> pids_;
+};
+
+}  // namespace flexarm::run
