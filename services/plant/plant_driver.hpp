@@ -68,7 +68,7 @@ class PlantDriver {
 };
 
 /// The mapping of a Quanser-style rig's raw I/O to the model's SI quantities. Defaults are
-/// placeholders of the right magnitude; a rig's calibration replaces them.
+/// typical values of the right magnitude; a rig's calibration replaces them.
 ///   motor angle  theta_m = motor_sign * counts * 2 pi / motor_counts_per_rev   [rad]
 ///                (counts_per_rev counts quadrature edges: 1024 lines x 4 = 4096; an encoder
 ///                on the load side of the gearbox reads theta_m / r: use gear_on_encoder = r)
