@@ -20,9 +20,12 @@ foreach(idl ${FLEXARM_IDL_FILES})
   list(APPEND gen_sources ${outs})
 endforeach()
 
-add_library(flexarm_idl STATIC ${gen_sources})
+add_library(flexarm_idl STATIC ${gen_sources} names.cpp)
+# names.hpp is included as "flexarm_idl/names.hpp", beside the generated headers.
+configure_file(names.hpp ${gen_dir}/names.hpp COPYONLY)
 target_include_directories(flexarm_idl PUBLIC ${CMAKE_CURRENT_BINARY_DIR}/gen)
 target_link_libraries(flexarm_idl PUBLIC fastrtps fastcdr)
 set_target_properties(flexarm_idl PROPERTIES POSITION_INDEPENDENT_CODE ON)
 # Generated code is not ours to warn about.
+target_include_directories(flexarm_idl PRIVATE ${gen_dir})
 target_compile_options(flexarm_idl PRIVATE -w)

@@ -6,6 +6,7 @@
 #include <sstream>
 #include <utility>
 
+#include "flexarm_idl/names.hpp"
 #include "ilc/trial_metrics.hpp"
 #include "reference/s_curve.hpp"
 
@@ -14,40 +15,6 @@ namespace {
 
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 
-const char* commandName(ilc::TrialCommandKind c) {
-  switch (c) {
-    case ilc::TRIAL_START: return "start";
-    case ilc::TRIAL_STOP: return "stop";
-    case ilc::TRIAL_ABORT: return "abort";
-    case ilc::TRIAL_RESET: return "reset";
-    case ilc::EXPERIMENT_DONE: return "experiment_done";
-  }
-  return "unknown";
-}
-
-const char* phaseName(ilc::TrialPhase p) {
-  switch (p) {
-    case ilc::PHASE_IDLE: return "idle";
-    case ilc::PHASE_RESETTING: return "resetting";
-    case ilc::PHASE_READY: return "ready";
-    case ilc::PHASE_RUNNING: return "running";
-    case ilc::PHASE_COMPLETED: return "completed";
-    case ilc::PHASE_ABORTED: return "aborted";
-  }
-  return "unknown";
-}
-
-const char* roleName(ilc::ServiceRole r) {
-  switch (r) {
-    case ilc::ROLE_PLANT: return "plant";
-    case ilc::ROLE_ESTIMATOR: return "estimator";
-    case ilc::ROLE_CONTROLLER: return "controller";
-    case ilc::ROLE_LEARNER: return "learner";
-    case ilc::ROLE_RECORDER: return "recorder";
-    case ilc::ROLE_SUPERVISOR: return "supervisor";
-  }
-  return "unknown";
-}
 
 // max_error_encoder / trial 0's; NaN while trial 0's is unknown or not a positive number.
 double ratioTo(double max_error, double trial0) {
@@ -210,7 +177,7 @@ Received RecorderCore::onPlantTrial(const ilc::PlantTrial& m) {
   }
 
   db_.insert(recorder_db::PlantTrialRow{
-      m.plant_id(), m.trial(), m.outcome() == ilc::TRIAL_COMPLETED ? "completed" : "aborted",
+      m.plant_id(), m.trial(), ilc::name(m.outcome()),
       m.start_ns(), m.end_ns(), m.missed_commands(), m.reason().to_string(),
       static_cast<std::uint32_t>(m.theta_m().size())});
   // Back-fill: a sensor row per index all three series reach; INSERT OR IGNORE keeps the live
@@ -322,7 +289,7 @@ Received RecorderCore::onTrialControl(const ilc::TrialControl& m, std::uint64_t 
   if (served == nullptr) return r;
   PlantState& s = *served;
   db_.insert(recorder_db::ControlRow{received_ns, m.plant_id(), m.trial(),
-                                     commandName(m.command()), m.samples()});
+                                     ilc::name(m.command()), m.samples()});
   ++counts_.stored;
   if (m.command() == ilc::TRIAL_START && s.with_data.count(m.trial()) != 0) {
     // A repeated trial: its earlier attempt's samples and trial row make way for the new one.
@@ -343,13 +310,13 @@ Received RecorderCore::onTrialState(const ilc::TrialState& m, std::uint64_t rece
   // Stored whatever the trial number (a plant may report -1 outside a trial).
   if (accept(m.plant_id(), 0, r) == nullptr) return r;
   db_.insert(recorder_db::TrialStateRow{received_ns, m.plant_id(), m.trial(),
-                                        phaseName(m.phase()), m.index()});
+                                        ilc::name(m.phase()), m.index()});
   ++counts_.stored;
   return r;
 }
 
 Received RecorderCore::onStatus(const ilc::ServiceStatus& m) {
-  db_.insert(recorder_db::StatusRow{m.stamp_ns(), roleName(m.role()), m.plant_id(),
+  db_.insert(recorder_db::StatusRow{m.stamp_ns(), ilc::name(m.role()), m.plant_id(),
                                     m.ready_trial(), m.messages_in(), m.messages_rejected(),
                                     m.messages_out(), m.last_error().to_string()});
   ++counts_.stored;

@@ -5,6 +5,7 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "flexarm_idl/names.hpp"
 #include "ilc/trial_metrics.hpp"
 
 namespace flexarm::supervisor {
@@ -12,18 +13,6 @@ namespace {
 
 constexpr ilc::ServiceRole kNeeded[] = {ilc::ROLE_PLANT, ilc::ROLE_CONTROLLER, ilc::ROLE_ESTIMATOR,
                                         ilc::ROLE_LEARNER, ilc::ROLE_RECORDER};
-
-const char* roleName(ilc::ServiceRole r) {
-  switch (r) {
-    case ilc::ROLE_PLANT: return "plant";
-    case ilc::ROLE_ESTIMATOR: return "estimator";
-    case ilc::ROLE_CONTROLLER: return "controller";
-    case ilc::ROLE_LEARNER: return "learner";
-    case ilc::ROLE_RECORDER: return "recorder";
-    case ilc::ROLE_SUPERVISOR: return "supervisor";
-  }
-  return "?";
-}
 
 Eigen::VectorXd asVector(const std::vector<double>& v) {
   return Eigen::Map<const Eigen::VectorXd>(v.data(), static_cast<Eigen::Index>(v.size()));
@@ -107,7 +96,7 @@ SupervisorCore::Action SupervisorCore::step(double now) {
       std::string missing;
       for (ilc::ServiceRole r : kNeeded)
         if (ready(r) == std::numeric_limits<std::int32_t>::min())
-          missing += std::string(missing.empty() ? "" : ", ") + roleName(r);
+          missing += std::string(missing.empty() ? "" : ", ") + ilc::name(r);
       if (missing.empty()) {
         a.log.push_back("all services up; starting trial 0 of " +
                         std::to_string(settings_.iterations));
