@@ -1,5 +1,5 @@
 # flexarm_common: the numerics (model, discretisation, Riccati, LQG, reference, estimators,
-# ILC) and the experiment configuration. Plain C++ over Eigen: no DDS, no logging.
+# ILC, identification) and the experiment configuration. Plain C++ over Eigen: no DDS, no logging.
 add_library(flexarm_common STATIC
   model/flexible_joint.cpp
   model/discretize.cpp
@@ -11,9 +11,18 @@ add_library(flexarm_common STATIC
   reference/s_curve.cpp
   estimation/arm_angle_estimator.cpp
   ilc/lifted_ilc.cpp
+  ilc/riccati_ilc.cpp
+  ilc/trial_channel.cpp
+  ilc/matrix_free_analysis.cpp
   ilc/experiment_design.cpp
   ilc/trial_metrics.cpp
   config/experiment_config.cpp
+  identification/prbs_signal.cpp
+  identification/identification_data.cpp
+  identification/grey_box_pem.cpp
+  identification/model_validation.cpp
+  identification/identify_flexible_joint.cpp
+  identification/io_data.cpp
 )
 target_include_directories(flexarm_common PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(flexarm_common

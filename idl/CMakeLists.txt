@@ -14,7 +14,10 @@ foreach(idl ${FLEXARM_IDL_FILES})
     OUTPUT ${outs}
     COMMAND ${CMAKE_COMMAND} -E make_directory ${gen_dir}
     COMMAND ${FASTDDSGEN} -typeobject -cs -replace -d ${gen_dir} ${idl}
-    DEPENDS ${idl}
+    # Constructors must not re-register the type objects (see the script).
+    COMMAND ${CMAKE_COMMAND} -DFILE=${gen_dir}/${name}.cxx -DNAME=${name}
+            -P ${CMAKE_CURRENT_SOURCE_DIR}/strip_type_registration.cmake
+    DEPENDS ${idl} ${CMAKE_CURRENT_SOURCE_DIR}/strip_type_registration.cmake
     COMMENT "fastddsgen ${name}.idl"
     VERBATIM)
   list(APPEND gen_sources ${outs})

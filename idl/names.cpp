@@ -33,6 +33,7 @@ const char* name(ServiceRole r) noexcept {
     case ROLE_LEARNER: return "learner";
     case ROLE_RECORDER: return "recorder";
     case ROLE_SUPERVISOR: return "supervisor";
+    case ROLE_IDENTIFIER: return "identifier";
   }
   return "unknown";
 }

@@ -26,3 +26,8 @@ endif()
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/integration/CMakeLists.txt)
   add_subdirectory(integration)
 endif()
+add_subdirectory(fuzz)
+# Deployment: compose files, Cyclone DDS interop, two hosts in network namespaces.
+add_subdirectory(deploy)
+add_subdirectory(interop)
+add_subdirectory(multihost)

@@ -2,12 +2,15 @@
 
 #include <yaml-cpp/yaml.h>
 
+#include <algorithm>
 #include <cmath>
 #include <fstream>
 #include <functional>
 #include <limits>
 #include <set>
 #include <sstream>
+
+#include "identification/identification_data.hpp"
 
 namespace flexarm {
 namespace {
@@ -175,12 +178,48 @@ LqgWeights parseLqg(const YAML::Node& node) {
   return w;
 }
 
-IlcSettings parseIlc(const YAML::Node& node) {
+// A list of {from, to, value} windows over [0, duration], in increasing order, not overlapping.
+std::vector<WeightWindow> parseWindows(const YAML::Node& node, const std::string& path,
+                                       double duration) {
+  if (!node.IsSequence() || node.size() == 0)
+    fail(path, "expected a non-empty list of {from, to, value} windows, got " + describe(node));
+  std::vector<WeightWindow> out;
+  for (std::size_t i = 0; i < node.size(); ++i) {
+    const std::string key = path + "[" + std::to_string(i) + "]";
+    Section w(node[i], key);
+    WeightWindow win;
+    win.from = w.getNumber("from", true, 0.0, non_negative, ">= 0 [s]");
+    win.to = w.getNumber("to", true, 0.0, [duration](double v) { return v <= duration; },
+                         "<= reference.duration [s]");
+    win.value = w.getNumber("value", true, 0.0, non_negative, ">= 0");
+    w.finish();
+    if (win.to <= win.from) {
+      std::ostringstream msg;
+      msg << "must be > from = " << win.from << ", got " << win.to;
+      fail(key + ".to", msg.str());
+    }
+    if (!out.empty() && win.from < out.back().to) {
+      std::ostringstream msg;
+      msg << "must be >= the previous window's to = " << out.back().to
+          << " (windows are listed in order and do not overlap), got " << win.from;
+      fail(key + ".from", msg.str());
+    }
+    out.push_back(win);
+  }
+  return out;
+}
+
+IlcSettings parseIlc(const YAML::Node& node, double duration) {
   Section s(node, "ilc");
   IlcSettings i;
   i.lambda = s.getNumber("lambda", true, 0.0, positive, "> 0");
   i.rho = s.getNumber("rho", true, 0.0, non_negative, ">= 0");
   i.iterations = static_cast<int>(s.getInteger("iterations", true, 0, 0, 100000));
+  i.solver = s.getString("solver", i.solver);
+  if (i.solver != "riccati" && i.solver != "lifted")
+    fail("ilc.solver", "must be riccati or lifted, got '" + i.solver + "'");
+  if (s.has("we")) i.we = parseWindows(node["we"], "ilc.we", duration);
+  if (s.has("wu")) i.wu = parseWindows(node["wu"], "ilc.wu", duration);
   s.finish();
   return i;
 }
@@ -225,14 +264,71 @@ ControllerSettings parseController(const YAML::Node& node) {
   ControllerSettings c;
   c.u_max = s.getNumber("u_max", false, c.u_max, positive, "> 0");
   c.stale_timeout = s.getNumber("stale_timeout", false, c.stale_timeout, positive, "> 0");
+  c.du_max = s.getNumber("du_max", false, c.du_max, positive, "> 0");
   s.finish();
   return c;
+}
+
+IdentificationSettings parseIdentification(const YAML::Node& node, double T) {
+  Section s(node, "identification");
+  IdentificationSettings id;
+  id.duration = s.getNumber("duration", false, id.duration, positive, "> 0 [s]");
+  id.amplitude = s.getNumber("amplitude", false, id.amplitude, positive, "> 0 [V]");
+  id.change_probability =
+      s.getNumber("change_probability", false, id.change_probability,
+                  [](double v) { return v > 0.0 && v <= 1.0; }, "in (0, 1]");
+  id.seed = static_cast<std::uint64_t>(
+      s.getInteger("seed", false, static_cast<long long>(id.seed), 0, 1LL << 53));
+  id.mode = s.getString("mode", id.mode);
+  if (id.mode != "open_loop" && id.mode != "closed_loop")
+    fail("identification.mode", "must be open_loop or closed_loop, got '" + id.mode + "'");
+  id.kp = s.getNumber("kp", false, id.kp, non_negative, ">= 0 [V/rad]");
+  id.focus = s.getString("focus", id.focus);
+  if (id.focus != "prediction" && id.focus != "simulation")
+    fail("identification.focus", "must be prediction or simulation, got '" + id.focus + "'");
+  id.initial_guess_scale =
+      s.getNumber("initial_guess_scale", false, id.initial_guess_scale, positive, "> 0");
+  s.finish();
+  if (id.mode == "closed_loop" && !(id.kp > 0.0)) {
+    std::ostringstream msg;
+    msg << "must be > 0 in closed_loop mode (u = u_prbs - kp theta_m), got " << id.kp;
+    fail("identification.kp", msg.str());
+  }
+  ExperimentConfig probe;
+  probe.sample_time = T;
+  probe.identification = id;
+  try {
+    (void)probe.identificationSamples();
+  } catch (const std::invalid_argument& e) {
+    fail("identification.duration", e.what());
+  }
+  return id;
 }
 
 }  // namespace
 
 int ExperimentConfig::trialSamples() const {
   return flexarm::trialSamples(reference.duration, sample_time);
+}
+
+int ExperimentConfig::identificationSamples() const {
+  const double n = identification.duration / sample_time;
+  const double rounded = std::round(n);
+  std::ostringstream msg;
+  msg.precision(17);
+  if (!std::isfinite(n) || rounded < 1.0 || std::abs(n - rounded) > 1e-9 * std::max(1.0, rounded)) {
+    msg << "identification.duration " << identification.duration
+        << " is not a multiple of sample_time " << sample_time << " (ratio " << n << ")";
+    throw std::invalid_argument(msg.str());
+  }
+  if (rounded < static_cast<double>(kMinIdentificationSamples) ||
+      rounded + 1.0 > static_cast<double>(kMaxTrialSamples)) {
+    msg << "identification.duration / sample_time = " << rounded << " samples; the "
+        << "identification needs " << kMinIdentificationSamples << " to " << kMaxTrialSamples - 1
+        << " (the IDL's bound kMaxTrialSamples = " << kMaxTrialSamples << " values per record)";
+    throw std::invalid_argument(msg.str());
+  }
+  return static_cast<int>(rounded);
 }
 
 ExperimentConfig parseExperimentConfig(const std::string& yaml_text) {
@@ -248,19 +344,31 @@ ExperimentConfig parseExperimentConfig(const std::string& yaml_text) {
   Section top(root, "");
   ExperimentConfig cfg;
   cfg.model = parseModel(top.required("model"), "model", true, FlexibleJointParams{});
-  cfg.sample_time = top.getNumber("sample_time", true, 0.0, positive, "> 0");
+  // From 1e-4 s (10 kHz) up: the realtime plant and the design tools are checked down to it.
+  cfg.sample_time = top.getNumber(
+      "sample_time", true, 0.0, [](double v) { return v >= kMinSampleTime; }, ">= 1e-4 s");
   cfg.reference = parseReference(top.required("reference"));
+  int samples = 0;
   try {
-    (void)cfg.trialSamples();
+    samples = cfg.trialSamples();
   } catch (const std::invalid_argument& e) {
     fail("sample_time", e.what());
   }
+  if (samples + 1 > kMaxTrialSamples) {
+    std::ostringstream msg;
+    msg << "reference.duration / sample_time = " << samples << " samples; a trial holds at most "
+        << kMaxTrialSamples - 1 << " (the IDL's bound kMaxTrialSamples = " << kMaxTrialSamples
+        << " values per record)";
+    fail("sample_time", msg.str());
+  }
   cfg.lqg = parseLqg(top.required("lqg"));
-  cfg.ilc = parseIlc(top.required("ilc"));
+  cfg.ilc = parseIlc(top.required("ilc"), cfg.reference.duration);
   if (top.has("estimator")) cfg.estimator = parseEstimator(root["estimator"]);
   cfg.simulator.plant = cfg.model;
   if (top.has("simulator")) cfg.simulator = parseSimulator(root["simulator"], cfg.model);
   if (top.has("controller")) cfg.controller = parseController(root["controller"]);
+  if (top.has("identification"))
+    cfg.identification = parseIdentification(root["identification"], cfg.sample_time);
   top.finish();
   return cfg;
 }

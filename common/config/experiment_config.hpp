@@ -8,11 +8,16 @@
 ///   lqg:          {Q: [4], R, process_noise: {motor_input, arm_torque},
 ///                  measurement_noise, observer_sees_ilc}      required (observer_sees_ilc
 ///                                                             optional, default false)
-///   ilc:          {lambda, rho, iterations}                   required
+///   ilc:          {lambda, rho, iterations, solver, we, wu}   required (solver: riccati |
+///                                                             lifted, default riccati; we, wu
+///                                                             optional lists of {from, to,
+///                                                             value} windows)
 ///   estimator:    {kind, R1, R2, fa, Ja, k}                   optional
 ///   simulator:    {model: {...}, imperfections, motor_counts_per_rev, arm_counts_per_rev,
 ///                  accel_noise_std, accel_bias, u_max, coulomb_friction, seed}   optional
-///   controller:   {u_max, stale_timeout}                      optional
+///   controller:   {u_max, stale_timeout, du_max}              optional
+///   identification: {duration, amplitude, change_probability, seed, mode, kp, focus,
+///                  initial_guess_scale}                       optional (IdentificationSettings)
 ///
 /// Every key is checked: an unknown key, a missing required key, a wrong type or an invalid
 /// value raises ConfigError whose message names the key path (e.g. "model.Ja") and the value.
@@ -20,6 +25,7 @@
 #include <cstdint>
 #include <stdexcept>
 #include <string>
+#include <vector>
 
 #include "control/lqg.hpp"
 #include "estimation/arm_angle_estimator.hpp"
@@ -39,10 +45,24 @@ class ConfigError : public std::runtime_error {
   std::string key_;
 };
 
+/// A piecewise-constant weight over trial time: `value` on samples at times t with
+/// from <= t < to (the trial's last sample also when to = duration).
+struct WeightWindow {
+  double from = 0.0;   ///< [s] >= 0
+  double to = 0.0;     ///< [s] > from, <= duration
+  double value = 0.0;  ///< >= 0
+};
+
 struct IlcSettings {
   double lambda = 0.0023713737056616554;
   double rho = 0.00023713737056616554;
   int iterations = 20;
+  std::string solver = "riccati";  ///< riccati (O(N) per update) | lifted (N x N matrices)
+  /// Per-sample weights of eq. (16). Empty: We = I, Wu = rho I. Given: each sample takes the
+  /// value of the window that holds its time, 0 outside every window (windows do not overlap).
+  /// Error sample e(t) sits at t T, t = 1 .. N; input sample u(t) at t T, t = 0 .. N-1.
+  std::vector<WeightWindow> we;
+  std::vector<WeightWindow> wu;
 };
 
 struct EstimatorSettings {
@@ -69,7 +89,29 @@ struct SimulatorSettings {
 struct ControllerSettings {
   double u_max = 10.0;          ///< command clamp [V]
   double stale_timeout = 0.1;   ///< [s] without sensor data: command 0 V
+  /// Rate limit [V per sample]: |u(t) - u(t-1)| <= du_max, u(-1) = 0 (the rig at rest).
+  /// The paper experiment's largest step is 0.032 V, the identification PRBS's 2 amplitude.
+  double du_max = 5.0;
 };
+
+/// The identification experiment (report §3) that precedes the learning trials: a PRBS
+/// (common/identification/prbs_signal.hpp) on the plant for `duration`, then the grey-box
+/// estimate (common/identification/grey_box_pem.hpp) started from `model` times
+/// `initial_guess_scale` (Ja, k, b, f, ktau; Jm and r as given).
+struct IdentificationSettings {
+  double duration = 100.0;          ///< [s], a multiple of sample_time
+  double amplitude = 3.0;           ///< PRBS level [V], > 0
+  double change_probability = 0.1;  ///< PRBS switching probability per sample, in (0, 1]
+  std::uint64_t seed = 1;           ///< PRBS seed
+  std::string mode = "open_loop";   ///< open_loop: u = u_prbs | closed_loop: u = u_prbs - kp theta_m
+  double kp = 1.0;                  ///< closed_loop feedback gain [V/rad], > 0 there
+  std::string focus = "prediction"; ///< prediction (K estimated) | simulation (output error)
+  double initial_guess_scale = 1.5; ///< start of the estimate: model x this, > 0
+};
+
+/// The trial number of the identification experiment on the DDS topics. Its records have
+/// identificationSamples() + 1 samples; the learning services ignore it.
+inline constexpr std::int32_t kIdentificationTrial = -1;
 
 struct ExperimentConfig {
   FlexibleJointParams model;
@@ -80,10 +122,21 @@ struct ExperimentConfig {
   EstimatorSettings estimator;
   SimulatorSettings simulator;
   ControllerSettings controller;
+  IdentificationSettings identification;
 
   /// Samples after t = 0: duration / sample_time.
   int trialSamples() const;
+  /// Samples of the identification trial after t = 0: identification.duration / sample_time.
+  /// Throws std::invalid_argument when the duration is not a multiple of sample_time or the
+  /// count is outside kMinIdentificationSamples .. kMaxTrialSamples - 1 (checked on parsing
+  /// when the config has an identification section).
+  int identificationSamples() const;
 };
+
+/// The smallest sample_time accepted [s], and the most values a trial record holds (the IDL's
+/// ilc::kMaxTrialSamples): N + 1 = reference.duration / sample_time + 1 must not exceed it.
+inline constexpr double kMinSampleTime = 1e-4;
+inline constexpr int kMaxTrialSamples = 65536;
 
 /// Parses and validates a YAML document. Throws ConfigError.
 ExperimentConfig parseExperimentConfig(const std::string& yaml_text);

@@ -1,8 +1,41 @@
 #include "ilc/experiment_design.hpp"
 
+#include <cmath>
+#include <sstream>
+#include <stdexcept>
+
+#include "ilc/riccati_ilc.hpp"
+
 namespace flexarm {
 
-ExperimentDesign designExperiment(const ExperimentConfig& cfg) {
+TrialChannel ExperimentDesign::armChannel() const {
+  return TrialChannel::fromClosedLoop(closed_loop, closed_loop.C_arm, N);
+}
+
+TrialChannel ExperimentDesign::estimateChannel() const {
+  return TrialChannel::fromClosedLoop(closed_loop, estimate_row, N);
+}
+
+Eigen::VectorXd windowWeights(const std::vector<WeightWindow>& windows, int N, double T, int first,
+                              double fallback) {
+  if (windows.empty()) return Eigen::VectorXd::Constant(N, fallback);
+  Eigen::VectorXd w = Eigen::VectorXd::Zero(N);
+  const double eps = 1e-9 * T;  // sample times are multiples of T; compare with a margin
+  const double end = static_cast<double>(first + N - 1) * T;
+  for (int i = 0; i < N; ++i) {
+    const double t = static_cast<double>(first + i) * T;
+    for (const WeightWindow& win : windows) {
+      const bool last = i == N - 1 && win.to >= end - eps;
+      if (t >= win.from - eps && (t < win.to - eps || last)) {
+        w(i) = win.value;
+        break;
+      }
+    }
+  }
+  return w;
+}
+
+ExperimentDesign designExperiment(const ExperimentConfig& cfg, const DesignOptions& options) {
   ExperimentDesign d;
   d.N = cfg.trialSamples();
   d.lqg = designLqg(cfg.model, cfg.sample_time, cfg.lqg);
@@ -10,21 +43,48 @@ ExperimentDesign designExperiment(const ExperimentConfig& cfg) {
   d.ref_in = d.reference.angle.head(d.N);
   d.ref_out = d.reference.angle.tail(d.N);
   d.closed_loop = composeClosedLoop(cfg.model, cfg.sample_time, d.lqg);
-  d.arm = liftClosedLoop(d.closed_loop, d.closed_loop.C_arm, d.N);
   const ArmEstimatorParams ep = estimatorParams(cfg);
-  d.arm_estimate = liftClosedLoop(
-      d.closed_loop, accelerometerEstimateRow(d.closed_loop, ep.r, ep.Ja / ep.k), d.N);
-  IlcWeights w;
-  w.lambda = cfg.ilc.lambda;
-  w.rho = cfg.ilc.rho;
-  d.ilc = std::make_shared<const LiftedIlc>(d.arm.Tu, w);
+  d.estimate_row = accelerometerEstimateRow(d.closed_loop, ep.r, ep.Ja / ep.k);
+
+  d.weights.lambda = cfg.ilc.lambda;
+  d.weights.rho = cfg.ilc.rho;
+  // e(t) at t T, t = 1 .. N; u(t) at t T, t = 0 .. N-1.
+  if (!cfg.ilc.we.empty()) d.weights.we = windowWeights(cfg.ilc.we, d.N, cfg.sample_time, 1, 1.0);
+  if (!cfg.ilc.wu.empty())
+    d.weights.wu = windowWeights(cfg.ilc.wu, d.N, cfg.sample_time, 0, cfg.ilc.rho);
+
+  d.lifted = options.lifted || cfg.ilc.solver == "lifted";
+  if (d.lifted && d.N > kMaxLiftedSamples) {
+    std::ostringstream msg;
+    msg << "designExperiment: the lifted matrices of N = " << d.N << " samples would take "
+        << 8.0 * d.N * static_cast<double>(d.N) / 1e9 << " GB each; the lifted solver and "
+        << "analysis are limited to N <= " << kMaxLiftedSamples << " (use the riccati solver)";
+    throw std::invalid_argument(msg.str());
+  }
+  if (d.lifted) {
+    d.arm = liftClosedLoop(d.closed_loop, d.closed_loop.C_arm, d.N);
+    d.arm_estimate = liftClosedLoop(d.closed_loop, d.estimate_row, d.N);
+    d.ilc = std::make_shared<const LiftedIlc>(d.arm.Tu, d.weights);
+  }
+  if (cfg.ilc.solver == "lifted") {
+    d.updater = d.ilc;
+  } else {
+    d.updater = std::make_shared<const RiccatiIlc>(d.closed_loop.A, d.closed_loop.B_ilc,
+                                                   d.closed_loop.C_arm, d.N, d.weights);
+  }
   return d;
 }
 
-IlcPrediction predictNominal(const ExperimentDesign& d, int iterations, bool learn_on_estimate) {
-  const LiftedChannel& learn = learn_on_estimate ? d.arm_estimate : d.arm;
-  IlcPlantChannels ch{learn.Tu, learn.Tr, d.arm.Tu, d.arm.Tr};
-  return predictIlc(*d.ilc, ch, d.ref_in, d.ref_out, iterations);
+IlcPrediction predictNominal(const ExperimentDesign& d, int iterations, bool learn_on_estimate,
+                             const MatrixFreeOptions& options) {
+  if (d.lifted) {
+    const LiftedChannel& learn = learn_on_estimate ? d.arm_estimate : d.arm;
+    IlcPlantChannels ch{learn.Tu, learn.Tr, d.arm.Tu, d.arm.Tr};
+    return predictIlc(*d.ilc, ch, d.ref_in, d.ref_out, iterations);
+  }
+  const TrialChannel arm = d.armChannel();
+  const TrialChannel learn = learn_on_estimate ? d.estimateChannel() : arm;
+  return predictIlcMatrixFree(*d.updater, learn, arm, d.ref_in, d.ref_out, iterations, options);
 }
 
 }  // namespace flexarm

@@ -1,19 +1,37 @@
 #pragma once
 /// @file
 /// Everything the experiment computes before it runs, from one configuration: the LQG on the
-/// model, the sampled reference, the closed loop (model = plant), the lifted channels, the ILC
-/// design and its predicted behaviour. Shared by the design tool, the learner and the tests.
+/// model, the sampled reference, the closed loop (model = plant), the ILC update of the
+/// configured solver and its predicted behaviour. Shared by the design tool, the learner and
+/// the tests.
+///
+/// The N x N lifted matrices (`arm`, `arm_estimate`, the LiftedIlc `ilc`) are formed only when
+/// the configured solver is `lifted` or DesignOptions::lifted asks for the lifted analysis:
+/// O(N^2) memory and O(N^3) time. Otherwise the design is O(N) (the Riccati recursion) and
+/// the analysis is matrix-free (matrix_free_analysis.hpp).
 
 #include <Eigen/Dense>
 #include <memory>
 
 #include "config/experiment_config.hpp"
 #include "control/lqg.hpp"
+#include "ilc/ilc_updater.hpp"
 #include "ilc/lifted_ilc.hpp"
+#include "ilc/matrix_free_analysis.hpp"
+#include "ilc/trial_channel.hpp"
 #include "model/closed_loop.hpp"
 #include "reference/s_curve.hpp"
 
 namespace flexarm {
+
+/// The longest trial the lifted matrices are formed for: 8000 x 8000 doubles are 512 MB per
+/// matrix, and the lifted set-up holds about six of them.
+inline constexpr int kMaxLiftedSamples = 8000;
+
+struct DesignOptions {
+  /// Form the lifted matrices and the LiftedIlc even when the solver is riccati.
+  bool lifted = false;
+};
 
 struct ExperimentDesign {
   int N = 0;                   ///< samples after t = 0
@@ -22,17 +40,36 @@ struct ExperimentDesign {
   Eigen::VectorXd ref_in;      ///< r(0) .. r(N-1)
   Eigen::VectorXd ref_out;     ///< r(1) .. r(N)
   ClosedLoop closed_loop;      ///< model as plant
-  LiftedChannel arm;           ///< u_ilc, ref -> theta_a
-  LiftedChannel arm_estimate;  ///< u_ilc, ref -> eq. (10) estimate with the nominal Ja/k
+  Eigen::RowVectorXd estimate_row;  ///< eq. (10) estimate with the nominal Ja/k, on z (8)
+  IlcWeights weights;          ///< the per-sample We, Wu of the config (N entries each)
+  /// The ILC update of cfg.ilc.solver; what the learner runs.
+  std::shared_ptr<const IlcUpdater> updater;
+
+  bool lifted = false;         ///< the three members below are formed
+  LiftedChannel arm;           ///< u_ilc, ref -> theta_a (N x N)
+  LiftedChannel arm_estimate;  ///< u_ilc, ref -> eq. (10) estimate (N x N)
   std::shared_ptr<const LiftedIlc> ilc;  ///< designed on `arm`
+
+  /// The arm and estimate channels as operators (always available, O(1) memory in N).
+  TrialChannel armChannel() const;
+  TrialChannel estimateChannel() const;
 };
 
 /// Throws ConfigError-free exceptions of the numerics: std::invalid_argument for inconsistent
-/// values, std::runtime_error when a Riccati equation or a factorisation fails.
-ExperimentDesign designExperiment(const ExperimentConfig& cfg);
+/// values or lifted matrices asked for a trial longer than kMaxLiftedSamples,
+/// std::runtime_error when a Riccati equation or a factorisation fails.
+ExperimentDesign designExperiment(const ExperimentConfig& cfg, const DesignOptions& options = {});
+
+/// The per-sample weight vector of `windows` (IlcSettings::we/wu) over samples at times
+/// (first + i) T, i = 0 .. N-1; `fallback` everywhere when `windows` is empty.
+Eigen::VectorXd windowWeights(const std::vector<WeightWindow>& windows, int N, double T, int first,
+                              double fallback);
 
 /// Predicted max|e_k| etc. with the model as the plant; the ILC measures theta_a itself
 /// (`learn_on_estimate` false) or the eq. (10) estimate (true); the error is judged on theta_a.
-IlcPrediction predictNominal(const ExperimentDesign& d, int iterations, bool learn_on_estimate);
+/// Lifted (dense eigenvalues and SVD) when the design is lifted, else matrix-free with
+/// `options` (Krylov estimates of the spectral radius and the norm).
+IlcPrediction predictNominal(const ExperimentDesign& d, int iterations, bool learn_on_estimate,
+                             const MatrixFreeOptions& options = {});
 
 }  // namespace flexarm

@@ -35,9 +35,9 @@ LiftedIlc::LiftedIlc(const Eigen::Ref<const Eigen::MatrixXd>& Tu, const IlcWeigh
     throw std::invalid_argument(msg.str());
   }
   if (!Tu.allFinite()) throw std::invalid_argument("LiftedIlc: Tu has non-finite entries");
-  if (!std::isfinite(weights.lambda) || weights.lambda <= 0.0) {
+  if (!std::isfinite(weights.lambda) || weights.lambda < 0.0) {
     std::ostringstream msg;
-    msg << "LiftedIlc: lambda must be finite and > 0, got " << weights.lambda;
+    msg << "LiftedIlc: lambda must be finite and >= 0, got " << weights.lambda;
     throw std::invalid_argument(msg.str());
   }
   if (weights.wu.size() == 0 && (!std::isfinite(weights.rho) || weights.rho < 0.0)) {
@@ -47,6 +47,14 @@ LiftedIlc::LiftedIlc(const Eigen::Ref<const Eigen::MatrixXd>& Tu, const IlcWeigh
   }
   const Eigen::VectorXd we = weightVector(weights.we, N, 1.0, "we");
   const Eigen::VectorXd wu = weightVector(weights.wu, N, weights.rho, "wu");
+  if (weights.lambda == 0.0 && wu.minCoeff() <= 0.0) {
+    Eigen::Index i = 0;
+    wu.minCoeff(&i);
+    std::ostringstream msg;
+    msg << "LiftedIlc: lambda = 0 needs every wu > 0 (Tu^T We Tu alone is singular), got wu["
+        << i << "] = " << wu(i);
+    throw std::invalid_argument(msg.str());
+  }
 
   const Eigen::MatrixXd TuTWe = Tu.transpose() * we.asDiagonal();  // Tu^T We
   Eigen::MatrixXd A1 = TuTWe * Tu;                                  // Tu^T We Tu
@@ -54,20 +62,52 @@ LiftedIlc::LiftedIlc(const Eigen::Ref<const Eigen::MatrixXd>& Tu, const IlcWeigh
   Eigen::MatrixXd A2 = A1;
   A2.diagonal() += wu;                                              // + Wu
 
-  Eigen::LLT<Eigen::MatrixXd> llt1(A1);
-  if (llt1.info() != Eigen::Success)
-    throw std::runtime_error("LiftedIlc: lambda I + Tu^T We Tu is not positive definite");
   Eigen::LLT<Eigen::MatrixXd> llt2(A2);
   if (llt2.info() != Eigen::Success)
     throw std::runtime_error("LiftedIlc: Wu + lambda I + Tu^T We Tu is not positive definite");
-  L_ = llt1.solve(TuTWe);
+  if (weights.lambda > 0.0) {
+    Eigen::LLT<Eigen::MatrixXd> llt1(A1);
+    if (llt1.info() != Eigen::Success)
+      throw std::runtime_error("LiftedIlc: lambda I + Tu^T We Tu is not positive definite");
+    L_ = llt1.solve(TuTWe);
+  } else {
+    R_ = llt2.solve(TuTWe);
+  }
   Q_ = llt2.solve(A1);
 }
 
 Eigen::VectorXd LiftedIlc::update(const Eigen::Ref<const Eigen::VectorXd>& U,
                                   const Eigen::Ref<const Eigen::VectorXd>& E) const {
   if (U.size() != Q_.rows() || E.size() != Q_.rows()) return Eigen::VectorXd();
-  return Q_ * (U + L_ * E);
+  if (hasL()) return Q_ * (U + L_ * E);
+  return Q_ * U + R_ * E;
+}
+
+void LiftedIlc::updateAdjoint(const Eigen::Ref<const Eigen::VectorXd>& y, Eigen::VectorXd& qt_y,
+                              Eigen::VectorXd& rt_y) const {
+  if (y.size() != Q_.rows()) {
+    qt_y.resize(0);
+    rt_y.resize(0);
+    return;
+  }
+  qt_y = Q_.transpose() * y;
+  rt_y = hasL() ? Eigen::VectorXd(L_.transpose() * qt_y) : Eigen::VectorXd(R_.transpose() * y);
+}
+
+Eigen::MatrixXd LiftedIlc::iterationMatrix(const Eigen::Ref<const Eigen::MatrixXd>& Tu) const {
+  const Eigen::Index N = Q_.rows();
+  if (Tu.rows() != N || Tu.cols() != N) {
+    std::ostringstream msg;
+    msg << "LiftedIlc::iterationMatrix: Tu must be " << N << "x" << N << ", got " << Tu.rows()
+        << "x" << Tu.cols();
+    throw std::invalid_argument(msg.str());
+  }
+  if (hasL()) return Q_ * (Eigen::MatrixXd::Identity(N, N) - L_ * Tu);
+  return Q_ - R_ * Tu;
+}
+
+std::size_t LiftedIlc::memoryBytes() const noexcept {
+  return sizeof(double) * static_cast<std::size_t>(Q_.size() + L_.size() + R_.size());
 }
 
 IlcPrediction predictIlc(const LiftedIlc& ilc, const IlcPlantChannels& p,
@@ -84,8 +124,7 @@ IlcPrediction predictIlc(const LiftedIlc& ilc, const IlcPlantChannels& p,
     throw std::invalid_argument(msg.str());
   }
   IlcPrediction out;
-  const Eigen::MatrixXd I = Eigen::MatrixXd::Identity(N, N);
-  const Eigen::MatrixXd G = ilc.Q() * (I - ilc.L() * p.Tu_learn);
+  const Eigen::MatrixXd G = ilc.iterationMatrix(p.Tu_learn);
   Eigen::EigenSolver<Eigen::MatrixXd> es(G, /*computeEigenvectors=*/false);
   if (es.info() != Eigen::Success)
     throw std::runtime_error("predictIlc: eigenvalues of Q (I - L Tu) did not converge");

@@ -6,38 +6,49 @@
 ///   L = (lambda I + Tu^T We Tu)^{-1} Tu^T We
 /// i.e. U(k+1) = argmin_U ||E(k) - Tu (U - U(k))||^2_We + ||U||^2_Wu + lambda ||U - U(k)||^2.
 /// We = diag(we), Wu = diag(wu). Q and L come from Cholesky solves, never an explicit inverse.
+/// With lambda = 0, lambda I + Tu^T We Tu is singular in practice (Tu is ill-conditioned) and
+/// L does not exist; the minimiser is still defined by Wu + Tu^T We Tu > 0 (every wu > 0):
+///   U(k+1) = Q U(k) + R E(k),  R = (Wu + Tu^T We Tu)^{-1} Tu^T We.
+/// Cost: O(N^3) to construct, O(N^2) memory and per update. See RiccatiIlc for O(N).
 
 #include <Eigen/Dense>
 
+#include "ilc/ilc_updater.hpp"
+
 namespace flexarm {
 
-struct IlcWeights {
-  double lambda = 0.0023713737;    ///< Lagrange multiplier of the step constraint, > 0
-  Eigen::VectorXd we;              ///< N error weights >= 0 (empty: all 1)
-  Eigen::VectorXd wu;              ///< N input weights >= 0 (empty: all rho)
-  double rho = 0.00023713737;      ///< input weight used when wu is empty
-};
-
-class LiftedIlc {
+class LiftedIlc final : public IlcUpdater {
  public:
   /// Sizes: Tu N x N (N >= 1), weights of length N or empty.
   /// Throws std::invalid_argument for non-square or non-finite Tu, a weight vector of another
-  /// length, a negative or non-finite weight, or lambda <= 0; std::runtime_error when a
-  /// Cholesky factorisation fails.
+  /// length, a negative or non-finite weight, lambda < 0, or lambda = 0 with some wu = 0;
+  /// std::runtime_error when a Cholesky factorisation fails.
   LiftedIlc(const Eigen::Ref<const Eigen::MatrixXd>& Tu, const IlcWeights& weights);
 
-  int samples() const noexcept { return static_cast<int>(Q_.rows()); }
+  int samples() const noexcept override { return static_cast<int>(Q_.rows()); }
   const Eigen::MatrixXd& Q() const noexcept { return Q_; }
+  /// L of eq. (20), N x N; 0 x 0 when lambda = 0 (L does not exist then).
   const Eigen::MatrixXd& L() const noexcept { return L_; }
+  bool hasL() const noexcept { return L_.size() != 0; }
 
-  /// U(k+1) = Q (U(k) + L E(k)). Sizes: U and E of length N; returns an empty vector (and
-  /// never throws) if they are not.
+  /// U(k+1) = Q (U(k) + L E(k)) (lambda > 0) or Q U(k) + R E(k) (lambda = 0). Sizes: U and E
+  /// of length N; returns an empty vector (and never throws) if they are not.
   Eigen::VectorXd update(const Eigen::Ref<const Eigen::VectorXd>& U,
-                         const Eigen::Ref<const Eigen::VectorXd>& E) const;
+                         const Eigen::Ref<const Eigen::VectorXd>& E) const override;
+
+  void updateAdjoint(const Eigen::Ref<const Eigen::VectorXd>& y, Eigen::VectorXd& qt_y,
+                     Eigen::VectorXd& rt_y) const override;
+
+  /// Q (I - L Tu_true) = Q - R Tu_true: U(k+1) = G U(k) + R (free response) against a plant
+  /// whose lifted input matrix is Tu_true (N x N). Throws std::invalid_argument on its size.
+  Eigen::MatrixXd iterationMatrix(const Eigen::Ref<const Eigen::MatrixXd>& Tu_true) const;
+
+  std::size_t memoryBytes() const noexcept override;
 
  private:
   Eigen::MatrixXd Q_;
-  Eigen::MatrixXd L_;
+  Eigen::MatrixXd L_;  // lambda > 0
+  Eigen::MatrixXd R_;  // lambda = 0
 };
 
 /// What a design does when it runs against a true plant.
@@ -47,6 +58,8 @@ struct IlcPrediction {
   Eigen::VectorXd max_error;     ///< max|e_k| on the evaluated output, k = 0 .. iterations
   Eigen::VectorXd rms_error;     ///< rms(e_k), k = 0 .. iterations
   Eigen::VectorXd final_input;   ///< U(iterations)
+  bool matrix_free = false;      ///< spectral_radius and norm2 are Krylov estimates
+                                 ///< (predictIlcMatrixFree), not dense eigen/SVD values
 };
 
 /// The channel the learner sees and the one the error is judged on (often the same).

@@ -15,6 +15,7 @@
   flexarm/trial_control    control_writer    control_reader
   flexarm/trial_state      control_writer    control_reader
   flexarm/status           status_writer     status_reader
+  flexarm/plant_diagnostics control_writer   control_reader
 
   Matching rules that these pairs respect (a broken rule gives no match and no error):
   a RELIABLE reader needs a RELIABLE writer; a TRANSIENT_LOCAL reader needs a TRANSIENT_LOCAL
@@ -118,6 +119,127 @@
       </rtps>
     </participant>
 
+    <!-- Several hosts, multicast discovery (the rig's PC, the learner's, a monitor's):
+         SHM between the participants of one host, UDPv4 between hosts. Give each service
+         FLEXARM_INTERFACE=<this host's address on the lab network> so that UDP stays on that
+         interface (services/dds/participant.hpp); FLEXARM_DOMAIN (or the services' domain option) sets the domain.
+         Fast DDS statistics are on (see README, "Monitoring"): the statistics DataWriters only
+         send when a monitor subscribes. Every participant announces the host, user and process
+         it runs in (the fastdds.physical_data properties, services/dds/participant.cpp). -->
+    <participant profile_name="flexarm_multihost">
+      <rtps>
+        <name>flexarm_multihost</name>
+        <builtin>
+          <discovery_config>
+            <leaseDuration>
+              <sec>10</sec>
+            </leaseDuration>
+            <leaseAnnouncement>
+              <sec>2</sec>
+            </leaseAnnouncement>
+          </discovery_config>
+        </builtin>
+        <userTransports>
+          <transport_id>flexarm_shm</transport_id>
+          <transport_id>flexarm_udp</transport_id>
+        </userTransports>
+        <useBuiltinTransports>false</useBuiltinTransports>
+        <propertiesPolicy>
+          <properties>
+            <property>
+              <name>fastdds.statistics</name>
+              <value>HISTORY_LATENCY_TOPIC;NETWORK_LATENCY_TOPIC;PUBLICATION_THROUGHPUT_TOPIC;SUBSCRIPTION_THROUGHPUT_TOPIC;RTPS_SENT_TOPIC;RTPS_LOST_TOPIC;RESENT_DATAS_TOPIC;HEARTBEAT_COUNT_TOPIC;ACKNACK_COUNT_TOPIC;NACKFRAG_COUNT_TOPIC;GAP_COUNT_TOPIC;DATA_COUNT_TOPIC;DISCOVERY_TOPIC;SAMPLE_DATAS_TOPIC;PHYSICAL_DATA_TOPIC</value>
+            </property>
+          </properties>
+        </propertiesPolicy>
+      </rtps>
+    </participant>
+
+    <!-- Discovery through a Fast DDS discovery server instead of multicast (networks without
+         multicast, containers, many participants). The server is `fast-discovery-server -i 0`
+         (GUID prefix 44.53.00.5f.45.50.52.4f.53.49.4d.41, deploy/profiles/discovery_server.xml);
+         its address below is the default, replaced by FLEXARM_DISCOVERY_SERVER=host:port.
+         Transports and statistics as flexarm_multihost. -->
+    <participant profile_name="flexarm_discovery_client">
+      <rtps>
+        <name>flexarm_discovery_client</name>
+        <builtin>
+          <discovery_config>
+            <discoveryProtocol>CLIENT</discoveryProtocol>
+            <discoveryServersList>
+              <RemoteServer prefix="44.53.00.5f.45.50.52.4f.53.49.4d.41">
+                <metatrafficUnicastLocatorList>
+                  <locator>
+                    <udpv4>
+                      <address>127.0.0.1</address>
+                      <port>11811</port>
+                    </udpv4>
+                  </locator>
+                </metatrafficUnicastLocatorList>
+              </RemoteServer>
+            </discoveryServersList>
+            <clientAnnouncementPeriod>
+              <sec>0</sec>
+              <nanosec>250000000</nanosec>
+            </clientAnnouncementPeriod>
+            <leaseDuration>
+              <sec>10</sec>
+            </leaseDuration>
+            <leaseAnnouncement>
+              <sec>2</sec>
+            </leaseAnnouncement>
+          </discovery_config>
+        </builtin>
+        <userTransports>
+          <transport_id>flexarm_shm</transport_id>
+          <transport_id>flexarm_udp</transport_id>
+        </userTransports>
+        <useBuiltinTransports>false</useBuiltinTransports>
+        <propertiesPolicy>
+          <properties>
+            <property>
+              <name>fastdds.statistics</name>
+              <value>HISTORY_LATENCY_TOPIC;NETWORK_LATENCY_TOPIC;PUBLICATION_THROUGHPUT_TOPIC;SUBSCRIPTION_THROUGHPUT_TOPIC;RTPS_SENT_TOPIC;RTPS_LOST_TOPIC;RESENT_DATAS_TOPIC;HEARTBEAT_COUNT_TOPIC;ACKNACK_COUNT_TOPIC;NACKFRAG_COUNT_TOPIC;GAP_COUNT_TOPIC;DATA_COUNT_TOPIC;DISCOVERY_TOPIC;SAMPLE_DATAS_TOPIC;PHYSICAL_DATA_TOPIC</value>
+            </property>
+          </properties>
+        </propertiesPolicy>
+      </rtps>
+    </participant>
+
+    <!-- Monitors (flexarm-monitor, Fast DDS Monitor) behind a discovery server: a SUPER_CLIENT
+         is told about every participant and endpoint, not only those it matches. -->
+    <participant profile_name="flexarm_discovery_super_client">
+      <rtps>
+        <name>flexarm_discovery_super_client</name>
+        <builtin>
+          <discovery_config>
+            <discoveryProtocol>SUPER_CLIENT</discoveryProtocol>
+            <discoveryServersList>
+              <RemoteServer prefix="44.53.00.5f.45.50.52.4f.53.49.4d.41">
+                <metatrafficUnicastLocatorList>
+                  <locator>
+                    <udpv4>
+                      <address>127.0.0.1</address>
+                      <port>11811</port>
+                    </udpv4>
+                  </locator>
+                </metatrafficUnicastLocatorList>
+              </RemoteServer>
+            </discoveryServersList>
+            <clientAnnouncementPeriod>
+              <sec>0</sec>
+              <nanosec>250000000</nanosec>
+            </clientAnnouncementPeriod>
+          </discovery_config>
+        </builtin>
+        <userTransports>
+          <transport_id>flexarm_shm</transport_id>
+          <transport_id>flexarm_udp</transport_id>
+        </userTransports>
+        <useBuiltinTransports>false</useBuiltinTransports>
+      </rtps>
+    </participant>
+
     <!-- Loop topics (sensor, command, arm_estimate), one sample per control period.
          The writer is RELIABLE with KEEP_LAST 256, VOLATILE; the real-time readers
          (loop_reader) are BEST_EFFORT, so they never wait for a retransmission: a lost sample
@@ -155,7 +277,9 @@
 
     <!-- Controller, estimator, monitors on loop topics. Matches loop_writer (same
          reliability and durability). Keep last 32: the listener takes every sample at once,
-         the depth only covers a burst. -->
+         the depth only covers a burst. Data-sharing off: samples come through the shared-memory
+         transport, which at 1 kHz on this host missed the plant's apply point 3 to 5 times less
+         often than data-sharing delivery, for the same median (README, "Real time"). -->
     <data_reader profile_name="loop_reader">
       <topic>
         <historyQos>
@@ -170,6 +294,9 @@
         <durability>
           <kind>VOLATILE</kind>
         </durability>
+        <data_sharing>
+          <kind>OFF</kind>
+        </data_sharing>
       </qos>
       <historyMemoryPolicy>PREALLOCATED_WITH_REALLOC</historyMemoryPolicy>
     </data_reader>
@@ -211,7 +338,8 @@
          Heartbeat 100 ms (default 3 s) so that a lost fragment is repaired within ~0.1 s.
          Memory: a sample may reach ~2 MiB (sequences bounded at 65536 doubles) and
          PREALLOCATED pools reserve the maximum size per allocated sample, so the pool starts
-         with 2 samples and may grow to 16 (16 plants x 1) instead of Fast DDS's default of
+         with 2 samples and may grow to 64 (64 plants x 1: one learner serves up to 64 plants,
+         a pool only grows as plants appear) instead of Fast DDS's default of
          100 preallocated samples (~200 MiB). ASYNCHRONOUS: write() returns at once instead of
          pushing ~35 fragments from the caller's thread. -->
     <data_writer profile_name="trial_writer">
@@ -221,8 +349,8 @@
           <depth>1</depth>
         </historyQos>
         <resourceLimitsQos>
-          <max_samples>16</max_samples>
-          <max_instances>16</max_instances>
+          <max_samples>64</max_samples>
+          <max_instances>64</max_instances>
           <max_samples_per_instance>1</max_samples_per_instance>
           <allocated_samples>2</allocated_samples>
           <extra_samples>1</extra_samples>
@@ -257,8 +385,8 @@
           <depth>1</depth>
         </historyQos>
         <resourceLimitsQos>
-          <max_samples>16</max_samples>
-          <max_instances>16</max_instances>
+          <max_samples>64</max_samples>
+          <max_instances>64</max_instances>
           <max_samples_per_instance>1</max_samples_per_instance>
           <allocated_samples>2</allocated_samples>
           <extra_samples>1</extra_samples>
@@ -275,16 +403,23 @@
       <historyMemoryPolicy>PREALLOCATED_WITH_REALLOC</historyMemoryPolicy>
     </data_reader>
 
-    <!-- Experiment control (trial_control, trial_state): small keyed commands that must all
-         arrive in order. RELIABLE + TRANSIENT_LOCAL keep last 8 per plant: a late joiner sees
+    <!-- Experiment control (trial_control, trial_state, plant_diagnostics): small keyed
+         messages that must all arrive in order. RELIABLE + TRANSIENT_LOCAL keep last 8 per plant: a late joiner sees
          the recent commands (start/stop/abort of the current trial), and a burst such as
-         STOP then RESET then START is not collapsed to its last command. Heartbeat 100 ms. -->
+         STOP then RESET then START is not collapsed to its last command. Heartbeat 100 ms.
+         Up to 64 plants (instances); Fast DDS's default resource limits hold only 10. -->
     <data_writer profile_name="control_writer">
       <topic>
         <historyQos>
           <kind>KEEP_LAST</kind>
           <depth>8</depth>
         </historyQos>
+        <resourceLimitsQos>
+          <max_samples>512</max_samples>
+          <max_instances>64</max_instances>
+          <max_samples_per_instance>8</max_samples_per_instance>
+          <allocated_samples>16</allocated_samples>
+        </resourceLimitsQos>
       </topic>
       <qos>
         <reliability>
@@ -309,6 +444,12 @@
           <kind>KEEP_LAST</kind>
           <depth>8</depth>
         </historyQos>
+        <resourceLimitsQos>
+          <max_samples>512</max_samples>
+          <max_instances>64</max_instances>
+          <max_samples_per_instance>8</max_samples_per_instance>
+          <allocated_samples>16</allocated_samples>
+        </resourceLimitsQos>
       </topic>
       <qos>
         <reliability>
@@ -324,13 +465,21 @@
     <!-- Service health (status), keyed by role and plant id, about once a second. Only the
          newest status of each service matters: RELIABLE + TRANSIENT_LOCAL keep last 1, so a
          supervisor started late sees every service's current state at once. Heartbeat 500 ms:
-         the next status follows within a second anyway. -->
+         the next status follows within a second anyway. Up to 512 instances (64 plants x the
+         roles; one learner publishes one status per plant it serves): Fast DDS's default
+         resource limits hold only 10 instances and drop the samples of any further one. -->
     <data_writer profile_name="status_writer">
       <topic>
         <historyQos>
           <kind>KEEP_LAST</kind>
           <depth>1</depth>
         </historyQos>
+        <resourceLimitsQos>
+          <max_samples>512</max_samples>
+          <max_instances>512</max_instances>
+          <max_samples_per_instance>1</max_samples_per_instance>
+          <allocated_samples>16</allocated_samples>
+        </resourceLimitsQos>
       </topic>
       <qos>
         <reliability>
@@ -355,6 +504,12 @@
           <kind>KEEP_LAST</kind>
           <depth>1</depth>
         </historyQos>
+        <resourceLimitsQos>
+          <max_samples>512</max_samples>
+          <max_instances>512</max_instances>
+          <max_samples_per_instance>1</max_samples_per_instance>
+          <allocated_samples>16</allocated_samples>
+        </resourceLimitsQos>
       </topic>
       <qos>
         <reliability>

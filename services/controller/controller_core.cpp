@@ -35,6 +35,7 @@ ControllerCore::ControllerCore(const ExperimentConfig& cfg, std::uint32_t plant_
       n_(static_cast<std::uint32_t>(cfg.trialSamples())),
       sample_time_(cfg.sample_time),
       u_max_(cfg.controller.u_max),
+      du_max_(cfg.controller.du_max),
       stale_ns_(toNs(cfg.controller.stale_timeout)),
       lqg_(designLqg(cfg.model, cfg.sample_time, cfg.lqg)),
       ref_(sampleSCurve(cfg.reference, cfg.sample_time).angle),
@@ -57,6 +58,7 @@ void ControllerCore::resetFor(std::int32_t trial) noexcept {
   trial_ = trial;
   phase_ = Phase::kIdle;
   next_ = 0;
+  last_u_ = 0.0;
   stale_sent_ = false;
 }
 
@@ -89,8 +91,11 @@ ilc::ActuatorCommand ControllerCore::answer(const ilc::SensorSample& sample) noe
   const double u_ilc = active_u_[t];
   const LqgController::Step step = lqg_.step(sample.theta_m(), ref_(t), u_ilc);
   const double wanted = step.u_fb + u_ilc;
-  const double u = std::clamp(wanted, -u_max_, u_max_);
-  if (u != wanted) ++summary_.clamped;
+  const double bounded = std::clamp(wanted, -u_max_, u_max_);
+  if (bounded != wanted) ++summary_.clamped;
+  const double u = std::clamp(bounded, last_u_ - du_max_, last_u_ + du_max_);
+  if (u != bounded) ++summary_.rate_limited;
+  last_u_ = u;
   ++summary_.answered;
   next_ = t + 1;
 
@@ -107,13 +112,18 @@ ilc::ActuatorCommand ControllerCore::answer(const ilc::SensorSample& sample) noe
 
 std::optional<ilc::ActuatorCommand> ControllerCore::onSensor(const ilc::SensorSample& sample,
                                                              std::uint64_t received_ns) {
-  if (sample.plant_id() != plant_id_) {
-    ignore();
+  if (sample.plant_id() != plant_id_ || sample.trial() < 0) {
+    ignore();  // another plant, or a trial outside the experiment (identification)
     return std::nullopt;
   }
-  if (!std::isfinite(sample.theta_m())) {
-    reject("theta_m", text(sample.theta_m()), "not finite");
-    return std::nullopt;
+  const std::pair<const char*, double> channels[] = {{"theta_m", sample.theta_m()},
+                                                     {"arm_acc", sample.arm_acc()},
+                                                     {"theta_a_encoder", sample.theta_a_encoder()}};
+  for (const auto& [name, value] : channels) {
+    if (!std::isfinite(value)) {
+      reject(name, text(value), "not finite");
+      return std::nullopt;
+    }
   }
   const std::uint32_t t = sample.index();
   if (t > n_) {
@@ -166,6 +176,15 @@ Disposition ControllerCore::onIlcInput(const ilc::IlcInput& input) {
     reject("iteration", text(input.iteration()), "must be >= 0");
     return last_;
   }
+  if (trial_ >= 0 && input.iteration() < trial_) {
+    reject("iteration", text(input.iteration()), "stale: trial " + text(trial_) + " is current");
+    return last_;
+  }
+  if (trial_ >= 0 && input.iteration() > trial_ + 1) {
+    reject("iteration", text(input.iteration()),
+           "beyond the next trial: trial " + text(trial_) + " is current");
+    return last_;
+  }
   if (!(std::abs(input.sample_time() - sample_time_) <= kSampleTimeTolerance)) {
     reject("sample_time", text(input.sample_time()),
            "differs from the configured sample time " + text(sample_time_));
@@ -198,7 +217,7 @@ Disposition ControllerCore::onControl(const ilc::TrialControl& control) {
   }
   const std::int32_t k = control.trial();
   if (k < 0) {
-    reject("trial", text(k), "must be >= 0");
+    ignore();  // a trial outside the experiment (identification): not the controller's
     return last_;
   }
   switch (control.command()) {
@@ -206,6 +225,10 @@ Disposition ControllerCore::onControl(const ilc::TrialControl& control) {
     case ilc::TRIAL_START:
       if (control.samples() != n_) {
         reject("samples", text(control.samples()), "expected N = " + text(n_));
+        return last_;
+      }
+      if (k < trial_) {
+        reject("trial", text(k), "stale: trial " + text(trial_) + " is current");
         return last_;
       }
       // START of a trial the core is not set up for (its RESET went missing, or a repeat).

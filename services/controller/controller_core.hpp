@@ -5,6 +5,8 @@
 // Per sample t < N of the running trial k:
 //   u_fb(t) = LQG step(theta_m(t), ref(t), u_k(t))      LqgController, designLqg(model, T, lqg)
 //   u(t)    = clamp(u_fb(t) + u_k(t), -u_max, u_max)     cfg.controller.u_max
+//   u(t)    = clamp(u(t), u(t-1) - du_max, u(t-1) + du_max)  cfg.controller.du_max, u(-1) = 0
+// (the rate limit applies last, so |u| <= u_max holds whenever |u(t-1)| <= u_max).
 // with ref = sampleSCurve(cfg.reference, T).angle and u_k the IlcInput held for iteration k
 // (zeros when none is held when the trial begins).
 //
@@ -52,6 +54,7 @@ struct TrialSummary {
   std::uint32_t answered = 0;  // commands produced from samples
   std::uint32_t lost = 0;      // samples 0 .. N never received (coasted over or skipped)
   std::uint32_t clamped = 0;   // commands where |u_fb + u_ilc| > u_max
+  std::uint32_t rate_limited = 0;  // commands where |u - u(t-1)| would have exceeded du_max
   bool zero_input = false;     // ran with zeros because no IlcInput was held
 };
 
@@ -64,25 +67,28 @@ class ControllerCore {
   ControllerCore(const ExperimentConfig& cfg, std::uint32_t plant_id);
 
   // A sensor sample received at `received_ns` (CLOCK_MONOTONIC, the node's clock). Returns the
-  // command answering it, or nullopt: for t = N (Disposition kUsed), another plant (kIgnored),
-  // or a rejection (kRejected): theta_m not finite, index > N, a trial other than the
-  // current or next one, a trial stopped by the supervisor, an index already passed. Only
-  // theta_m is checked for finiteness: the other channels do not enter the feedback law.
+  // command answering it, or nullopt: for t = N (Disposition kUsed), another plant or a trial
+  // < 0 (kIgnored: the identification trial is driven by flexarm-identifier),
+  // or a rejection (kRejected): theta_m, arm_acc or theta_a_encoder not finite (a sample
+  // with any non-finite channel is malformed as a whole), index > N, a trial other than the
+  // current or next one, a trial stopped by the supervisor, an index already passed.
   // Allocates only to describe a rejection; throws std::bad_alloc at most.
   std::optional<ilc::ActuatorCommand> onSensor(const ilc::SensorSample& sample,
                                                std::uint64_t received_ns);
 
   // Stores the feed-forward input for input.iteration (the newest per iteration wins; an input
   // for the trial that is running takes effect from the trial's next run). Rejected, keeping
-  // what was held: iteration < 0, |sample_time - T| > 1e-12, u.size() != N, a u value that is
+  // what was held: iteration < 0, once a trial k is known an iteration < k (stale) or > k + 1
+  // (no such input can exist yet), |sample_time - T| > 1e-12, u.size() != N, a u value that is
   // not finite or exceeds u_max. Throws std::bad_alloc at most.
   Disposition onIlcInput(const ilc::IlcInput& input);
 
   // TRIAL_RESET k: resets the observer and expects trial k from t = 0. TRIAL_START k: the
   // same if the core was not already reset for (or running) k. TRIAL_STOP / TRIAL_ABORT k:
   // trial k ends (its later samples are rejected, no stale command). EXPERIMENT_DONE: as STOP,
-  // and experimentDone() becomes true. Rejected: trial < 0, samples != N (RESET, START), an
-  // unknown command. Throws std::bad_alloc at most.
+  // and experimentDone() becomes true. Ignored (kIgnored): trial < 0. Rejected: samples != N
+  // (RESET, START), an unknown command, RESET or START of a trial below the current one (stale: trials only
+  // move forward; a repeat is RESET/START of the current trial). Throws std::bad_alloc at most.
   Disposition onControl(const ilc::TrialControl& control);
 
   // The 0 V command {u = u_fb = u_ilc = 0, sensor_stamp_ns = 0} for the next index, once per
@@ -110,7 +116,8 @@ class ControllerCore {
   // Meaningful when lastDisposition() is kRejected.
   const Rejection& lastRejection() const noexcept { return rejection_; }
 
-  // Messages for another plant, counted since construction.
+  // Messages for another plant or of a trial < 0 (the identification trial, which another
+  // service drives), counted since construction.
   std::uint64_t ignoredCount() const noexcept { return ignored_; }
 
   std::int32_t currentTrial() const noexcept { return trial_; }
@@ -137,6 +144,7 @@ class ControllerCore {
   std::uint32_t n_;
   double sample_time_;
   double u_max_;
+  double du_max_;
   std::uint64_t stale_ns_;  // 0: no stale command
   LqgController lqg_;
   Eigen::VectorXd ref_;  // N + 1
@@ -147,6 +155,7 @@ class ControllerCore {
   std::int32_t trial_ = -1;
   Phase phase_ = Phase::kIdle;
   std::uint32_t next_ = 0;
+  double last_u_ = 0.0;  // the command answered last in this trial (0 before the first)
   std::uint64_t last_rx_ns_ = 0;
   bool stale_sent_ = false;
   bool done_ = false;

@@ -19,7 +19,8 @@ const std::string kControlTopic{dds::topic::kTrialControl};
 
 }  // namespace
 
-ControllerNode::ControllerNode(const node::ServiceOptions& opts, const ExperimentConfig& cfg)
+ControllerNode::ControllerNode(const node::ServiceOptions& opts, const ExperimentConfig& cfg,
+                               AnswerIn answer)
     : core_(cfg, opts.plant_id),
       participant_(opts.ddsOptions()),
       notifier_(std::make_shared<dds::Notifier>()),
@@ -28,14 +29,26 @@ ControllerNode::ControllerNode(const node::ServiceOptions& opts, const Experimen
       control_(participant_, dds::topic::kTrialControl, dds::profile::kControlReader,
                dds::ReaderMode::Queue, notifier_),
       ilc_input_(participant_, dds::topic::kIlcInput, dds::profile::kTrialReader,
-                 dds::ReaderMode::Queue, notifier_),
-      sensor_(participant_, dds::topic::kSensor, dds::profile::kLoopReader, dds::ReaderMode::Queue,
-              notifier_) {
-  spdlog::info("controller for plant {}: N = {}, T = {} s, u_max = {} V, stale timeout {}",
-               opts.plant_id, core_.trialSamples(), cfg.sample_time, cfg.controller.u_max,
-               cfg.controller.stale_timeout > 0.0
-                   ? std::to_string(cfg.controller.stale_timeout) + " s"
-                   : std::string("off"));
+                 dds::ReaderMode::Queue, notifier_) {
+  if (answer == AnswerIn::kListener) {
+    sensor_ = std::make_unique<dds::Reader<ilc::SensorSample>>(
+        participant_, dds::topic::kSensor, dds::profile::kLoopReader,
+        [this](const ilc::SensorSample& sample) {
+          std::lock_guard<std::mutex> lock(core_mutex_);
+          serveSensor(sample);
+        });
+  } else {
+    sensor_ = std::make_unique<dds::Reader<ilc::SensorSample>>(
+        participant_, dds::topic::kSensor, dds::profile::kLoopReader, dds::ReaderMode::Queue,
+        notifier_);
+  }
+  spdlog::info(
+      "controller for plant {}: N = {}, T = {} s, u_max = {} V, stale timeout {}, answers in "
+      "the {} thread",
+      opts.plant_id, core_.trialSamples(), cfg.sample_time, cfg.controller.u_max,
+      cfg.controller.stale_timeout > 0.0 ? std::to_string(cfg.controller.stale_timeout) + " s"
+                                         : std::string("off"),
+      answer == AnswerIn::kListener ? "listener" : "loop");
 }
 
 void ControllerNode::publish(const ilc::ActuatorCommand& command) {
@@ -95,8 +108,9 @@ void ControllerNode::afterSample() {
     spdlog::error("trial {} started without an IlcInput for it: running with u_ilc = 0", *k);
   }
   if (std::optional<TrialSummary> s = core_.takeFinishedTrial()) {
-    spdlog::info("trial {} done: {} commands, {} samples lost, {} clamped{}", s->trial, s->answered,
-                 s->lost, s->clamped, s->zero_input ? ", without ILC input" : "");
+    spdlog::info("trial {} done: {} commands, {} samples lost, {} clamped, {} rate-limited{}",
+                 s->trial, s->answered, s->lost, s->clamped, s->rate_limited,
+                 s->zero_input ? ", without ILC input" : "");
   }
 }
 
@@ -104,9 +118,10 @@ int ControllerNode::run() {
   reporter_.setReadyTrial(core_.readyTrial());
   while (!node::stopRequested()) {
     const std::uint64_t seen = notifier_->generation();  // before draining: no lost wake-up
+    std::unique_lock<std::mutex> lock(core_mutex_);
     handleControl();
     handleIlcInputs();
-    while (std::optional<ilc::SensorSample> s = sensor_.try_pop()) {
+    while (std::optional<ilc::SensorSample> s = sensor_->try_pop()) {  // AnswerIn::kLoop
       serveSensor(*s);
     }
     const std::uint64_t now = node::monotonicNs();
@@ -119,9 +134,11 @@ int ControllerNode::run() {
       spdlog::info("experiment done");
       break;
     }
+    const std::optional<std::uint64_t> stale_deadline = core_.staleDeadline();
+    lock.unlock();
     reporter_.tick();
     auto wait = std::chrono::nanoseconds(kIdleWait);
-    if (std::optional<std::uint64_t> deadline = core_.staleDeadline()) {
+    if (std::optional<std::uint64_t> deadline = stale_deadline) {
       // One nanosecond past the deadline: staleCommand() wants now > deadline.
       const auto until = std::chrono::nanoseconds(*deadline > now ? *deadline - now + 1 : 1);
       wait = std::min(wait, until);

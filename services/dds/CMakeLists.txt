@@ -7,10 +7,11 @@ add_library(flexarm_dds STATIC
   notifier.cpp
   participant.cpp
   reader.cpp
+  security.cpp
   topics.cpp
   writer.cpp)
 target_include_directories(flexarm_dds PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/..)
 target_link_libraries(flexarm_dds
   PUBLIC flexarm_idl fastrtps spdlog::spdlog Threads::Threads
-  PRIVATE flexarm_warnings)
+  PRIVATE flexarm_warnings OpenSSL::Crypto)
 target_compile_features(flexarm_dds PUBLIC cxx_std_17)

@@ -17,6 +17,11 @@ void register_one(eprosima::fastdds::dds::DomainParticipant& participant) {
   using Traits = IdlType<T>;
   const std::string name(Traits::kTypeName);
   eprosima::fastdds::dds::TypeSupport type(new typename Traits::PubSubType());
+  // Discovery announces the type object (fastddsgen -typeobject), which Fast DDS tools decode
+  // dynamically, but not the XTypes TypeInformation: Fast DDS 2.9 encodes it in a form other
+  // vendors reject (Cyclone DDS 0.10 drops the whole endpoint as "invalid qos/parameters").
+  type->auto_fill_type_information(false);
+  type->auto_fill_type_object(true);
   if (type.get_type_name() != name) {
     throw std::runtime_error("IDL type name mismatch: generated '" + type.get_type_name() +
                              "', expected '" + name + "'");
@@ -44,6 +49,7 @@ void register_idl_types(eprosima::fastdds::dds::DomainParticipant& participant) 
   register_one<ilc::TrialControl>(participant);
   register_one<ilc::TrialState>(participant);
   register_one<ilc::ServiceStatus>(participant);
+  register_one<ilc::PlantDiagnostics>(participant);
 }
 
 }  // namespace flexarm::dds

@@ -34,6 +34,7 @@ FLEXARM_DDS_IDL_TYPE(EstimateTrial);
 FLEXARM_DDS_IDL_TYPE(TrialControl);
 FLEXARM_DDS_IDL_TYPE(TrialState);
 FLEXARM_DDS_IDL_TYPE(ServiceStatus);
+FLEXARM_DDS_IDL_TYPE(PlantDiagnostics);
 
 #undef FLEXARM_DDS_IDL_TYPE
 

@@ -8,7 +8,16 @@
 #include <fastdds/dds/publisher/Publisher.hpp>
 #include <fastdds/dds/subscriber/Subscriber.hpp>
 #include <fastdds/dds/topic/Topic.hpp>
+#include <fastdds/rtps/attributes/ServerAttributes.h>
+#include <fastdds/rtps/transport/UDPv4TransportDescriptor.h>
+#include <fastdds/statistics/dds/domain/DomainParticipant.hpp>
+#include <fastdds/statistics/topic_names.hpp>
+#include <arpa/inet.h>
+
+#include <algorithm>
+#include <cstdlib>
 #include <map>
+#include <memory>
 #include <mutex>
 #include <stdexcept>
 #include <string>
@@ -21,6 +30,33 @@ namespace fdds = eprosima::fastdds::dds;
 using eprosima::fastrtps::types::ReturnCode_t;
 
 struct DdsParticipant::Entities {
+  // Fast DDS 2.9's delete_contained_entities() deletes the statistics DataWriters while the
+  // receive and send threads may still write to them (a deadlock at shutdown, seen with
+  // NETWORK_LATENCY_TOPIC). disable_statistics_datawriter() first detaches each writer from
+  // the statistics listener, then deletes it; done for every statistics topic before the
+  // rest (a topic that is not enabled is no error).
+  void disable_statistics_writers() noexcept {
+#ifdef FASTDDS_STATISTICS
+    namespace stats = eprosima::fastdds::statistics;
+    auto* p = stats::dds::DomainParticipant::narrow(participant);
+    if (p == nullptr) {
+      return;
+    }
+    for (const char* topic :
+         {stats::HISTORY_LATENCY_TOPIC, stats::NETWORK_LATENCY_TOPIC,
+          stats::PUBLICATION_THROUGHPUT_TOPIC, stats::SUBSCRIPTION_THROUGHPUT_TOPIC,
+          stats::RTPS_SENT_TOPIC, stats::RTPS_LOST_TOPIC, stats::RESENT_DATAS_TOPIC,
+          stats::HEARTBEAT_COUNT_TOPIC, stats::ACKNACK_COUNT_TOPIC, stats::NACKFRAG_COUNT_TOPIC,
+          stats::GAP_COUNT_TOPIC, stats::DATA_COUNT_TOPIC, stats::PDP_PACKETS_TOPIC,
+          stats::EDP_PACKETS_TOPIC, stats::DISCOVERY_TOPIC, stats::SAMPLE_DATAS_TOPIC,
+          stats::PHYSICAL_DATA_TOPIC}) {
+      if (p->disable_statistics_datawriter(topic) != ReturnCode_t::RETCODE_OK) {
+        spdlog::warn("dds: cannot disable the statistics writer of {}", topic);
+      }
+    }
+#endif
+  }
+
   fdds::DomainParticipant* participant = nullptr;
   fdds::Publisher* publisher = nullptr;
   fdds::Subscriber* subscriber = nullptr;
@@ -35,6 +71,7 @@ struct DdsParticipant::Entities {
     if (participant == nullptr) {
       return;
     }
+    disable_statistics_writers();
     if (participant->delete_contained_entities() != ReturnCode_t::RETCODE_OK) {
       spdlog::error("dds: delete_contained_entities failed on domain {}",
                     participant->get_domain_id());
@@ -60,6 +97,98 @@ void load_profiles(const DdsOptions& options) {
   }
 }
 
+// The host, user and process of the participant, announced in its discovery data so that
+// monitors can tell the hosts apart. Fast DDS fills these properties in when they are present
+// and empty; a profile's propertiesPolicy replaces its defaults, so they are added back here.
+void announce_physical_data(fdds::DomainParticipantQos& qos) {
+  auto& properties = qos.properties().properties();
+  for (const char* name :
+       {fdds::parameter_policy_physical_data_host, fdds::parameter_policy_physical_data_user,
+        fdds::parameter_policy_physical_data_process}) {
+    auto it = std::find_if(properties.begin(), properties.end(),
+                           [name](const auto& p) { return p.name() == name; });
+    if (it == properties.end()) {
+      properties.emplace_back(name, "", true);
+    } else {
+      it->propagate(true);
+    }
+  }
+}
+
+// Every UDPv4 transport of the profile gets `interface_whitelist`. The descriptors are copied
+// first: the profile's own ones are shared with every later participant of the process.
+void apply_interface_whitelist(const DdsOptions& options, fdds::DomainParticipantQos& qos) {
+  if (options.interface_whitelist.empty()) {
+    return;
+  }
+  int changed = 0;
+  for (auto& descriptor : qos.transport().user_transports) {
+    auto udp = std::dynamic_pointer_cast<eprosima::fastdds::rtps::UDPv4TransportDescriptor>(
+        descriptor);
+    if (!udp) {
+      continue;
+    }
+    auto copy = std::make_shared<eprosima::fastdds::rtps::UDPv4TransportDescriptor>(*udp);
+    copy->interfaceWhiteList = options.interface_whitelist;
+    descriptor = copy;
+    ++changed;
+  }
+  if (changed == 0) {
+    spdlog::warn("dds: participant profile '{}' has no UDPv4 transport; the interface whitelist "
+                 "is not applied",
+                 options.participant_profile);
+  }
+}
+
+void apply_discovery_servers(const DdsOptions& options, fdds::DomainParticipantQos& qos) {
+  if (options.discovery_servers.empty()) {
+    return;
+  }
+  namespace rtps = eprosima::fastrtps::rtps;
+  auto& discovery = qos.wire_protocol().builtin.discovery_config;
+  if (discovery.discoveryProtocol != rtps::DiscoveryProtocol_t::CLIENT &&
+      discovery.discoveryProtocol != rtps::DiscoveryProtocol_t::SUPER_CLIENT) {
+    spdlog::warn("dds: participant profile '{}' is not a discovery-server client; the discovery "
+                 "servers '{}' are not used",
+                 options.participant_profile, options.discovery_servers);
+    return;
+  }
+  rtps::RemoteServerList_t servers;
+  if (!eprosima::fastdds::rtps::load_environment_server_info(options.discovery_servers,
+                                                             servers) ||
+      servers.empty()) {
+    throw std::runtime_error("discovery servers '" + options.discovery_servers +
+                             "': not a list of host:port (host an IPv4 address or a name that "
+                             "resolves), separated by ';'");
+  }
+  discovery.m_DiscoveryServers = servers;
+}
+
+// The builtin security plugins' properties (Fast DDS 2.9: dds.sec.*), after the profile's own.
+void apply_security(const DdsOptions& options, fdds::DomainParticipantQos& qos) {
+  if (options.security_dir.empty()) {
+    return;
+  }
+  const SecurityFiles files = security_files(options.security_dir, options.security_identity);
+  check_security_files(files);
+  auto& properties = qos.properties().properties();
+  const auto file = [](const std::string& path) { return "file://" + path; };
+  const std::pair<const char*, std::string> entries[] = {
+      {"dds.sec.auth.plugin", "builtin.PKI-DH"},
+      {"dds.sec.auth.builtin.PKI-DH.identity_ca", file(files.ca)},
+      {"dds.sec.auth.builtin.PKI-DH.identity_certificate", file(files.certificate)},
+      {"dds.sec.auth.builtin.PKI-DH.private_key", file(files.private_key)},
+      {"dds.sec.access.plugin", "builtin.Access-Permissions"},
+      {"dds.sec.access.builtin.Access-Permissions.permissions_ca", file(files.ca)},
+      {"dds.sec.access.builtin.Access-Permissions.governance", file(files.governance)},
+      {"dds.sec.access.builtin.Access-Permissions.permissions", file(files.permissions)},
+      {"dds.sec.crypto.plugin", "builtin.AES-GCM-GMAC"},
+  };
+  for (const auto& [name, value] : entries) {
+    properties.emplace_back(name, value);
+  }
+}
+
 fdds::DomainParticipantQos participant_qos(const DdsOptions& options) {
   auto* factory = fdds::DomainParticipantFactory::get_instance();
   fdds::DomainParticipantQos qos = factory->get_default_participant_qos();
@@ -78,10 +207,38 @@ fdds::DomainParticipantQos participant_qos(const DdsOptions& options) {
   if (!options.name.empty()) {
     qos.name(options.name);
   }
+  apply_interface_whitelist(options, qos);
+  apply_discovery_servers(options, qos);
+  announce_physical_data(qos);
+  apply_security(options, qos);
   return qos;
 }
 
 }  // namespace
+
+void apply_deployment_environment(DdsOptions& options) {
+  if (const char* v = std::getenv("FLEXARM_INTERFACE"); v != nullptr && *v != '\0') {
+    std::vector<std::string> addresses;
+    const std::string text(v);
+    std::size_t begin = 0;
+    while (begin <= text.size()) {
+      const std::size_t end = std::min(text.find(',', begin), text.size());
+      const std::string address = text.substr(begin, end - begin);
+      in_addr parsed{};
+      if (address.empty() || inet_pton(AF_INET, address.c_str(), &parsed) != 1) {
+        throw std::invalid_argument("FLEXARM_INTERFACE = '" + text + "': '" + address +
+                                    "' is not an IPv4 address (expected e.g. 10.0.0.5 or "
+                                    "10.0.0.5,127.0.0.1)");
+      }
+      addresses.push_back(address);
+      begin = end + 1;
+    }
+    options.interface_whitelist = addresses;
+  }
+  if (const char* v = std::getenv("FLEXARM_DISCOVERY_SERVER"); v != nullptr && *v != '\0') {
+    options.discovery_servers = v;
+  }
+}
 
 DdsParticipant::DdsParticipant(const DdsOptions& options)
     : entities_(std::make_shared<Entities>()) {
@@ -92,8 +249,20 @@ DdsParticipant::DdsParticipant(const DdsOptions& options)
   register_idl_type_objects();
 
   auto* factory = fdds::DomainParticipantFactory::get_instance();
-  entities_->participant = factory->create_participant(
-      static_cast<fdds::DomainId_t>(options.domain_id), qos, nullptr, fdds::StatusMask::none());
+  // Discovery callbacks reach the listener whatever the mask; no status callback is taken away
+  // from the endpoints' own listeners.
+  entities_->participant =
+      factory->create_participant(static_cast<fdds::DomainId_t>(options.domain_id), qos,
+                                  options.listener, fdds::StatusMask::none());
+  if (entities_->participant == nullptr && !options.security_dir.empty()) {
+    const SecurityFiles f = security_files(options.security_dir, options.security_identity);
+    throw std::runtime_error(
+        "cannot create a secured DomainParticipant on domain " +
+        std::to_string(options.domain_id) + " as '" + options.security_identity +
+        "': DDS Security refused its set-up (certificate '" + f.certificate + "', permissions '" +
+        f.permissions + "', governance '" + f.governance + "', CA '" + f.ca +
+        "'; the Fast DDS log above says which check failed)");
+  }
   if (entities_->participant == nullptr) {
     throw std::runtime_error("cannot create a DomainParticipant on domain " +
                              std::to_string(options.domain_id) + " with profile '" +

@@ -8,11 +8,13 @@
 #include <memory>
 #include <string>
 #include <string_view>
+#include <vector>
 
 #include "dds/idl_types.hpp"
 
 namespace eprosima::fastdds::dds {
 class DomainParticipant;
+class DomainParticipantListener;
 class Publisher;
 class Subscriber;
 class Topic;
@@ -28,7 +30,56 @@ struct DdsOptions {
   std::string profile_file;
   std::string participant_profile = "flexarm_participant";
   std::string name;  // participant name seen by discovery tools; empty: the profile's
+
+  // Deployment settings applied on top of the participant profile, so that one XML file
+  // serves every host (see apply_deployment_environment()). Empty: the profile's own.
+  //
+  // IPv4 addresses that every UDPv4 transport of the profile is restricted to (its
+  // interfaceWhiteList), e.g. {"10.0.0.5"}: the interface that faces the other hosts.
+  std::vector<std::string> interface_whitelist;
+  // Discovery servers of a CLIENT or SUPER_CLIENT profile, "host:port[;host:port...]" in the
+  // format of ROS_DISCOVERY_SERVER (position i is the server started with
+  // `fast-discovery-server -i i`; host may be a DNS name). Replaces the profile's list; ignored
+  // (with a warning) by profiles that use another discovery protocol.
+  std::string discovery_servers;
+  // Receives the participant's discovery callbacks (participants, readers, writers) from the
+  // moment it is enabled; must outlive the DdsParticipant. Null: none.
+  eprosima::fastdds::dds::DomainParticipantListener* listener = nullptr;
+
+  // DDS Security (tools/lab secure-init). Empty: the participant is not secured. Otherwise the
+  // directory that secure-init made, and the identity to use in it (plant, estimator,
+  // controller, learner, recorder, supervisor or monitor): the participant authenticates with
+  // builtin.PKI-DH (identities/<identity>.cert.pem, .key.pem, CA ca.cert.pem), is access-
+  // controlled by builtin.Access-Permissions (governance.smime, permissions/<identity>.smime,
+  // signed by the same CA) and encrypts with builtin.AES-GCM-GMAC as the governance says.
+  std::string security_dir;
+  std::string security_identity;
 };
+
+// The files a secured participant uses, in `dir` for `identity`.
+struct SecurityFiles {
+  std::string ca;           // identity CA and permissions CA
+  std::string certificate;  // the identity's certificate
+  std::string private_key;
+  std::string governance;   // signed (S/MIME)
+  std::string permissions;  // signed (S/MIME)
+};
+SecurityFiles security_files(const std::string& dir, const std::string& identity);
+
+// Checks the security set-up before Fast DDS reads it, so that a failure names its file:
+// every file exists and is readable, and the governance and permissions documents are
+// S/MIME-signed by the CA and unaltered. Throws std::runtime_error naming the file and what is
+// wrong ("permissions file '...' does not verify against the CA '...': altered, or signed by
+// another CA"). Never returns on failure.
+void check_security_files(const SecurityFiles& files);
+
+// Fills the deployment settings of `options` from the environment:
+//   FLEXARM_INTERFACE         comma-separated IPv4 addresses -> interface_whitelist
+//   FLEXARM_DISCOVERY_SERVER  "host:port[;host:port...]"     -> discovery_servers
+// An unset or empty variable leaves the field as it is. Throws std::invalid_argument naming
+// the variable and the value when FLEXARM_INTERFACE holds something that is not an IPv4
+// address.
+void apply_deployment_environment(DdsOptions& options);
 
 // RAII owner of a DomainParticipant. Non-copyable, non-movable.
 //
@@ -41,8 +92,9 @@ class DdsParticipant {
   // Loads the profiles, creates the participant with `options.participant_profile` on
   // `options.domain_id`, registers every IDL type and creates a Publisher and a Subscriber.
   // Throws std::runtime_error when the profiles file cannot be loaded (naming the file), when
-  // `participant_profile` is not defined in an explicitly given `profile_file`, when a type
-  // cannot be registered, or when Fast DDS returns null for any entity (naming it).
+  // `participant_profile` is not defined in an explicitly given `profile_file`, when
+  // `discovery_servers` cannot be parsed or resolved (naming it), when a type cannot be
+  // registered, or when Fast DDS returns null for any entity (naming it).
   explicit DdsParticipant(const DdsOptions& options);
   ~DdsParticipant();
 

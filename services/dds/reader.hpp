@@ -5,7 +5,11 @@
 //   ReaderMode::Queue   every valid sample is kept, in arrival order, in an unbounded queue
 //                       (trial-level topics, control, status: nothing may be skipped);
 //   ReaderMode::Latest  only the newest valid sample is kept (loop topics: a late sample is
-//                       worth less than the next one).
+//                       worth less than the next one);
+//   ReaderMode::Callback nothing is kept: a function given at construction is called with
+//                       every valid sample in the listener thread, as it is taken (the loop
+//                       topics' fast path: the controller answers there, the plant stamps the
+//                       arrival time there). The function must be quick and must not throw.
 // Samples whose SampleInfo.valid_data is false (dispose/unregister notices) are dropped.
 // The listener neither logs nor computes; several readers can share one Notifier so that one
 // loop can wait for any of them (see notifier.hpp).
@@ -15,9 +19,11 @@
 #include <cstddef>
 #include <cstdint>
 #include <deque>
+#include <functional>
 #include <memory>
 #include <mutex>
 #include <optional>
+#include <stdexcept>
 #include <string>
 #include <string_view>
 #include <utility>
@@ -32,7 +38,7 @@
 
 namespace flexarm::dds {
 
-enum class ReaderMode { Queue, Latest };
+enum class ReaderMode { Queue, Latest, Callback };
 
 namespace detail {
 
@@ -86,6 +92,17 @@ class Reader {
       : store_(mode, notifier ? std::move(notifier) : std::make_shared<Notifier>()),
         endpoint_(participant, topic_name, IdlType<T>::kTypeName, profile, store_) {}
 
+  // ReaderMode::Callback: `on_sample` is called for every valid sample, in Fast DDS's listener
+  // thread (one call at a time per reader). try_pop()/drain() then return nothing and
+  // available() is 0. Throws as the constructor above, and std::invalid_argument when
+  // `on_sample` is empty.
+  using OnSample = std::function<void(const T&)>;
+  Reader(DdsParticipant& participant, std::string_view topic_name, std::string_view profile,
+         OnSample on_sample)
+      : store_(ReaderMode::Callback, std::make_shared<Notifier>(),
+               checked(std::move(on_sample), topic_name)),
+        endpoint_(participant, topic_name, IdlType<T>::kTypeName, profile, store_) {}
+
   Reader(const Reader&) = delete;
   Reader& operator=(const Reader&) = delete;
 
@@ -133,10 +150,18 @@ class Reader {
   const std::string& topic_name() const noexcept { return endpoint_.topic_name(); }
 
  private:
+  static OnSample checked(OnSample f, std::string_view topic_name) {
+    if (!f) {
+      throw std::invalid_argument("Reader on '" + std::string(topic_name) +
+                                  "': ReaderMode::Callback needs a function");
+    }
+    return f;
+  }
+
   class Store final : public detail::SampleSink {
    public:
-    Store(ReaderMode mode, std::shared_ptr<Notifier> notifier)
-        : mode_(mode), notifier_(std::move(notifier)) {}
+    Store(ReaderMode mode, std::shared_ptr<Notifier> notifier, OnSample on_sample = {})
+        : mode_(mode), notifier_(std::move(notifier)), on_sample_(std::move(on_sample)) {}
 
     // Listener thread: take everything, keep valid samples, wake the loop.
     void take_all(eprosima::fastdds::dds::DataReader& reader) noexcept override {
@@ -146,6 +171,12 @@ class Reader {
       while (reader.take_next_sample(&sample, &info) ==
              eprosima::fastrtps::types::ReturnCode_t::RETCODE_OK) {
         if (!info.valid_data) {
+          continue;
+        }
+        if (on_sample_) {
+          on_sample_(sample);
+          std::lock_guard<std::mutex> lock(mutex_);
+          ++received_;
           continue;
         }
         std::lock_guard<std::mutex> lock(mutex_);
@@ -167,6 +198,8 @@ class Reader {
       std::optional<T> out;
       if (mode_ == ReaderMode::Latest) {
         out.swap(latest_);
+      } else if (mode_ == ReaderMode::Callback) {
+        return out;
       } else if (!queue_.empty()) {
         out.emplace(std::move(queue_.front()));
         queue_.pop_front();
@@ -208,6 +241,7 @@ class Reader {
    private:
     const ReaderMode mode_;
     const std::shared_ptr<Notifier> notifier_;
+    const OnSample on_sample_;  // ReaderMode::Callback only
     mutable std::mutex mutex_;
     std::deque<T> queue_;
     std::optional<T> latest_;

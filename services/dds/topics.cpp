@@ -17,6 +17,8 @@ constexpr std::array<TopicSpec, kTopicCount> kTopics{{
     {topic::kTrialControl, "ilc::TrialControl", profile::kControlWriter, profile::kControlReader},
     {topic::kTrialState, "ilc::TrialState", profile::kControlWriter, profile::kControlReader},
     {topic::kStatus, "ilc::ServiceStatus", profile::kStatusWriter, profile::kStatusReader},
+    {topic::kPlantDiagnostics, "ilc::PlantDiagnostics", profile::kControlWriter,
+     profile::kControlReader},
 }};
 
 }  // namespace

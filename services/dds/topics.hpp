@@ -23,6 +23,8 @@ inline constexpr std::string_view kEstimateTrial = "flexarm/estimate_trial";  //
 inline constexpr std::string_view kTrialControl = "flexarm/trial_control";  // ilc::TrialControl
 inline constexpr std::string_view kTrialState = "flexarm/trial_state";      // ilc::TrialState
 inline constexpr std::string_view kStatus = "flexarm/status";               // ilc::ServiceStatus
+// Realtime loop timing of a plant (rate, latency, misses): ilc::PlantDiagnostics.
+inline constexpr std::string_view kPlantDiagnostics = "flexarm/plant_diagnostics";
 }  // namespace topic
 
 namespace profile {
@@ -50,7 +52,7 @@ struct TopicSpec {
   std::string_view reader_profile;  // data_reader profile of an ordinary (non-recorder) reader
 };
 
-inline constexpr std::size_t kTopicCount = 9;
+inline constexpr std::size_t kTopicCount = 10;
 
 // All topics of the system, in the order of the namespace `topic` above. Never throws.
 const std::array<TopicSpec, kTopicCount>& all_topics() noexcept;

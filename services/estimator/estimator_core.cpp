@@ -51,8 +51,8 @@ void EstimatorCore::resetFor(std::int32_t trial) noexcept {
 }
 
 std::optional<ilc::ArmAngleEstimate> EstimatorCore::onSensor(const ilc::SensorSample& sample) {
-  if (sample.plant_id() != plant_id_) {
-    ignore();
+  if (sample.plant_id() != plant_id_ || sample.trial() < 0) {
+    ignore();  // another plant, or a trial outside the experiment (identification)
     return std::nullopt;
   }
   const std::pair<const char*, double> channels[] = {{"theta_m", sample.theta_m()},
@@ -97,8 +97,12 @@ std::optional<ilc::ArmAngleEstimate> EstimatorCore::onSensor(const ilc::SensorSa
 }
 
 bool EstimatorCore::checkRecord(const std::vector<double>& v, const char* name) {
-  if (v.size() != n_ + 1) {
-    reject(std::string(name) + ".size()", text(v.size()), "expected N + 1 = " + text(n_ + 1));
+  // u holds the N applied inputs; every other series the N + 1 samples.
+  const bool input = std::string(name) == "u";
+  const std::size_t expected = input ? n_ : n_ + 1;
+  if (v.size() != expected) {
+    reject(std::string(name) + ".size()", text(v.size()),
+           std::string(input ? "expected N = " : "expected N + 1 = ") + text(expected));
     return false;
   }
   for (std::size_t i = 0; i < v.size(); ++i) {
@@ -111,8 +115,8 @@ bool EstimatorCore::checkRecord(const std::vector<double>& v, const char* name) 
 }
 
 std::optional<ilc::EstimateTrial> EstimatorCore::onPlantTrial(const ilc::PlantTrial& record) {
-  if (record.plant_id() != plant_id_) {
-    ignore();
+  if (record.plant_id() != plant_id_ || record.trial() < 0) {
+    ignore();  // another plant, or a trial outside the experiment (identification)
     return std::nullopt;
   }
   if (record.trial() != trial_) {
@@ -132,7 +136,8 @@ std::optional<ilc::EstimateTrial> EstimatorCore::onPlantTrial(const ilc::PlantTr
     return std::nullopt;
   }
   if (!checkRecord(record.theta_m(), "theta_m") || !checkRecord(record.arm_acc(), "arm_acc") ||
-      !checkRecord(record.theta_a_encoder(), "theta_a_encoder")) {
+      !checkRecord(record.theta_a_encoder(), "theta_a_encoder") ||
+      !checkRecord(record.u(), "u")) {
     return std::nullopt;
   }
 
@@ -164,7 +169,7 @@ Disposition EstimatorCore::onControl(const ilc::TrialControl& control) {
   }
   const std::int32_t k = control.trial();
   if (k < 0) {
-    reject("trial", text(k), "must be >= 0");
+    ignore();  // a trial outside the experiment (identification): not the estimator's
     return last_;
   }
   switch (control.command()) {
@@ -172,6 +177,10 @@ Disposition EstimatorCore::onControl(const ilc::TrialControl& control) {
     case ilc::TRIAL_START:
       if (control.samples() != n_) {
         reject("samples", text(control.samples()), "expected N = " + text(n_));
+        return last_;
+      }
+      if (k < trial_) {
+        reject("trial", text(k), "stale: trial " + text(trial_) + " is current");
         return last_;
       }
       // START of a trial the core is not set up for (its RESET went missing, or a repeat).

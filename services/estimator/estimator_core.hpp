@@ -32,7 +32,7 @@ namespace flexarm::estimator {
 // What became of the last message handed to the core.
 enum class Disposition {
   kUsed,      // valid and acted on (it may still produce nothing, e.g. an aborted trial)
-  kIgnored,   // for another plant: counted, not an error
+  kIgnored,   // for another plant or of a trial < 0 (identification): counted, not an error
   kRejected,  // malformed or inconsistent: see lastRejection()
 };
 
@@ -49,7 +49,8 @@ class EstimatorCore {
   // or std::runtime_error as makeArmAngleEstimator does.
   EstimatorCore(const ExperimentConfig& cfg, std::uint32_t plant_id);
 
-  // A live sample: its estimate, or nullopt for another plant (kIgnored) or a rejection
+  // A live sample: its estimate, or nullopt for another plant or a trial < 0 (kIgnored: the
+  // identification trial, kIdentificationTrial, is not the estimator's) or a rejection
   // (kRejected): theta_m, arm_acc or theta_a_encoder not finite, index > N, a trial other than
   // the current or next one, an index at or below one already received (duplicate, out of
   // order). Throws std::bad_alloc at most (only to describe a rejection).
@@ -57,16 +58,19 @@ class EstimatorCore {
 
   // The EstimateTrial for a COMPLETED PlantTrial of the current trial: estimator kind,
   // theta_a_hat[N+1] recomputed over the record, missing = indices never received live.
-  // nullopt for an ABORTED trial (kUsed), another plant (kIgnored), or a rejection: a trial
+  // nullopt for an ABORTED trial (kUsed), another plant or a trial < 0 (kIgnored), or a
+  // rejection: a trial
   // other than the current one, a trial already answered since its reset, an unknown outcome,
-  // theta_m / arm_acc / theta_a_encoder not of size N+1 or with a value that is not finite
-  // (named with its index). Throws std::bad_alloc at most.
+  // theta_m / arm_acc / theta_a_encoder not of size N+1, u not of size N, or a value that is
+  // not finite (named with its index). Throws std::bad_alloc at most.
   std::optional<ilc::EstimateTrial> onPlantTrial(const ilc::PlantTrial& record);
 
   // TRIAL_RESET k: resets for trial k (ready_trial = k). TRIAL_START k: the same unless the
   // core is reset for k and k has not ended (sample N or its EstimateTrial). EXPERIMENT_DONE:
   // experimentDone() becomes true. TRIAL_STOP and TRIAL_ABORT change nothing (the plant's aborted
-  // PlantTrial follows). Rejected: trial < 0, samples != N (RESET, START), an unknown command.
+  // PlantTrial follows). Ignored (kIgnored): trial < 0. Rejected: samples != N (RESET, START),
+  // RESET or START of a
+  // trial below the current one (stale: trials only move forward), an unknown command.
   // Throws std::bad_alloc at most.
   Disposition onControl(const ilc::TrialControl& control);
 

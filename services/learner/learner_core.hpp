@@ -5,10 +5,16 @@
 // the records of trial k received so far. When it holds both PlantTrial k and EstimateTrial k
 // (in either order) it checks them and computes
 //   E_k     = [r(1) .. r(N)] - theta_a_hat[1 .. N]
-//   U_{k+1} = Q (U_k + L E_k)                        (LiftedIlc::update)
-// and returns IlcInput{plant, k+1, T, U_{k+1}} to publish. A record that fails a check is
-// refused (nothing to publish, both held records of trial k are dropped, the iteration stays
-// k: the supervisor repeats trial k and the controller keeps U_k).
+//   U_{k+1} = Q (U_k + L E_k)        (the IlcUpdater of ilc.solver: RiccatiIlc, O(N) per
+//                                     update, or LiftedIlc)
+// and returns IlcInput{plant, k+1, T, U_{k+1}} to publish. A malformed record (a vector of the
+// wrong length or with a value that is not finite, an unknown outcome, EstimateTrial.missing
+// with more than N + 1 indices, an index > N or not increasing) is rejected: dropped, and
+// whatever the learner holds stays (a stranger's bad message cannot discard a good record).
+// A well-formed record that cannot be used (an aborted trial), or an update whose input
+// would exceed controller.u_max, is refused: nothing is published, both held records of
+// trial k are dropped, the iteration stays k (the supervisor repeats trial k and the
+// controller keeps U_k).
 #include <chrono>
 #include <cstdint>
 #include <map>
@@ -21,7 +27,7 @@
 
 #include "config/experiment_config.hpp"
 #include "flexarm_idl/flexarm.h"
-#include "ilc/lifted_ilc.hpp"
+#include "ilc/ilc_updater.hpp"
 
 namespace flexarm::learner {
 
@@ -31,10 +37,17 @@ enum class Disposition {
   kUpdated,     // both records were there and valid: `input` holds U_{k+1}
   kOtherPlant,  // for a plant this learner does not serve (not an error: plants share domains)
   kIgnored,     // trial number is not the current iteration (stale, duplicate or future)
-  kRefused,     // a check failed; the trial must be repeated
+  kNotLearning,  // trial < 0: the identification trial (kIdentificationTrial), not an error
+  kRefused,     // aborted trial or an input beyond the limits; the trial must be repeated
+  kRejected,    // malformed record: dropped, the held records of the trial stay
 };
 
 const char* toString(Disposition d) noexcept;
+
+// "0,1,2" or ranges "0-31" (mixed: "0-3,7"): the plant ids, sorted, without duplicates.
+// Throws std::invalid_argument naming the offending item for anything else (empty items,
+// non-digits, a range whose end is below its start, ids beyond 2^32 - 1).
+std::vector<std::uint32_t> parsePlantIds(const std::string& text);
 
 // "3, 17, 18" for a log line; after `max_listed` indices: ", ... (n more)".
 std::string formatIndices(const std::vector<std::uint32_t>& indices, std::size_t max_listed = 20);
@@ -42,7 +55,7 @@ std::string formatIndices(const std::vector<std::uint32_t>& indices, std::size_t
 struct Outcome {
   Disposition disposition = Disposition::kHeld;
   std::optional<ilc::IlcInput> input;  // set only for kUpdated: publish it
-  // kIgnored / kRefused: what failed, in StatusReporter::reject's terms.
+  // kIgnored / kRefused / kRejected: what failed, in StatusReporter::reject's terms.
   std::string field;  // e.g. "trial", "outcome", "theta_a_hat.size", "theta_a_hat[17]"
   std::string value;  // the offending value, printed
   std::string why;    // e.g. "not finite", "expected N + 1 = 376"
@@ -52,6 +65,8 @@ struct Outcome {
   // kUpdated: steady_clock time from the arrival of the second record of the pair to U_{k+1}
   // being ready (checks, error, update, range check, message built).
   std::chrono::nanoseconds update_time{0};
+  // kUpdated: PlantTrial.end_ns of the trial learnt from (the plant's CLOCK_MONOTONIC).
+  std::uint64_t trial_end_ns = 0;
 
   // "field = value: why", or "" when there is nothing to report.
   std::string reason() const;
@@ -87,7 +102,9 @@ class LearnerCore {
   int samples() const noexcept { return N_; }
   double sampleTime() const noexcept { return T_; }
   double inputLimit() const noexcept { return u_max_; }
-  const LiftedIlc& ilc() const noexcept { return *ilc_; }
+  const IlcUpdater& updater() const noexcept { return *updater_; }
+  // The plants served, in increasing order.
+  std::vector<std::uint32_t> plants() const;
   const Eigen::VectorXd& refOut() const noexcept { return ref_out_; }
 
  private:
@@ -107,7 +124,7 @@ class LearnerCore {
   int N_ = 0;
   double T_ = 0.0;
   double u_max_ = 0.0;
-  std::shared_ptr<const LiftedIlc> ilc_;
+  std::shared_ptr<const IlcUpdater> updater_;
   Eigen::VectorXd ref_out_;  // r(1) .. r(N)
   std::map<std::uint32_t, PlantState> plants_;
 };

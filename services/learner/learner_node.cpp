@@ -5,23 +5,23 @@
 
 #include <algorithm>
 #include <cmath>
+#include <stdexcept>
 #include <string>
 
 #include "dds/topics.hpp"
+#include "flexarm_idl/names.hpp"
 
 namespace flexarm::learner {
 namespace {
 
-using Clock = std::chrono::steady_clock;
-
-double millis(Clock::duration d) {
+double millis(std::chrono::steady_clock::duration d) {
   return std::chrono::duration<double, std::milli>(d).count();
 }
 
 }  // namespace
 
-LearnerNode::LearnerNode(const node::ServiceOptions& options)
-    : plant_(options.plant_id),
+LearnerNode::LearnerNode(const node::ServiceOptions& options, const PlantSelection& plants)
+    : all_plants_(plants.all),
       core_(options.config),
       notifier_(std::make_shared<dds::Notifier>()),
       participant_(options.ddsOptions()),
@@ -31,62 +31,111 @@ LearnerNode::LearnerNode(const node::ServiceOptions& options)
       estimate_reader_(participant_, dds::topic::kEstimateTrial, dds::profile::kTrialReader,
                        dds::ReaderMode::Queue, notifier_),
       control_reader_(participant_, dds::topic::kTrialControl, dds::profile::kControlReader,
-                      dds::ReaderMode::Queue, notifier_),
-      reporter_(participant_, ilc::ROLE_LEARNER, plant_) {
-  spdlog::info("learner for plant {}: N = {}, T = {} s, lambda = {}, rho = {}, u_max = {} V",
-               plant_, core_.samples(), core_.sampleTime(), options.config.ilc.lambda,
-               options.config.ilc.rho, core_.inputLimit());
-  pending_ = core_.initialInput(plant_);
-  pending_received_.reset();
-  publishPending();
-  reporter_.publish();
+                      dds::ReaderMode::Queue, notifier_) {
+  if (plants.ids.empty() && !plants.all)
+    throw std::invalid_argument("learner: no plant to serve (give --plant-ids or --all-plants)");
+  if (all_plants_) {
+    status_reader_.emplace(participant_, dds::topic::kStatus, dds::profile::kStatusReader,
+                           dds::ReaderMode::Queue, notifier_);
+  }
+  spdlog::info("learner: N = {}, T = {} s, solver {} ({} kB), lambda = {}, rho = {}, u_max = {} V, "
+               "plants {}{}",
+               core_.samples(), core_.sampleTime(), options.config.ilc.solver,
+               core_.updater().memoryBytes() / 1024, options.config.ilc.lambda,
+               options.config.ilc.rho, core_.inputLimit(),
+               plants.ids.empty() ? std::string("-") : formatIndices(plants.ids, 64),
+               plants.all ? " and every plant seen" : "");
+  for (std::uint32_t p : plants.ids) serve(p);
 }
 
-void LearnerNode::publishPending() {
-  if (!pending_) return;
-  if (!input_writer_.write(*pending_)) {
-    spdlog::error("ilc_input: the writer refused iteration {}; retrying", pending_->iteration());
+LearnerNode::Served& LearnerNode::serve(std::uint32_t plant) {
+  Served& s = served_[plant];
+  s.reporter = std::make_unique<node::StatusReporter>(participant_, ilc::ROLE_LEARNER, plant);
+  s.pending = core_.initialInput(plant);
+  s.pending_received.reset();
+  publishPending(plant, s);
+  s.reporter->publish();
+  return s;
+}
+
+LearnerNode::Served* LearnerNode::servedFor(std::uint32_t plant, bool may_add) {
+  const auto it = served_.find(plant);
+  if (it != served_.end()) return &it->second;
+  if (!all_plants_ || !may_add) return nullptr;
+  spdlog::info("plant {} seen: now serving it", plant);
+  return &serve(plant);
+}
+
+bool LearnerNode::allDone() const {
+  if (served_.empty()) return false;
+  return std::all_of(served_.begin(), served_.end(),
+                     [](const auto& kv) { return kv.second.done; });
+}
+
+void LearnerNode::publishPending(std::uint32_t plant, Served& s) {
+  if (!s.pending) return;
+  if (!input_writer_.write(*s.pending)) {
+    spdlog::error("ilc_input: the writer refused iteration {} for plant {}; retrying",
+                  s.pending->iteration(), plant);
     return;
   }
-  reporter_.countOut();
-  const std::int32_t iteration = pending_->iteration();
-  if (pending_received_) {
-    spdlog::info("published U({}) for plant {}: receipt of the second record to publication "
-                 "{:.3f} ms",
-                 iteration, plant_, millis(Clock::now() - *pending_received_));
+  s.reporter->countOut();
+  const std::int32_t iteration = s.pending->iteration();
+  if (s.pending_received) {
+    const double since_record = millis(Clock::now() - *s.pending_received);
+    const std::uint64_t now_ns = node::monotonicNs();
+    const std::string since_end =
+        s.pending_trial_end_ns > 0 && now_ns >= s.pending_trial_end_ns
+            ? fmt::format(", {:.3f} ms after the trial's end",
+                          1e-6 * static_cast<double>(now_ns - s.pending_trial_end_ns))
+            : std::string();
+    ++s.updates;
+    s.latency_sum_ms += since_record;
+    s.latency_max_ms = std::max(s.latency_max_ms, since_record);
+    spdlog::info("published U({}) for plant {}: {:.3f} ms after receipt of the second record{}",
+                 iteration, plant, since_record, since_end);
   } else {
-    spdlog::info("published U({}) (zeros) for plant {}", iteration, plant_);
+    spdlog::info("published U({}) (zeros) for plant {}", iteration, plant);
   }
-  pending_.reset();
-  pending_received_.reset();
-  reporter_.setReadyTrial(iteration);
+  s.pending.reset();
+  s.pending_received.reset();
+  s.pending_trial_end_ns = 0;
+  s.reporter->setReadyTrial(iteration);
 }
 
-void LearnerNode::handle(const Outcome& out, const char* topic, std::int32_t trial,
-                         Clock::time_point received) {
+void LearnerNode::handle(std::uint32_t plant, const Outcome& out, const char* topic,
+                         std::int32_t trial, Clock::time_point received) {
+  Served* s = servedFor(plant, false);
+  if (s == nullptr) {
+    ++other_plant_;
+    return;
+  }
+  node::StatusReporter& reporter = *s->reporter;
   switch (out.disposition) {
     case Disposition::kHeld:
       // The missing indices are logged with the update or the refusal that follows.
-      spdlog::debug("{} trial {}: held, waiting for the other record", topic, trial);
+      spdlog::debug("{} plant {} trial {}: held, waiting for the other record", topic, plant,
+                    trial);
       return;
     case Disposition::kUpdated: {
       ++updates_;
       const ilc::IlcInput& in = *out.input;
       double peak = 0.0;
       for (double v : in.u()) peak = std::max(peak, std::abs(v));
-      spdlog::info("trial {}: U({}) computed in {:.3f} ms, max |u| = {:.4f} V{}", trial,
-                   in.iteration(), millis(out.update_time), peak,
+      spdlog::info("plant {} trial {}: U({}) computed in {:.3f} ms, max |u| = {:.4f} V{}", plant,
+                   trial, in.iteration(), millis(out.update_time), peak,
                    out.missing.empty()
                        ? std::string()
                        : fmt::format(" (the estimator missed {} live samples: {})",
                                      out.missing.size(), formatIndices(out.missing)));
-      if (pending_) {
-        spdlog::error("ilc_input: iteration {} was never published; replaced by {}",
-                      pending_->iteration(), in.iteration());
+      if (s->pending) {
+        spdlog::error("ilc_input: iteration {} for plant {} was never published; replaced by {}",
+                      s->pending->iteration(), plant, in.iteration());
       }
-      pending_ = in;
-      pending_received_ = received;
-      publishPending();
+      s->pending = in;
+      s->pending_received = received;
+      s->pending_trial_end_ns = out.trial_end_ns;
+      publishPending(plant, *s);
       return;
     }
     case Disposition::kOtherPlant:
@@ -94,13 +143,20 @@ void LearnerNode::handle(const Outcome& out, const char* topic, std::int32_t tri
       return;
     case Disposition::kIgnored:
       ++ignored_;
-      reporter_.reject(topic, out.field, out.value, out.why);
+      reporter.reject(topic, out.field, out.value, out.why);
+      return;
+    case Disposition::kNotLearning:
+      spdlog::debug("{} plant {} trial {}: not a learning trial, ignored", topic, plant, trial);
+      return;
+    case Disposition::kRejected:
+      ++rejected_;
+      reporter.reject(topic, out.field, out.value, out.why);
       return;
     case Disposition::kRefused:
       ++refusals_;
-      reporter_.reject(topic, out.field, out.value, out.why);
-      spdlog::error("{} trial {}: refused ({}); no input for trial {} published{}", topic, trial,
-                    out.reason(), trial + 1,
+      reporter.reject(topic, out.field, out.value, out.why);
+      spdlog::error("{} plant {} trial {}: refused ({}); no input for trial {} published{}", topic,
+                    plant, trial, out.reason(), trial + 1,
                     out.missing.empty()
                         ? std::string()
                         : fmt::format("; the estimator missed {} live samples: {}",
@@ -113,36 +169,67 @@ int LearnerNode::run() {
   bool done = false;
   while (!done && !node::stopRequested()) {
     const std::uint64_t seen = notifier_->generation();
+    if (status_reader_) {
+      for (const ilc::ServiceStatus& st : status_reader_->drain()) {
+        if (st.role() != ilc::ROLE_LEARNER) servedFor(st.plant_id(), true);
+      }
+    }
     // Records first, so that everything that came before EXPERIMENT_DONE is handled.
     for (const ilc::PlantTrial& t : plant_reader_.drain()) {
-      reporter_.countIn();
       const Clock::time_point received = Clock::now();
-      handle(core_.onPlantTrial(t, received), "plant_trial", t.trial(), received);
+      Served* s = servedFor(t.plant_id(), true);
+      if (s != nullptr) s->reporter->countIn();
+      handle(t.plant_id(), core_.onPlantTrial(t, received), "plant_trial", t.trial(), received);
     }
     for (const ilc::EstimateTrial& e : estimate_reader_.drain()) {
-      reporter_.countIn();
       const Clock::time_point received = Clock::now();
-      handle(core_.onEstimateTrial(e, received), "estimate_trial", e.trial(), received);
+      Served* s = servedFor(e.plant_id(), true);
+      if (s != nullptr) s->reporter->countIn();
+      handle(e.plant_id(), core_.onEstimateTrial(e, received), "estimate_trial", e.trial(),
+             received);
     }
     for (const ilc::TrialControl& c : control_reader_.drain()) {
-      reporter_.countIn();
-      if (c.plant_id() != plant_) {
+      Served* s = servedFor(c.plant_id(), c.command() != ilc::EXPERIMENT_DONE);
+      if (s == nullptr) {
         ++other_plant_;
         continue;
       }
-      if (c.command() == ilc::EXPERIMENT_DONE) {
-        spdlog::info("EXPERIMENT_DONE after trial {}", c.trial());
-        done = true;
+      s->reporter->countIn();
+      if (std::string(ilc::name(c.command())) == "unknown") {
+        ++rejected_;
+        s->reporter->reject("trial_control", "command",
+                            std::to_string(static_cast<std::uint32_t>(c.command())),
+                            "unknown command");
+        continue;
+      }
+      if (c.trial() < 0) {
+        ++rejected_;
+        s->reporter->reject("trial_control", "trial", std::to_string(c.trial()), "must be >= 0");
+        continue;
+      }
+      if (c.command() == ilc::EXPERIMENT_DONE && !s->done) {
+        spdlog::info("plant {}: EXPERIMENT_DONE after trial {}", c.plant_id(), c.trial());
+        s->done = true;
       }
     }
-    publishPending();
-    reporter_.tick();
+    for (auto& [plant, s] : served_) {
+      publishPending(plant, s);
+      s.reporter->tick();
+    }
+    done = allDone();
     if (!done) notifier_->wait_for_change(seen, std::chrono::milliseconds(50));
   }
-  reporter_.publish();
-  spdlog::info("learner for plant {} stops at iteration {}: {} updates, {} refused, {} ignored, "
-               "{} for other plants",
-               plant_, core_.iteration(plant_), updates_, refusals_, ignored_, other_plant_);
+  for (auto& [plant, s] : served_) {
+    s.reporter->publish();
+    spdlog::info("plant {}: stops at iteration {}, {} inputs published, second record to "
+                 "publication mean {:.3f} ms, max {:.3f} ms",
+                 plant, core_.iteration(plant), s.updates,
+                 s.updates > 0 ? s.latency_sum_ms / static_cast<double>(s.updates) : 0.0,
+                 s.latency_max_ms);
+  }
+  spdlog::info("learner stops serving {} plants: {} updates, {} refused, {} malformed, {} "
+               "ignored, {} for other plants",
+               served_.size(), updates_, refusals_, rejected_, ignored_, other_plant_);
   return 0;
 }
 

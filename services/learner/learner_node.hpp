@@ -1,19 +1,29 @@
 #pragma once
-// LearnerNode: LearnerCore on DDS for one plant (--plant-id).
+// LearnerNode: LearnerCore on DDS for one plant or many.
 //
 //   reads   flexarm/plant_trial, flexarm/estimate_trial   (trial_reader, Queue)
 //           flexarm/trial_control                          (control_reader, Queue)
-//   writes  flexarm/ilc_input                              (trial_writer)
-//           flexarm/status                                 (ROLE_LEARNER; ready_trial = the
-//                                                           highest iteration published)
-// At construction it publishes IlcInput{P, 0, T, zeros}. The DDS listeners only queue
-// samples; run() does the ILC updates in the calling thread and returns 0 on
-// TrialControl{P, EXPERIMENT_DONE} (after handling every record received before it) or when
-// a stop is requested (SIGINT/SIGTERM).
+//           flexarm/status                                 (status_reader, Queue; --all-plants:
+//                                                           a plant's status makes it served)
+//   writes  flexarm/ilc_input                              (trial_writer, one instance per plant)
+//           flexarm/status                                 (ROLE_LEARNER, one per served plant;
+//                                                           ready_trial = the highest iteration
+//                                                           published for it)
+// Plants served: --plant-id P (the default, one plant), --plant-ids 0,1,2 (or ranges 0-31), or
+// --all-plants (every plant id that appears on status, trial_control or a trial record). Each
+// has its own iteration, input and status; the ILC design is shared (one configuration). When
+// a plant starts being served the node publishes IlcInput{P, 0, T, zeros} for it.
+// The DDS listeners only queue samples; run() does the ILC updates in its own (the calling)
+// thread, never in a DDS callback, and logs per update the time from receipt of the second
+// record to publication and from the trial's end (PlantTrial.end_ns, same-host clock) to
+// publication. It returns 0 when every served plant has had TrialControl{P, EXPERIMENT_DONE}
+// (after handling every record received before it), or when a stop is requested.
 #include <chrono>
 #include <cstdint>
+#include <map>
 #include <memory>
 #include <optional>
+#include <vector>
 
 #include "dds/notifier.hpp"
 #include "dds/participant.hpp"
@@ -25,11 +35,18 @@
 
 namespace flexarm::learner {
 
+// Which plants one learner process serves.
+struct PlantSelection {
+  std::vector<std::uint32_t> ids;  // served from start-up
+  bool all = false;                // also every plant id seen on the topics read
+};
+
 class LearnerNode {
  public:
   // Designs the ILC and creates the DDS entities. Throws what LearnerCore and the DDS layer
-  // throw (std::invalid_argument, std::runtime_error).
-  explicit LearnerNode(const node::ServiceOptions& options);
+  // throw (std::invalid_argument, std::runtime_error), and std::invalid_argument when
+  // `plants` names no plant and `all` is false.
+  LearnerNode(const node::ServiceOptions& options, const PlantSelection& plants);
 
   LearnerNode(const LearnerNode&) = delete;
   LearnerNode& operator=(const LearnerNode&) = delete;
@@ -38,11 +55,30 @@ class LearnerNode {
   int run();
 
  private:
-  void handle(const Outcome& out, const char* topic, std::int32_t trial,
-              std::chrono::steady_clock::time_point received);
-  void publishPending();
+  using Clock = std::chrono::steady_clock;
 
-  std::uint32_t plant_;
+  struct Served {
+    std::unique_ptr<node::StatusReporter> reporter;
+    // An input the writer refused (full history); retried every loop turn.
+    std::optional<ilc::IlcInput> pending;
+    std::optional<Clock::time_point> pending_received;  // second record of the pair
+    std::uint64_t pending_trial_end_ns = 0;
+    bool done = false;  // EXPERIMENT_DONE received
+    std::uint64_t updates = 0;
+    double latency_sum_ms = 0.0, latency_max_ms = 0.0;  // second record -> publication
+  };
+
+  // Starts serving `plant` (publishes U_0 = 0); returns its state.
+  Served& serve(std::uint32_t plant);
+  // The state of a served plant; with --all-plants an unseen plant becomes served. Null when
+  // the plant is not served.
+  Served* servedFor(std::uint32_t plant, bool may_add);
+  void handle(std::uint32_t plant, const Outcome& out, const char* topic, std::int32_t trial,
+              Clock::time_point received);
+  void publishPending(std::uint32_t plant, Served& s);
+  bool allDone() const;
+
+  bool all_plants_;
   LearnerCore core_;
   std::shared_ptr<dds::Notifier> notifier_;
   dds::DdsParticipant participant_;
@@ -50,12 +86,10 @@ class LearnerNode {
   dds::Reader<ilc::PlantTrial> plant_reader_;
   dds::Reader<ilc::EstimateTrial> estimate_reader_;
   dds::Reader<ilc::TrialControl> control_reader_;
-  node::StatusReporter reporter_;
+  std::optional<dds::Reader<ilc::ServiceStatus>> status_reader_;  // --all-plants only
+  std::map<std::uint32_t, Served> served_;
 
-  // An input the writer refused (full history); retried every loop turn.
-  std::optional<ilc::IlcInput> pending_;
-  std::optional<std::chrono::steady_clock::time_point> pending_received_;
-  std::uint64_t updates_ = 0, refusals_ = 0, ignored_ = 0, other_plant_ = 0;
+  std::uint64_t updates_ = 0, refusals_ = 0, rejected_ = 0, ignored_ = 0, other_plant_ = 0;
 };
 
 }  // namespace flexarm::learner

@@ -30,6 +30,9 @@ dds::DdsOptions ServiceOptions::ddsOptions() const {
   o.profile_file = profile_file;
   o.participant_profile = participant_profile;
   o.name = "flexarm-" + service + "-" + std::to_string(plant_id);
+  dds::apply_deployment_environment(o);  // FLEXARM_INTERFACE, FLEXARM_DISCOVERY_SERVER
+  o.security_dir = security_dir;
+  o.security_identity = service;
   return o;
 }
 
@@ -50,6 +53,9 @@ void addCommonOptions(CLI::App& app, ServiceOptions& opts) {
       ->capture_default_str();
   app.add_option("--plant-id", opts.plant_id, "which plant this process serves")
       ->capture_default_str();
+  opts.security_dir = envOr("FLEXARM_SECURITY_DIR", "");
+  app.add_option("--security-dir", opts.security_dir,
+                 "DDS Security directory of tools/lab secure-init (empty: not secured)");
   app.add_option("--log-level", opts.log_level, "trace, debug, info, warn, error")
       ->check(CLI::IsMember({"trace", "debug", "info", "warn", "error"}))
       ->capture_default_str();

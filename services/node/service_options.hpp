@@ -7,6 +7,11 @@
 // Defaults: --config deploy/config/paper.yaml of the source tree; --domain from FLEXARM_DOMAIN
 // (else 0); --profile from FASTRTPS_DEFAULT_PROFILES_FILE (else deploy/profiles/flexarm.xml);
 // --participant-profile from FLEXARM_PARTICIPANT_PROFILE (else flexarm_participant).
+// Deployment settings from the environment (dds::apply_deployment_environment):
+// FLEXARM_INTERFACE (UDPv4 interface whitelist), FLEXARM_DISCOVERY_SERVER (discovery servers of
+// a discovery-client profile).
+// DDS Security: --security-dir DIR (default FLEXARM_SECURITY_DIR; empty: not secured) is the
+// directory of tools/lab secure-init; the service authenticates as its own identity there.
 #include <CLI/CLI.hpp>
 #include <atomic>
 #include <cstdint>
@@ -26,6 +31,7 @@ struct ServiceOptions {
   std::string participant_profile = "flexarm_participant";
   std::uint32_t plant_id = 0;
   std::string log_level = "info";
+  std::string security_dir;  ///< tools/lab secure-init's directory; empty: not secured
   ExperimentConfig config;  ///< loaded from config_path
 
   dds::DdsOptions ddsOptions() const;

@@ -51,12 +51,19 @@ const char* clockModeName(ClockMode mode) noexcept {
 }
 
 PlantCore::PlantCore(const PlantCoreSettings& settings, PlantDriver& driver)
-    : settings_(settings), driver_(driver) {
+    : settings_(settings), driver_(driver), n_(settings.samples) {
   if (settings_.samples <= 0 ||
       static_cast<std::uint64_t>(settings_.samples) + 1 > ilc::kMaxTrialSamples) {
     std::ostringstream msg;
     msg << "PlantCore: samples must be in 1 .. " << ilc::kMaxTrialSamples - 1 << ", got "
         << settings_.samples;
+    throw std::invalid_argument(msg.str());
+  }
+  if (settings_.identification_samples < 0 ||
+      static_cast<std::uint64_t>(settings_.identification_samples) + 1 > ilc::kMaxTrialSamples) {
+    std::ostringstream msg;
+    msg << "PlantCore: identification_samples must be in 0 .. " << ilc::kMaxTrialSamples - 1
+        << ", got " << settings_.identification_samples;
     throw std::invalid_argument(msg.str());
   }
 }
@@ -84,16 +91,30 @@ ControlResult PlantCore::onControl(const ilc::TrialControl& c, std::uint64_t now
   }
   const std::int32_t k = c.trial();
   const bool trial_command = c.command() == ilc::TRIAL_RESET || c.command() == ilc::TRIAL_START;
+  const bool identification =
+      k == kIdentificationTrial && settings_.identification_samples > 0;
+  const int n = identification ? settings_.identification_samples : settings_.samples;
   if (trial_command) {
-    if (k < 0) {
+    if (k < 0 && !identification) {
       result.kind = Kind::kRejected;
-      result.rejection = reject(kControlTopic, "trial", std::to_string(k), "must be >= 0");
+      result.rejection = reject(
+          kControlTopic, "trial", std::to_string(k),
+          k == kIdentificationTrial
+              ? "this plant runs no identification trial (identification duration unusable)"
+              : "must be >= 0");
       return result;
     }
-    if (c.samples() != static_cast<std::uint32_t>(settings_.samples)) {
+    if (c.samples() != static_cast<std::uint32_t>(n)) {
       result.kind = Kind::kRejected;
       result.rejection = reject(kControlTopic, "samples", std::to_string(c.samples()),
-                                "the plant runs N = " + std::to_string(settings_.samples));
+                                std::string("the plant runs N = ") + std::to_string(n) +
+                                    (identification ? " for the identification trial" : ""));
+      return result;
+    }
+    if (k < trial_) {
+      result.kind = Kind::kRejected;
+      result.rejection = reject(kControlTopic, "trial", std::to_string(k),
+                                "stale: trial " + std::to_string(trial_) + " is current");
       return result;
     }
   }
@@ -107,6 +128,7 @@ ControlResult PlantCore::onControl(const ilc::TrialControl& c, std::uint64_t now
       awaiting_ = false;
       index_ = 0;
       trial_ = k;
+      n_ = n;
       try {
         driver_.reset(k);
       } catch (const std::exception& e) {
@@ -146,11 +168,11 @@ ControlResult PlantCore::onControl(const ilc::TrialControl& c, std::uint64_t now
       record_.plant_id(settings_.plant_id);
       record_.trial(k);
       record_.start_ns(now_ns);
-      const auto n = static_cast<std::size_t>(settings_.samples);
-      record_.theta_m().reserve(n + 1);
-      record_.arm_acc().reserve(n + 1);
-      record_.theta_a_encoder().reserve(n + 1);
-      record_.u().reserve(n);
+      const auto size = static_cast<std::size_t>(n_);
+      record_.theta_m().reserve(size + 1);
+      record_.arm_acc().reserve(size + 1);
+      record_.theta_a_encoder().reserve(size + 1);
+      record_.u().reserve(size);
       result.kind = Kind::kStarted;
       result.out.states.push_back(state(ilc::PHASE_RUNNING, 0));
       return result;
@@ -217,12 +239,13 @@ SampleResult PlantCore::nextSample(std::uint64_t now_ns) {
   s.trial(trial_);
   s.index(index_);
   s.stamp_ns(now_ns);
+  sample_stamp_ns_ = now_ns;
   s.theta_m(r.theta_m);
   s.arm_acc(r.arm_acc);
   s.theta_a_encoder(r.theta_a_encoder);
   result.sample = s;
 
-  if (index_ == static_cast<std::uint32_t>(settings_.samples))
+  if (index_ == static_cast<std::uint32_t>(n_))
     result.out = endTrial(ilc::TRIAL_COMPLETED, "", now_ns);
   else
     awaiting_ = true;
@@ -277,9 +300,27 @@ CommandResult PlantCore::onCommand(const ilc::ActuatorCommand& c, std::uint64_t 
     result.rejection = reject(kCommandTopic, "index", std::to_string(c.index()), why);
     return result;
   }
-  if (!std::isfinite(c.u())) {
-    result.rejection = reject(kCommandTopic, "u", number(c.u()), "not finite");
+  // A command answers one sample: the controller copies the sample's stamp. The controller's
+  // stale-timeout 0 V (stamp 0) and anything else answer no sample the plant took, so they are
+  // never applied in place of the answer: in lockstep the plant keeps waiting (and aborts at
+  // its command timeout), in realtime the apply point counts a miss. This keeps a lockstep run
+  // exactly repeatable however slowly the machine runs.
+  if (c.sensor_stamp_ns() != sample_stamp_ns_) {
+    result.rejection =
+        reject(kCommandTopic, "sensor_stamp_ns", std::to_string(c.sensor_stamp_ns()),
+               "answers no sample: sample " + std::to_string(index_) + " was stamped " +
+                   std::to_string(sample_stamp_ns_) +
+                   (c.sensor_stamp_ns() == 0 ? " (0: the controller's stale-timeout command)"
+                                             : ""));
     return result;
+  }
+  const std::pair<const char*, double> fields[] = {
+      {"u", c.u()}, {"u_fb", c.u_fb()}, {"u_ilc", c.u_ilc()}};
+  for (const auto& [name, value] : fields) {
+    if (!std::isfinite(value)) {
+      result.rejection = reject(kCommandTopic, name, number(value), "not finite");
+      return result;
+    }
   }
   if (settings_.clock == ClockMode::Realtime) {
     if (held_) {
@@ -338,7 +379,7 @@ Publications PlantCore::endTrial(ilc::TrialOutcome outcome, const std::string& r
   out.trial = std::move(record_);
   record_ = ilc::PlantTrial{};
   out.states.push_back(
-      state(phase_, completed ? static_cast<std::uint32_t>(settings_.samples) : index_));
+      state(phase_, completed ? static_cast<std::uint32_t>(n_) : index_));
   return out;
 }
 

@@ -8,6 +8,10 @@
 //                                              |   driver failure --> ABORTED k
 //   RESET k is accepted in any phase (a running trial is aborted first).
 //
+// Trials k >= 0 have N = samples; the identification trial (kIdentificationTrial = -1, driven
+// by flexarm-identifier before the experiment) has N = identification_samples, and is refused
+// when that is 0.
+//
 // Within RUNNING the core alternates:
 //   wantsSample():      the node calls nextSample(now) at sample instant t (publishes it);
 //                       after sample N the trial is complete;
@@ -41,6 +45,8 @@ struct PlantCoreSettings {
   std::uint32_t plant_id = 0;
   int samples = 0;  ///< N: trials have samples t = 0 .. N (> 0, <= ilc::kMaxTrialSamples - 1)
   ClockMode clock = ClockMode::Lockstep;
+  /// N of the identification trial (same bounds as samples); 0: the plant refuses that trial.
+  int identification_samples = 0;
 };
 
 /// A dropped message, for StatusReporter::reject(topic, field, value, why).
@@ -98,7 +104,9 @@ class PlantCore {
   PlantCore(const PlantCoreSettings& settings, PlantDriver& driver);
 
   /// TRIAL_RESET, TRIAL_START, TRIAL_STOP, TRIAL_ABORT, EXPERIMENT_DONE (see the file comment).
-  /// RESET/START must carry samples == N and trial >= 0.
+  /// RESET/START must carry samples == N and a trial >= 0 and >= the current one (an earlier
+  /// trial is stale: trials only move forward, a repeat is RESET of the current trial), or
+  /// the identification trial with samples == identification_samples.
   ControlResult onControl(const ilc::TrialControl& control, std::uint64_t now_ns);
 
   /// Precondition: wantsSample(). Reads the driver and returns SensorSample{P, k, t, now_ns,
@@ -107,7 +115,8 @@ class PlantCore {
   SampleResult nextSample(std::uint64_t now_ns);
 
   /// Validates a command: plant id (another: kOtherPlant), a trial running and this one, the
-  /// index the core waits for, a finite u. Lockstep: writes u to the driver and advances.
+  /// index the core waits for, sensor_stamp_ns equal to the stamp of that sample (a command
+  /// answers the sample it was computed from), finite u, u_fb and u_ilc. Lockstep: writes u to the driver and advances.
   /// Realtime: holds it for applyPoint(); a second command for the same index is rejected.
   CommandResult onCommand(const ilc::ActuatorCommand& command, std::uint64_t now_ns);
 
@@ -133,6 +142,10 @@ class PlantCore {
   /// The sample index the trial is at (the next sample to take, or the command awaited).
   std::uint32_t index() const noexcept { return index_; }
   std::uint32_t missedCommands() const noexcept { return missed_; }
+  /// stamp_ns of the last sample taken: the sensor_stamp_ns its command must carry.
+  std::uint64_t sampleStamp() const noexcept { return sample_stamp_ns_; }
+  /// N of the trial reset last (settings().samples before any).
+  int trialSamples() const noexcept { return n_; }
   const PlantCoreSettings& settings() const noexcept { return settings_; }
 
  private:
@@ -147,9 +160,11 @@ class PlantCore {
   ilc::TrialPhase phase_ = ilc::PHASE_IDLE;
   std::int32_t trial_ = -1;
   std::uint32_t index_ = 0;
+  std::uint64_t sample_stamp_ns_ = 0;  ///< stamp_ns of sample index_ (the one awaiting its command)
   bool awaiting_ = false;
   bool done_ = false;
   std::uint32_t missed_ = 0;
+  int n_ = 0;  ///< N of the current trial
   double previous_u_ = 0.0;     ///< the last command written (realtime hold)
   std::optional<double> held_;  ///< realtime: accepted command for index_, not yet applied
   ilc::PlantTrial record_;

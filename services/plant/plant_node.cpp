@@ -7,10 +7,12 @@
 #include <cerrno>
 #include <chrono>
 #include <cmath>
+#include <fstream>
 #include <stdexcept>
 #include <string>
 
 #include "dds/topics.hpp"
+#include "node/realtime.hpp"
 
 namespace flexarm::plant {
 namespace {
@@ -37,8 +39,25 @@ void sleepUntil(std::uint64_t deadline_ns) noexcept {
   }
 }
 
+// N of the identification trial, or 0 (the plant refuses it) when the config's duration is
+// not usable at this sample time.
+int identificationSamples(const ExperimentConfig& cfg) {
+  try {
+    return cfg.identificationSamples();
+  } catch (const std::invalid_argument&) {
+    return 0;
+  }
+}
+
 double elapsedMs(std::uint64_t from_ns, std::uint64_t to_ns) {
   return static_cast<double>(to_ns - from_ns) * 1e-6;
+}
+
+double us(std::uint64_t ns) { return static_cast<double>(ns) * 1e-3; }
+
+// Diagnostics windows of about one second.
+std::size_t windowSamples(double sample_time) {
+  return static_cast<std::size_t>(std::max(1.0, std::round(1.0 / sample_time)));
 }
 
 }  // namespace
@@ -49,6 +68,9 @@ void PlantOptions::validate() const {
                                 std::to_string(command_timeout));
   if (!std::isfinite(budget) || budget <= 0.0 || budget >= 1.0)
     throw std::invalid_argument("--budget must be in (0, 1), got " + std::to_string(budget));
+  if (rt_priority < 0 || rt_priority > 99)
+    throw std::invalid_argument("--rt-priority must be in 0 .. 99, got " +
+                                std::to_string(rt_priority));
 }
 
 void addPlantOptions(CLI::App& app, PlantOptions& options) {
@@ -75,6 +97,14 @@ void addPlantOptions(CLI::App& app, PlantOptions& options) {
           },
           "in (0, 1)"))
       ->capture_default_str();
+  app.add_option("--rt-priority", options.rt_priority,
+                 "realtime: SCHED_FIFO priority of the process (1 .. 99), set with mlockall "
+                 "before DDS starts; 0: default policy. Refused: a warning, and on")
+      ->check(CLI::Range(0, 99))
+      ->capture_default_str();
+  app.add_option("--latency-log", options.latency_log,
+                 "realtime: append every sample's timing to this CSV at the end of each trial "
+                 "(trial,index,published_ns,latency_ns,missed,wake_ns; latency -1: no command)");
 }
 
 PlantNode::PlantNode(const node::ServiceOptions& service, const PlantOptions& options,
@@ -91,18 +121,26 @@ PlantNode::PlantNode(const node::ServiceOptions& service, const PlantOptions& op
               "run a physical rig with --clock realtime");
         return std::move(driver);
       }()),
-      core_(PlantCoreSettings{service.plant_id, service.config.trialSamples(), options.clock},
+      core_(PlantCoreSettings{service.plant_id, service.config.trialSamples(), options.clock,
+                              identificationSamples(service.config)},
             *driver_),
       participant_(service.ddsOptions()),
       notifier_(std::make_shared<dds::Notifier>()),
       sensor_(participant_, dds::topic::kSensor, writerProfile(dds::topic::kSensor)),
       plant_trial_(participant_, dds::topic::kPlantTrial, writerProfile(dds::topic::kPlantTrial)),
       trial_state_(participant_, dds::topic::kTrialState, writerProfile(dds::topic::kTrialState)),
+      diagnostics_(participant_, dds::topic::kPlantDiagnostics,
+                   writerProfile(dds::topic::kPlantDiagnostics)),
       reporter_(participant_, ilc::ROLE_PLANT, service.plant_id),
       control_(participant_, dds::topic::kTrialControl, readerProfile(dds::topic::kTrialControl),
                dds::ReaderMode::Queue, notifier_),
+      timing_(service.config.sample_time, options.budget,
+              windowSamples(service.config.sample_time)),
       command_(participant_, dds::topic::kCommand, readerProfile(dds::topic::kCommand),
-               dds::ReaderMode::Queue, notifier_) {}
+               [this](const ilc::ActuatorCommand& c) {
+                 inbox_.push(c, node::monotonicNs());  // stamped as it is taken
+                 notifier_->notify();
+               }) {}
 
 PlantNode::~PlantNode() { driver_->stop(); }
 
@@ -134,7 +172,8 @@ void PlantNode::serveControl() {
 }
 
 void PlantNode::serveCommands() {
-  for (const ilc::ActuatorCommand& c : command_.drain()) handleCommand(c);
+  const std::size_t n = inbox_.takeAll(batch_);
+  for (std::size_t i = 0; i < n; ++i) handleCommand(batch_[i].command, batch_[i].arrival_ns);
 }
 
 void PlantNode::handleControl(const ilc::TrialControl& c) {
@@ -164,8 +203,8 @@ void PlantNode::handleControl(const ilc::TrialControl& c) {
   }
 }
 
-void PlantNode::handleCommand(const ilc::ActuatorCommand& c) {
-  const CommandResult r = core_.onCommand(c, node::monotonicNs());
+void PlantNode::handleCommand(const ilc::ActuatorCommand& c, std::uint64_t arrival_ns) {
+  const CommandResult r = core_.onCommand(c, arrival_ns);
   if (r.kind == CommandResult::Kind::kOtherPlant) {
     ++other_plant_;
     return;
@@ -263,41 +302,121 @@ void PlantNode::runLockstep() {
 }
 
 void PlantNode::runRealtime() {
-  const auto period_ns = static_cast<std::uint64_t>(std::llround(sample_time_ * 1e9));
-  const auto budget_ns = static_cast<std::uint64_t>(std::llround(options_.budget * period_ns));
-  const std::uint64_t t0 = node::monotonicNs();
+  trial_timing_sent_ = false;
+  timing_.startTrial(node::monotonicNs(), static_cast<std::size_t>(core_.trialSamples()) + 1);
   for (std::uint64_t t = 0; core_.running(); ++t) {
-    const std::uint64_t due = t0 + t * period_ns;
-    sleepUntil(due);
-    if (node::monotonicNs() > due + period_ns / 2) ++overruns_;
+    sleepUntil(timing_.sampleDeadline(t));
     serveControl();
-    serveCommands();  // late ones are rejected
-    if (!core_.running() || abortOnStop()) return;
-    publishSample(core_.nextSample(node::monotonicNs()));
-    if (!core_.running()) return;
-
-    const std::uint64_t apply = due + budget_ns;
-    while (core_.awaitingCommand() && !core_.hasHeldCommand()) {
-      const std::uint64_t seen = notifier_->generation();
-      serveCommands();
-      if (core_.hasHeldCommand()) break;
-      serveControl();
-      const std::uint64_t now = node::monotonicNs();
-      if (!core_.awaitingCommand() || now >= apply) break;
-      notifier_->wait_until_change(seen, steady_clock::now() + nanoseconds(apply - now));
+    if (!core_.running() || abortOnStop()) break;
+    SampleResult r = core_.nextSample(node::monotonicNs());
+    const std::uint64_t sent = node::monotonicNs();
+    if (r.sample) {
+      sensor_.write(*r.sample);
+      reporter_.countOut();
     }
-    if (!core_.awaitingCommand()) return;
+    const std::uint64_t apply = timing_.onSample(t, sent);
+    if (!r.out.empty()) {  // sample N (or a failed read) ended the trial
+      finishTrialTiming();
+      publish(r.out);
+      return;
+    }
+
     sleepUntil(apply);
+    // The commands that came in by the apply point go to the core; one for this index that
+    // came later is a miss (it is not applied, whenever the loop thread got to look).
+    std::optional<std::uint64_t> arrival;
+    const std::size_t n = inbox_.takeAll(batch_);
+    for (std::size_t i = 0; i < n; ++i) {
+      const ilc::ActuatorCommand& c = batch_[i].command;
+      const bool this_one = c.plant_id() == plant_id_ && c.trial() == core_.trial() &&
+                            c.index() == core_.index() && core_.awaitingCommand();
+      if (this_one && !arrival) arrival = batch_[i].arrival_ns;
+      if (this_one && batch_[i].arrival_ns > apply) continue;
+      if (c.plant_id() == plant_id_ && c.trial() == core_.trial() && c.index() < core_.index())
+        timing_.onLateArrival(c.index(), batch_[i].arrival_ns);  // a miss, how late
+      handleCommand(c, batch_[i].arrival_ns);
+    }
+    if (!core_.awaitingCommand()) break;  // ended by a driver failure
     const ApplyResult a = core_.applyPoint(node::monotonicNs());
+    timing_.onApply(arrival, !a.missed);
     if (a.missed)
       spdlog::debug("plant {}: trial {} t = {}: no command by the apply point, held {} V",
                     plant_id_, core_.trial(), t, a.applied);
-    publish(a.out);
+    if (!a.out.empty()) {
+      finishTrialTiming();
+      publish(a.out);
+      return;
+    }
+    if (timing_.takeWindowDue()) publishDiagnostics(timing_.window(), false);
     reporter_.tick();
+  }
+  finishTrialTiming();
+}
+
+void PlantNode::publishDiagnostics(const LoopStats& st, bool trial_summary) {
+  ilc::PlantDiagnostics d;
+  d.plant_id(plant_id_);
+  d.trial(core_.trial());
+  d.trial_summary(trial_summary);
+  d.period_ns(timing_.periodNs());
+  d.budget_ns(timing_.budgetNs());
+  d.first_ns(st.first_ns);
+  d.last_ns(st.last_ns);
+  d.samples(st.samples);
+  d.answered(st.answered);
+  d.rate_hz(st.rate_hz);
+  d.latency_p50_ns(st.latency_p50_ns);
+  d.latency_p90_ns(st.latency_p90_ns);
+  d.latency_p99_ns(st.latency_p99_ns);
+  d.latency_max_ns(st.latency_max_ns);
+  d.misses(st.misses);
+  d.longest_miss_run(st.longest_miss_run);
+  d.late_samples(st.late_samples);
+  d.wake_max_ns(st.wake_max_ns);
+  if (diagnostics_.write(d)) reporter_.countOut();
+}
+
+// Once per realtime trial, before its PlantTrial when it completes: the whole trial's timing
+// on flexarm/plant_diagnostics and in the log, and the per-sample CSV (--latency-log).
+void PlantNode::finishTrialTiming() {
+  if (trial_timing_sent_) return;
+  trial_timing_sent_ = true;
+  const LoopStats st = timing_.trial();
+  overruns_ = st.late_samples;
+  publishDiagnostics(st, true);
+  spdlog::info(
+      "plant {}: trial {} timing: {} samples at {:.1f} Hz, latency p50 {:.0f} us, p90 {:.0f} us, "
+      "p99 {:.0f} us, max {:.0f} us, {} misses (longest run {}), {} late samples, latest "
+      "wake-up {:.0f} us",
+      plant_id_, core_.trial(), st.samples, st.rate_hz, us(st.latency_p50_ns),
+      us(st.latency_p90_ns), us(st.latency_p99_ns), us(st.latency_max_ns), st.misses,
+      st.longest_miss_run, st.late_samples, us(st.wake_max_ns));
+  if (options_.latency_log.empty()) return;
+  const bool fresh = !std::ifstream(options_.latency_log).good();
+  std::ofstream out(options_.latency_log, std::ios::app);
+  if (!out) {
+    spdlog::error("plant {}: cannot write --latency-log {}", plant_id_, options_.latency_log);
+    return;
+  }
+  if (fresh) out << "trial,index,published_ns,latency_ns,missed,wake_ns\n";
+  const auto& lat = timing_.trialLatencies();
+  const auto& wake = timing_.trialWakeLateness();
+  const auto& miss = timing_.trialMisses();
+  const auto& sent = timing_.trialPublished();
+  for (std::size_t i = 0; i < lat.size(); ++i) {
+    out << core_.trial() << ',' << i << ',' << sent[i] << ',';
+    if (lat[i] == LoopTiming::kNoLatency)
+      out << -1;
+    else
+      out << lat[i];
+    out << ',' << (miss[i] ? 1 : 0) << ',' << wake[i] << '\n';
   }
 }
 
 int runPlant(const node::ServiceOptions& service, const PlantOptions& options) {
+  options.validate();
+  // Before the participant exists, so that Fast DDS's threads inherit the policy.
+  if (options.clock == ClockMode::Realtime) node::enterRealtime(options.rt_priority, "plant");
   auto driver =
       std::make_unique<SimulatedPlantDriver>(service.config.simulator, service.config.sample_time);
   PlantNode node(service, options, std::move(driver));

@@ -1,24 +1,33 @@
 #pragma once
 // PlantNode: the plant process's DDS side. Wires a PlantCore (and its PlantDriver) to
 //   flexarm/trial_control Reader<TrialControl>  control_reader, Queue
-//   flexarm/command       Reader<ActuatorCommand> loop_reader, Queue
+//   flexarm/command       Reader<ActuatorCommand> loop_reader, Callback (stamped arrivals
+//                                               into a CommandInbox)
 //   flexarm/sensor        Writer<SensorSample>  loop_writer
 //   flexarm/plant_trial   Writer<PlantTrial>    trial_writer
 //   flexarm/trial_state   Writer<TrialState>    the writer profile of the topic table
 //                                               (services/dds/topics.cpp)
+//   flexarm/plant_diagnostics Writer<PlantDiagnostics> (realtime: loop timing, every second
+//                                               and at the end of each trial)
 // and a StatusReporter(ROLE_PLANT) whose ready_trial is the trial it was last reset for.
 // Both readers share one Notifier: the loop sleeps on it and wakes for a command or a control
-// message, never by polling. Sensor samples are published only while a trial runs.
+// message, never by polling. Commands are taken in the listener thread, stamped with their
+// arrival time and queued in a CommandInbox (no allocation). Sensor samples are published only
+// while a trial runs.
 //
 // Clocks (see plant_driver.hpp for the contract with the driver):
 //   lockstep  sample t+1 is taken as soon as the command for t is accepted; waiting for a
 //             command costs one Notifier wait. No command within --command-timeout: abort.
 //   realtime  samples at absolute deadlines t0 + t T (clock_nanosleep TIMER_ABSTIME on
-//             CLOCK_MONOTONIC), the command applied at t0 + t T + budget T; a command not
-//             accepted by then is a miss and the previous command is held.
+//             CLOCK_MONOTONIC) and applies the command at budget x T after the sample's
+//             publication (loop_timing.hpp); a command that had not arrived by then is a miss
+//             and the previous command is held. The loop thread wakes twice per period (sample,
+//             apply point), not per message. SCHED_FIFO and mlockall are requested before the
+//             participant exists (--rt-priority; node/realtime.hpp).
 #include <CLI/CLI.hpp>
 #include <cstdint>
 #include <memory>
+#include <string>
 
 #include "dds/notifier.hpp"
 #include "dds/participant.hpp"
@@ -26,6 +35,8 @@
 #include "dds/writer.hpp"
 #include "node/service_options.hpp"
 #include "node/status_reporter.hpp"
+#include "plant/command_inbox.hpp"
+#include "plant/loop_timing.hpp"
 #include "plant/plant_core.hpp"
 #include "plant/plant_driver.hpp"
 
@@ -35,13 +46,16 @@ struct PlantOptions {
   ClockMode clock = ClockMode::Lockstep;
   double command_timeout = 2.0;  ///< lockstep: [s] to wait for each command
   double budget = 0.5;           ///< realtime: apply point as a fraction of T, in (0, 1)
+  int rt_priority = 80;          ///< realtime: SCHED_FIFO priority, 0: default policy
+  std::string latency_log;       ///< realtime: CSV of every sample's timing; empty: none
 
   /// Throws std::invalid_argument naming the option: command_timeout finite and > 0,
-  /// budget in (0, 1).
+  /// budget in (0, 1), rt_priority in 0 .. 99.
   void validate() const;
 };
 
-/// --clock lockstep|realtime, --command-timeout SECONDS, --budget FRACTION.
+/// --clock lockstep|realtime, --command-timeout SECONDS, --budget FRACTION,
+/// --rt-priority P, --latency-log FILE.
 void addPlantOptions(CLI::App& app, PlantOptions& options);
 
 class PlantNode {
@@ -64,7 +78,9 @@ class PlantNode {
   void serveControl();
   void serveCommands();
   void handleControl(const ilc::TrialControl& control);
-  void handleCommand(const ilc::ActuatorCommand& command);
+  void handleCommand(const ilc::ActuatorCommand& command, std::uint64_t arrival_ns);
+  void publishDiagnostics(const LoopStats& stats, bool trial_summary);
+  void finishTrialTiming();
   void publish(const Publications& out);
   void publishSample(const SampleResult& result);
   void runTrial();
@@ -83,8 +99,13 @@ class PlantNode {
   dds::Writer<ilc::SensorSample> sensor_;
   dds::Writer<ilc::PlantTrial> plant_trial_;
   dds::Writer<ilc::TrialState> trial_state_;
+  dds::Writer<ilc::PlantDiagnostics> diagnostics_;
   node::StatusReporter reporter_;
   dds::Reader<ilc::TrialControl> control_;
+  LoopTiming timing_;
+  CommandInbox inbox_;
+  CommandInbox::Batch batch_{};
+  bool trial_timing_sent_ = false;
   dds::Reader<ilc::ActuatorCommand> command_;  // last: its listener starts after the rest
   std::uint64_t other_plant_ = 0;              ///< messages for other plants, ignored
   std::uint64_t overruns_ = 0;  ///< realtime: periods that started after their deadline

@@ -24,6 +24,17 @@ double ratioTo(double max_error, double trial0) {
 
 bool sameValue(double a, double b) { return a == b || (std::isnan(a) && std::isnan(b)); }
 
+bool known(const char* enum_name) { return std::string(enum_name) != "unknown"; }
+
+std::string printed(double v) {
+  std::ostringstream out;
+  out.precision(17);
+  out << v;
+  return out.str();
+}
+
+constexpr double kSampleTimeTolerance = 1e-12;  // [s], IlcInput.sample_time vs the config's
+
 std::string joined(const std::vector<std::uint32_t>& v) {
   std::string out;
   for (std::size_t i = 0; i < v.size(); ++i) {
@@ -45,7 +56,15 @@ RecorderCore::RecorderCore(recorder_db::RunDatabase& db, const ExperimentConfig&
                            std::set<std::uint32_t> plants)
     : db_(db),
       N_(cfg.trialSamples()),
+      n_id_([&cfg] {
+        try {
+          return cfg.identificationSamples();
+        } catch (const std::invalid_argument&) {
+          return 0;
+        }
+      }()),
       T_(cfg.sample_time),
+      u_max_(cfg.controller.u_max),
       reference_(sampleSCurve(cfg.reference, cfg.sample_time).angle) {
   for (std::uint32_t p : plants) plants_[p];
 }
@@ -57,6 +76,7 @@ void RecorderCore::writeMeta(const RunMeta& meta) {
   db_.set_meta("started_at", meta.started_at);
   db_.set_meta("domain", std::to_string(meta.domain));
   db_.set_meta("samples", std::to_string(N_));
+  db_.set_meta("identification_samples", std::to_string(n_id_));
   std::ostringstream T;
   T.precision(17);
   T << T_;
@@ -90,11 +110,70 @@ RecorderCore::PlantState* RecorderCore::accept(std::uint32_t plant, std::int32_t
     r.why = "not served";
     return nullptr;
   }
-  if (trial < 0) {
+  if (trial < 0 && !(trial == kIdentificationTrial && n_id_ > 0)) {
     r = reject("trial", std::to_string(trial), "must be >= 0");
     return nullptr;
   }
+  if (!futureTrialOk(it->second, trial, r)) return nullptr;
   return &it->second;
+}
+
+int RecorderCore::samplesOf(std::int32_t trial) const noexcept {
+  return trial == kIdentificationTrial && n_id_ > 0 ? n_id_ : N_;
+}
+
+bool RecorderCore::futureTrialOk(const PlantState& s, std::int32_t trial, Received& r) {
+  if (s.current >= 0 && trial > s.current + 1) {
+    r = reject("trial", std::to_string(trial),
+               "no such trial: trial " + std::to_string(s.current) + " is the latest started");
+    return false;
+  }
+  return true;
+}
+
+bool RecorderCore::liveSample(PlantState& s, int topic, std::int32_t trial, std::uint32_t index,
+                              std::initializer_list<std::pair<const char*, double>> values,
+                              Received& r) {
+  if (index > static_cast<std::uint32_t>(samplesOf(trial))) {
+    r = reject("index", std::to_string(index),
+               "outside 0 .. N = " + std::to_string(samplesOf(trial)));
+    return false;
+  }
+  for (const auto& [name, value] : values) {
+    if (!std::isfinite(value)) {
+      r = reject(name, printed(value), "not finite");
+      return false;
+    }
+  }
+  const auto key = std::make_pair(topic, trial);
+  const auto it = s.highest_index.find(key);
+  if (it != s.highest_index.end() && static_cast<std::int64_t>(index) <= it->second) {
+    r = reject("index", std::to_string(index),
+               "duplicate or out of order: index " + std::to_string(it->second) +
+                   " was received already");
+    return false;
+  }
+  s.highest_index[key] = index;
+  return true;
+}
+
+bool RecorderCore::finiteSeries(const std::vector<double>& v, const char* name, Received& r) {
+  for (std::size_t t = 0; t < v.size(); ++t) {
+    if (!std::isfinite(v[t])) {
+      r = reject(std::string(name) + "[" + std::to_string(t) + "]", printed(v[t]), "not finite");
+      return false;
+    }
+  }
+  return true;
+}
+
+bool RecorderCore::rowNotWritten(const PlantState& s, std::int32_t trial, Received& r) {
+  if (s.rows.count(trial) != 0) {
+    r = reject("trial", std::to_string(trial),
+               "its trial row is written already (a repeat begins with TRIAL_START)");
+    return false;
+  }
+  return true;
 }
 
 Received RecorderCore::stored(PlantState& s, std::int32_t trial) {
@@ -107,8 +186,11 @@ Received RecorderCore::onSensor(const ilc::SensorSample& m) {
   Received r;
   PlantState* s = accept(m.plant_id(), m.trial(), r);
   if (s == nullptr) return r;
-  if (m.index() > static_cast<std::uint32_t>(N_)) {
-    return reject("index", std::to_string(m.index()), "outside 0 .. N = " + std::to_string(N_));
+  if (!liveSample(*s, 0, m.trial(), m.index(),
+                  {{"theta_m", m.theta_m()}, {"arm_acc", m.arm_acc()},
+                   {"theta_a_encoder", m.theta_a_encoder()}},
+                  r)) {
+    return r;
   }
   db_.insert(recorder_db::SensorRow{m.plant_id(), m.trial(), m.index(), m.stamp_ns(),
                                     m.theta_m(), m.arm_acc(), m.theta_a_encoder()});
@@ -119,8 +201,9 @@ Received RecorderCore::onCommand(const ilc::ActuatorCommand& m) {
   Received r;
   PlantState* s = accept(m.plant_id(), m.trial(), r);
   if (s == nullptr) return r;
-  if (m.index() > static_cast<std::uint32_t>(N_)) {
-    return reject("index", std::to_string(m.index()), "outside 0 .. N = " + std::to_string(N_));
+  if (!liveSample(*s, 1, m.trial(), m.index(),
+                  {{"u", m.u()}, {"u_fb", m.u_fb()}, {"u_ilc", m.u_ilc()}}, r)) {
+    return r;
   }
   db_.insert(recorder_db::CommandRow{m.plant_id(), m.trial(), m.index(), m.sensor_stamp_ns(),
                                      m.u_fb(), m.u_ilc(), m.u()});
@@ -131,8 +214,8 @@ Received RecorderCore::onArmEstimate(const ilc::ArmAngleEstimate& m) {
   Received r;
   PlantState* s = accept(m.plant_id(), m.trial(), r);
   if (s == nullptr) return r;
-  if (m.index() > static_cast<std::uint32_t>(N_)) {
-    return reject("index", std::to_string(m.index()), "outside 0 .. N = " + std::to_string(N_));
+  if (!liveSample(*s, 2, m.trial(), m.index(), {{"theta_a_hat", m.theta_a_hat()}}, r)) {
+    return r;
   }
   db_.insert(recorder_db::EstimateRow{m.plant_id(), m.trial(), m.index(), m.theta_a_hat()});
   return stored(*s, m.trial());
@@ -141,19 +224,31 @@ Received RecorderCore::onArmEstimate(const ilc::ArmAngleEstimate& m) {
 Received RecorderCore::onIlcInput(const ilc::IlcInput& m) {
   Received r;
   PlantState* s = accept(m.plant_id(), m.iteration(), r);
-  if (s == nullptr) {
+  if (s == nullptr || m.iteration() < 0) {
+    if (s != nullptr) r = reject("iteration", std::to_string(m.iteration()), "must be >= 0");
     if (r.field == "trial") r.field = "iteration";
     return r;
   }
-  if (m.u().size() > static_cast<std::size_t>(N_)) {
-    return reject("u.size", std::to_string(m.u().size()),
-                  "more than N = " + std::to_string(N_) + " values");
+  if (!(std::abs(m.sample_time() - T_) <= kSampleTimeTolerance)) {
+    return reject("sample_time", printed(m.sample_time()),
+                  "differs from the configured sample time " + printed(T_));
+  }
+  if (m.u().size() != static_cast<std::size_t>(N_)) {
+    return reject("u.size", std::to_string(m.u().size()), "expected N = " + std::to_string(N_));
+  }
+  if (!finiteSeries(m.u(), "u", r)) return r;
+  for (std::size_t t = 0; t < m.u().size(); ++t) {
+    if (std::abs(m.u()[t]) > u_max_) {
+      return reject("u[" + std::to_string(t) + "]", printed(m.u()[t]),
+                    "exceeds controller.u_max = " + printed(u_max_));
+    }
   }
   for (std::size_t t = 0; t < m.u().size(); ++t) {
     db_.insert(recorder_db::IlcInputRow{m.plant_id(), m.iteration(),
                                         static_cast<std::uint32_t>(t), m.u()[t]});
   }
   ++counts_.stored;  // an input belongs to no attempt of a trial: not trial data
+  s->highest_input = std::max(s->highest_input, m.iteration());
   return Received{};
 }
 
@@ -161,7 +256,14 @@ Received RecorderCore::onPlantTrial(const ilc::PlantTrial& m) {
   Received r;
   PlantState* s = accept(m.plant_id(), m.trial(), r);
   if (s == nullptr) return r;
-  const std::size_t max_samples = static_cast<std::size_t>(N_) + 1;
+  if (!known(ilc::name(m.outcome()))) {
+    return reject("outcome", std::to_string(static_cast<std::uint32_t>(m.outcome())),
+                  "unknown outcome");
+  }
+  // A completed trial has every sample; an aborted one has those it got to.
+  const bool completed = m.outcome() == ilc::TRIAL_COMPLETED;
+  const int n = samplesOf(m.trial());
+  const std::size_t max_samples = static_cast<std::size_t>(n) + 1;
   const std::pair<const char*, const std::vector<double>*> series[] = {
       {"theta_m", &m.theta_m()}, {"arm_acc", &m.arm_acc()},
       {"theta_a_encoder", &m.theta_a_encoder()}};
@@ -170,11 +272,22 @@ Received RecorderCore::onPlantTrial(const ilc::PlantTrial& m) {
       return reject(std::string(name) + ".size", std::to_string(v->size()),
                     "more than N + 1 = " + std::to_string(max_samples) + " samples");
     }
+    if (completed && v->size() != max_samples) {
+      return reject(std::string(name) + ".size", std::to_string(v->size()),
+                    "a completed trial has N + 1 = " + std::to_string(max_samples) + " samples");
+    }
+    if (!finiteSeries(*v, name, r)) return r;
   }
-  if (m.u().size() > static_cast<std::size_t>(N_)) {
+  if (m.u().size() > static_cast<std::size_t>(n)) {
     return reject("u.size", std::to_string(m.u().size()),
-                  "more than N = " + std::to_string(N_) + " values");
+                  "more than N = " + std::to_string(n) + " values");
   }
+  if (completed && m.u().size() != static_cast<std::size_t>(n)) {
+    return reject("u.size", std::to_string(m.u().size()),
+                  "a completed trial has N = " + std::to_string(n) + " values");
+  }
+  if (!finiteSeries(m.u(), "u", r)) return r;
+  if (!rowNotWritten(*s, m.trial(), r)) return r;
 
   db_.insert(recorder_db::PlantTrialRow{
       m.plant_id(), m.trial(), ilc::name(m.outcome()),
@@ -195,6 +308,7 @@ Received RecorderCore::onPlantTrial(const ilc::PlantTrial& m) {
   }
 
   r = stored(*s, m.trial());
+  if (m.trial() < 0) return r;  // the identification trial has no trial row
   s->pending[m.trial()].plant_trial = m;
   tryTrialRow(m.plant_id(), *s, m.trial(), r);
   return r;
@@ -205,11 +319,23 @@ Received RecorderCore::onEstimateTrial(const ilc::EstimateTrial& m) {
   PlantState* s = accept(m.plant_id(), m.trial(), r);
   if (s == nullptr) return r;
   const std::size_t max_samples = static_cast<std::size_t>(N_) + 1;
-  if (m.theta_a_hat().size() > max_samples) {
+  if (m.theta_a_hat().size() != max_samples) {
     return reject("theta_a_hat.size", std::to_string(m.theta_a_hat().size()),
-                  "more than N + 1 = " + std::to_string(max_samples) + " samples");
+                  "expected N + 1 = " + std::to_string(max_samples) + " samples");
   }
+  if (!finiteSeries(m.theta_a_hat(), "theta_a_hat", r)) return r;
   const std::vector<std::uint32_t> missing(m.missing().begin(), m.missing().end());
+  if (missing.size() > max_samples) {
+    return reject("missing.size", std::to_string(missing.size()),
+                  "more than N + 1 = " + std::to_string(max_samples) + " indices");
+  }
+  for (std::size_t i = 0; i < missing.size(); ++i) {
+    if (missing[i] > static_cast<std::uint32_t>(N_) || (i > 0 && missing[i] <= missing[i - 1])) {
+      return reject("missing[" + std::to_string(i) + "]", std::to_string(missing[i]),
+                    "indices are 0 .. N = " + std::to_string(N_) + ", increasing");
+    }
+  }
+  if (!rowNotWritten(*s, m.trial(), r)) return r;
   db_.insert(recorder_db::EstimateTrialRow{m.plant_id(), m.trial(), m.estimator().to_string(),
                                            static_cast<std::uint32_t>(m.theta_a_hat().size()),
                                            static_cast<std::uint32_t>(missing.size()),
@@ -284,17 +410,40 @@ void RecorderCore::refreshRatios(PlantState& s, Received& r) {
 
 Received RecorderCore::onTrialControl(const ilc::TrialControl& m, std::uint64_t received_ns) {
   Received r;
-  // Control messages are stored whatever their trial number (EXPERIMENT_DONE carries K).
+  // Control messages of any trial >= 0 and of the identification trial are stored
+  // (EXPERIMENT_DONE carries K).
   PlantState* served = accept(m.plant_id(), 0, r);
   if (served == nullptr) return r;
   PlantState& s = *served;
+  if (!known(ilc::name(m.command()))) {
+    return reject("command", std::to_string(static_cast<std::uint32_t>(m.command())),
+                  "unknown command");
+  }
+  if (m.trial() < 0 && !(m.trial() == kIdentificationTrial && n_id_ > 0))
+    return reject("trial", std::to_string(m.trial()), "must be >= 0");
+  const bool trial_command = m.command() == ilc::TRIAL_RESET || m.command() == ilc::TRIAL_START;
+  const int n = samplesOf(m.trial());
+  if (trial_command && m.samples() != static_cast<std::uint32_t>(n)) {
+    return reject("samples", std::to_string(m.samples()), "expected N = " + std::to_string(n));
+  }
+  if (trial_command && m.trial() < s.current) {
+    return reject("trial", std::to_string(m.trial()),
+                  "stale: trial " + std::to_string(s.current) + " is the latest started");
+  }
+  if (trial_command) s.current = m.trial();
   db_.insert(recorder_db::ControlRow{received_ns, m.plant_id(), m.trial(),
                                      ilc::name(m.command()), m.samples()});
   ++counts_.stored;
-  if (m.command() == ilc::TRIAL_START && s.with_data.count(m.trial()) != 0) {
+  // Only a START of a trial started before is a repeat: the first START can reach the recorder
+  // after that attempt's own records (control and trial records are different topics, and a
+  // lockstep trial is over in tens of milliseconds), and must not delete them.
+  const bool first_start =
+      m.command() == ilc::TRIAL_START && s.started.insert(m.trial()).second;
+  if (m.command() == ilc::TRIAL_START && !first_start && s.with_data.count(m.trial()) != 0) {
     // A repeated trial: its earlier attempt's samples and trial row make way for the new one.
     db_.delete_trial(m.plant_id(), m.trial());
     s.with_data.erase(m.trial());
+    for (int topic = 0; topic < 3; ++topic) s.highest_index.erase(std::make_pair(topic, m.trial()));
     s.pending.erase(m.trial());
     const bool had_row = s.rows.erase(m.trial()) != 0;
     if (had_row && m.trial() == 0) refreshRatios(s, r);
@@ -307,8 +456,19 @@ Received RecorderCore::onTrialControl(const ilc::TrialControl& m, std::uint64_t 
 
 Received RecorderCore::onTrialState(const ilc::TrialState& m, std::uint64_t received_ns) {
   Received r;
-  // Stored whatever the trial number (a plant may report -1 outside a trial).
-  if (accept(m.plant_id(), 0, r) == nullptr) return r;
+  // Stored for trial -1 (a plant outside a trial) and every trial up to the next one.
+  PlantState* s = accept(m.plant_id(), 0, r);
+  if (s == nullptr) return r;
+  if (!known(ilc::name(m.phase()))) {
+    return reject("phase", std::to_string(static_cast<std::uint32_t>(m.phase())),
+                  "unknown phase");
+  }
+  if (m.trial() < -1) return reject("trial", std::to_string(m.trial()), "must be >= -1");
+  if (!futureTrialOk(*s, m.trial(), r)) return r;
+  if (m.index() > static_cast<std::uint32_t>(samplesOf(m.trial()))) {
+    return reject("index", std::to_string(m.index()),
+                  "outside 0 .. N = " + std::to_string(samplesOf(m.trial())));
+  }
   db_.insert(recorder_db::TrialStateRow{received_ns, m.plant_id(), m.trial(),
                                         ilc::name(m.phase()), m.index()});
   ++counts_.stored;
@@ -316,6 +476,19 @@ Received RecorderCore::onTrialState(const ilc::TrialState& m, std::uint64_t rece
 }
 
 Received RecorderCore::onStatus(const ilc::ServiceStatus& m) {
+  if (!known(ilc::name(m.role()))) {
+    return reject("role", std::to_string(static_cast<std::uint32_t>(m.role())), "unknown role");
+  }
+  if (m.ready_trial() < -1) {
+    return reject("ready_trial", std::to_string(m.ready_trial()), "must be >= -1");
+  }
+  if (const auto it = plants_.find(m.plant_id()); it != plants_.end()) {
+    Received r;
+    if (!futureTrialOk(it->second, m.ready_trial(), r)) {
+      r.field = "ready_trial";
+      return r;
+    }
+  }
   db_.insert(recorder_db::StatusRow{m.stamp_ns(), ilc::name(m.role()), m.plant_id(),
                                     m.ready_trial(), m.messages_in(), m.messages_rejected(),
                                     m.messages_out(), m.last_error().to_string()});
@@ -327,6 +500,11 @@ std::int32_t RecorderCore::highestTrialRow(std::uint32_t plant) const noexcept {
   const auto it = plants_.find(plant);
   if (it == plants_.end() || it->second.rows.empty()) return -1;
   return it->second.rows.rbegin()->first;
+}
+
+std::int32_t RecorderCore::highestIlcInput(std::uint32_t plant) const noexcept {
+  const auto it = plants_.find(plant);
+  return it == plants_.end() ? -1 : it->second.highest_input;
 }
 
 std::vector<recorder_db::TrialRow> RecorderCore::trialRows(std::uint32_t plant) const {

@@ -2,9 +2,18 @@
 // RecorderCore: turns the decoded samples of every topic into RunDatabase rows (protocol
 // step 8), without DDS.
 //
-// Loop samples (sensor, command, arm_estimate) are stored as they arrived (a NaN becomes
-// NULL); a sample is rejected (counted, not stored) when its plant id is not served, its trial
-// is < 0 or its index is outside 0 .. N. PlantTrial k is stored as a summary, its vectors as
+// Loop samples (sensor, command, arm_estimate) are stored as they arrived; a sample is
+// rejected (counted, not stored) when its plant id is not served, its trial is < 0 or beyond
+// the next trial (once a RESET/START has been seen), its index is outside 0 .. N or not above
+// the last index received live for that topic and trial (duplicate, out of order), or a value
+// is not finite. IlcInput must have N finite values within controller.u_max and the configured
+// sample time. A trial record (PlantTrial, EstimateTrial) is rejected when a series holds a
+// value that is not finite, has the wrong length (a completed trial: N + 1 samples, u N; an
+// aborted one: at most that; EstimateTrial N + 1 and `missing` increasing indices 0 .. N), the
+// outcome is unknown, or its trial row is written already (until a TRIAL_START repeats the
+// trial). Control, trial-state and status messages with an unknown enum value, a trial < 0
+// (< -1 for trial state and ready_trial), RESET/START with samples != N or of a trial below
+// the latest one started (stale) are rejected. PlantTrial k is stored as a summary, its vectors as
 // the applied input and as sensor rows that fill the gaps the best-effort stream left (INSERT
 // OR IGNORE keeps the live rows; a back-filled row has stamp_ns 0). EstimateTrial k is stored
 // as a summary and the whole-record estimate (trial_estimate), which also fills the gaps of
@@ -17,10 +26,16 @@
 //   (y = theta_a_encoder for *_encoder, theta_a_hat for *_estimate)
 //   ratio = max_error_encoder / max_error_encoder of trial 0 (NaN, stored NULL, until trial 0
 //           is known; rows written earlier are rewritten when it arrives).
-// A TRIAL_START k for a trial that already has data (a repeated trial) deletes that data and
+// The identification trial (kIdentificationTrial = -1, which flexarm-identifier drives before
+// the experiment) is stored like any trial, with its own sample count
+// N_id = cfg.identificationSamples() in place of N (no trial row: it has no estimate or
+// reference); when the config's identification duration is not usable, trial -1 is refused.
+// A TRIAL_START k for a trial that was started before and already has data (a repeated trial)
+// deletes that data and
 // its trial row, so the database holds the last attempt of every trial. (START rather than
 // RESET: the earlier attempt's PlantTrial precedes the plant's READY, which precedes START.)
 #include <cstdint>
+#include <initializer_list>
 #include <map>
 #include <optional>
 #include <set>
@@ -80,7 +95,8 @@ class RecorderCore {
                std::set<std::uint32_t> plants);
 
   // meta rows config_path, config, seed, started_at, domain, plus samples (N),
-  // sample_time (T) and plant_ids. Throws what RunDatabase throws.
+  // identification_samples (N_id, 0 when unusable), sample_time (T) and plant_ids. Throws what
+  // RunDatabase throws.
   void writeMeta(const RunMeta& meta);
 
   // One per topic. `received_ns`: the recorder's CLOCK_MONOTONIC time of receipt (the
@@ -99,11 +115,15 @@ class RecorderCore {
 
   // The highest trial of `plant` whose trial row is in the database; -1 when none.
   std::int32_t highestTrialRow(std::uint32_t plant) const noexcept;
+  // The highest iteration of `plant`'s ILC inputs stored; -1 when none.
+  std::int32_t highestIlcInput(std::uint32_t plant) const noexcept;
   // The trial rows of `plant` as last written, by iteration.
   std::vector<recorder_db::TrialRow> trialRows(std::uint32_t plant) const;
 
   const RecorderCounts& counts() const noexcept { return counts_; }
   int samples() const noexcept { return N_; }
+  // N_id of the identification trial; 0 when the config's identification duration is unusable.
+  int identificationSamples() const noexcept { return n_id_; }
   const Eigen::VectorXd& reference() const noexcept { return reference_; }
 
  private:
@@ -115,11 +135,25 @@ class RecorderCore {
     std::map<std::int32_t, Pending> pending;             // trials waiting for their pair
     std::map<std::int32_t, recorder_db::TrialRow> rows;  // trial rows in the database
     std::set<std::int32_t> with_data;  // trials with stored samples (all but ilc_input)
+    std::int32_t current = -1;  // the latest trial of a RESET/START; -1 before the first
+    std::int32_t highest_input = -1;  // the highest ILC input iteration stored
+    std::set<std::int32_t> started;  // trials a TRIAL_START was received for
+    // (topic 0 sensor / 1 command / 2 arm_estimate, trial) -> highest index stored live
+    std::map<std::pair<int, std::int32_t>, std::int64_t> highest_index;
   };
 
   // Plant and trial checks shared by every per-trial sample; null when not accepted.
   PlantState* accept(std::uint32_t plant, std::int32_t trial, Received& r);
   Received reject(std::string field, std::string value, std::string why);
+  // Rejects (into r) a trial beyond the next one once a trial has been started.
+  bool futureTrialOk(const PlantState& s, std::int32_t trial, Received& r);
+  // The checks of a live loop sample: index range, finite values, above the last index.
+  bool liveSample(PlantState& s, int topic, std::int32_t trial, std::uint32_t index,
+                  std::initializer_list<std::pair<const char*, double>> values, Received& r);
+  bool finiteSeries(const std::vector<double>& v, const char* name, Received& r);
+  bool rowNotWritten(const PlantState& s, std::int32_t trial, Received& r);
+  // N of `trial`: N_id for the identification trial, N otherwise.
+  int samplesOf(std::int32_t trial) const noexcept;
   Received stored(PlantState& s, std::int32_t trial);
   // Writes the trial row of `trial` if both records are held, and rewrites ratios.
   void tryTrialRow(std::uint32_t plant, PlantState& s, std::int32_t trial, Received& r);
@@ -128,7 +162,9 @@ class RecorderCore {
 
   recorder_db::RunDatabase& db_;
   int N_ = 0;
+  int n_id_ = 0;
   double T_ = 0.0;
+  double u_max_ = 0.0;
   Eigen::VectorXd reference_;  // r(0) .. r(N)
   std::map<std::uint32_t, PlantState> plants_;
   RecorderCounts counts_;

@@ -61,7 +61,7 @@ RecorderNode::RecorderNode(const node::ServiceOptions& options, const std::strin
                    dds::ReaderMode::Queue, notifier_),
       estimate_trial_(participant_, dds::topic::kEstimateTrial, dds::profile::kTrialReader,
                       dds::ReaderMode::Queue, notifier_),
-      trial_state_(participant_, dds::topic::kTrialState, dds::profile::kTrialReader,
+      trial_state_(participant_, dds::topic::kTrialState, dds::profile::kControlReader,
                    dds::ReaderMode::Queue, notifier_),
       control_(participant_, dds::topic::kTrialControl, dds::profile::kControlReader,
                dds::ReaderMode::Queue, notifier_),
@@ -176,7 +176,17 @@ int RecorderNode::run() {
     }
     reporter_.tick();
     if (node::stopRequested()) break;
-    if (done_at && Clock::now() - *done_at >= kDrainTime) break;
+    if (done_at) {
+      const auto waited = Clock::now() - *done_at;
+      const bool last_input =
+          core_.highestIlcInput(plant_) > core_.highestTrialRow(plant_);
+      if (waited >= kDrainLimit || (waited >= kDrainTime && last_input)) {
+        if (!last_input)
+          spdlog::warn("EXPERIMENT_DONE: no ILC input after trial {} within {} ms",
+                       core_.highestTrialRow(plant_), kDrainLimit.count());
+        break;
+      }
+    }
     notifier_->wait_for_change(seen, std::chrono::milliseconds(50));
   }
   drainAll(done);

@@ -10,8 +10,9 @@
 //          trial row is committed, -1 before)
 // The DDS listeners only queue samples; run() writes them in the calling thread in batched
 // transactions (committed when a trial row is written, at least once a second, and at exit).
-// On TrialControl{P, EXPERIMENT_DONE} it keeps draining for kDrainTime for stragglers, then
-// flushes and returns 0; on SIGINT/SIGTERM it flushes and returns 0.
+// On TrialControl{P, EXPERIMENT_DONE} it keeps draining for kDrainTime for stragglers, and
+// up to kDrainLimit until it holds the learner's last input U(K+1) (the input after the last
+// trial row), then flushes and returns 0; on SIGINT/SIGTERM it flushes and returns 0.
 #include <chrono>
 #include <cstdint>
 #include <memory>
@@ -30,6 +31,7 @@ namespace flexarm::recorder {
 class RecorderNode {
  public:
   static constexpr std::chrono::milliseconds kDrainTime{500};
+  static constexpr std::chrono::milliseconds kDrainLimit{5000};
 
   // Opens (or creates) the database at `db_path`, writes the meta rows and creates the DDS
   // entities. Throws std::runtime_error when the database cannot be opened or the config file

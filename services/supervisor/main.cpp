@@ -5,12 +5,17 @@
 int main(int argc, char** argv) {
   int iterations = -1;
   int max_repeats = 3;
+  double start_delay = 0.0;
   return flexarm::node::runService(
       argc, argv, "supervisor",
       [&](CLI::App& app) {
         app.add_option("--iterations", iterations, "learning trials (default: ilc.iterations)")
             ->check(CLI::NonNegativeNumber);
         app.add_option("--max-repeats", max_repeats, "repeats of a failed trial")
+            ->check(CLI::NonNegativeNumber)
+            ->capture_default_str();
+        app.add_option("--start-delay", start_delay,
+                       "seconds from all services up to trial 0 (discovery of late joiners)")
             ->check(CLI::NonNegativeNumber)
             ->capture_default_str();
       },
@@ -20,6 +25,7 @@ int main(int argc, char** argv) {
         s.iterations = iterations >= 0 ? iterations : o.config.ilc.iterations;
         s.samples = o.config.trialSamples();
         s.max_repeats = max_repeats;
+        s.start_delay = start_delay;
         flexarm::supervisor::SupervisorNode node(o, s);
         return node.run();
       });

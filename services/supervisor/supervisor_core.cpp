@@ -18,6 +18,41 @@ Eigen::VectorXd asVector(const std::vector<double>& v) {
   return Eigen::Map<const Eigen::VectorXd>(v.data(), static_cast<Eigen::Index>(v.size()));
 }
 
+bool known(const char* enum_name) { return std::string(enum_name) != "unknown"; }
+
+Rejection rejection(const char* topic, std::string field, std::string value, std::string why) {
+  return Rejection{topic, std::move(field), std::move(value), std::move(why)};
+}
+
+std::string printed(double v) {
+  std::ostringstream out;
+  out.precision(17);
+  out << v;
+  return out.str();
+}
+
+// A series that must be N + 1 finite values (`exact`) or at most that many.
+std::optional<Rejection> checkSeries(const char* topic, const char* name,
+                                     const std::vector<double>& v, std::size_t n_plus_1,
+                                     bool exact) {
+  if (v.size() > n_plus_1 || (exact && v.size() != n_plus_1)) {
+    return rejection(topic, std::string(name) + ".size", std::to_string(v.size()),
+                     "expected N + 1 = " + std::to_string(n_plus_1));
+  }
+  for (std::size_t t = 0; t < v.size(); ++t) {
+    if (!std::isfinite(v[t])) {
+      return rejection(topic, std::string(name) + "[" + std::to_string(t) + "]", printed(v[t]),
+                       "not finite");
+    }
+  }
+  return std::nullopt;
+}
+
+constexpr const char* kStatusTopic = "flexarm/status";
+constexpr const char* kStateTopic = "flexarm/trial_state";
+constexpr const char* kPlantTrialTopic = "flexarm/plant_trial";
+constexpr const char* kEstimateTrialTopic = "flexarm/estimate_trial";
+
 }  // namespace
 
 SupervisorCore::SupervisorCore(const SupervisorSettings& settings, Eigen::VectorXd reference)
@@ -31,23 +66,94 @@ SupervisorCore::SupervisorCore(const SupervisorSettings& settings, Eigen::Vector
   if (settings_.iterations < 0)
     throw std::invalid_argument("SupervisorCore: iterations must be >= 0, got " +
                                 std::to_string(settings_.iterations));
+  if (!std::isfinite(settings_.start_delay) || settings_.start_delay < 0.0)
+    throw std::invalid_argument("SupervisorCore: start_delay must be finite and >= 0, got " +
+                                printed(settings_.start_delay));
 }
 
-void SupervisorCore::onStatus(const ilc::ServiceStatus& s) {
-  if (s.plant_id() != settings_.plant_id) return;
+std::optional<Rejection> SupervisorCore::currentTrial(const char* topic, std::int32_t trial) const {
+  if (trial == trial_) return std::nullopt;
+  return rejection(topic, "trial", std::to_string(trial),
+                   std::string(trial < trial_ ? "stale" : "future") + ": trial " +
+                       std::to_string(trial_) + " is current");
+}
+
+std::optional<Rejection> SupervisorCore::onStatus(const ilc::ServiceStatus& s) {
+  if (s.plant_id() != settings_.plant_id) return std::nullopt;
+  if (!known(ilc::name(s.role()))) {
+    return rejection(kStatusTopic, "role", std::to_string(static_cast<std::uint32_t>(s.role())),
+                     "unknown role");
+  }
+  if (s.ready_trial() < -1 || s.ready_trial() > settings_.iterations + 1) {
+    return rejection(kStatusTopic, "ready_trial", std::to_string(s.ready_trial()),
+                     "outside -1 .. K + 1 = " + std::to_string(settings_.iterations + 1));
+  }
   ready_[static_cast<int>(s.role())] = s.ready_trial();
+  return std::nullopt;
 }
 
-void SupervisorCore::onTrialState(const ilc::TrialState& s) {
-  if (s.plant_id() == settings_.plant_id) plant_state_ = s;
+std::optional<Rejection> SupervisorCore::onTrialState(const ilc::TrialState& s) {
+  if (s.plant_id() != settings_.plant_id || s.trial() < 0) return std::nullopt;
+  if (!known(ilc::name(s.phase()))) {
+    return rejection(kStateTopic, "phase", std::to_string(static_cast<std::uint32_t>(s.phase())),
+                     "unknown phase");
+  }
+  if (s.index() > static_cast<std::uint32_t>(settings_.samples)) {
+    return rejection(kStateTopic, "index", std::to_string(s.index()),
+                     "beyond the trial's last sample N = " + std::to_string(settings_.samples));
+  }
+  if (auto r = currentTrial(kStateTopic, s.trial())) return r;
+  plant_state_ = s;
+  return std::nullopt;
 }
 
-void SupervisorCore::onPlantTrial(const ilc::PlantTrial& t) {
-  if (t.plant_id() == settings_.plant_id && t.trial() == trial_) plant_trial_ = t;
+std::optional<Rejection> SupervisorCore::onPlantTrial(const ilc::PlantTrial& t) {
+  if (t.plant_id() != settings_.plant_id || t.trial() < 0) return std::nullopt;
+  if (!known(ilc::name(t.outcome()))) {
+    return rejection(kPlantTrialTopic, "outcome",
+                     std::to_string(static_cast<std::uint32_t>(t.outcome())), "unknown outcome");
+  }
+  // A completed trial has every sample; an aborted one has those it got to.
+  const bool completed = t.outcome() == ilc::TRIAL_COMPLETED;
+  const auto n_plus_1 = static_cast<std::size_t>(settings_.samples) + 1;
+  const std::pair<const char*, const std::vector<double>*> series[] = {
+      {"theta_m", &t.theta_m()}, {"arm_acc", &t.arm_acc()},
+      {"theta_a_encoder", &t.theta_a_encoder()}};
+  for (const auto& [name, v] : series) {
+    if (auto r = checkSeries(kPlantTrialTopic, name, *v, n_plus_1, completed)) return r;
+  }
+  if (t.u().size() > n_plus_1 - 1 || (completed && t.u().size() != n_plus_1 - 1)) {
+    return rejection(kPlantTrialTopic, "u.size", std::to_string(t.u().size()),
+                     "expected N = " + std::to_string(n_plus_1 - 1));
+  }
+  if (auto r = checkSeries(kPlantTrialTopic, "u", t.u(), n_plus_1 - 1, false)) return r;
+  if (auto r = currentTrial(kPlantTrialTopic, t.trial())) return r;
+  plant_trial_ = t;
+  return std::nullopt;
 }
 
-void SupervisorCore::onEstimateTrial(const ilc::EstimateTrial& t) {
-  if (t.plant_id() == settings_.plant_id && t.trial() == trial_) estimate_trial_ = t;
+std::optional<Rejection> SupervisorCore::onEstimateTrial(const ilc::EstimateTrial& t) {
+  if (t.plant_id() != settings_.plant_id || t.trial() < 0) return std::nullopt;
+  const auto n_plus_1 = static_cast<std::size_t>(settings_.samples) + 1;
+  if (auto r = checkSeries(kEstimateTrialTopic, "theta_a_hat", t.theta_a_hat(), n_plus_1, true)) {
+    return r;
+  }
+  const auto& missing = t.missing();
+  if (missing.size() > n_plus_1) {
+    return rejection(kEstimateTrialTopic, "missing.size", std::to_string(missing.size()),
+                     "more than N + 1 = " + std::to_string(n_plus_1) + " indices");
+  }
+  for (std::size_t i = 0; i < missing.size(); ++i) {
+    if (missing[i] >= n_plus_1 || (i > 0 && missing[i] <= missing[i - 1])) {
+      return rejection(kEstimateTrialTopic, "missing[" + std::to_string(i) + "]",
+                       std::to_string(missing[i]),
+                       "indices are 0 .. N = " + std::to_string(settings_.samples) +
+                           ", increasing");
+    }
+  }
+  if (auto r = currentTrial(kEstimateTrialTopic, t.trial())) return r;
+  estimate_trial_ = t;
+  return std::nullopt;
 }
 
 std::int32_t SupervisorCore::ready(ilc::ServiceRole role) const {
@@ -97,7 +203,12 @@ SupervisorCore::Action SupervisorCore::step(double now) {
       for (ilc::ServiceRole r : kNeeded)
         if (ready(r) == std::numeric_limits<std::int32_t>::min())
           missing += std::string(missing.empty() ? "" : ", ") + ilc::name(r);
-      if (missing.empty()) {
+      if (missing.empty() && !services_up_at_) {
+        services_up_at_ = now;
+        if (settings_.start_delay > 0.0)
+          a.log.push_back("all services up; trial 0 in " + printed(settings_.start_delay) + " s");
+      }
+      if (missing.empty() && now - *services_up_at_ >= settings_.start_delay) {
         a.log.push_back("all services up; starting trial 0 of " +
                         std::to_string(settings_.iterations));
         a.control = control(ilc::TRIAL_RESET);

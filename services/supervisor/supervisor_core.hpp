@@ -28,6 +28,18 @@ struct SupervisorSettings {
   double ready_timeout = 30.0;   ///< [s] services up, plant READY, inputs arrived
   double trial_timeout = 120.0;  ///< [s] from START to PlantTrial
   double record_timeout = 15.0;  ///< [s] EstimateTrial, next input, recorder row
+  /// [s] from "all services up" to RESET 0 (>= 0): time for participants that joined with
+  /// the services (a monitor, a second recorder) to finish discovery; a lost discovery
+  /// message is repaired at Fast DDS's 3 s heartbeat.
+  double start_delay = 0.0;
+};
+
+/// A dropped message, for StatusReporter::reject(topic, field, value, why).
+struct Rejection {
+  std::string topic;
+  std::string field;
+  std::string value;
+  std::string why;
 };
 
 struct TrialProgress {
@@ -43,10 +55,19 @@ class SupervisorCore {
   /// `reference`: r(0) .. r(N). Throws std::invalid_argument when its size is not N + 1.
   SupervisorCore(const SupervisorSettings& settings, Eigen::VectorXd reference);
 
-  void onStatus(const ilc::ServiceStatus& s);
-  void onTrialState(const ilc::TrialState& s);
-  void onPlantTrial(const ilc::PlantTrial& t);
-  void onEstimateTrial(const ilc::EstimateTrial& t);
+  /// Each takes a message of its topic; another plant's is ignored (nullopt), and so are
+  /// TrialState, PlantTrial and EstimateTrial of a trial < 0 (the identification trial,
+  /// kIdentificationTrial, which flexarm-identifier drives before the experiment). A malformed one
+  /// is dropped and described (nothing the core holds changes): ServiceStatus with an unknown
+  /// role or ready_trial outside -1 .. K + 1; TrialState with an unknown phase, index > N or a
+  /// trial other than the current one; PlantTrial with an unknown outcome, theta_m, arm_acc or
+  /// theta_a_encoder not N + 1 finite values and u not N (completed; aborted: at most that), or
+  /// a trial other than the current one; EstimateTrial with theta_a_hat not N + 1 finite values, `missing` not increasing
+  /// indices 0 .. N, or a trial other than the current one.
+  std::optional<Rejection> onStatus(const ilc::ServiceStatus& s);
+  std::optional<Rejection> onTrialState(const ilc::TrialState& s);
+  std::optional<Rejection> onPlantTrial(const ilc::PlantTrial& t);
+  std::optional<Rejection> onEstimateTrial(const ilc::EstimateTrial& t);
 
   struct Action {
     std::optional<ilc::TrialControl> control;  ///< to publish
@@ -69,11 +90,13 @@ class SupervisorCore {
   void enter(State s, double now);
   void repeatOrFail(Action& a, double now, const std::string& why);
   std::int32_t ready(ilc::ServiceRole role) const;
+  std::optional<Rejection> currentTrial(const char* topic, std::int32_t trial) const;
 
   SupervisorSettings settings_;
   Eigen::VectorXd reference_;
   State state_ = State::kWaitServices;
   double entered_ = -1.0;
+  std::optional<double> services_up_at_;  ///< when every needed service was first up
   int trial_ = 0;
   int attempt_ = 0;
   int repeats_total_ = 0;

@@ -2,6 +2,7 @@
 
 #include <spdlog/spdlog.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <thread>
@@ -20,12 +21,15 @@ SupervisorNode::SupervisorNode(const node::ServiceOptions& o, const SupervisorSe
       participant_(o.ddsOptions()),
       status_(participant_, dds::topic::kStatus, dds::profile::kStatusReader,
               dds::ReaderMode::Queue, notifier_),
-      state_(participant_, dds::topic::kTrialState, dds::profile::kTrialReader,
+      state_(participant_, dds::topic::kTrialState, dds::profile::kControlReader,
              dds::ReaderMode::Queue, notifier_),
       plant_trial_(participant_, dds::topic::kPlantTrial, dds::profile::kTrialReader,
                    dds::ReaderMode::Queue, notifier_),
       estimate_trial_(participant_, dds::topic::kEstimateTrial, dds::profile::kTrialReader,
                       dds::ReaderMode::Queue, notifier_),
+      diagnostics_(participant_, dds::topic::kPlantDiagnostics,
+                   dds::topic_spec(dds::topic::kPlantDiagnostics).reader_profile,
+                   dds::ReaderMode::Queue, notifier_),
       control_(participant_, dds::topic::kTrialControl, dds::profile::kControlWriter),
       reporter_(participant_, ilc::ROLE_SUPERVISOR, o.plant_id),
       plant_id_(o.plant_id),
@@ -36,19 +40,44 @@ void SupervisorNode::publish(const ilc::TrialControl& c) {
   reporter_.countOut();
 }
 
+// "  timing: ..." after the progress line of its trial, once both are there.
+void SupervisorNode::printTiming() {
+  for (auto it = timing_.begin(); it != timing_.end();) {
+    if (it->first > progress_through_) break;
+    const ilc::PlantDiagnostics& d = it->second;
+    const auto us = [](unsigned long long ns) { return static_cast<double>(ns) * 1e-3; };
+    std::printf(
+        "  timing: %u samples at %.1f Hz; latency p50 %.0f us, p90 %.0f us, p99 %.0f us, max "
+        "%.0f us; %u misses of %.0f us budget (longest run %u), %u late samples\n",
+        d.samples(), d.rate_hz(), us(d.latency_p50_ns()), us(d.latency_p90_ns()),
+        us(d.latency_p99_ns()), us(d.latency_max_ns()), d.misses(), us(d.budget_ns()),
+        d.longest_miss_run(), d.late_samples());
+    std::fflush(stdout);
+    it = timing_.erase(it);
+  }
+}
+
 int SupervisorNode::run() {
   reporter_.publish();
   while (!node::stopRequested()) {
     const std::uint64_t seen = notifier_->generation();
-    for (auto& m : status_.drain()) core_.onStatus(m);
-    for (auto& m : state_.drain()) core_.onTrialState(m);
-    for (auto& m : plant_trial_.drain()) core_.onPlantTrial(m);
-    for (auto& m : estimate_trial_.drain()) core_.onEstimateTrial(m);
+    const auto received = [this](const std::optional<Rejection>& r) {
+      reporter_.countIn();
+      if (r) reporter_.reject(r->topic, r->field, r->value, r->why);
+    };
+    for (auto& m : status_.drain()) received(core_.onStatus(m));
+    for (auto& m : state_.drain()) received(core_.onTrialState(m));
+    for (auto& m : plant_trial_.drain()) received(core_.onPlantTrial(m));
+    for (auto& m : estimate_trial_.drain()) received(core_.onEstimateTrial(m));
+    for (auto& m : diagnostics_.drain())
+      if (m.plant_id() == plant_id_ && m.trial_summary()) timing_[m.trial()] = m;
     const SupervisorCore::Action a = core_.step(nowSeconds());
     for (const std::string& line : a.log) {
       std::printf("%s\n", line.c_str());
       std::fflush(stdout);
     }
+    if (a.progress) progress_through_ = std::max(progress_through_, a.progress->trial);
+    printTiming();
     if (a.control) {
       publish(*a.control);
       reporter_.setReadyTrial(a.control->trial());

@@ -1,6 +1,9 @@
 #pragma once
 // SupervisorNode: the supervisor's DDS role. Reads status, trial state and the trial records;
-// writes trial control; prints one progress line per trial on stdout.
+// writes trial control; prints one progress line per trial on stdout, followed by the plant's
+// loop timing for that trial when the plant publishes it (realtime clock: PlantDiagnostics
+// with trial_summary).
+#include <map>
 #include <memory>
 
 #include "dds/participant.hpp"
@@ -24,6 +27,7 @@ class SupervisorNode {
 
  private:
   void publish(const ilc::TrialControl& c);
+  void printTiming();
 
   std::shared_ptr<dds::Notifier> notifier_;
   dds::DdsParticipant participant_;
@@ -31,10 +35,13 @@ class SupervisorNode {
   dds::Reader<ilc::TrialState> state_;
   dds::Reader<ilc::PlantTrial> plant_trial_;
   dds::Reader<ilc::EstimateTrial> estimate_trial_;
+  dds::Reader<ilc::PlantDiagnostics> diagnostics_;
   dds::Writer<ilc::TrialControl> control_;
   node::StatusReporter reporter_;
   std::uint32_t plant_id_;
   SupervisorCore core_;
+  std::map<std::int32_t, ilc::PlantDiagnostics> timing_;  ///< per trial, not printed yet
+  std::int32_t progress_through_ = -1;  ///< the last trial whose progress line is printed
 };
 
 }  // namespace flexarm::supervisor

@@ -9,8 +9,20 @@ flexarm_add_test(NAME common_tests
     reference/s_curve_test.cpp
     estimation/arm_angle_estimator_test.cpp
     ilc/lifted_ilc_test.cpp
+    ilc/riccati_ilc_test.cpp
+    ilc/trial_channel_test.cpp
+    ilc/matrix_free_analysis_test.cpp
+    ilc/experiment_design_test.cpp
     ilc/trial_metrics_test.cpp
     config/experiment_config_test.cpp
   LIBS flexarm_common
   LABELS unit)
 
+
+# Sample times from 16 ms down to 1e-4 s: config limits, LQG and ILC redesign, the rig.
+flexarm_add_test(NAME sample_time_range_tests
+  SOURCES control/sample_time_range_test.cpp
+  LIBS flexarm_common
+  LABELS unit)
+
+add_subdirectory(identification)

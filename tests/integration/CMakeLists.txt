@@ -5,4 +5,46 @@ flexarm_add_test(NAME experiment_e2e_tests
   LIBS SQLite::SQLite3 flexarm_common
   LABELS e2e)
 add_dependencies(experiment_e2e_tests flexarm-run flexarm-plant flexarm-controller
+  flexarm-estimator flexarm-learner flexarm-recorder flexarm-supervisor flexarm-identifier)
+
+# The identification alone through the DDS plant (plant, recorder, identifier), then
+# flexarm-identify offline on what was recorded. Domains 145 and 147.
+flexarm_add_test(NAME identification_e2e_tests
+  SOURCES identification_e2e_test.cpp
+  LIBS SQLite::SQLite3 flexarm_common flexarm_run_lib
+  LABELS e2e)
+add_dependencies(identification_e2e_tests flexarm-plant flexarm-recorder flexarm-identifier
+  flexarm-identify)
+
+# The realtime clock at 62.5 Hz against lockstep (about 30 s of wall time: label "realtime").
+flexarm_add_test(NAME realtime_e2e_tests
+  SOURCES realtime_e2e_test.cpp
+  LIBS flexarm_common
+  LABELS realtime)
+add_dependencies(realtime_e2e_tests flexarm-run flexarm-plant flexarm-controller
+  flexarm-estimator flexarm-learner flexarm-recorder flexarm-supervisor)
+
+# Malformed messages on every topic while the experiment runs (flexarm-inject), against an
+# undisturbed run. Domains 180-181.
+flexarm_add_test(NAME badinput_e2e_tests
+  SOURCES badinput_e2e_test.cpp
+  LIBS SQLite::SQLite3
+  LABELS badinput)
+add_dependencies(badinput_e2e_tests flexarm-run flexarm-inject flexarm-plant flexarm-controller
+  flexarm-estimator flexarm-learner flexarm-recorder flexarm-supervisor)
+
+# A 60 s trial at 1 kHz (N = 60000) through every service, Riccati solver. Domain 151.
+flexarm_add_test(NAME long_trial_e2e_tests
+  SOURCES long_trial_e2e_test.cpp
+  LIBS SQLite::SQLite3
+  LABELS e2e)
+add_dependencies(long_trial_e2e_tests flexarm-run flexarm-plant flexarm-controller
+  flexarm-estimator flexarm-learner flexarm-recorder flexarm-supervisor)
+
+# The experiment with DDS Security (flexarm-run --secure; secure-init runs first). Domain 188.
+flexarm_add_test(NAME secure_e2e_tests
+  SOURCES secure_e2e_test.cpp
+  LIBS nlohmann_json::nlohmann_json
+  LABELS security)
+add_dependencies(secure_e2e_tests flexarm-run flexarm-plant flexarm-controller
   flexarm-estimator flexarm-learner flexarm-recorder flexarm-supervisor)

@@ -6,6 +6,7 @@
 #include <sys/wait.h>
 
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -85,9 +86,10 @@ std::string writeConfig(const std::string& name, const std::string& from, const 
   return p.string();
 }
 
-// A short experiment: every trial stored completely, errors decreasing.
+// A short experiment: every trial stored completely, errors decreasing. (On the config's
+// model, --skip-identify: the identification trial would add its own rows.)
 TEST(ExperimentE2E, ShortRunStoresEveryTrialCompletely) {
-  const RunResult r = runExperiment("short", 141, "--iterations 3");
+  const RunResult r = runExperiment("short", 141, "--iterations 3 --skip-identify");
   ASSERT_EQ(r.status, 0) << r.output;
   ASSERT_TRUE(r.summary.is_object()) << r.output;
   EXPECT_TRUE(r.summary["completed"].get<bool>());
@@ -126,7 +128,8 @@ TEST(ExperimentE2E, ShortRunStoresEveryTrialCompletely) {
 TEST(ExperimentE2E, IdealRigMatchesTheDesignPrediction) {
   const std::string cfg_path =
       writeConfig("ideal", "imperfections: true", "imperfections: false");
-  const RunResult r = runExperiment("ideal", 142, "--iterations 5 --config " + cfg_path);
+  const RunResult r =
+      runExperiment("ideal", 142, "--iterations 5 --skip-identify --config " + cfg_path);
   ASSERT_EQ(r.status, 0) << r.output;
   const flexarm::ExperimentConfig cfg = flexarm::loadExperimentConfig(cfg_path);
   const flexarm::ExperimentDesign d = flexarm::designExperiment(cfg);
@@ -138,11 +141,12 @@ TEST(ExperimentE2E, IdealRigMatchesTheDesignPrediction) {
   }
 }
 
-// The report's result on the simulated rig with every default: 21 trials, max|e5| <= 5 % and
-// max|e20| <= 4 % of max|e0| on the arm encoder, no divergence. (Its wall time is reported in
-// summary.json as elapsed_s, not asserted: timing belongs to benchmarks.)
+// The report's result on the simulated rig, designed on the config's model (the true plant;
+// --skip-identify): 21 trials, max|e5| <= 5 % and max|e20| <= 4 % of max|e0| on the arm
+// encoder, no divergence. (Its wall time is reported in summary.json as elapsed_s, not
+// asserted: timing belongs to benchmarks.)
 TEST(ExperimentE2E, FullRunReachesTheReportsResult) {
-  const RunResult r = runExperiment("full", 143, "");
+  const RunResult r = runExperiment("full", 143, "--skip-identify");
   ASSERT_EQ(r.status, 0) << r.output;
   const auto& t = r.summary["trials"];
   ASSERT_EQ(t.size(), 21u);
@@ -151,6 +155,62 @@ TEST(ExperimentE2E, FullRunReachesTheReportsResult) {
   for (int k = 6; k <= 20; ++k) EXPECT_LE(t[k]["ratio"].get<double>(), 0.06) << "iteration " << k;
   RecordProperty("elapsed_s", std::to_string(r.seconds));
   std::printf("full run: %.1f s, ratio(5) = %.4f, ratio(20) = %.4f\n", r.seconds,
+              t[5]["ratio"].get<double>(), t[20]["ratio"].get<double>());
+}
+
+// The whole pipeline with every default: the identification trial on the DDS plant, the
+// estimate from 50 % off, the LQG and the ILC designed on it, the learning trials. The
+// issue's targets: Ja, k, f, ktau within 5 % of the simulator's true plant, b within 25 %,
+// validation fit >= 90 %, and still max|e5| <= 5 %, max|e20| <= 4 % of max|e0|.
+TEST(ExperimentE2E, IdentifyThenDesignThenLearn) {
+  const RunResult r = runExperiment("pipeline", 144, "");
+  ASSERT_EQ(r.status, 0) << r.output;
+  ASSERT_TRUE(r.summary["completed"].get<bool>()) << r.output;
+  const nlohmann::json& id = r.summary["identification"];
+  ASSERT_TRUE(id.is_object()) << r.summary.dump(2);
+  const flexarm::ExperimentConfig cfg =
+      flexarm::loadExperimentConfig(FLEXARM_SOURCE_DIR "/deploy/config/paper.yaml");
+  const flexarm::FlexibleJointParams& truth = cfg.simulator.plant;
+  auto rel = [&](const char* key, double t) { return std::abs(id[key].get<double>() / t - 1.0); };
+  EXPECT_LT(rel("Ja", truth.Ja), 0.05) << id["Ja"];
+  EXPECT_LT(rel("k", truth.k), 0.05) << id["k"];
+  EXPECT_LT(rel("f", truth.f), 0.05) << id["f"];
+  EXPECT_LT(rel("ktau", truth.ktau), 0.05) << id["ktau"];
+  EXPECT_LT(rel("b", truth.b), 0.25) << id["b"];
+  EXPECT_GE(id["fit_percent"].get<double>(), 90.0);
+  EXPECT_DOUBLE_EQ(id["initial"]["Ja"].get<double>(), 1.5 * truth.Ja);
+  for (const char* key : {"Ja", "k", "b", "f", "ktau"})
+    EXPECT_TRUE(id["std"][key].is_number()) << key;
+  // The estimate is printed beside the true values.
+  EXPECT_NE(r.output.find("true"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("validation fit"), std::string::npos) << r.output;
+  // The learning services designed on the estimate; the simulator kept the true plant.
+  const flexarm::ExperimentConfig used =
+      flexarm::loadExperimentConfig((r.out / "config_identified.yaml").string());
+  EXPECT_EQ(used.model.k, id["k"].get<double>());
+  EXPECT_EQ(used.simulator.plant.k, truth.k);
+  EXPECT_TRUE(fs::exists(r.out / "identified_model.yaml"));
+  EXPECT_TRUE(fs::exists(r.out / "identification.json"));
+  // The learning targets.
+  const auto& t = r.summary["trials"];
+  ASSERT_EQ(t.size(), 21u);
+  EXPECT_LE(t[5]["ratio"].get<double>(), 0.05);
+  EXPECT_LE(t[20]["ratio"].get<double>(), 0.04);
+  // The identification trial is in the database like any trial (6250 samples), without a
+  // trial row; the learning trials are complete.
+  Db db(r.out / "run.db");
+  const std::string w = " WHERE plant_id = 0 AND trial = -1";
+  EXPECT_EQ(db.scalar("SELECT COUNT(*) FROM sensor" + w), 6251);
+  EXPECT_EQ(db.scalar("SELECT COUNT(*) FROM command" + w), 6250);
+  EXPECT_EQ(db.scalar("SELECT COUNT(*) FROM applied_input" + w), 6250);
+  EXPECT_EQ(db.scalar("SELECT COUNT(*) FROM trial WHERE iteration < 0"), 0);
+  EXPECT_EQ(db.scalar("SELECT COUNT(*) FROM sensor WHERE plant_id = 0 AND trial = 20"), 376);
+  std::printf("pipeline: %.1f s, Ja %+.2f %%, k %+.2f %%, b %+.2f %%, f %+.2f %%, ktau %+.2f %%, "
+              "fit %.2f %%, ratio(5) = %.4f, ratio(20) = %.4f\n",
+              r.seconds, 100 * (id["Ja"].get<double>() / truth.Ja - 1),
+              100 * (id["k"].get<double>() / truth.k - 1), 100 * (id["b"].get<double>() / truth.b - 1),
+              100 * (id["f"].get<double>() / truth.f - 1),
+              100 * (id["ktau"].get<double>() / truth.ktau - 1), id["fit_percent"].get<double>(),
               t[5]["ratio"].get<double>(), t[20]["ratio"].get<double>());
 }
 

@@ -50,12 +50,18 @@ flexarm_service_test(pubsub_test DOMAIN 102 LABELS dds
   SOURCES dds/pubsub_test.cpp
   LIBS flexarm_dds GTest::gtest)
 
+# DDS Security with the set-up of tools/security/secure_init.sh (openssl). Domains 185-187.
+flexarm_service_test(security_test DOMAIN 185 LABELS security
+  SOURCES dds/security_test.cpp
+  LIBS flexarm_dds GTest::gtest_main)
+target_compile_definitions(security_test PRIVATE FLEXARM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+
 flexarm_service_test(run_database_test DOMAIN 103 LABELS unit
   SOURCES recorder_db/run_database_test.cpp
   LIBS flexarm_recorder_db GTest::gtest_main)
 
 # Unit tests of the services' DDS-free cores, each folder with its own CMakeLists.txt.
-foreach(core_tests plant estimator controller learner recorder supervisor)
+foreach(core_tests plant estimator controller learner recorder supervisor identifier)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${core_tests}/CMakeLists.txt)
     add_subdirectory(${core_tests})
   endif()

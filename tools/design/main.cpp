@@ -6,6 +6,7 @@
 #include <nlohmann/json.hpp>
 
 #include "config/experiment_config.hpp"
+#include "identification/model_validation.hpp"
 #include "ilc/experiment_design.hpp"
 
 namespace {
@@ -30,6 +31,34 @@ json poles(const Eigen::VectorXcd& p) {
   return out;
 }
 
+json params(const flexarm::FlexibleJointParams& p) {
+  return {{"Ja", p.Ja}, {"k", p.k}, {"b", p.b}, {"f", p.f}, {"ktau", p.ktau}, {"Jm", p.Jm}, {"r", p.r}};
+}
+
+json bode(const flexarm::BodeData& b) {
+  return {{"magnitude_motor", vec(b.magnitude_motor)}, {"phase_motor", vec(b.phase_motor)},
+          {"magnitude_arm", vec(b.magnitude_arm)}, {"phase_arm", vec(b.phase_arm)}};
+}
+
+// Keys for the results report (tools/report): the sampled reference, the model and the true
+// plant with their Bode data, the ILC and estimator settings.
+void addReportKeys(json& j, const flexarm::ExperimentConfig& cfg, const flexarm::ExperimentDesign& d) {
+  const double T = cfg.sample_time;
+  j["reference"] = vec(d.reference.angle);
+  j["model"] = params(cfg.model);
+  j["true_plant"] = params(cfg.simulator.plant);
+  const Eigen::VectorXd w = flexarm::logFrequencyGrid(0.5, 3.14159265358979323846 / T, 300);
+  j["bode"] = {{"omega", vec(w)},
+               {"model", bode(flexarm::bodeData(cfg.model, T, w))},
+               {"true_plant", bode(flexarm::bodeData(cfg.simulator.plant, T, w))}};
+  j["ilc"] = {{"lambda", cfg.ilc.lambda}, {"rho", cfg.ilc.rho}, {"iterations", cfg.ilc.iterations},
+              {"solver", cfg.ilc.solver}, {"we_windows", cfg.ilc.we.size()},
+              {"wu_windows", cfg.ilc.wu.size()}};
+  const flexarm::ArmEstimatorParams ep = flexarm::estimatorParams(cfg);
+  j["estimator"] = {{"kind", cfg.estimator.kind}, {"Ja", ep.Ja}, {"k", ep.k}, {"fa", ep.fa},
+                    {"R1", ep.R1}, {"R2", ep.R2}};
+}
+
 void printMatrix(const char* name, const Eigen::MatrixXd& m) {
   std::printf("%s =\n", name);
   for (Eigen::Index i = 0; i < m.rows(); ++i) {
@@ -45,8 +74,14 @@ int main(int argc, char** argv) {
   CLI::App app{"flexarm-design: LQG and ILC design of an experiment"};
   std::string config_path = FLEXARM_DEFAULT_CONFIG;
   bool as_json = false;
+  std::string analysis = "auto";
   app.add_option("--config", config_path, "experiment YAML")->capture_default_str();
   app.add_flag("--json", as_json, "one JSON object on stdout");
+  app.add_option("--analysis", analysis,
+                 "lifted (dense N x N eigenvalues and SVD), matrix-free (Krylov estimates, "
+                 "O(N) memory) or auto (lifted up to N = 1000 samples)")
+      ->check(CLI::IsMember({"auto", "lifted", "matrix-free"}))
+      ->capture_default_str();
   CLI11_PARSE(app, argc, argv);
 
   flexarm::ExperimentConfig cfg;
@@ -57,12 +92,20 @@ int main(int argc, char** argv) {
     return 2;
   }
   try {
-    const flexarm::ExperimentDesign d = flexarm::designExperiment(cfg);
+    // The lifted analysis needs N x N matrices: O(N^2) memory, O(N^3) time.
+    constexpr int kLiftedAnalysisMaxSamples = 1000;
+    const bool lifted = analysis == "lifted" ||
+                        (analysis == "auto" && cfg.trialSamples() <= kLiftedAnalysisMaxSamples);
+    const flexarm::ExperimentDesign d =
+        flexarm::designExperiment(cfg, flexarm::DesignOptions{lifted});
     const int K = cfg.ilc.iterations;
     const flexarm::IlcPrediction p = flexarm::predictNominal(d, K, false);
-    const flexarm::IlcPrediction pe = flexarm::predictNominal(d, K, true);
+    flexarm::MatrixFreeOptions estimate_only;  // the estimate-driven norm is not reported
+    estimate_only.norm2 = false;
+    const flexarm::IlcPrediction pe = flexarm::predictNominal(d, K, true, estimate_only);
     const int nh = std::min(20, d.N);
-    const Eigen::VectorXd h = d.arm.Tu.col(0).head(nh);
+    const Eigen::VectorXd h =
+        flexarm::impulseResponse(d.closed_loop.A, d.closed_loop.B_ilc, d.closed_loop.C_arm, nh);
     const Eigen::VectorXd ratio = p.max_error / p.max_error(0);
 
     if (as_json) {
@@ -86,6 +129,7 @@ int main(int argc, char** argv) {
       j["predicted_rms_error"] = vec(p.rms_error);
       j["predicted_max_error_estimate_driven"] = vec(pe.max_error);
       j["spectral_radius_estimate_driven"] = pe.spectral_radius;
+      addReportKeys(j, cfg, d);
       std::cout << j.dump(2) << "\n";
       return 0;
     }
@@ -101,6 +145,8 @@ int main(int argc, char** argv) {
     std::printf("\nILC: lambda = %g, rho = %g\n", cfg.ilc.lambda, cfg.ilc.rho);
     std::printf("spectral_radius rho(Q(I - L Tu)) = %.10f   ||Q(I - L Tu)||_2 = %.10f\n",
                 p.spectral_radius, p.norm2);
+    if (p.matrix_free)
+      std::printf("  (matrix-free analysis: Krylov estimates from below, about 5 digits)\n");
     std::printf("  (eq. 10 estimate driving the ILC: spectral radius %.10f)\n\n", pe.spectral_radius);
     std::printf("%4s  %14s  %9s  %20s\n", "k", "max|e_k| [rad]", "ratio", "estimate-driven");
     for (int k = 0; k <= K; ++k)

@@ -1,13 +1,22 @@
 // flexarm-run: runs the full experiment as independent processes on a private DDS domain.
 //
 //   flexarm-run --bin-dir DIR --root DIR [--config FILE] [--realtime] [--iterations K]
-//               [--out DIR] [--domain ID] [--timeout S]
+//               [--out DIR] [--domain ID] [--timeout S] [--skip-identify] [--start-delay S]
+//               [--secure [--security-dir DIR]]
 //
-// Starts recorder, learner, estimator, controller, plant and supervisor; the supervisor's
-// progress goes to stdout, every other service logs to OUT/logs/<name>.log. When the supervisor
-// finishes, the others are stopped, the trial table is printed and OUT/summary.json written.
-// Exit status: 0 when every trial completed and was recorded, 1 otherwise, 2 for a bad config,
-// 130 when interrupted.
+// Starts recorder and plant, then the identification (report §3): flexarm-identifier runs the
+// identification trial (trial -1, a PRBS) on the plant, estimates Ja, k, b, f, ktau and writes
+// OUT/identified_model.yaml, OUT/identification.json and OUT/identification.csv; the estimates
+// are printed beside the simulator's true values, and OUT/config_identified.yaml is the config
+// with model: the estimate and simulator.model: the true plant. Then learner, estimator,
+// controller and supervisor start on that config, so the LQG and the ILC are designed on the
+// identified model while the simulated rig stays what it was. --skip-identify designs on the
+// config's model as given (no identification trial).
+// The supervisor's progress goes to stdout, every other service logs to OUT/logs/<name>.log.
+// When the supervisor finishes, the others are stopped, the trial table is printed and
+// OUT/summary.json written (with an `identification` object: null when skipped).
+// Exit status: 0 when the identification (unless skipped) and every trial completed and were
+// recorded, 1 otherwise, 2 for a bad config, 130 when interrupted.
 #include <CLI/CLI.hpp>
 #include <csignal>
 #include <unistd.h>
@@ -15,6 +24,7 @@
 #include <atomic>
 #include <chrono>
 #include <cstdio>
+#include <cstdlib>
 #include <ctime>
 #include <filesystem>
 #include <fstream>
@@ -23,6 +33,7 @@
 #include <thread>
 
 #include "config/experiment_config.hpp"
+#include "identifier/identification_report.hpp"
 #include "run/process_group.hpp"
 #include "run/run_summary.hpp"
 
@@ -40,6 +51,54 @@ std::string timestamp() {
   return buf;
 }
 
+std::string readText(const fs::path& p) {
+  std::ifstream in(p);
+  if (!in) throw std::runtime_error("cannot read " + p.string());
+  return std::string((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+}
+
+// The estimate of identification.json with Jm and r from `fixed`.
+flexarm::FlexibleJointParams estimateOf(const nlohmann::json& j,
+                                        const flexarm::FlexibleJointParams& fixed) {
+  flexarm::FlexibleJointParams p = fixed;
+  p.Ja = j.at("Ja").get<double>();
+  p.k = j.at("k").get<double>();
+  p.b = j.at("b").get<double>();
+  p.f = j.at("f").get<double>();
+  p.ktau = j.at("ktau").get<double>();
+  p.validate();
+  return p;
+}
+
+// The estimates beside the simulator's true values; adds `true` and `error_percent` to `j`.
+void printIdentification(nlohmann::json& j, const flexarm::FlexibleJointParams& truth,
+                         double wall_s) {
+  std::printf("identification: %s, focus %s, %s s of data at T = %s s; estimated in %.2f s "
+              "(%.1f s with the experiment)\n",
+              j["experiment"]["mode"].get<std::string>().c_str(),
+              j["focus"].get<std::string>().c_str(),
+              j["experiment"]["duration"].dump().c_str(), j["sample_time"].dump().c_str(),
+              j["elapsed_s"].get<double>(), wall_s);
+  std::printf("  %-6s %12s %12s %12s %12s %9s\n", "", "start", "estimate", "std", "true",
+              "error");
+  const std::pair<const char*, double> rows[] = {{"Ja", truth.Ja}, {"k", truth.k},
+                                                 {"b", truth.b},   {"f", truth.f},
+                                                 {"ktau", truth.ktau}};
+  for (const auto& [name, t] : rows) {
+    const double est = j[name].get<double>();
+    const double err = 100.0 * (est / t - 1.0);
+    j["true"][name] = t;
+    j["error_percent"][name] = err;
+    std::printf("  %-6s %12.6g %12.6g %12.2g %12.6g %+8.2f%%\n", name,
+                j["initial"][name].get<double>(), est, j["std"][name].get<double>(), t, err);
+  }
+  std::printf("  validation fit %.2f %%; residuals %s, %s with the input\n",
+              j["fit_percent"].get<double>(),
+              j["whiteness"]["passed"].get<bool>() ? "white" : "not white",
+              j["cross_correlation"]["passed"].get<bool>() ? "uncorrelated" : "correlated");
+  std::fflush(stdout);
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -49,6 +108,8 @@ int main(int argc, char** argv) {
   int iterations = -1;
   int domain = -1;
   double timeout_s = 600.0;
+  bool skip_identify = false;
+  double start_delay = 0.0;
   app.add_option("--bin-dir", bin_dir, "where the service binaries are")->required();
   app.add_option("--root", root, "source tree (default config, profiles, results/)")->required();
   app.add_option("--config", config_path, "experiment YAML (default deploy/config/paper.yaml)");
@@ -62,7 +123,33 @@ int main(int argc, char** argv) {
   app.add_option("--participant-profile", participant_profile,
                  "participant profile (default flexarm_participant_loopback: this host only)");
   app.add_option("--timeout", timeout_s, "give up after this many seconds")->capture_default_str();
+  app.add_flag("--skip-identify", skip_identify,
+               "no identification: design on the config's model as given");
+  app.add_option("--start-delay", start_delay,
+                 "seconds from all services up to trial 0 (lets a monitor started with the run "
+                 "finish discovery)")
+      ->check(CLI::NonNegativeNumber)
+      ->capture_default_str();
+  bool secure = false;
+  std::string security_dir;
+  app.add_flag("--secure", secure,
+               "DDS Security: PKI-DH authentication, access control, AES-GCM encryption");
+  app.add_option("--security-dir", security_dir,
+                 "with --secure: tools/lab secure-init's directory (default <bin-dir>/../security, "
+                 "created when missing)");
   CLI11_PARSE(app, argc, argv);
+  if (secure) {
+    if (security_dir.empty()) security_dir = bin_dir + "/../security";
+    security_dir = fs::weakly_canonical(fs::absolute(security_dir)).string();
+    if (!fs::exists(fs::path(security_dir) / "governance.smime")) {
+      const std::string init = "'" + root + "/tools/security/secure_init.sh' --dir '" +
+                               security_dir + "'";
+      if (std::system(init.c_str()) != 0) {
+        std::fprintf(stderr, "flexarm-run: %s failed\n", init.c_str());
+        return 1;
+      }
+    }
+  }
 
   if (config_path.empty()) config_path = root + "/deploy/config/paper.yaml";
   if (profile.empty()) profile = root + "/deploy/profiles/flexarm.xml";
@@ -73,6 +160,17 @@ int main(int argc, char** argv) {
   } catch (const flexarm::ConfigError& e) {
     std::fprintf(stderr, "%s\n", e.what());
     return 2;
+  }
+  if (!skip_identify) {
+    try {
+      (void)cfg.identificationSamples();
+    } catch (const std::invalid_argument& e) {
+      std::fprintf(stderr,
+                   "%s: %s (set identification.duration in the config, or run with "
+                   "--skip-identify)\n",
+                   config_path.c_str(), e.what());
+      return 2;
+    }
   }
   const int K = iterations >= 0 ? iterations : cfg.ilc.iterations;
   if (domain < 0) domain = 20 + static_cast<int>(getpid() % 200);
@@ -86,38 +184,125 @@ int main(int argc, char** argv) {
   std::signal(SIGINT, onSignal);
   std::signal(SIGTERM, onSignal);
 
-  const std::vector<std::string> common = {
-      "--config", fs::absolute(config_path).string(), "--domain", std::to_string(domain),
-      "--profile", fs::absolute(profile).string(), "--participant-profile", participant_profile};
-  auto spec = [&](const std::string& name, std::vector<std::string> extra, bool to_stdout) {
+  auto commonFor = [&](const fs::path& cfg_file) {
+    std::vector<std::string> args{
+        "--config", fs::absolute(cfg_file).string(), "--domain", std::to_string(domain),
+        "--profile", fs::absolute(profile).string(), "--participant-profile", participant_profile};
+    if (secure) args.insert(args.end(), {"--security-dir", security_dir});
+    return args;
+  };
+  auto spec = [&](const std::string& name, const fs::path& cfg_file,
+                  std::vector<std::string> extra, bool to_stdout) {
     flexarm::run::ProcessSpec s;
     s.name = name;
     s.argv = {bin_dir + "/flexarm-" + name};
+    const std::vector<std::string> common = commonFor(cfg_file);
     s.argv.insert(s.argv.end(), common.begin(), common.end());
     s.argv.insert(s.argv.end(), extra.begin(), extra.end());
     if (!to_stdout) s.log_file = (out / "logs" / (name + ".log")).string();
     return s;
   };
 
-  std::printf("flexarm-run: %d learning trials, %s clock, domain %d, results in %s\n", K,
+  std::printf("flexarm-run: %s%d learning trials, %s clock, domain %d, results in %s\n",
+              skip_identify ? "" : "identification, then ", K,
               realtime ? "realtime" : "lockstep", domain, out.c_str());
   std::fflush(stdout);
   const auto t0 = std::chrono::steady_clock::now();
+  const auto timedOut = [&] {
+    return std::chrono::steady_clock::now() - t0 > std::chrono::duration<double>(timeout_s);
+  };
   flexarm::run::ProcessGroup group;
   int supervisor_code = -1;
   std::vector<std::string> died;
+  const std::vector<std::string> env = {"FASTRTPS_DEFAULT_PROFILES_FILE=" +
+                                        fs::absolute(profile).string()};
+  // The learning services' config: the identified one, or the config as given.
+  fs::path design_config = config_path;
+  nlohmann::json identification;  // null when skipped
+  bool identified = skip_identify;
   try {
-    const std::vector<std::string> env = {"FASTRTPS_DEFAULT_PROFILES_FILE=" +
-                                          fs::absolute(profile).string()};
-    group.start(spec("recorder", {"--db", db.string()}, false), env);
-    group.start(spec("learner", {}, false), env);
-    group.start(spec("estimator", {}, false), env);
-    group.start(spec("controller", {}, false), env);
-    group.start(spec("plant", {"--clock", realtime ? "realtime" : "lockstep"}, false), env);
-    group.start(spec("supervisor", {"--iterations", std::to_string(K)}, true), env);
+    group.start(spec("recorder", config_path, {"--db", db.string()}, false), env);
+    group.start(spec("plant", config_path, {"--clock", realtime ? "realtime" : "lockstep"}, false),
+                env);
   } catch (const std::exception& e) {
     std::fprintf(stderr, "flexarm-run: %s\n", e.what());
     return 1;
+  }
+
+  if (!skip_identify) {
+    const fs::path model_file = out / "identified_model.yaml";
+    const fs::path json_file = out / "identification.json";
+    int identifier_code = -1;
+    try {
+      group.start(spec("identifier", config_path,
+                       {"--model-out", model_file.string(), "--json-out", json_file.string(),
+                        "--csv-out", (out / "identification.csv").string()},
+                       false),
+                  env);
+    } catch (const std::exception& e) {
+      std::fprintf(stderr, "flexarm-run: %s\n", e.what());
+      return 1;
+    }
+    while (identifier_code < 0 && !g_interrupted.load() && !timedOut()) {
+      for (const auto& e : group.poll()) {
+        if (e.name == "identifier") {
+          identifier_code = e.code;
+        } else {
+          died.push_back(e.name);
+          std::fprintf(stderr, "flexarm-run: %s exited early with status %d (see %s)\n",
+                       e.name.c_str(), e.code, (out / "logs" / (e.name + ".log")).c_str());
+        }
+      }
+      if (!died.empty()) break;
+      std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    }
+    const double wall =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    if (identifier_code == 0) {
+      try {
+        identification = nlohmann::json::parse(readText(json_file));
+        const flexarm::FlexibleJointParams estimate = estimateOf(identification, cfg.model);
+        printIdentification(identification, cfg.simulator.plant, wall);
+        const fs::path identified_config = out / "config_identified.yaml";
+        std::ofstream(identified_config) << flexarm::identifier::identifiedConfigYaml(
+            readText(config_path), estimate, cfg.simulator.plant);
+        (void)flexarm::loadExperimentConfig(identified_config.string());
+        design_config = identified_config;
+        identification["model_file"] = model_file.string();
+        identification["config"] = identified_config.string();
+        identification["wall_s"] = wall;
+        identified = true;
+      } catch (const std::exception& e) {
+        std::fprintf(stderr, "flexarm-run: the identification's results are not usable: %s\n",
+                     e.what());
+      }
+    } else if (!g_interrupted.load()) {
+      std::fprintf(stderr, "flexarm-run: the identification failed (status %d; see %s)\n",
+                   identifier_code, (out / "logs" / "identifier.log").c_str());
+    }
+    if (!identified) supervisor_code = 1;  // nothing to learn on: stop below
+  }
+
+  if (identified && !g_interrupted.load()) {
+    try {
+      group.start(spec("learner", design_config, {}, false), env);
+      group.start(spec("estimator", design_config, {}, false), env);
+      // Realtime: the loop's two processes run SCHED_FIFO (the plant by default, the
+      // controller when asked); refused, they warn and go on.
+      group.start(spec("controller", design_config,
+                       realtime ? std::vector<std::string>{"--rt-priority", "80"}
+                                : std::vector<std::string>{},
+                       false),
+                  env);
+      group.start(spec("supervisor", design_config,
+                       {"--iterations", std::to_string(K), "--start-delay",
+                        std::to_string(start_delay)},
+                       true),
+                  env);
+    } catch (const std::exception& e) {
+      std::fprintf(stderr, "flexarm-run: %s\n", e.what());
+      return 1;
+    }
   }
 
   while (supervisor_code < 0 && !g_interrupted.load()) {
@@ -130,14 +315,16 @@ int main(int argc, char** argv) {
                      e.name.c_str(), e.code, (out / "logs" / (e.name + ".log")).c_str());
       }
     }
-    if (std::chrono::steady_clock::now() - t0 > std::chrono::duration<double>(timeout_s)) {
+    if (timedOut()) {
       std::fprintf(stderr, "flexarm-run: no result after %.0f s, stopping\n", timeout_s);
       break;
     }
     std::this_thread::sleep_for(std::chrono::milliseconds(50));
   }
-  // The services finish by themselves on EXPERIMENT_DONE; the recorder flushes first.
-  const auto wait_until = std::chrono::steady_clock::now() + std::chrono::seconds(10);
+  // The services finish by themselves on EXPERIMENT_DONE; the recorder flushes first. (After
+  // a failed identification nobody sends it: stop them at once.)
+  const auto wait_until =
+      std::chrono::steady_clock::now() + std::chrono::seconds(identified ? 10 : 0);
   while (group.runningCount() > 0 && std::chrono::steady_clock::now() < wait_until &&
          !g_interrupted.load()) {
     for (const auto& e : group.poll())
@@ -163,10 +350,16 @@ int main(int argc, char** argv) {
   summary.domain_id = domain;
   summary.elapsed_s = elapsed;
   summary.config = fs::absolute(config_path).string();
-  summary.completed = supervisor_code == 0 && !g_interrupted.load() &&
+  summary.completed = identified && supervisor_code == 0 && !g_interrupted.load() &&
                       static_cast<int>(summary.trials.size()) == K + 1;
   std::printf("\n%s", flexarm::run::formatTrialTable(summary).c_str());
-  std::ofstream(out / "summary.json") << flexarm::run::toJson(summary).dump(2) << "\n";
+  nlohmann::json summary_json = flexarm::run::toJson(summary);
+  if (identification.is_object()) {  // in identification.json
+    identification.erase("bode");
+    identification.erase("validation");
+  }
+  summary_json["identification"] = identification;
+  std::ofstream(out / "summary.json") << summary_json.dump(2) << "\n";
   std::printf("\n%s in %.1f s; database %s, summary %s\n",
               summary.completed ? "completed" : "NOT completed", elapsed, db.c_str(),
               (out / "summary.json").c_str());

@@ -93,12 +93,105 @@ TEST(ExperimentConfig, InvalidYamlAndMissingFile) {
   }
 }
 
+// ilc.solver (default riccati) and the per-sample weight windows ilc.we / ilc.wu.
+TEST(ExperimentConfig, IlcSolverAndWeightWindows) {
+  const auto with = [](const std::string& extra) {
+    return edit("iterations: 20\\}", "iterations: 20" + extra + "}");
+  };
+  EXPECT_EQ(parseExperimentConfig(paperYaml()).ilc.solver, "riccati");
+  EXPECT_TRUE(parseExperimentConfig(paperYaml()).ilc.we.empty());
+  EXPECT_EQ(parseExperimentConfig(with(", solver: lifted")).ilc.solver, "lifted");
+  const ExperimentConfig c = parseExperimentConfig(
+      with(", we: [{from: 0.0, to: 2.5, value: 1.0}, {from: 4.0, to: 6.0, value: 0.5}],"
+           " wu: [{from: 5.0, to: 6.0, value: 0.01}]"));
+  ASSERT_EQ(c.ilc.we.size(), 2u);
+  EXPECT_EQ(c.ilc.we[1].from, 4.0);
+  EXPECT_EQ(c.ilc.we[1].to, 6.0);
+  EXPECT_EQ(c.ilc.we[1].value, 0.5);
+  ASSERT_EQ(c.ilc.wu.size(), 1u);
+  EXPECT_EQ(c.ilc.wu[0].value, 0.01);
+
+  expectError(with(", solver: dense"), "ilc.solver", "'dense'");
+  expectError(with(", we: 1.0"), "ilc.we", "list");
+  expectError(with(", we: []"), "ilc.we", "non-empty");
+  expectError(with(", we: [{from: 0, to: 7, value: 1}]"), "ilc.we[0].to", "reference.duration");
+  expectError(with(", we: [{from: 2, to: 1, value: 1}]"), "ilc.we[0].to", "> from");
+  expectError(with(", wu: [{from: 0, to: 3, value: -1}]"), "ilc.wu[0].value", ">= 0");
+  expectError(with(", wu: [{from: 0, to: 3}]"), "ilc.wu[0].value", "missing");
+  expectError(with(", we: [{from: 0, to: 3, value: 1, weight: 2}]"), "ilc.we[0].weight",
+              "unknown key");
+  expectError(with(", we: [{from: 0, to: 3, value: 1}, {from: 2, to: 4, value: 1}]"),
+              "ilc.we[1].from", "overlap");
+}
+
 TEST(ExperimentConfig, OptionalSectionsAreValidatedToo) {
   expectError(edit("kind: accelerometer", "kind: gyro"), "estimator.kind", "'gyro'");
   expectError(edit("accel_noise_std: 0.05", "accel_noise_std: -1"), "simulator.accel_noise_std",
               ">= 0");
   expectError(edit("imperfections: true", "imperfections: true\n  model: {Ja: 0}"),
               "simulator.model.Ja", "> 0");
+}
+
+TEST(ExperimentConfig, ControllerRateLimitIsReadAndValidated) {
+  const ExperimentConfig cfg = parseExperimentConfig(
+      edit("controller: +\\{u_max: 10.0,", "controller:   {u_max: 10.0, du_max: 0.75,"));
+  EXPECT_EQ(cfg.controller.du_max, 0.75);
+  EXPECT_EQ(cfg.controller.u_max, 10.0);
+  expectError(edit("controller: +\\{u_max: 10.0,", "controller:   {u_max: 10.0, du_max: 0,"),
+              "controller.du_max", "> 0");
+  expectError(edit("controller: +\\{u_max: 10.0,", "controller:   {u_max: 10.0, du_max: fast,"),
+              "controller.du_max", "fast");
+}
+
+// The paper config without its identification section (the last one in the file).
+std::string withoutIdentification() {
+  const std::string yaml = paperYaml();
+  const auto at = yaml.find("\nidentification:");
+  EXPECT_NE(at, std::string::npos);
+  return at == std::string::npos ? yaml : yaml.substr(0, at + 1);
+}
+
+TEST(ExperimentConfig, IdentificationDefaultsWhenTheSectionIsAbsent) {
+  const ExperimentConfig cfg = parseExperimentConfig(withoutIdentification());
+  EXPECT_EQ(cfg.identification.duration, 100.0);
+  EXPECT_EQ(cfg.identification.mode, "open_loop");
+  EXPECT_EQ(cfg.identification.focus, "prediction");
+  EXPECT_EQ(cfg.identification.initial_guess_scale, 1.5);
+  EXPECT_EQ(cfg.identificationSamples(), 6250);  // 100 s / 0.016 s
+  EXPECT_EQ(kIdentificationTrial, -1);
+}
+
+TEST(ExperimentConfig, IdentificationSectionIsReadAndValidated) {
+  const std::string base = withoutIdentification() + "\nidentification: ";
+  const ExperimentConfig cfg = parseExperimentConfig(
+      base + "{duration: 48, amplitude: 2.5, change_probability: 0.2, seed: 9, mode: closed_loop, "
+             "kp: 0.5, focus: simulation, initial_guess_scale: 1.0}\n");
+  EXPECT_EQ(cfg.identification.duration, 48.0);
+  EXPECT_EQ(cfg.identification.amplitude, 2.5);
+  EXPECT_EQ(cfg.identification.change_probability, 0.2);
+  EXPECT_EQ(cfg.identification.seed, 9u);
+  EXPECT_EQ(cfg.identification.mode, "closed_loop");
+  EXPECT_EQ(cfg.identification.kp, 0.5);
+  EXPECT_EQ(cfg.identification.focus, "simulation");
+  EXPECT_EQ(cfg.identification.initial_guess_scale, 1.0);
+  EXPECT_EQ(cfg.identificationSamples(), 3000);
+
+  expectError(base + "{speed: 1}\n", "identification.speed", "unknown key");
+  expectError(base + "{mode: wild}\n", "identification.mode", "'wild'");
+  expectError(base + "{focus: both}\n", "identification.focus", "'both'");
+  expectError(base + "{amplitude: 0}\n", "identification.amplitude", "> 0");
+  expectError(base + "{change_probability: 0}\n", "identification.change_probability",
+              "in (0, 1]");
+  expectError(base + "{change_probability: 1.5}\n", "identification.change_probability",
+              "in (0, 1]");
+  expectError(base + "{mode: closed_loop, kp: 0}\n", "identification.kp", "closed_loop");
+  expectError(base + "{initial_guess_scale: -1}\n", "identification.initial_guess_scale", "> 0");
+  expectError(base + "{seed: 1.5}\n", "identification.seed", "integer");
+  // 100.01 s is not a whole number of 16 ms samples; 2 s is 125 samples, too few to estimate
+  // 12 parameters from two halves; 1100 s would need 68750 values per record (IDL bound 65536).
+  expectError(base + "{duration: 100.01}\n", "identification.duration", "not a multiple");
+  expectError(base + "{duration: 2}\n", "identification.duration", "125 samples");
+  expectError(base + "{duration: 1100}\n", "identification.duration", "65536");
 }
 
 }  // namespace

@@ -22,7 +22,7 @@ ExperimentConfig paperConfig() {
 }
 
 const ExperimentDesign& nominal() {
-  static const ExperimentDesign d = designExperiment(paperConfig());
+  static const ExperimentDesign d = designExperiment(paperConfig(), DesignOptions{/*lifted=*/true});
   return d;
 }
 
@@ -104,8 +104,12 @@ TEST(LiftedIlc, UpdateMinimisesTheCriterion) {
 
 TEST(LiftedIlc, RejectsBadWeights) {
   IlcWeights w;
-  w.lambda = 0.0;
+  w.lambda = -1.0;
   EXPECT_THROW(LiftedIlc(Eigen::MatrixXd::Identity(3, 3), w), std::invalid_argument);
+  w.lambda = 0.0;  // lambda = 0 needs Wu > 0: Tu^T We Tu alone is singular for a real Tu
+  w.rho = 0.0;
+  EXPECT_THROW(LiftedIlc(Eigen::MatrixXd::Identity(3, 3), w), std::invalid_argument);
+  w.rho = 0.1;
   w.lambda = 1.0;
   w.we = Eigen::VectorXd::Ones(2);
   EXPECT_THROW(LiftedIlc(Eigen::MatrixXd::Identity(3, 3), w), std::invalid_argument);

@@ -128,6 +128,7 @@ TEST_F(ControllerCoreTest, CommandsOfATrialEqualADirectLqgRun) {
 // equal to the direct LQG's.
 TEST_F(ControllerCoreTest, ClampsTheCommandToUMax) {
   const double u_max = cfg_.controller.u_max;
+  cfg_.controller.du_max = 2.0 * u_max;  // the u_max clamp alone: no rate limit binds
   for (const double sign : {1.0, -1.0}) {
     ControllerCore core(cfg_, kPlant);
     ASSERT_EQ(core.onIlcInput(input(0, std::vector<double>(n_, sign * u_max))), Disposition::kUsed);
@@ -192,7 +193,7 @@ TEST_F(ControllerCoreTest, IgnoresOtherPlantsWithoutRejecting) {
 TEST_F(ControllerCoreTest, RejectsTrialsOtherThanTheCurrentOrNext) {
   ControllerCore core(cfg_, kPlant);
   ASSERT_EQ(core.onControl(control(4, ilc::TRIAL_RESET)), Disposition::kUsed);
-  for (const std::int32_t k : {-1, 2, 3, 6}) {
+  for (const std::int32_t k : {2, 3, 6}) {
     EXPECT_FALSE(core.onSensor(sample(k, 0), 0));
     expectRejected(core, "trial");
     EXPECT_EQ(core.lastRejection().value, std::to_string(k));
@@ -285,10 +286,28 @@ TEST_F(ControllerCoreTest, RejectsMalformedTrialControl) {
   c.samples(n_ + 1);
   EXPECT_EQ(core.onControl(c), Disposition::kRejected);
   expectRejected(core, "samples");
-  EXPECT_EQ(core.onControl(control(-2, ilc::TRIAL_RESET)), Disposition::kRejected);
-  expectRejected(core, "trial");
   EXPECT_EQ(core.onControl(control(0, ilc::EXPERIMENT_DONE)), Disposition::kUsed);
   EXPECT_TRUE(core.experimentDone());
+}
+
+// The identification trial (kIdentificationTrial = -1, with its own sample count) runs on the
+// plant before the learning trials; its control and samples are not the controller's: ignored
+// without a rejection, no command, and the learning state is untouched.
+TEST_F(ControllerCoreTest, IgnoresTheIdentificationTrialQuietly) {
+  ControllerCore core(cfg_, kPlant);
+  ASSERT_EQ(core.onControl(control(0, ilc::TRIAL_RESET)), Disposition::kUsed);
+  ilc::TrialControl c = control(kIdentificationTrial, ilc::TRIAL_RESET);
+  c.samples(6250);
+  EXPECT_EQ(core.onControl(c), Disposition::kIgnored);
+  c.command(ilc::TRIAL_START);
+  EXPECT_EQ(core.onControl(c), Disposition::kIgnored);
+  for (const std::uint32_t t : {0u, 1u, 6000u}) {
+    EXPECT_FALSE(core.onSensor(sample(kIdentificationTrial, t), t));
+    EXPECT_EQ(core.lastDisposition(), Disposition::kIgnored);
+  }
+  EXPECT_EQ(core.ignoredCount(), 5u);
+  EXPECT_EQ(core.currentTrial(), 0);
+  EXPECT_TRUE(core.onSensor(sample(0, 0), 0)) << "trial 0 is still the one it is set up for";
 }
 
 // The stale timeout of paper.yaml is 0.1 s. After the last sample at time t0 the 0 V
@@ -434,6 +453,98 @@ TEST_F(ControllerCoreTest, ReadyTrialIsTheHighestIterationHeld) {
   ASSERT_TRUE(cmd);
   EXPECT_EQ(cmd->u_ilc(), -1.0);
   EXPECT_EQ(core.readyTrial(), 2);
+}
+
+// du_max = 0.5 V per sample and an ILC input that steps from 0 to 6 V at t = 10: the command
+// follows u(t) = clamp(clamp(u_fb + u_ilc, +-u_max), u(t-1) +- du_max) with u(-1) = 0, where
+// u_fb comes from a direct LQG run on the same samples (the rate limit does not touch the
+// observer, as the u_max clamp does not). Same operations in the same order: EXPECT_EQ.
+TEST_F(ControllerCoreTest, RateLimitBoundsTheChangeOfTheCommand) {
+  cfg_.controller.du_max = 0.5;
+  ControllerCore core(cfg_, kPlant);
+  std::vector<double> u_ilc(n_, 0.0);
+  for (std::uint32_t t = 10; t < n_; ++t) u_ilc[t] = 6.0;
+  ASSERT_EQ(core.onIlcInput(input(0, u_ilc)), Disposition::kUsed);
+  LqgController direct = directLqg();
+  double previous = 0.0;
+  std::uint32_t limited = 0;
+  for (std::uint32_t t = 0; t < 40; ++t) {
+    const std::optional<ilc::ActuatorCommand> cmd = core.onSensor(sample(0, t), t);
+    ASSERT_TRUE(cmd) << "t = " << t;
+    const LqgController::Step want = direct.step(thetaM(t), ref_(t), u_ilc[t]);
+    EXPECT_EQ(cmd->u_fb(), want.u_fb) << "t = " << t;
+    const double bounded =
+        std::clamp(want.u_fb + u_ilc[t], -cfg_.controller.u_max, cfg_.controller.u_max);
+    const double expected = std::clamp(bounded, previous - 0.5, previous + 0.5);
+    EXPECT_EQ(cmd->u(), expected) << "t = " << t;
+    EXPECT_LE(std::abs(cmd->u() - previous), 0.5 + 1e-12) << "t = " << t;
+    if (expected != bounded) ++limited;
+    previous = cmd->u();
+  }
+  // The 6 V step needs 12 samples of 0.5 V: at least 10 commands are rate-limited.
+  EXPECT_GE(limited, 10u);
+  ASSERT_FALSE(core.onSensor(sample(0, n_), 50));
+  const std::optional<TrialSummary> summary = core.takeFinishedTrial();
+  ASSERT_TRUE(summary);
+  EXPECT_EQ(summary->rate_limited, limited);
+
+  // A new trial starts from u(-1) = 0 again, not from the last command of the previous one.
+  ASSERT_EQ(core.onIlcInput(input(1, std::vector<double>(n_, 6.0))), Disposition::kUsed);
+  const std::optional<ilc::ActuatorCommand> first = core.onSensor(sample(1, 0), 60);
+  ASSERT_TRUE(first);
+  EXPECT_LE(std::abs(first->u()), 0.5);
+}
+
+TEST_F(ControllerCoreTest, RejectsSamplesWithAnyNonFiniteChannel) {
+  ControllerCore core(cfg_, kPlant);
+  ASSERT_TRUE(core.onSensor(sample(0, 0), 0));
+  ilc::SensorSample acc = sample(0, 1);
+  acc.arm_acc(std::numeric_limits<double>::infinity());
+  EXPECT_FALSE(core.onSensor(acc, 1));
+  expectRejected(core, "arm_acc");
+  EXPECT_EQ(core.lastRejection().value, "inf");
+  ilc::SensorSample enc = sample(0, 1);
+  enc.theta_a_encoder(std::numeric_limits<double>::quiet_NaN());
+  EXPECT_FALSE(core.onSensor(enc, 1));
+  expectRejected(core, "theta_a_encoder");
+  EXPECT_EQ(core.nextIndex(), 1u) << "a rejected sample does not advance the trial";
+  EXPECT_TRUE(core.onSensor(sample(0, 1), 1));
+}
+
+// Trials only move forward: RESET or START of an earlier trial is stale and changes nothing;
+// a repeat (RESET/START of the current trial) is accepted.
+TEST_F(ControllerCoreTest, RejectsControlForAnEarlierTrial) {
+  ControllerCore core(cfg_, kPlant);
+  ASSERT_EQ(core.onControl(control(3, ilc::TRIAL_RESET)), Disposition::kUsed);
+  ASSERT_TRUE(core.onSensor(sample(3, 0), 0));
+  ASSERT_TRUE(core.onSensor(sample(3, 1), 1));
+  for (const ilc::TrialCommandKind kind : {ilc::TRIAL_RESET, ilc::TRIAL_START}) {
+    EXPECT_EQ(core.onControl(control(2, kind)), Disposition::kRejected);
+    expectRejected(core, "trial");
+    EXPECT_EQ(core.lastRejection().value, "2");
+    EXPECT_NE(core.lastRejection().why.find("stale"), std::string::npos)
+        << core.lastRejection().why;
+  }
+  EXPECT_EQ(core.currentTrial(), 3);
+  EXPECT_EQ(core.nextIndex(), 2u) << "the running trial went on untouched";
+  EXPECT_TRUE(core.onSensor(sample(3, 2), 2));
+  EXPECT_EQ(core.onControl(control(3, ilc::TRIAL_RESET)), Disposition::kUsed) << "a repeat";
+}
+
+// Once trial k is known, only inputs for k and k + 1 can be real: the learner publishes
+// U(k+1) after trial k. Before any trial, any iteration >= 0 is accepted (a late joiner).
+TEST_F(ControllerCoreTest, RejectsStaleAndFarFutureIlcInputs) {
+  ControllerCore core(cfg_, kPlant);
+  ASSERT_EQ(core.onIlcInput(input(7, smoothInput())), Disposition::kUsed);
+  ASSERT_EQ(core.onControl(control(4, ilc::TRIAL_RESET)), Disposition::kUsed);
+  EXPECT_EQ(core.onIlcInput(input(3, smoothInput())), Disposition::kRejected);
+  expectRejected(core, "iteration");
+  EXPECT_EQ(core.lastRejection().value, "3");
+  EXPECT_EQ(core.onIlcInput(input(1004, smoothInput())), Disposition::kRejected);
+  expectRejected(core, "iteration");
+  EXPECT_EQ(core.lastRejection().value, "1004");
+  EXPECT_EQ(core.onIlcInput(input(4, smoothInput())), Disposition::kUsed);
+  EXPECT_EQ(core.onIlcInput(input(5, smoothInput())), Disposition::kUsed);
 }
 
 }  // namespace

@@ -153,6 +153,8 @@ TEST(IdlTypes, TraitNamesMatchGeneratedNames) {
   EXPECT_EQ(ilc::TrialControlPubSubType().getName(), IdlType<ilc::TrialControl>::kTypeName);
   EXPECT_EQ(ilc::TrialStatePubSubType().getName(), IdlType<ilc::TrialState>::kTypeName);
   EXPECT_EQ(ilc::ServiceStatusPubSubType().getName(), IdlType<ilc::ServiceStatus>::kTypeName);
+  EXPECT_EQ(ilc::PlantDiagnosticsPubSubType().getName(),
+            IdlType<ilc::PlantDiagnostics>::kTypeName);
 }
 
 TEST(IdlTypes, TypeObjectsAreRegistered) {

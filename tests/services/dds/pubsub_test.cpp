@@ -195,6 +195,8 @@ TEST(PubSub, EveryTopicOfTheTableMatchesItsReaders) {
       expect_topic_matches<ilc::TrialState>(a, b, spec);
     } else if (type == IdlType<ilc::ServiceStatus>::kTypeName) {
       expect_topic_matches<ilc::ServiceStatus>(a, b, spec);
+    } else if (type == IdlType<ilc::PlantDiagnostics>::kTypeName) {
+      expect_topic_matches<ilc::PlantDiagnostics>(a, b, spec);
     } else {
       ADD_FAILURE() << "topic " << spec.name << " has unknown type " << type;
       continue;
@@ -232,6 +234,7 @@ TEST(PubSub, ProfilesCarryTheDocumentedQos) {
   const fdds::DataReaderQos loop_r = reader_qos(profile::kLoopReader);
   EXPECT_EQ(loop_r.reliability().kind, fdds::BEST_EFFORT_RELIABILITY_QOS);
   EXPECT_EQ(loop_r.history().depth, 32);
+  EXPECT_EQ(loop_r.data_sharing().kind(), fdds::OFF);  // shared-memory transport instead
   const fdds::DataReaderQos recorder = reader_qos(profile::kRecorderReader);
   EXPECT_EQ(recorder.reliability().kind, fdds::RELIABLE_RELIABILITY_QOS);
   EXPECT_EQ(recorder.history().depth, 4096);
@@ -244,7 +247,8 @@ TEST(PubSub, ProfilesCarryTheDocumentedQos) {
   EXPECT_EQ(trial_w.history().kind, fdds::KEEP_LAST_HISTORY_QOS);
   EXPECT_EQ(trial_w.history().depth, 1);
   EXPECT_EQ(trial_w.resource_limits().allocated_samples, 2);
-  EXPECT_EQ(trial_w.resource_limits().max_samples, 16);
+  EXPECT_EQ(trial_w.resource_limits().max_samples, 64);  // one learner, up to 64 plants
+  EXPECT_EQ(trial_w.resource_limits().max_instances, 64);
   EXPECT_EQ(trial_w.endpoint().history_memory_policy, realloc);
   EXPECT_EQ(trial_w.reliable_writer_qos().times.heartbeatPeriod,
             eprosima::fastrtps::Duration_t(0, 100'000'000));

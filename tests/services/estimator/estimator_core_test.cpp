@@ -251,8 +251,6 @@ TEST_F(EstimatorCoreTest, RejectsMalformedLiveSamples) {
   expectRejected(core, "index");
   EXPECT_FALSE(core.onSensor(sample(2, 5)));
   expectRejected(core, "trial");
-  EXPECT_FALSE(core.onSensor(sample(-1, 5)));
-  expectRejected(core, "trial");
   EXPECT_EQ(core.receivedCount(), 3u);
 
   ilc::SensorSample other = sample(0, 6);
@@ -268,9 +266,69 @@ TEST_F(EstimatorCoreTest, RejectsMalformedTrialControl) {
   c.samples(n_ - 1);
   EXPECT_EQ(core.onControl(c), Disposition::kRejected);
   expectRejected(core, "samples");
-  EXPECT_EQ(core.onControl(control(-1, ilc::TRIAL_RESET)), Disposition::kRejected);
-  expectRejected(core, "trial");
   EXPECT_EQ(core.readyTrial(), 0);
+}
+
+// The identification trial (kIdentificationTrial = -1, with its own sample count) runs on the
+// plant before the learning trials; a late joiner also receives its PlantTrial from the
+// transient-local history. None of it is the estimator's: ignored without a rejection, no
+// estimate, and the state for trial 0 is untouched.
+TEST_F(EstimatorCoreTest, IgnoresTheIdentificationTrialQuietly) {
+  EstimatorCore core(cfg_, kPlant);
+  ilc::TrialControl c = control(kIdentificationTrial, ilc::TRIAL_RESET);
+  c.samples(6250);
+  EXPECT_EQ(core.onControl(c), Disposition::kIgnored);
+  ilc::SensorSample s = sample(0, 0);
+  s.trial(kIdentificationTrial);
+  EXPECT_FALSE(core.onSensor(s));
+  EXPECT_EQ(core.lastDisposition(), Disposition::kIgnored);
+  s.index(6000);
+  EXPECT_FALSE(core.onSensor(s));
+  EXPECT_EQ(core.lastDisposition(), Disposition::kIgnored);
+  ilc::PlantTrial identification = record(0);
+  identification.trial(kIdentificationTrial);
+  identification.theta_m(std::vector<double>(6251, 0.0));
+  EXPECT_FALSE(core.onPlantTrial(identification));
+  EXPECT_EQ(core.lastDisposition(), Disposition::kIgnored);
+  EXPECT_EQ(core.ignoredCount(), 4u);
+  EXPECT_EQ(core.readyTrial(), 0);
+  EXPECT_EQ(core.receivedCount(), 0u);
+  EXPECT_TRUE(core.onSensor(sample(0, 0)));
+  EXPECT_TRUE(core.onPlantTrial(record(0)));
+}
+
+// Trials only move forward: RESET or START of an earlier trial is stale and does not reset the
+// running trial's state (its live samples and its EstimateTrial go on as before).
+TEST_F(EstimatorCoreTest, RejectsControlForAnEarlierTrial) {
+  EstimatorCore core(cfg_, kPlant);
+  ASSERT_EQ(core.onControl(control(2, ilc::TRIAL_RESET)), Disposition::kUsed);
+  ASSERT_TRUE(core.onSensor(sample(2, 0)));
+  for (const ilc::TrialCommandKind kind : {ilc::TRIAL_RESET, ilc::TRIAL_START}) {
+    EXPECT_EQ(core.onControl(control(1, kind)), Disposition::kRejected);
+    expectRejected(core, "trial");
+    EXPECT_EQ(core.lastRejection().value, "1");
+    EXPECT_NE(core.lastRejection().why.find("stale"), std::string::npos)
+        << core.lastRejection().why;
+  }
+  EXPECT_EQ(core.readyTrial(), 2);
+  EXPECT_EQ(core.receivedCount(), 1u);
+  EXPECT_TRUE(core.onSensor(sample(2, 1)));
+}
+
+// The applied input is part of the record: a record whose u is not N finite values is
+// malformed, and the real record of the trial is still answered afterwards.
+TEST_F(EstimatorCoreTest, RejectsARecordWithABadInputSeries) {
+  EstimatorCore core(cfg_, kPlant);
+  ilc::PlantTrial long_u = record(0);
+  long_u.u().resize(n_ + 1);
+  EXPECT_FALSE(core.onPlantTrial(long_u));
+  expectRejected(core, "u.size()");
+  EXPECT_EQ(core.lastRejection().value, std::to_string(n_ + 1));
+  ilc::PlantTrial nan_u = record(0);
+  nan_u.u()[9] = std::numeric_limits<double>::quiet_NaN();
+  EXPECT_FALSE(core.onPlantTrial(nan_u));
+  expectRejected(core, "u[9]");
+  EXPECT_TRUE(core.onPlantTrial(record(0)));
 }
 
 // ready_trial: 0 at start-up (trial 0 may start), k after RESET k, and k after the first

@@ -25,8 +25,10 @@ ExperimentConfig shortConfig() {
   return cfg;
 }
 
+// With the lifted matrices: the expected inputs come from LiftedIlc (eqs. 18-20), while the
+// learner runs the configured default, the Riccati recursion (the same U(k+1) to ~1e-15).
 const ExperimentDesign& design() {
-  static const ExperimentDesign d = designExperiment(shortConfig());
+  static const ExperimentDesign d = designExperiment(shortConfig(), DesignOptions{/*lifted=*/true});
   return d;
 }
 
@@ -169,6 +171,24 @@ TEST_F(LearnerCoreTest, TrialOtherThanTheCurrentIsIgnored) {
   EXPECT_EQ(core.iteration(0), 1);
 }
 
+// The identification trial (kIdentificationTrial = -1) precedes the learning trials on the
+// plant, and a learner that starts afterwards receives its PlantTrial from the transient-local
+// history: not a learning trial, not an error, and the iteration-0 pair still updates.
+TEST_F(LearnerCoreTest, IdentificationTrialIsNotLearnedFrom) {
+  core.initialInput(0);
+  ilc::PlantTrial identification = plantTrial(0, kIdentificationTrial, zeros());
+  identification.theta_m(std::vector<double>(6251, 0.0));
+  const Outcome out = core.onPlantTrial(identification);
+  EXPECT_EQ(out.disposition, Disposition::kNotLearning);
+  EXPECT_EQ(out.value, "-1");
+  EXPECT_FALSE(out.input);
+  EXPECT_STREQ(toString(out.disposition), "not a learning trial");
+  EXPECT_EQ(core.iteration(0), 0);
+  EXPECT_EQ(core.onPlantTrial(plantTrial(0, 0, zeros())).disposition, Disposition::kHeld);
+  EXPECT_EQ(core.onEstimateTrial(estimateTrial(0, 0, zeros())).disposition,
+            Disposition::kUpdated);
+}
+
 TEST_F(LearnerCoreTest, AbortedTrialIsRefused) {
   core.initialInput(0);
   ilc::PlantTrial t = plantTrial(0, 0, zeros());
@@ -184,60 +204,118 @@ TEST_F(LearnerCoreTest, AbortedTrialIsRefused) {
   EXPECT_EQ(core.iteration(0), 0);
 }
 
-TEST_F(LearnerCoreTest, WrongEstimateLengthIsRefusedNamingTheLength) {
+TEST_F(LearnerCoreTest, WrongEstimateLengthIsRejectedNamingTheLength) {
   core.initialInput(0);
   core.onPlantTrial(plantTrial(0, 0, zeros()));
   ilc::EstimateTrial e = estimateTrial(0, 0, zeros());
   e.theta_a_hat().resize(60);
   const Outcome out = core.onEstimateTrial(e);
-  EXPECT_EQ(out.disposition, Disposition::kRefused);
+  EXPECT_EQ(out.disposition, Disposition::kRejected);
   EXPECT_EQ(out.field, "theta_a_hat.size");
   EXPECT_EQ(out.value, "60");
   EXPECT_NE(out.why.find("101"), std::string::npos) << out.why;
   EXPECT_EQ(core.iteration(0), 0);
 }
 
-TEST_F(LearnerCoreTest, NonFiniteEstimateIsRefusedNamingTheIndex) {
+TEST_F(LearnerCoreTest, NonFiniteEstimateIsRejectedNamingTheIndex) {
   core.initialInput(0);
   ilc::EstimateTrial e = estimateTrial(0, 0, zeros());
   e.theta_a_hat()[17] = std::numeric_limits<double>::quiet_NaN();
   e.missing({17, 18});
   const Outcome out = core.onEstimateTrial(e);
-  EXPECT_EQ(out.disposition, Disposition::kRefused);
+  EXPECT_EQ(out.disposition, Disposition::kRejected);
   EXPECT_EQ(out.field, "theta_a_hat[17]");
   EXPECT_EQ(out.why, "not finite");
   EXPECT_EQ(out.missing, (std::vector<std::uint32_t>{17, 18}));
   EXPECT_EQ(out.reason(), "theta_a_hat[17] = nan: not finite");
 }
 
-TEST_F(LearnerCoreTest, BadPlantRecordIsRefusedNamingTheField) {
+TEST_F(LearnerCoreTest, BadPlantRecordIsRejectedNamingTheField) {
   core.initialInput(0);
   ilc::PlantTrial shortened = plantTrial(0, 0, zeros());
   shortened.u().resize(99);
   Outcome out = core.onPlantTrial(shortened);
-  EXPECT_EQ(out.disposition, Disposition::kRefused);
+  EXPECT_EQ(out.disposition, Disposition::kRejected);
   EXPECT_EQ(out.field, "u.size");
   EXPECT_EQ(out.value, "99");
 
   ilc::PlantTrial infinite = plantTrial(0, 0, zeros());
   infinite.theta_m()[4] = std::numeric_limits<double>::infinity();
   out = core.onPlantTrial(infinite);
-  EXPECT_EQ(out.disposition, Disposition::kRefused);
+  EXPECT_EQ(out.disposition, Disposition::kRejected);
   EXPECT_EQ(out.field, "theta_m[4]");
   EXPECT_EQ(out.value, "inf");
 }
 
 TEST_F(LearnerCoreTest, RefusalDropsThePairAndTheRepeatedTrialUpdates) {
   core.initialInput(0);
-  core.onPlantTrial(plantTrial(0, 0, zeros()));
-  ilc::EstimateTrial bad = estimateTrial(0, 0, zeros());
-  bad.theta_a_hat()[0] = std::numeric_limits<double>::infinity();
-  ASSERT_EQ(core.onEstimateTrial(bad).disposition, Disposition::kRefused);
+  core.onEstimateTrial(estimateTrial(0, 0, zeros()));
+  ilc::PlantTrial aborted = plantTrial(0, 0, zeros());
+  aborted.outcome(ilc::TRIAL_ABORTED);
+  ASSERT_EQ(core.onPlantTrial(aborted).disposition, Disposition::kRefused);
   // Trial 0 again: the first record of the repeat is held, not paired with the refused one.
   EXPECT_EQ(core.onEstimateTrial(estimateTrial(0, 0, zeros())).disposition, Disposition::kHeld);
   const Outcome out = core.onPlantTrial(plantTrial(0, 0, zeros()));
   ASSERT_EQ(out.disposition, Disposition::kUpdated);
   EXPECT_LT((inputOf(out) - expectedNext(zeros())).cwiseAbs().maxCoeff(), 1e-12);
+}
+
+// A malformed record does not discard the good one held: a stranger's bad message cannot make
+// the learner refuse a trial. The pair of good records then updates as usual.
+TEST_F(LearnerCoreTest, MalformedRecordKeepsTheHeldRecords) {
+  core.initialInput(0);
+  ASSERT_EQ(core.onPlantTrial(plantTrial(0, 0, zeros())).disposition, Disposition::kHeld);
+  ilc::PlantTrial bad_plant = plantTrial(0, 0, zeros());
+  bad_plant.theta_a_encoder()[3] = std::numeric_limits<double>::quiet_NaN();
+  EXPECT_EQ(core.onPlantTrial(bad_plant).disposition, Disposition::kRejected);
+  ilc::EstimateTrial bad_estimate = estimateTrial(0, 0, zeros());
+  bad_estimate.theta_a_hat().resize(ilc::kMaxTrialSamples);  // as long as the IDL allows
+  const Outcome oversized = core.onEstimateTrial(bad_estimate);
+  EXPECT_EQ(oversized.disposition, Disposition::kRejected);
+  EXPECT_EQ(oversized.field, "theta_a_hat.size");
+  EXPECT_EQ(oversized.value, std::to_string(ilc::kMaxTrialSamples));
+  const Outcome out = core.onEstimateTrial(estimateTrial(0, 0, zeros()));
+  ASSERT_EQ(out.disposition, Disposition::kUpdated) << out.reason();
+  EXPECT_LT((inputOf(out) - expectedNext(zeros())).cwiseAbs().maxCoeff(), 1e-12);
+}
+
+TEST_F(LearnerCoreTest, UnknownOutcomeIsRejectedNotRefused) {
+  core.initialInput(0);
+  ASSERT_EQ(core.onEstimateTrial(estimateTrial(0, 0, zeros())).disposition, Disposition::kHeld);
+  ilc::PlantTrial t = plantTrial(0, 0, zeros());
+  t.outcome(static_cast<ilc::TrialOutcome>(7));
+  const Outcome out = core.onPlantTrial(t);
+  EXPECT_EQ(out.disposition, Disposition::kRejected);
+  EXPECT_EQ(out.reason(), "outcome = 7: unknown outcome");
+  EXPECT_EQ(core.onPlantTrial(plantTrial(0, 0, zeros())).disposition, Disposition::kUpdated);
+}
+
+// EstimateTrial.missing lists indices 0 .. N, each once, in increasing order.
+TEST_F(LearnerCoreTest, MalformedMissingListIsRejected) {
+  core.initialInput(0);
+  const std::size_t n = static_cast<std::size_t>(N());
+  struct Case {
+    std::vector<std::uint32_t> missing;
+    const char* field;
+    std::string value;
+  };
+  const Case cases[] = {
+      {std::vector<std::uint32_t>(n + 2, 0), "missing.size", std::to_string(n + 2)},
+      {{3, static_cast<std::uint32_t>(n + 1)}, "missing[1]", std::to_string(n + 1)},
+      {{5, 5}, "missing[1]", "5"},
+      {{9, 4}, "missing[1]", "4"},
+  };
+  for (const Case& c : cases) {
+    ilc::EstimateTrial e = estimateTrial(0, 0, zeros());
+    e.missing(c.missing);
+    const Outcome out = core.onEstimateTrial(e);
+    EXPECT_EQ(out.disposition, Disposition::kRejected) << c.field;
+    EXPECT_EQ(out.field, c.field);
+    EXPECT_EQ(out.value, c.value);
+  }
+  ilc::EstimateTrial fine = estimateTrial(0, 0, zeros());
+  fine.missing({0, 7, static_cast<std::uint32_t>(n)});
+  EXPECT_EQ(core.onEstimateTrial(fine).disposition, Disposition::kHeld);
 }
 
 TEST(LearnerCoreLimits, InputBeyondUMaxIsRefused) {
@@ -251,6 +329,9 @@ TEST(LearnerCoreLimits, InputBeyondUMaxIsRefused) {
   EXPECT_EQ(out.disposition, Disposition::kRefused);
   EXPECT_EQ(out.field.rfind("u_next[", 0), 0u) << out.field;
   EXPECT_NE(out.why.find("controller.u_max"), std::string::npos) << out.why;
+  // The node logs reason() with the refusal: the index, the value and the limit.
+  EXPECT_EQ(out.reason(), out.field + " = " + out.value + ": |u| exceeds controller.u_max = 0.001");
+  EXPECT_GT(std::abs(std::stod(out.value)), 1e-3) << out.value;
   EXPECT_FALSE(out.input);
   EXPECT_EQ(core.iteration(0), 0);
   EXPECT_EQ(core.input(0), Eigen::VectorXd::Zero(100));
@@ -283,6 +364,77 @@ TEST_F(LearnerCoreTest, PlantsKeepSeparateState) {
   EXPECT_EQ(p1.input->plant_id(), 1u);
   EXPECT_EQ(p1.input->iteration(), 1);
   EXPECT_EQ(p1.input->u(), p0.input->u());  // same records, same arithmetic
+}
+
+// One learner serves 32 plants at once, each with its own iteration and input: plant P runs
+// its trials with a different input, so every plant's U_{k+1} is its own; each equals
+// LiftedIlc's update (1e-12 absolute) and reports its trial's end time.
+TEST_F(LearnerCoreTest, ThirtyTwoPlantsAreServedAtOnce) {
+  constexpr std::uint32_t kPlants = 32;
+  for (std::uint32_t p = 0; p < kPlants; ++p) core.initialInput(p);
+  ASSERT_EQ(core.plants().size(), kPlants);
+  EXPECT_EQ(core.plants().front(), 0u);
+  EXPECT_EQ(core.plants().back(), kPlants - 1);
+  for (int k = 0; k < 2; ++k) {
+    for (std::uint32_t p = 0; p < kPlants; ++p) {
+      SCOPED_TRACE("plant " + std::to_string(p) + ", trial " + std::to_string(k));
+      const Eigen::VectorXd U = core.input(p);
+      ilc::PlantTrial t = plantTrial(p, k, U);
+      t.end_ns(1000000u + p);
+      // Plants differ: plant p's measured trial is its own (the estimate scaled by 1 + p/100).
+      ilc::EstimateTrial e = estimateTrial(p, k, U);
+      std::vector<double> hat = e.theta_a_hat();
+      for (double& v : hat) v *= 1.0 + p / 100.0;
+      e.theta_a_hat(hat);
+      EXPECT_EQ(core.onEstimateTrial(e).disposition, Disposition::kHeld);
+      const Outcome out = core.onPlantTrial(t);
+      ASSERT_EQ(out.disposition, Disposition::kUpdated) << out.reason();
+      EXPECT_EQ(out.input->plant_id(), p);
+      EXPECT_EQ(out.input->iteration(), k + 1);
+      EXPECT_EQ(out.trial_end_ns, 1000000u + p);
+      const Eigen::Map<const Eigen::VectorXd> hat_out(hat.data() + 1, N());
+      const Eigen::VectorXd want = design().ilc->update(U, design().ref_out - hat_out);
+      EXPECT_LT((inputOf(out) - want).cwiseAbs().maxCoeff(), 1e-12);
+    }
+  }
+  for (std::uint32_t p = 0; p < kPlants; ++p) EXPECT_EQ(core.iteration(p), 2);
+  EXPECT_NE(core.input(0), core.input(31));
+}
+
+// ilc.solver: lifted runs LiftedIlc in the learner; the same inputs as the default (riccati)
+// to 1e-12 absolute.
+TEST(LearnerCoreSolver, LiftedAndRiccatiLearnersPublishTheSameInput) {
+  ExperimentConfig cfg = shortConfig();
+  LearnerCore riccati(cfg);
+  cfg.ilc.solver = "lifted";
+  LearnerCore lifted(cfg);
+  const Eigen::VectorXd zeros = Eigen::VectorXd::Zero(riccati.samples());
+  Outcome a, b;
+  for (LearnerCore* core : {&riccati, &lifted}) {
+    core->initialInput(0);
+    core->onPlantTrial(plantTrial(0, 0, zeros));
+    (core == &riccati ? a : b) = core->onEstimateTrial(estimateTrial(0, 0, zeros));
+  }
+  ASSERT_EQ(a.disposition, Disposition::kUpdated);
+  ASSERT_EQ(b.disposition, Disposition::kUpdated);
+  EXPECT_GT(inputOf(a).cwiseAbs().maxCoeff(), 1e-3);
+  EXPECT_LT((inputOf(a) - inputOf(b)).cwiseAbs().maxCoeff(), 1e-12);
+}
+
+TEST(ParsePlantIds, ListsRangesAndErrors) {
+  EXPECT_EQ(parsePlantIds("0"), std::vector<std::uint32_t>{0});
+  EXPECT_EQ(parsePlantIds("3,1,2,1"), (std::vector<std::uint32_t>{1, 2, 3}));
+  EXPECT_EQ(parsePlantIds("0-3,7"), (std::vector<std::uint32_t>{0, 1, 2, 3, 7}));
+  EXPECT_EQ(parsePlantIds("0-31").size(), 32u);
+  for (const char* bad : {"", "1,,2", "a", "-3", "5-2", "1-", "99999999999", "1.5"}) {
+    SCOPED_TRACE(bad);
+    try {
+      (void)parsePlantIds(bad);
+      FAIL() << "accepted";
+    } catch (const std::invalid_argument& e) {
+      EXPECT_NE(std::string(e.what()).find("--plant-ids"), std::string::npos) << e.what();
+    }
+  }
 }
 
 TEST(FormatIndices, ListsAndTruncates) {

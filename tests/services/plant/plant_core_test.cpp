@@ -77,6 +77,13 @@ ilc::ActuatorCommand command(std::int32_t trial, std::uint32_t index, double u,
   return c;
 }
 
+// The core's onCommand() for a command that answers the last sample (its sensor_stamp_ns is
+// that sample's stamp, as the controller sets it).
+CommandResult answer(PlantCore& core, ilc::ActuatorCommand c, std::uint64_t now_ns) {
+  c.sensor_stamp_ns(core.sampleStamp());
+  return core.onCommand(c, now_ns);
+}
+
 PlantCoreSettings settings(int samples, ClockMode clock = ClockMode::Lockstep) {
   return PlantCoreSettings{kPlant, samples, clock};
 }
@@ -137,7 +144,7 @@ TEST(PlantCore, LockstepTrialWithLqgControllerCompletes) {
     ASSERT_TRUE(step.ok);
     const double u = std::clamp(step.u_fb, -cfg.controller.u_max, cfg.controller.u_max);
     commanded.push_back(u);
-    const CommandResult c = core.onCommand(command(0, t, u), 7000 + t);
+    const CommandResult c = answer(core, command(0, t, u), 7000 + t);
     ASSERT_EQ(c.kind, CommandResult::Kind::kAccepted) << "t = " << t;
     ASSERT_TRUE(c.out.empty());
   }
@@ -203,7 +210,7 @@ TEST_F(LockstepCore, WrongCommandsAreRejectedAndDoNotAdvance) {
       {command(2, 0, std::numeric_limits<double>::infinity()), "u"},
   };
   for (const Case& c : cases) {
-    const CommandResult r = core.onCommand(c.cmd, 2);
+    const CommandResult r = answer(core, c.cmd, 2);
     EXPECT_EQ(r.kind, CommandResult::Kind::kRejected) << c.field;
     ASSERT_TRUE(r.rejection) << c.field;
     EXPECT_EQ(r.rejection->field, c.field);
@@ -214,17 +221,17 @@ TEST_F(LockstepCore, WrongCommandsAreRejectedAndDoNotAdvance) {
     EXPECT_EQ(core.index(), 0u);
   }
   // Another plant's command: ignored, not an error.
-  EXPECT_EQ(core.onCommand(command(2, 0, 0.5, kPlant + 1), 2).kind,
+  EXPECT_EQ(answer(core, command(2, 0, 0.5, kPlant + 1), 2).kind,
             CommandResult::Kind::kOtherPlant);
   EXPECT_TRUE(driver.writes.empty()) << "no rejected command reached the actuator";
   EXPECT_EQ(driver.reads, 1);
 
   // The right one is taken; a duplicate of it is then refused (no command due before sample 1).
-  EXPECT_EQ(core.onCommand(command(2, 0, 0.5), 3).kind, CommandResult::Kind::kAccepted);
+  EXPECT_EQ(answer(core, command(2, 0, 0.5), 3).kind, CommandResult::Kind::kAccepted);
   EXPECT_EQ(driver.writes, std::vector<double>{0.5});
   EXPECT_TRUE(core.wantsSample());
   EXPECT_EQ(core.index(), 1u);
-  const CommandResult dup = core.onCommand(command(2, 0, 0.5), 4);
+  const CommandResult dup = answer(core, command(2, 0, 0.5), 4);
   EXPECT_EQ(dup.kind, CommandResult::Kind::kRejected);
   ASSERT_TRUE(dup.rejection);
   EXPECT_EQ(dup.rejection->field, "index");
@@ -232,7 +239,7 @@ TEST_F(LockstepCore, WrongCommandsAreRejectedAndDoNotAdvance) {
 }
 
 TEST_F(LockstepCore, CommandsWithoutARunningTrialAreRejected) {
-  const CommandResult r = core.onCommand(command(0, 0, 1.0), 1);
+  const CommandResult r = answer(core, command(0, 0, 1.0), 1);
   EXPECT_EQ(r.kind, CommandResult::Kind::kRejected);
   ASSERT_TRUE(r.rejection);
   EXPECT_EQ(r.rejection->field, "trial");
@@ -244,7 +251,7 @@ TEST_F(LockstepCore, MissingCommandAbortsTheTrial) {
   startTrial(core, 1, 100);
   for (std::uint32_t t = 0; t < 3; ++t) {
     ASSERT_TRUE(core.nextSample(200 + t).sample);
-    ASSERT_EQ(core.onCommand(command(1, t, 1.0 + t), 300 + t).kind, CommandResult::Kind::kAccepted);
+    ASSERT_EQ(answer(core, command(1, t, 1.0 + t), 300 + t).kind, CommandResult::Kind::kAccepted);
   }
   ASSERT_TRUE(core.nextSample(203).sample);
   ASSERT_TRUE(core.awaitingCommand());
@@ -269,7 +276,7 @@ TEST_F(LockstepCore, MissingCommandAbortsTheTrial) {
   EXPECT_EQ(out.states[0].phase(), ilc::PHASE_ABORTED);
   EXPECT_EQ(out.states[0].index(), 3u);
   // A late command for the aborted trial is refused.
-  EXPECT_EQ(core.onCommand(command(1, 3, 0.0), 9001).kind, CommandResult::Kind::kRejected);
+  EXPECT_EQ(answer(core, command(1, 3, 0.0), 9001).kind, CommandResult::Kind::kRejected);
   // The trial can be repeated after a new RESET.
   startTrial(core, 1, 10000);
   EXPECT_EQ(driver.resets, (std::vector<int>{1, 1}));
@@ -285,7 +292,7 @@ TEST_F(LockstepCore, AppliedInputIsWhatTheDriverApplied) {
       end = s.out;
       break;
     }
-    ASSERT_EQ(core.onCommand(command(0, t, t % 2 ? 5.0 : -1.0), t).kind,
+    ASSERT_EQ(answer(core, command(0, t, t % 2 ? 5.0 : -1.0), t).kind,
               CommandResult::Kind::kAccepted);
   }
   ASSERT_TRUE(end.trial);
@@ -334,6 +341,48 @@ TEST_F(LockstepCore, ControlMessagesAreValidated) {
   EXPECT_FALSE(core.running());
 }
 
+// A command is malformed as a whole when any of its numbers is not finite: the plant applies
+// u only, but u_fb and u_ilc say how u was made.
+TEST_F(LockstepCore, CommandsWithANonFiniteComponentAreRejected) {
+  startTrial(core, 1);
+  ASSERT_TRUE(core.nextSample(1).sample);
+  ilc::ActuatorCommand fb = command(1, 0, 0.5);
+  fb.u_fb(kNaN);
+  ilc::ActuatorCommand ff = command(1, 0, 0.5);
+  ff.u_ilc(-std::numeric_limits<double>::infinity());
+  const std::pair<ilc::ActuatorCommand, const char*> cases[] = {{fb, "u_fb"}, {ff, "u_ilc"}};
+  for (const auto& [cmd, field] : cases) {
+    const CommandResult r = answer(core, cmd, 2);
+    EXPECT_EQ(r.kind, CommandResult::Kind::kRejected) << field;
+    ASSERT_TRUE(r.rejection) << field;
+    EXPECT_EQ(r.rejection->field, field);
+    EXPECT_EQ(r.rejection->why, "not finite");
+  }
+  EXPECT_TRUE(driver.writes.empty());
+  EXPECT_EQ(answer(core, command(1, 0, 0.5), 3).kind, CommandResult::Kind::kAccepted);
+}
+
+// Trials only move forward: RESET or START of an earlier trial is stale and leaves the running
+// trial alone; RESET of the current trial (a repeat) is accepted.
+TEST_F(LockstepCore, ControlForAnEarlierTrialIsStale) {
+  using Kind = ControlResult::Kind;
+  startTrial(core, 3);
+  ASSERT_TRUE(core.nextSample(1).sample);
+  for (const ilc::TrialCommandKind kind : {ilc::TRIAL_RESET, ilc::TRIAL_START}) {
+    const ControlResult r = core.onControl(control(kind, 2, 5), 2);
+    EXPECT_EQ(r.kind, Kind::kRejected);
+    ASSERT_TRUE(r.rejection);
+    EXPECT_EQ(r.rejection->field, "trial");
+    EXPECT_EQ(r.rejection->value, "2");
+    EXPECT_NE(r.rejection->why.find("stale"), std::string::npos) << r.rejection->why;
+    EXPECT_TRUE(r.out.empty());
+  }
+  EXPECT_TRUE(core.running());
+  EXPECT_EQ(core.trial(), 3);
+  EXPECT_EQ(driver.resets, std::vector<int>{3});
+  EXPECT_EQ(core.onControl(control(ilc::TRIAL_RESET, 3, 5), 3).kind, Kind::kReset);
+}
+
 TEST_F(LockstepCore, ResetDuringATrialAbortsItFirst) {
   startTrial(core, 0);
   ASSERT_TRUE(core.nextSample(0).sample);
@@ -374,7 +423,7 @@ TEST_F(LockstepCore, DriverFailuresAbortWithTheirMessage) {
   startTrial(core, 0);
   ASSERT_TRUE(core.nextSample(0).sample);
   driver.fail_write = true;
-  CommandResult c = core.onCommand(command(0, 0, 1.0), 1);
+  CommandResult c = answer(core, command(0, 0, 1.0), 1);
   ASSERT_TRUE(c.out.trial);
   EXPECT_NE(c.out.trial->reason().to_string().find("amplifier fault"), std::string::npos);
   EXPECT_FALSE(core.running());
@@ -383,7 +432,7 @@ TEST_F(LockstepCore, DriverFailuresAbortWithTheirMessage) {
   driver.fail_read_at = 1;
   startTrial(core, 0);
   ASSERT_TRUE(core.nextSample(0).sample);
-  ASSERT_EQ(core.onCommand(command(0, 0, 1.0), 1).kind, CommandResult::Kind::kAccepted);
+  ASSERT_EQ(answer(core, command(0, 0, 1.0), 1).kind, CommandResult::Kind::kAccepted);
   const SampleResult s = core.nextSample(2);
   EXPECT_FALSE(s.sample);
   ASSERT_TRUE(s.out.trial);
@@ -407,7 +456,7 @@ TEST(PlantCore, ServesTrialAfterTrial) {
         records.push_back(*s.out.trial);
         break;
       }
-      ASSERT_EQ(core.onCommand(command(k, t, 1.0), t).kind, CommandResult::Kind::kAccepted);
+      ASSERT_EQ(answer(core, command(k, t, 1.0), t).kind, CommandResult::Kind::kAccepted);
     }
   }
   ASSERT_EQ(records.size(), 3u);
@@ -420,6 +469,29 @@ TEST(PlantCore, ServesTrialAfterTrial) {
   // the same (noise-free) trajectory, so they read the same.
   EXPECT_NE(records[0].arm_acc(), records[1].arm_acc());
   EXPECT_EQ(records[0].theta_m(), records[1].theta_m());
+}
+
+// A command answers the sample it was computed from: the controller's stale-timeout 0 V
+// (sensor_stamp_ns = 0) or a command computed from another sample is never applied in its
+// place, so a slow machine cannot change a lockstep trial.
+TEST_F(LockstepCore, ACommandThatAnswersNoSampleIsRejected) {
+  startTrial(core, 2);
+  ASSERT_TRUE(core.nextSample(41).sample);
+  ASSERT_EQ(core.sampleStamp(), 41u);
+  for (const std::uint64_t stamp : {std::uint64_t{0}, std::uint64_t{40}}) {
+    ilc::ActuatorCommand stale = command(2, 0, 0.0);
+    stale.sensor_stamp_ns(stamp);
+    const CommandResult r = core.onCommand(stale, 42);
+    EXPECT_EQ(r.kind, CommandResult::Kind::kRejected) << stamp;
+    ASSERT_TRUE(r.rejection);
+    EXPECT_EQ(r.rejection->field, "sensor_stamp_ns");
+    EXPECT_EQ(r.rejection->value, std::to_string(stamp));
+    EXPECT_NE(r.rejection->why.find("41"), std::string::npos) << r.rejection->why;
+    EXPECT_TRUE(core.awaitingCommand());
+  }
+  EXPECT_TRUE(driver.writes.empty());
+  EXPECT_EQ(answer(core, command(2, 0, 0.7), 43).kind, CommandResult::Kind::kAccepted);
+  EXPECT_EQ(driver.writes, std::vector<double>{0.7});
 }
 
 class RealtimeCore : public ::testing::Test {
@@ -437,16 +509,16 @@ TEST_F(RealtimeCore, MissHoldsThePreviousCommandAndIsCounted) {
   EXPECT_EQ(a.applied, 0.0);
   // t = 1: command 1.5 accepted, held until the apply point, then applied.
   ASSERT_TRUE(core.nextSample(2).sample);
-  ASSERT_EQ(core.onCommand(command(0, 1, 1.5), 3).kind, CommandResult::Kind::kAccepted);
+  ASSERT_EQ(answer(core, command(0, 1, 1.5), 3).kind, CommandResult::Kind::kAccepted);
   EXPECT_TRUE(core.hasHeldCommand());
   EXPECT_EQ(driver.writes.size(), 1u) << "not written before the apply point";
-  const CommandResult dup = core.onCommand(command(0, 1, -3.0), 3);
+  const CommandResult dup = answer(core, command(0, 1, -3.0), 3);
   EXPECT_EQ(dup.kind, CommandResult::Kind::kRejected) << "one command per index";
   a = core.applyPoint(4);
   EXPECT_FALSE(a.missed);
   EXPECT_EQ(a.applied, 1.5);
   // A late command for t = 1 after its apply point: refused.
-  EXPECT_EQ(core.onCommand(command(0, 1, 2.0), 5).kind, CommandResult::Kind::kRejected);
+  EXPECT_EQ(answer(core, command(0, 1, 2.0), 5).kind, CommandResult::Kind::kRejected);
   // t = 2: miss, 1.5 held.
   ASSERT_TRUE(core.nextSample(6).sample);
   a = core.applyPoint(7);
@@ -454,7 +526,7 @@ TEST_F(RealtimeCore, MissHoldsThePreviousCommandAndIsCounted) {
   EXPECT_EQ(a.applied, 1.5);
   // t = 3: command -2.
   ASSERT_TRUE(core.nextSample(8).sample);
-  ASSERT_EQ(core.onCommand(command(0, 3, -2.0), 9).kind, CommandResult::Kind::kAccepted);
+  ASSERT_EQ(answer(core, command(0, 3, -2.0), 9).kind, CommandResult::Kind::kAccepted);
   a = core.applyPoint(10);
   EXPECT_FALSE(a.missed);
   EXPECT_EQ(core.missedCommands(), 2u);
@@ -468,11 +540,85 @@ TEST_F(RealtimeCore, MissHoldsThePreviousCommandAndIsCounted) {
   EXPECT_EQ(driver.writes, (std::vector<double>{0.0, 1.5, 1.5, -2.0}));
 }
 
+TEST_F(RealtimeCore, ACommandThatAnswersNoSampleIsAMiss) {
+  startTrial(core, 0);
+  ASSERT_TRUE(core.nextSample(10).sample);
+  ilc::ActuatorCommand stale = command(0, 0, 3.0);
+  stale.sensor_stamp_ns(0);
+  EXPECT_EQ(core.onCommand(stale, 11).kind, CommandResult::Kind::kRejected);
+  EXPECT_FALSE(core.hasHeldCommand());
+  const ApplyResult a = core.applyPoint(12);
+  EXPECT_TRUE(a.missed);
+  EXPECT_EQ(a.applied, 0.0);
+}
+
 TEST(PlantCoreSettings, RejectsBadSampleCounts) {
   FakeDriver driver;
   EXPECT_THROW(PlantCore(settings(0), driver), std::invalid_argument);
   EXPECT_THROW(PlantCore(settings(65536), driver), std::invalid_argument);
   EXPECT_NO_THROW(PlantCore(settings(65535), driver));
+  PlantCoreSettings s = settings(5);
+  s.identification_samples = 65536;
+  EXPECT_THROW(PlantCore(s, driver), std::invalid_argument);
+  s.identification_samples = -1;
+  EXPECT_THROW(PlantCore(s, driver), std::invalid_argument);
+}
+
+// The identification trial (kIdentificationTrial = -1) runs with its own sample count, here 12
+// against N = 5 for the learning trials, and the learning trials run as before afterwards.
+TEST(PlantCore, RunsTheIdentificationTrialWithItsOwnSampleCount) {
+  using Kind = ControlResult::Kind;
+  FakeDriver driver;
+  PlantCoreSettings s = settings(5);
+  s.identification_samples = 12;
+  PlantCore core(s, driver);
+  ControlResult r = core.onControl(control(ilc::TRIAL_RESET, kIdentificationTrial, 5), 0);
+  EXPECT_EQ(r.kind, Kind::kRejected);
+  ASSERT_TRUE(r.rejection);
+  EXPECT_EQ(r.rejection->field, "samples");
+  EXPECT_NE(r.rejection->why.find("N = 12 for the identification trial"), std::string::npos)
+      << r.rejection->why;
+  EXPECT_EQ(core.onControl(control(ilc::TRIAL_RESET, -2, 12), 0).kind, Kind::kRejected);
+  ASSERT_EQ(core.onControl(control(ilc::TRIAL_RESET, kIdentificationTrial, 12), 0).kind,
+            Kind::kReset);
+  EXPECT_EQ(driver.resets, std::vector<int>{kIdentificationTrial});
+  EXPECT_EQ(core.trialSamples(), 12);
+  ASSERT_EQ(core.onControl(control(ilc::TRIAL_START, kIdentificationTrial, 12), 0).kind,
+            Kind::kStarted);
+  SampleResult last;
+  for (std::uint32_t t = 0; t <= 12; ++t) {
+    last = core.nextSample(t);
+    ASSERT_TRUE(last.sample);
+    EXPECT_EQ(last.sample->trial(), kIdentificationTrial);
+    if (t < 12) {
+      ASSERT_EQ(answer(core, command(kIdentificationTrial, t, 0.5 * t), t).kind,
+                CommandResult::Kind::kAccepted);
+    }
+  }
+  ASSERT_TRUE(last.out.trial);
+  EXPECT_EQ(last.out.trial->outcome(), ilc::TRIAL_COMPLETED);
+  EXPECT_EQ(last.out.trial->trial(), kIdentificationTrial);
+  EXPECT_EQ(last.out.trial->theta_m().size(), 13u);
+  EXPECT_EQ(last.out.trial->u().size(), 12u);
+  ASSERT_EQ(last.out.states.size(), 1u);
+  EXPECT_EQ(last.out.states[0].index(), 12u);
+  // Then trial 0 with N = 5, as usual.
+  startTrial(core, 0);
+  EXPECT_EQ(core.trialSamples(), 5);
+  for (std::uint32_t t = 0; t < 5; ++t) {
+    ASSERT_TRUE(core.nextSample(t).sample);
+    ASSERT_EQ(answer(core, command(0, t, 1.0), t).kind, CommandResult::Kind::kAccepted);
+  }
+  last = core.nextSample(5);
+  ASSERT_TRUE(last.out.trial);
+  EXPECT_EQ(last.out.trial->theta_m().size(), 6u);
+  // Without an identification sample count the plant refuses trial -1.
+  FakeDriver plain_driver;
+  PlantCore plain(settings(5), plain_driver);
+  r = plain.onControl(control(ilc::TRIAL_RESET, kIdentificationTrial, 12), 0);
+  EXPECT_EQ(r.kind, Kind::kRejected);
+  ASSERT_TRUE(r.rejection);
+  EXPECT_EQ(r.rejection->field, "trial");
 }
 
 // Expected values from the mapping's definition: 1024 of 4096 counts is a quarter turn.

@@ -210,15 +210,74 @@ TEST_F(RecorderCoreTest, SamplesOfEveryTopicLandInTheDatabase) {
   EXPECT_EQ(core_->counts().rejected, 0u);
 }
 
+// The identification trial (kIdentificationTrial = -1) is stored like any trial with its own
+// sample count, N_id = identification.duration / T = 100 s / 0.1 s = 1000 here, and gets no
+// trial row; samples beyond N_id, and trial -1 when the duration is unusable, are refused.
+TEST_F(RecorderCoreTest, StoresTheIdentificationTrialWithItsOwnSampleCount) {
+  constexpr int kNid = 1000;
+  EXPECT_EQ(core_->identificationSamples(), kNid);
+  ilc::TrialControl reset = control(kIdentificationTrial, ilc::TRIAL_RESET);
+  reset.samples(kNid);
+  EXPECT_EQ(core_->onTrialControl(reset, 1).verdict, Verdict::kStored);
+  ilc::TrialControl start = reset;
+  start.command(ilc::TRIAL_START);
+  EXPECT_EQ(core_->onTrialControl(start, 2).verdict, Verdict::kStored);
+  EXPECT_EQ(core_->onSensor(sensor(0, kIdentificationTrial, 0, 0.0)).verdict, Verdict::kStored);
+  EXPECT_EQ(core_->onSensor(sensor(0, kIdentificationTrial, 900, 1.5)).verdict, Verdict::kStored);
+  Received r = core_->onSensor(sensor(0, kIdentificationTrial, kNid + 1, 0.0));
+  EXPECT_EQ(r.verdict, Verdict::kRejected);
+  EXPECT_EQ(r.field, "index");
+  ilc::ActuatorCommand c;
+  c.plant_id(0);
+  c.trial(kIdentificationTrial);
+  c.index(900);
+  c.u_ilc(1.0);
+  c.u_fb(-0.25);
+  c.u(0.75);
+  EXPECT_EQ(core_->onCommand(c).verdict, Verdict::kStored);
+  ilc::PlantTrial record = plantTrial(0, 0, 1.0);
+  record.trial(kIdentificationTrial);
+  record.theta_m(std::vector<double>(kNid + 1, 0.5));
+  record.arm_acc(std::vector<double>(kNid + 1, 0.0));
+  record.theta_a_encoder(std::vector<double>(kNid + 1, 0.1));
+  record.u(std::vector<double>(kNid, 0.75));
+  r = core_->onPlantTrial(record);
+  EXPECT_EQ(r.verdict, Verdict::kStored) << r.field << " = " << r.value << ": " << r.why;
+  EXPECT_TRUE(r.trial_rows.empty());
+  ilc::TrialState state;
+  state.plant_id(0);
+  state.trial(kIdentificationTrial);
+  state.phase(ilc::PHASE_COMPLETED);
+  state.index(kNid);
+  EXPECT_EQ(core_->onTrialState(state, 3).verdict, Verdict::kStored);
+  db_->flush();
+  EXPECT_EQ(db_->count("plant_trial", 0, kIdentificationTrial), 1);
+  EXPECT_EQ(db_->count("applied_input", 0, kIdentificationTrial), kNid);
+  EXPECT_EQ(db_->count("sensor", 0, kIdentificationTrial), kNid + 1);  // live + back-filled
+  EXPECT_EQ(db_->sensor_rows(0, kIdentificationTrial)[900].theta_m, 1.5);  // the live row
+  EXPECT_EQ(db_->command_rows(0, kIdentificationTrial).at(0).u_ilc, 1.0);
+  EXPECT_EQ(db_->count("trial", 0, kIdentificationTrial), 0);
+  // The learning trials that follow are unaffected: trial 0 is the next one.
+  EXPECT_EQ(core_->onTrialControl(control(0, ilc::TRIAL_RESET), 4).verdict, Verdict::kStored);
+
+  ExperimentConfig unusable = smallConfig();
+  unusable.identification.duration = 1.05;  // not a multiple of 0.1 s
+  RecorderCore other(*db_, unusable, {0});
+  EXPECT_EQ(other.identificationSamples(), 0);
+  r = other.onSensor(sensor(0, kIdentificationTrial, 0, 0.0));
+  EXPECT_EQ(r.verdict, Verdict::kRejected);
+  EXPECT_EQ(r.field, "trial");
+}
+
 TEST_F(RecorderCoreTest, MalformedSamplesAreRejectedAndCounted) {
   Received r = core_->onSensor(sensor(0, 0, kN + 1, 0.0));
   EXPECT_EQ(r.verdict, Verdict::kRejected);
   EXPECT_EQ(r.field, "index");
   EXPECT_EQ(r.value, "11");
-  r = core_->onSensor(sensor(0, -1, 0, 0.0));
+  r = core_->onSensor(sensor(0, -2, 0, 0.0));  // -1 is the identification trial; -2 is none
   EXPECT_EQ(r.verdict, Verdict::kRejected);
   EXPECT_EQ(r.field, "trial");
-  EXPECT_EQ(r.value, "-1");
+  EXPECT_EQ(r.value, "-2");
   r = core_->onSensor(sensor(3, 0, 0, 0.0));
   EXPECT_EQ(r.verdict, Verdict::kOtherPlant);
   ilc::PlantTrial too_long = plantTrial(0, 0, 1.0);
@@ -234,11 +293,18 @@ TEST_F(RecorderCoreTest, MalformedSamplesAreRejectedAndCounted) {
   EXPECT_EQ(db_->count("plant_trial", 0, 0), 0);
 }
 
-TEST_F(RecorderCoreTest, NonFiniteValuesAreStoredAsTheyArrived) {
-  EXPECT_EQ(core_->onSensor(sensor(0, 0, 1, kNaN)).verdict, Verdict::kStored);
+// A non-finite value is malformed: stored, it would take the place of the real sample (live
+// rows are INSERT OR IGNORE) and the back-fill could not repair it.
+TEST_F(RecorderCoreTest, NonFiniteValuesAreRejectedNamingTheField) {
+  const Received r = core_->onSensor(sensor(0, 0, 1, kNaN));
+  EXPECT_EQ(r.verdict, Verdict::kRejected);
+  EXPECT_EQ(r.field, "theta_m");
+  EXPECT_EQ(r.value, "nan");
+  EXPECT_EQ(db_->count("sensor", 0, 0), 0);
+  EXPECT_EQ(core_->onSensor(sensor(0, 0, 1, 0.5)).verdict, Verdict::kStored);
   const auto rows = db_->sensor_rows(0, 0);
   ASSERT_EQ(rows.size(), 1u);
-  EXPECT_TRUE(std::isnan(rows[0].theta_m));
+  EXPECT_EQ(rows[0].theta_m, 0.5);
 }
 
 TEST_F(RecorderCoreTest, BackFillFillsGapsWithoutDuplicatingLiveRows) {
@@ -347,12 +413,12 @@ TEST_F(RecorderCoreTest, RatioIsUpdatedWhenTrialZeroArrivesLate) {
 }
 
 TEST_F(RecorderCoreTest, StartOfARepeatedTrialDeletesTheEarlierAttempt) {
+  // The first START of a trial deletes nothing.
+  EXPECT_TRUE(core_->onTrialControl(control(0, ilc::TRIAL_START), 1).note.empty());
   core_->onSensor(sensor(0, 0, 0, 9.0));
   core_->onPlantTrial(plantTrial(0, 0, 1.0));
   core_->onEstimateTrial(estimateTrial(0, 0));
   ASSERT_EQ(db_->count("trial", 0, 0), 1);
-  // The first START of a trial deletes nothing.
-  EXPECT_TRUE(core_->onTrialControl(control(1, ilc::TRIAL_START), 1).note.empty());
   const Received r = core_->onTrialControl(control(0, ilc::TRIAL_START), 2);
   EXPECT_FALSE(r.note.empty());
   EXPECT_EQ(db_->count("sensor", 0, 0), 0);
@@ -368,20 +434,187 @@ TEST_F(RecorderCoreTest, StartOfARepeatedTrialDeletesTheEarlierAttempt) {
   EXPECT_EQ(rows[0].theta_m, 3.0);
 }
 
-// A completed trial whose estimate is not finite still gets its row: the encoder metrics,
-// NULL for the estimate's, and a note saying why.
-TEST_F(RecorderCoreTest, NonFiniteEstimateGivesNullEstimateMetrics) {
+// The first START of a trial can arrive after the attempt's own records (another topic, and a
+// lockstep trial lasts tens of milliseconds): it is not a repeat and deletes nothing.
+TEST_F(RecorderCoreTest, ALateFirstStartKeepsTheTrialsData) {
+  core_->onTrialControl(control(0, ilc::TRIAL_RESET), 1);
+  core_->onSensor(sensor(0, 0, 0, 9.0));
+  core_->onPlantTrial(plantTrial(0, 0, 1.0));
+  core_->onEstimateTrial(estimateTrial(0, 0));
+  ASSERT_EQ(db_->count("trial", 0, 0), 1);
+  const Received r = core_->onTrialControl(control(0, ilc::TRIAL_START), 2);
+  EXPECT_TRUE(r.note.empty()) << r.note;
+  EXPECT_EQ(db_->count("trial", 0, 0), 1);
+  EXPECT_EQ(db_->count("sensor", 0, 0), kN + 1);
+  EXPECT_EQ(core_->counts().repeats, 0u);
+  // A second START of trial 0 is a repeat.
+  EXPECT_FALSE(core_->onTrialControl(control(0, ilc::TRIAL_START), 3).note.empty());
+  EXPECT_EQ(db_->count("trial", 0, 0), 0);
+}
+
+// An estimate that is not finite is malformed: rejected naming the index, no trial row; the
+// real EstimateTrial that follows gives the row.
+TEST_F(RecorderCoreTest, NonFiniteEstimateIsRejectedAndTheRealOneGivesTheRow) {
   ilc::EstimateTrial e = estimateTrial(0, 0);
   e.theta_a_hat()[4] = kNaN;
   core_->onPlantTrial(plantTrial(0, 0, 1.0));
-  const Received r = core_->onEstimateTrial(e);
+  Received r = core_->onEstimateTrial(e);
+  EXPECT_EQ(r.verdict, Verdict::kRejected);
+  EXPECT_EQ(r.field, "theta_a_hat[4]");
+  EXPECT_EQ(r.value, "nan");
+  EXPECT_TRUE(r.trial_rows.empty());
+  EXPECT_EQ(db_->count("trial", 0, 0), 0);
+  r = core_->onEstimateTrial(estimateTrial(0, 0));
   EXPECT_EQ(r.trial_rows, std::vector<std::int32_t>{0});
-  EXPECT_NE(r.note.find("undefined"), std::string::npos) << r.note;
   const auto rows = db_->trial_rows(0);
   ASSERT_EQ(rows.size(), 1u);
   EXPECT_NEAR(rows[0].max_error_encoder, 0.3, 1e-12);
-  EXPECT_TRUE(std::isnan(rows[0].max_error_estimate));
-  EXPECT_TRUE(std::isnan(rows[0].rms_error_estimate));
+  EXPECT_NEAR(rows[0].max_error_estimate, 0.05, 1e-12);
+}
+
+// Every rejection of a live sample names the field and the value, and stores nothing.
+TEST_F(RecorderCoreTest, DuplicateOutOfOrderAndFutureLiveSamplesAreRejected) {
+  ASSERT_EQ(core_->onTrialControl(control(2, ilc::TRIAL_START), 1).verdict, Verdict::kStored);
+  ASSERT_EQ(core_->onSensor(sensor(0, 2, 5, 1.0)).verdict, Verdict::kStored);
+  Received r = core_->onSensor(sensor(0, 2, 5, 2.0));  // duplicate
+  EXPECT_EQ(r.verdict, Verdict::kRejected);
+  EXPECT_EQ(r.field, "index");
+  EXPECT_EQ(r.value, "5");
+  r = core_->onSensor(sensor(0, 2, 3, 2.0));  // out of order
+  EXPECT_EQ(r.verdict, Verdict::kRejected);
+  EXPECT_EQ(r.field, "index");
+  r = core_->onSensor(sensor(0, 1002, 0, 2.0));  // no such trial started
+  EXPECT_EQ(r.verdict, Verdict::kRejected);
+  EXPECT_EQ(r.field, "trial");
+  EXPECT_EQ(r.value, "1002");
+  EXPECT_EQ(core_->onSensor(sensor(0, 3, 0, 2.0)).verdict, Verdict::kStored) << "the next trial";
+  ilc::ActuatorCommand c;
+  c.plant_id(0);
+  c.trial(2);
+  c.index(0);
+  c.u(0.5);
+  c.u_fb(std::numeric_limits<double>::infinity());
+  c.u_ilc(0.0);
+  r = core_->onCommand(c);
+  EXPECT_EQ(r.verdict, Verdict::kRejected);
+  EXPECT_EQ(r.field, "u_fb");
+  EXPECT_EQ(r.value, "inf");
+  const auto rows = db_->sensor_rows(0, 2);
+  ASSERT_EQ(rows.size(), 1u);
+  EXPECT_EQ(rows[0].theta_m, 1.0) << "the first sample kept, not the duplicate";
+  EXPECT_EQ(db_->count("command", 0, 2), 0);
+  EXPECT_EQ(core_->counts().rejected, 4u);
+}
+
+TEST_F(RecorderCoreTest, MalformedIlcInputsAreRejected) {
+  auto input = [](std::vector<double> u) {
+    ilc::IlcInput in;
+    in.plant_id(0);
+    in.iteration(1);
+    in.sample_time(0.1);
+    in.u(std::move(u));
+    return in;
+  };
+  Received r = core_->onIlcInput(input(std::vector<double>(kN - 1, 0.5)));
+  EXPECT_EQ(r.field, "u.size");
+  EXPECT_EQ(r.value, std::to_string(kN - 1));
+  r = core_->onIlcInput(input(std::vector<double>(ilc::kMaxTrialSamples, 0.5)));
+  EXPECT_EQ(r.field, "u.size");
+  std::vector<double> nan_u(kN, 0.5);
+  nan_u[2] = kNaN;
+  r = core_->onIlcInput(input(nan_u));
+  EXPECT_EQ(r.field, "u[2]");
+  EXPECT_EQ(r.value, "nan");
+  std::vector<double> big(kN, 0.5);
+  big[6] = 11.0;
+  r = core_->onIlcInput(input(big));
+  EXPECT_EQ(r.field, "u[6]");
+  EXPECT_NE(r.why.find("u_max"), std::string::npos) << r.why;
+  ilc::IlcInput off_t = input(std::vector<double>(kN, 0.5));
+  off_t.sample_time(0.2);
+  r = core_->onIlcInput(off_t);
+  EXPECT_EQ(r.field, "sample_time");
+  EXPECT_EQ(core_->counts().rejected, 5u);
+  EXPECT_EQ(db_->count("ilc_input", 0, 1), 0);
+  // The real input is not shadowed by any of them.
+  EXPECT_EQ(core_->onIlcInput(input(std::vector<double>(kN, 0.25))).verdict, Verdict::kStored);
+  EXPECT_EQ(db_->count("ilc_input", 0, 1), kN);
+}
+
+TEST_F(RecorderCoreTest, MalformedTrialRecordsAreRejectedAndTheRowStays) {
+  ilc::PlantTrial short_completed = plantTrial(0, 0, 1.0);
+  short_completed.theta_a_encoder().resize(kN - 3);
+  Received r = core_->onPlantTrial(short_completed);
+  EXPECT_EQ(r.verdict, Verdict::kRejected);
+  EXPECT_EQ(r.field, "theta_a_encoder.size");
+  ilc::PlantTrial nan_record = plantTrial(0, 0, 1.0);
+  nan_record.arm_acc()[7] = kNaN;
+  r = core_->onPlantTrial(nan_record);
+  EXPECT_EQ(r.field, "arm_acc[7]");
+  ilc::PlantTrial unknown = plantTrial(0, 0, 1.0);
+  unknown.outcome(static_cast<ilc::TrialOutcome>(9));
+  r = core_->onPlantTrial(unknown);
+  EXPECT_EQ(r.field, "outcome");
+  EXPECT_EQ(r.value, "9");
+  ilc::EstimateTrial bad_missing = estimateTrial(0, 0);
+  bad_missing.missing({6, 4});
+  r = core_->onEstimateTrial(bad_missing);
+  EXPECT_EQ(r.field, "missing[1]");
+  EXPECT_EQ(db_->count("plant_trial", 0, 0), 0);
+
+  core_->onPlantTrial(plantTrial(0, 0, 1.0));
+  ASSERT_EQ(core_->onEstimateTrial(estimateTrial(0, 0)).trial_rows, std::vector<std::int32_t>{0});
+  // Once the row is written, another record of the trial (a stale or duplicated one) is refused
+  // and the row keeps the real numbers.
+  r = core_->onPlantTrial(plantTrial(0, 0, 0.5));
+  EXPECT_EQ(r.verdict, Verdict::kRejected);
+  EXPECT_EQ(r.field, "trial");
+  r = core_->onEstimateTrial(estimateTrial(0, 0));
+  EXPECT_EQ(r.verdict, Verdict::kRejected);
+  const auto rows = db_->trial_rows(0);
+  ASSERT_EQ(rows.size(), 1u);
+  EXPECT_NEAR(rows[0].max_error_encoder, 0.3, 1e-12);
+}
+
+TEST_F(RecorderCoreTest, MalformedControlStateAndStatusAreRejected) {
+  ilc::TrialControl unknown = control(0, ilc::TRIAL_RESET);
+  unknown.command(static_cast<ilc::TrialCommandKind>(42));
+  Received r = core_->onTrialControl(unknown, 1);
+  EXPECT_EQ(r.field, "command");
+  EXPECT_EQ(r.value, "42");
+  ilc::TrialControl wrong_n = control(0, ilc::TRIAL_RESET);
+  wrong_n.samples(kN + 1);
+  EXPECT_EQ(core_->onTrialControl(wrong_n, 2).field, "samples");
+  EXPECT_EQ(core_->onTrialControl(control(-4, ilc::TRIAL_START), 3).field, "trial");
+  // A START of an earlier trial than the latest started is stale: it deletes nothing.
+  core_->onTrialControl(control(1, ilc::TRIAL_START), 4);
+  core_->onSensor(sensor(0, 0, 0, 1.0));
+  r = core_->onTrialControl(control(0, ilc::TRIAL_START), 5);
+  EXPECT_EQ(r.verdict, Verdict::kRejected);
+  EXPECT_EQ(r.field, "trial");
+  EXPECT_EQ(db_->count("sensor", 0, 0), 1);
+
+  ilc::TrialState st;
+  st.plant_id(0);
+  st.trial(1);
+  st.phase(static_cast<ilc::TrialPhase>(17));
+  st.index(0);
+  EXPECT_EQ(core_->onTrialState(st, 6).field, "phase");
+  st.phase(ilc::PHASE_READY);
+  st.index(kN + 5);
+  EXPECT_EQ(core_->onTrialState(st, 7).field, "index");
+
+  ilc::ServiceStatus status;
+  status.role(static_cast<ilc::ServiceRole>(99));
+  status.plant_id(0);
+  EXPECT_EQ(core_->onStatus(status).field, "role");
+  status.role(ilc::ROLE_PLANT);
+  status.ready_trial(-9);
+  EXPECT_EQ(core_->onStatus(status).field, "ready_trial");
+  EXPECT_EQ(core_->counts().rejected, 8u);
+  EXPECT_EQ(db_->control_rows().size(), 1u) << "only START 1 was stored";
+  EXPECT_TRUE(db_->trial_state_rows().empty());
+  EXPECT_TRUE(db_->status_rows().empty());
 }
 
 }  // namespace

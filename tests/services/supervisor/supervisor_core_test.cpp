@@ -2,6 +2,8 @@
 
 #include <gtest/gtest.h>
 
+#include <limits>
+
 namespace flexarm::supervisor {
 namespace {
 
@@ -47,6 +49,9 @@ ilc::PlantTrial plantTrial(int trial, double lag, bool completed = true) {
   const Eigen::VectorXd r = reference();
   for (int i = 0; i <= kN; ++i) enc[i] = i == 0 ? 0.0 : r(i) - lag;
   t.theta_a_encoder(enc);
+  t.theta_m(std::vector<double>(kN + 1, 0.5));
+  t.arm_acc(std::vector<double>(kN + 1, 0.0));
+  t.u(std::vector<double>(kN, 1.0));
   if (!completed) t.reason("no command for sample 2");
   return t;
 }
@@ -157,6 +162,25 @@ TEST(SupervisorCore, RepeatsATrialTheLearnerRefused) {
   EXPECT_TRUE(c.trials().empty());
 }
 
+TEST(SupervisorCore, StartDelayHoldsTrialZeroAfterTheServicesAreUp) {
+  SupervisorSettings st = settings(1);
+  st.start_delay = 2.0;
+  SupervisorCore c(st, reference());
+  c.step(0.0);
+  allUp(c, 0);
+  EXPECT_FALSE(c.step(1.0).control);  // up at t = 1: trial 0 at t = 3
+  EXPECT_FALSE(c.step(2.9).control);
+  const auto a = c.step(3.0);
+  ASSERT_TRUE(a.control);
+  EXPECT_EQ(a.control->command(), ilc::TRIAL_RESET);
+  EXPECT_EQ(a.control->trial(), 0);
+
+  st.start_delay = -1.0;
+  EXPECT_THROW(SupervisorCore(st, reference()), std::invalid_argument);
+  st.start_delay = std::numeric_limits<double>::quiet_NaN();
+  EXPECT_THROW(SupervisorCore(st, reference()), std::invalid_argument);
+}
+
 TEST(SupervisorCore, FailsWhenServicesNeverComeUp) {
   SupervisorCore c(settings(1), reference());
   c.onStatus(status(ilc::ROLE_PLANT, 0));
@@ -179,6 +203,113 @@ TEST(SupervisorCore, IgnoresOtherPlantsAndStaleTrials) {
   c.step(now += 0.1);
   c.onPlantTrial(plantTrial(3, 0.1));  // not the current trial
   EXPECT_FALSE(c.step(now += 0.1).progress);
+}
+
+// The identification trial (kIdentificationTrial = -1, 6250 samples here against N = 4) ran
+// on the plant before the supervisor started; its TrialState and PlantTrial come from the
+// transient-local history. They are not the experiment's: dropped without a rejection, and
+// neither READY nor a trial record is taken from them.
+TEST(SupervisorCore, IgnoresTheIdentificationTrialQuietly) {
+  SupervisorCore c(settings(1), reference());
+  double now = 0.0;
+  allUp(c, 0);
+  c.onStatus(status(ilc::ROLE_PLANT, -1));  // the plant was last reset for trial -1
+  auto a = c.step(now);
+  ASSERT_TRUE(a.control);
+  EXPECT_EQ(a.control->command(), ilc::TRIAL_RESET);
+  ilc::TrialState done = state(-1, ilc::PHASE_READY);
+  done.index(6250);
+  EXPECT_FALSE(c.onTrialState(done));
+  ilc::PlantTrial record = plantTrial(-1, 0.0);
+  record.theta_m(std::vector<double>(6251, 0.0));
+  EXPECT_FALSE(c.onPlantTrial(record));
+  ilc::EstimateTrial estimate = estimateTrial(-1);
+  EXPECT_FALSE(c.onEstimateTrial(estimate));
+  EXPECT_FALSE(c.step(now += 0.1).control) << "READY of trial -1 is not READY of trial 0";
+  runTrial(c, 0, 0.2, now);
+}
+
+// Malformed messages are dropped with what was wrong, and change nothing: the trial goes on
+// with the real records and its progress line has the real numbers.
+TEST(SupervisorCore, RejectsMalformedMessagesAndKeepsGoing) {
+  SupervisorCore c(settings(1), reference());
+  double now = 0.0;
+  allUp(c, 0);
+  c.step(now);
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+
+  ilc::ServiceStatus role = status(static_cast<ilc::ServiceRole>(12), 0);
+  std::optional<Rejection> r = c.onStatus(role);
+  ASSERT_TRUE(r);
+  EXPECT_EQ(r->topic, "flexarm/status");
+  EXPECT_EQ(r->field, "role");
+  EXPECT_EQ(r->value, "12");
+  // ready_trial beyond K + 1 = 2: a controller cannot hold such an input.
+  r = c.onStatus(status(ilc::ROLE_CONTROLLER, 1000000));
+  ASSERT_TRUE(r);
+  EXPECT_EQ(r->field, "ready_trial");
+  EXPECT_EQ(r->value, "1000000");
+  EXPECT_TRUE(c.onStatus(status(ilc::ROLE_CONTROLLER, -7)));
+
+  ilc::TrialState phase = state(0, static_cast<ilc::TrialPhase>(40));
+  r = c.onTrialState(phase);
+  ASSERT_TRUE(r);
+  EXPECT_EQ(r->field, "phase");
+  r = c.onTrialState(state(1000, ilc::PHASE_READY));
+  ASSERT_TRUE(r);
+  EXPECT_EQ(r->field, "trial");
+  EXPECT_NE(r->why.find("future"), std::string::npos) << r->why;
+
+  ASSERT_FALSE(c.onTrialState(state(0, ilc::PHASE_READY)));
+  auto a = c.step(now += 0.1);
+  ASSERT_TRUE(a.control);
+  ASSERT_EQ(a.control->command(), ilc::TRIAL_START);
+  // A READY of trial -1 after START (the identification trial's number: ignored without a
+  // rejection) does not make the supervisor think the plant went back.
+  EXPECT_FALSE(c.onTrialState(state(-1, ilc::PHASE_READY)));
+
+  ilc::PlantTrial nan_record = plantTrial(0, 0.3);
+  nan_record.theta_a_encoder()[2] = nan;
+  r = c.onPlantTrial(nan_record);
+  ASSERT_TRUE(r);
+  EXPECT_EQ(r->topic, "flexarm/plant_trial");
+  EXPECT_EQ(r->field, "theta_a_encoder[2]");
+  EXPECT_EQ(r->value, "nan");
+  ilc::PlantTrial short_record = plantTrial(0, 0.3);
+  short_record.theta_a_encoder().resize(2);
+  r = c.onPlantTrial(short_record);
+  ASSERT_TRUE(r);
+  EXPECT_EQ(r->field, "theta_a_encoder.size");
+  ilc::PlantTrial short_u = plantTrial(0, 0.3);
+  short_u.u().resize(kN - 1);
+  r = c.onPlantTrial(short_u);
+  ASSERT_TRUE(r);
+  EXPECT_EQ(r->field, "u.size");
+  ilc::PlantTrial unknown = plantTrial(0, 0.3);
+  unknown.outcome(static_cast<ilc::TrialOutcome>(5));
+  r = c.onPlantTrial(unknown);
+  ASSERT_TRUE(r);
+  EXPECT_EQ(r->field, "outcome");
+  EXPECT_FALSE(c.step(now += 0.1).progress) << "no record was taken";
+  EXPECT_FALSE(c.failed());
+  EXPECT_EQ(c.repeats(), 0) << "an unknown outcome is not an abort";
+
+  ilc::EstimateTrial oversized = estimateTrial(0);
+  oversized.theta_a_hat().resize(ilc::kMaxTrialSamples, 0.0);
+  r = c.onEstimateTrial(oversized);
+  ASSERT_TRUE(r);
+  EXPECT_EQ(r->field, "theta_a_hat.size");
+  ilc::EstimateTrial missing = estimateTrial(0);
+  missing.missing({1, 1});
+  r = c.onEstimateTrial(missing);
+  ASSERT_TRUE(r);
+  EXPECT_EQ(r->field, "missing[1]");
+
+  EXPECT_FALSE(c.onPlantTrial(plantTrial(0, 0.2)));
+  EXPECT_FALSE(c.onEstimateTrial(estimateTrial(0)));
+  a = c.step(now += 0.1);
+  ASSERT_TRUE(a.progress);
+  EXPECT_NEAR(a.progress->max_error_encoder, 0.2, 1e-15);
 }
 
 TEST(SupervisorCore, RejectsReferenceOfWrongLength) {

@@ -1,0 +1,36 @@
+# The image of every flexarm-ilc process (deploy/docker-compose.yml runs one container each).
+#
+#   docker build -f deploy/Dockerfile -t flexarm-ilc:latest .      (from the repository root)
+#
+# Stage "build": Debian bookworm with the project's own Debian packages (tools/lab deps reads
+# the PACKAGES list, so the image builds with exactly what the project declares), then a
+# Release build without tests and benchmarks. Stage "runtime": bookworm-slim with only the
+# shared libraries the binaries load, fast-discovery-server (fastdds-tools), the binaries, the
+# experiment configuration and the QoS profiles.
+FROM debian:bookworm AS build
+WORKDIR /opt/flexarm
+COPY tools/lab tools/lab
+RUN tools/lab deps && rm -rf /var/lib/apt/lists/*
+COPY CMakeLists.txt ./
+COPY idl idl
+COPY common common
+COPY services services
+COPY tools tools
+COPY deploy deploy
+RUN cmake -S . -B build -G Ninja -DCMAKE_BUILD_TYPE=Release \
+      -DFLEXARM_BUILD_TESTS=OFF -DFLEXARM_BUILD_BENCHMARKS=OFF \
+ && cmake --build build \
+ && strip build/bin/flexarm-*
+
+FROM debian:bookworm-slim AS runtime
+RUN apt-get update \
+ && DEBIAN_FRONTEND=noninteractive apt-get install -y --no-install-recommends \
+      libfastrtps2.9 libfastcdr1 libspdlog1.10 libyaml-cpp0.7 libsqlite3-0 fastdds-tools \
+ && rm -rf /var/lib/apt/lists/*
+COPY --from=build /opt/flexarm/build/bin/ /usr/local/bin/
+# The binaries look for their defaults under the source tree they were built from.
+COPY deploy/config /opt/flexarm/deploy/config
+COPY deploy/profiles /opt/flexarm/deploy/profiles
+ENV FASTRTPS_DEFAULT_PROFILES_FILE=/opt/flexarm/deploy/profiles/flexarm.xml
+WORKDIR /var/lib/flexarm
+CMD ["flexarm-monitor", "--help"]

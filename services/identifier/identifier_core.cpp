@@ -1,0 +1,233 @@
+#include "identifier/identifier_core.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <sstream>
+#include <stdexcept>
+
+#include "identification/prbs_signal.hpp"
+
+namespace flexarm::identifier {
+namespace {
+
+constexpr const char* kSensorTopic = "flexarm/sensor";
+constexpr const char* kPlantTrialTopic = "flexarm/plant_trial";
+
+std::string printed(double v) {
+  std::ostringstream out;
+  out.precision(17);
+  out << v;
+  return out.str();
+}
+
+std::uint64_t toNs(double seconds) {
+  return seconds > 0.0 ? static_cast<std::uint64_t>(std::llround(seconds * 1e9)) : 0;
+}
+
+}  // namespace
+
+IdentifierCore::IdentifierCore(const ExperimentConfig& cfg, const IdentifierSettings& settings)
+    : settings_(settings),
+      n_(cfg.identificationSamples()),
+      T_(cfg.sample_time),
+      kp_(cfg.identification.mode == "closed_loop" ? cfg.identification.kp : 0.0),
+      u_max_(cfg.controller.u_max),
+      stale_ns_(toNs(cfg.controller.stale_timeout)),
+      prbs_(PrbsSignal::sequence(PrbsSpec{cfg.identification.amplitude,
+                                          cfg.identification.change_probability,
+                                          cfg.identification.seed},
+                                 n_)) {
+  if (settings_.max_repeats < 0)
+    throw std::invalid_argument("IdentifierCore: max_repeats must be >= 0, got " +
+                                std::to_string(settings_.max_repeats));
+  if (!(settings_.ready_timeout > 0.0) || !(settings_.trial_timeout > 0.0))
+    throw std::invalid_argument("IdentifierCore: timeouts must be > 0");
+}
+
+void IdentifierCore::reject(const char* topic, std::string field, std::string value,
+                            std::string why) {
+  rejected_ = true;
+  rejection_ = Rejection{topic, std::move(field), std::move(value), std::move(why)};
+}
+
+ilc::TrialControl IdentifierCore::control(ilc::TrialCommandKind kind) const {
+  ilc::TrialControl c;
+  c.plant_id(settings_.plant_id);
+  c.trial(kIdentificationTrial);
+  c.command(kind);
+  c.samples(static_cast<std::uint32_t>(n_));
+  return c;
+}
+
+void IdentifierCore::enter(State s, double now) {
+  state_ = s;
+  entered_ = now;
+}
+
+void IdentifierCore::onStatus(const ilc::ServiceStatus& s) {
+  if (s.plant_id() == settings_.plant_id) roles_seen_.insert(static_cast<int>(s.role()));
+}
+
+void IdentifierCore::onTrialState(const ilc::TrialState& s) {
+  if (s.plant_id() == settings_.plant_id && s.trial() == kIdentificationTrial) plant_state_ = s;
+}
+
+ilc::ActuatorCommand IdentifierCore::command(std::uint32_t t, double theta_m,
+                                             std::uint64_t stamp_ns) const {
+  const double u_prbs = prbs_(static_cast<Eigen::Index>(t));
+  const double u_fb = -kp_ * theta_m;
+  ilc::ActuatorCommand c;
+  c.plant_id(settings_.plant_id);
+  c.trial(kIdentificationTrial);
+  c.index(t);
+  c.sensor_stamp_ns(stamp_ns);
+  c.u_ilc(u_prbs);
+  c.u_fb(u_fb);
+  c.u(std::clamp(u_prbs + u_fb, -u_max_, u_max_));
+  return c;
+}
+
+std::optional<ilc::ActuatorCommand> IdentifierCore::onSensor(const ilc::SensorSample& s,
+                                                             std::uint64_t now_ns) {
+  rejected_ = false;
+  if (s.plant_id() != settings_.plant_id || s.trial() != kIdentificationTrial ||
+      state_ != State::kRunning) {
+    return std::nullopt;
+  }
+  const std::uint32_t t = s.index();
+  if (t > static_cast<std::uint32_t>(n_)) {
+    reject(kSensorTopic, "index", std::to_string(t),
+           "beyond the identification trial's last sample N = " + std::to_string(n_));
+    return std::nullopt;
+  }
+  if (!std::isfinite(s.theta_m())) {
+    reject(kSensorTopic, "theta_m", printed(s.theta_m()), "not finite");
+    return std::nullopt;
+  }
+  if (t < next_) {
+    reject(kSensorTopic, "index", std::to_string(t),
+           "duplicate or out of order: expected " + std::to_string(next_) + " or later");
+    return std::nullopt;
+  }
+  last_rx_ns_ = now_ns;
+  last_theta_m_ = s.theta_m();
+  stale_sent_ = false;
+  next_ = t + 1;
+  if (t == static_cast<std::uint32_t>(n_)) return std::nullopt;
+  return command(t, s.theta_m(), s.stamp_ns());
+}
+
+std::optional<ilc::ActuatorCommand> IdentifierCore::staleCommand(std::uint64_t now_ns) noexcept {
+  if (state_ != State::kRunning || stale_ns_ == 0 || stale_sent_ || next_ == 0 ||
+      next_ >= static_cast<std::uint32_t>(n_) || now_ns <= last_rx_ns_ + stale_ns_) {
+    return std::nullopt;
+  }
+  stale_sent_ = true;
+  return command(next_, last_theta_m_, 0);
+}
+
+std::optional<Rejection> IdentifierCore::onPlantTrial(const ilc::PlantTrial& t) {
+  if (t.plant_id() != settings_.plant_id || t.trial() != kIdentificationTrial ||
+      state_ != State::kRunning) {
+    return std::nullopt;
+  }
+  if (t.outcome() == ilc::TRIAL_COMPLETED) {
+    if (next_ < static_cast<std::uint32_t>(n_)) return std::nullopt;  // an earlier record
+    const auto n = static_cast<std::size_t>(n_);
+    if (t.theta_m().size() != n + 1 || t.u().size() != n) {
+      return Rejection{kPlantTrialTopic, "theta_m.size", std::to_string(t.theta_m().size()),
+                       "a completed identification trial has N + 1 = " + std::to_string(n + 1) +
+                           " samples and N inputs (u.size " + std::to_string(t.u().size()) +
+                           ")"};
+    }
+    for (std::size_t i = 0; i < n; ++i) {
+      if (!std::isfinite(t.theta_m()[i]) || !std::isfinite(t.u()[i])) {
+        return Rejection{kPlantTrialTopic, "theta_m[" + std::to_string(i) + "]",
+                         printed(t.theta_m()[i]) + ", u = " + printed(t.u()[i]), "not finite"};
+      }
+    }
+  }
+  plant_trial_ = t;
+  return std::nullopt;
+}
+
+void IdentifierCore::repeatOrFail(Action& a, double now, const std::string& why) {
+  if (attempt_ >= settings_.max_repeats) {
+    failure_ = "identification trial: " + why + " (after " + std::to_string(attempt_) +
+               " repeats)";
+    a.log.push_back("giving up: " + failure_);
+    enter(State::kFailed, now);
+    return;
+  }
+  ++attempt_;
+  a.log.push_back("identification trial: " + why + "; repeating (attempt " +
+                  std::to_string(attempt_ + 1) + ")");
+  plant_state_.reset();
+  plant_trial_.reset();
+  a.control = control(ilc::TRIAL_RESET);
+  enter(State::kResetting, now);
+}
+
+IdentifierCore::Action IdentifierCore::step(double now) {
+  Action a;
+  if (entered_ < 0.0) entered_ = now;
+  const double waited = now - entered_;
+  switch (state_) {
+    case State::kWaitServices: {
+      const bool plant = roles_seen_.count(ilc::ROLE_PLANT) != 0;
+      const bool recorder =
+          !settings_.wait_for_recorder || roles_seen_.count(ilc::ROLE_RECORDER) != 0;
+      if (plant && recorder) {
+        std::ostringstream line;
+        line << "identification: " << n_ << " samples at T = " << T_ << " s ("
+             << n_ * T_ << " s), " << (kp_ > 0.0 ? "closed loop" : "open loop");
+        a.log.push_back(line.str());
+        a.control = control(ilc::TRIAL_RESET);
+        enter(State::kResetting, now);
+      } else if (waited > settings_.ready_timeout) {
+        failure_ = std::string("services not up after ") + printed(settings_.ready_timeout) +
+                   " s: " + (plant ? "" : "plant ") + (recorder ? "" : "recorder");
+        a.log.push_back(failure_);
+        enter(State::kFailed, now);
+      }
+      break;
+    }
+    case State::kResetting: {
+      if (plant_state_ && plant_state_->phase() == ilc::PHASE_READY) {
+        next_ = 0;
+        stale_sent_ = false;
+        plant_trial_.reset();
+        a.control = control(ilc::TRIAL_START);
+        enter(State::kRunning, now);
+      } else if (waited > settings_.ready_timeout) {
+        repeatOrFail(a, now, "the plant did not report READY for trial -1");
+      }
+      break;
+    }
+    case State::kRunning: {
+      if (plant_trial_) {
+        if (plant_trial_->outcome() != ilc::TRIAL_COMPLETED) {
+          repeatOrFail(a, now, "aborted by the plant: " + plant_trial_->reason().to_string());
+          break;
+        }
+        const auto n = static_cast<Eigen::Index>(n_);
+        record_.T = T_;
+        record_.u = Eigen::Map<const Eigen::VectorXd>(plant_trial_->u().data(), n);
+        record_.y = Eigen::Map<const Eigen::VectorXd>(plant_trial_->theta_m().data(), n);
+        a.log.push_back("identification trial completed: " + std::to_string(n_) +
+                        " samples, " + std::to_string(plant_trial_->missed_commands()) +
+                        " missed commands");
+        enter(State::kDone, now);
+      } else if (waited > settings_.trial_timeout) {
+        repeatOrFail(a, now, "no trial record after " + printed(settings_.trial_timeout) + " s");
+      }
+      break;
+    }
+    case State::kDone:
+    case State::kFailed:
+      break;
+  }
+  return a;
+}
+
+}  // namespace flexarm::identifier

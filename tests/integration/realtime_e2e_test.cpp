@@ -1,0 +1,86 @@
+// The realtime clock at the report's rate (62.5 Hz): the same ILC experiment as lockstep, run
+// by flexarm-run with the plant on absolute deadlines, reaches the same error ratios (within
+// 10 %), and the supervisor prints the plant's loop timing after every trial. A realtime trial
+// takes its 6 s of wall time, so this test takes about half a minute (label "realtime").
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <regex>
+#include <string>
+
+namespace fs = std::filesystem;
+
+namespace {
+
+struct RunResult {
+  int status = -1;
+  std::string output;
+  nlohmann::json summary;
+};
+
+RunResult runExperiment(const std::string& name, int domain, const std::string& extra) {
+  RunResult r;
+  const fs::path out = fs::path(::testing::TempDir()) / ("flexarm_rt_e2e_" + name);
+  fs::remove_all(out);
+  const std::string cmd = "timeout -k 5 240 " FLEXARM_BIN_DIR "/flexarm-run --bin-dir "
+                          FLEXARM_BIN_DIR " --root " FLEXARM_SOURCE_DIR " --domain " +
+                          std::to_string(domain) + " --out " + out.string() + " " + extra +
+                          " 2>&1";
+  FILE* pipe = popen(cmd.c_str(), "r");
+  if (!pipe) return r;
+  char buf[4096];
+  std::size_t n = 0;
+  while ((n = fread(buf, 1, sizeof buf, pipe)) > 0) r.output.append(buf, n);
+  const int raw = pclose(pipe);
+  r.status = WIFEXITED(raw) ? WEXITSTATUS(raw) : -1;
+  std::ifstream in(out / "summary.json");
+  if (in) r.summary = nlohmann::json::parse(in, nullptr, false);
+  return r;
+}
+
+TEST(RealtimeE2E, ReachesTheLockstepRatiosAndPrintsTheTiming) {
+  const RunResult lockstep = runExperiment("lockstep", 130, "--iterations 3 --skip-identify");
+  ASSERT_EQ(lockstep.status, 0) << lockstep.output;
+  const RunResult realtime =
+      runExperiment("realtime", 131, "--iterations 3 --realtime --skip-identify");
+  ASSERT_EQ(realtime.status, 0) << realtime.output;
+  ASSERT_TRUE(realtime.summary.is_object()) << realtime.output;
+  EXPECT_EQ(realtime.summary["clock"], "realtime");
+
+  const auto& ls = lockstep.summary["trials"];
+  const auto& rt = realtime.summary["trials"];
+  ASSERT_EQ(ls.size(), 4u);
+  ASSERT_EQ(rt.size(), 4u);
+  // Learning brings max|e| down to a few % of trial 0 by trial 3 in both; the realtime run may
+  // differ only where a command missed its apply point (the previous one was held).
+  for (int k = 1; k <= 3; ++k) {
+    const double a = rt[k]["ratio"].get<double>();
+    const double b = ls[k]["ratio"].get<double>();
+    EXPECT_NEAR(a / b, 1.0, 0.10) << "iteration " << k << ": realtime " << a << ", lockstep " << b;
+  }
+  // Trial 0 runs without ILC: its error is the LQG's alone, the same in both.
+  EXPECT_NEAR(rt[0]["max_error_encoder"].get<double>() / ls[0]["max_error_encoder"].get<double>(),
+              1.0, 0.10);
+
+  // One timing line per trial, after its progress line, at the configured 62.5 Hz.
+  const std::regex timing(
+      R"(timing: (\d+) samples at ([0-9.]+) Hz; latency p50 \d+ us, p90 \d+ us, )"
+      R"(p99 \d+ us, max \d+ us; (\d+) misses)");
+  int lines = 0;
+  for (std::sregex_iterator it(realtime.output.begin(), realtime.output.end(), timing), end;
+       it != end; ++it) {
+    ++lines;
+    EXPECT_EQ(std::stoi((*it)[1]), 376);  // N + 1 samples of a 6 s trial at 16 ms
+    EXPECT_NEAR(std::stod((*it)[2]), 62.5, 0.5);
+  }
+  EXPECT_EQ(lines, 4) << realtime.output;
+  // Lockstep has no timing to report.
+  EXPECT_EQ(lockstep.output.find("timing:"), std::string::npos) << lockstep.output;
+}
+
+}  // namespace

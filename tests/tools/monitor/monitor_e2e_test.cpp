@@ -1,0 +1,114 @@
+// flexarm-monitor on a running experiment: it discovers every service, sees the loop running
+// and the topics' rates. The six services run on their own domain (loopback profile), the
+// plant on the realtime clock so that trial 0 lasts its 6 s while the monitor looks; they are
+// stopped when the monitor has printed its view.
+#include <gtest/gtest.h>
+
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <nlohmann/json.hpp>
+#include <set>
+#include <string>
+#include <thread>
+
+#include "run/process_group.hpp"
+
+namespace fs = std::filesystem;
+
+namespace {
+
+constexpr int kDomain = 165;
+
+std::string capture(const std::string& cmd) {
+  std::string out;
+  FILE* pipe = popen(cmd.c_str(), "r");
+  if (pipe == nullptr) return out;
+  char buf[4096];
+  std::size_t n = 0;
+  while ((n = fread(buf, 1, sizeof buf, pipe)) > 0) out.append(buf, n);
+  pclose(pipe);
+  return out;
+}
+
+TEST(MonitorE2E, DiscoversEveryServiceOfARunningExperiment) {
+  const fs::path work = fs::path(::testing::TempDir()) / "flexarm_monitor_e2e";
+  fs::remove_all(work);
+  fs::create_directories(work);
+  const std::string profile = FLEXARM_SOURCE_DIR "/deploy/profiles/flexarm.xml";
+  const std::vector<std::string> common = {
+      "--config", FLEXARM_SOURCE_DIR "/deploy/config/paper.yaml", "--domain",
+      std::to_string(kDomain), "--profile", profile, "--participant-profile",
+      "flexarm_participant_loopback"};
+  flexarm::run::ProcessGroup group;
+  auto start = [&](const std::string& name, std::vector<std::string> extra) {
+    flexarm::run::ProcessSpec s;
+    s.name = name;
+    s.argv = {FLEXARM_BIN_DIR "/flexarm-" + name};
+    s.argv.insert(s.argv.end(), common.begin(), common.end());
+    s.argv.insert(s.argv.end(), extra.begin(), extra.end());
+    s.log_file = (work / (name + ".log")).string();
+    group.start(s, {});
+  };
+  start("recorder", {"--db", (work / "run.db").string()});
+  start("learner", {});
+  start("estimator", {});
+  start("controller", {});
+  start("plant", {"--clock", "realtime"});
+  start("supervisor", {"--iterations", "1"});
+
+  const std::string out = capture(
+      "timeout -k 5 40 " FLEXARM_BIN_DIR "/flexarm-monitor --once --json --seconds 5 --domain " +
+      std::to_string(kDomain) + " --profile " + profile +
+      " --participant-profile flexarm_participant_loopback 2>" + (work / "monitor.err").string());
+  group.stopAll(std::chrono::milliseconds(3000));
+
+  const nlohmann::json j = nlohmann::json::parse(out, nullptr, false);
+  ASSERT_TRUE(j.is_object()) << "monitor printed: " << out;
+
+  // Every service's participant, and the host they share.
+  std::set<std::string> names;
+  for (const auto& p : j["participants"]) names.insert(p["name"].get<std::string>());
+  for (const char* role :
+       {"plant", "controller", "estimator", "learner", "recorder", "supervisor"}) {
+    EXPECT_EQ(names.count(std::string("flexarm-") + role + "-0"), 1u) << role << " in " << out;
+  }
+  ASSERT_GE(j["hosts"].size(), 1u);
+  for (const auto& p : j["participants"]) {
+    EXPECT_FALSE(p["host"].get<std::string>().empty()) << p.dump();
+  }
+
+  // Their status, and the topics with writers and readers.
+  std::set<std::string> roles;
+  for (const auto& s : j["services"]) roles.insert(s["role"].get<std::string>());
+  EXPECT_EQ(roles.size(), 6u) << j["services"].dump();
+  bool sensor = false;
+  for (const auto& t : j["topics"]) {
+    if (t["name"] == "flexarm/sensor") {
+      sensor = true;
+      EXPECT_EQ(t["type"], "ilc::SensorSample");
+      EXPECT_GE(t["writers"].get<int>(), 1);
+      EXPECT_GE(t["readers"].get<int>(), 3);  // controller, estimator, recorder
+      // Realtime clock, T = 16 ms: 62.5 Hz while the trial runs on an idle machine; the window
+      // may reach back before its start and a loaded machine is late, so only: it flows.
+      EXPECT_GT(t["samples"].get<int>(), 0);
+      EXPECT_GT(t["rate_hz"].get<double>(), 0.0);
+    }
+  }
+  EXPECT_TRUE(sensor) << j["topics"].dump();
+
+  // Trial 0 is running and the controller answers the samples.
+  ASSERT_FALSE(j["plant"].is_null()) << out;
+  EXPECT_EQ(j["plant"]["trial"], 0);
+  EXPECT_GT(j["loop"]["answered"].get<int>(), 0);
+  EXPECT_FALSE(j["loop"]["latency_p50_us"].is_null());
+}
+
+TEST(MonitorE2E, RefusesABadConfig) {
+  const std::string out = capture(FLEXARM_BIN_DIR
+                                  "/flexarm-monitor --once --seconds 0 --config /nonexistent.yaml "
+                                  "2>&1; echo status=$?");
+  EXPECT_NE(out.find("status=2"), std::string::npos) << out;
+}
+
+}  // namespace

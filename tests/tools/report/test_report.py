@@ -1,0 +1,406 @@
+"""The results of a run as a control engineer looks at them: figures, report.html, CSV exports,
+the estimator study and tools/lab's wiring of them.
+
+Run by ctest (label report) as `/usr/bin/python3 test_report.py <TestCase>` with
+FLEXARM_SOURCE_DIR, FLEXARM_BIN_DIR and FLEXARM_TEST_DOMAIN (190-199) in the environment. Every
+case that needs a run makes a short one (flexarm-run --iterations 2, lockstep, its own DDS
+domain) in a temporary folder.
+"""
+
+import csv
+import hashlib
+import html.parser
+import io
+import json
+import math
+import os
+import re
+import shutil
+import sqlite3
+import struct
+import subprocess
+import sys
+import tempfile
+import unittest
+
+SRC = os.environ["FLEXARM_SOURCE_DIR"]
+BIN = os.environ["FLEXARM_BIN_DIR"]
+DOMAIN = os.environ.get("FLEXARM_TEST_DOMAIN", "190")
+PY = "/usr/bin/python3"
+REPORT = os.path.join(SRC, "tools", "report")
+
+FIGURES = ["fig3_validation.png", "fig4_bode.png", "fig5_reference.png",
+           "fig6_arm_estimate.png", "fig7_convergence.png", "fig8_final_error.png",
+           "fig_ilc_input.png"]
+
+
+def make_run(out, iterations=2, domain=DOMAIN, extra=()):
+    p = subprocess.run([os.path.join(BIN, "flexarm-run"), "--bin-dir", BIN, "--root", SRC,
+                        "--iterations", str(iterations), "--domain", domain, "--out", out,
+                        "--timeout", "120", *extra], capture_output=True, text=True,
+                       timeout=300)
+    if p.returncode != 0:
+        raise AssertionError(f"flexarm-run failed ({p.returncode}):\n{p.stdout}\n{p.stderr}")
+
+
+def report(folder):
+    return subprocess.run([PY, os.path.join(REPORT, "report.py"), "--run", folder,
+                           "--bin-dir", BIN], capture_output=True, text=True, timeout=300)
+
+
+def draw(folder):
+    p = subprocess.run([PY, os.path.join(REPORT, "figures.py"), "--run", folder, "--bin-dir",
+                        BIN], capture_output=True, text=True, timeout=300)
+    assert p.returncode == 0, p.stderr
+    return p
+
+
+def png_info(path):
+    """(width, height) from the IHDR chunk; raises AssertionError if not a PNG."""
+    with open(path, "rb") as f:
+        head = f.read(33)
+    assert head[:8] == b"\x89PNG\r\n\x1a\n", f"{path}: no PNG signature"
+    length, kind = struct.unpack(">I4s", head[8:16])
+    assert kind == b"IHDR" and length == 13, f"{path}: first chunk is not IHDR"
+    return struct.unpack(">II", head[16:24])
+
+
+def check_png(test, path, min_w=400, min_h=300):
+    w, h = png_info(path)
+    test.assertTrue(min_w <= w <= 4000 and min_h <= h <= 8000, f"{path}: {w} x {h}")
+    test.assertGreater(os.path.getsize(path), 10_000, path)
+    # The whole file decodes and is not a blank canvas.
+    import matplotlib.image
+    img = matplotlib.image.imread(path)
+    test.assertEqual(img.shape[:2], (h, w))
+    test.assertGreater(float(img.std()), 0.01, f"{path}: blank image")
+
+
+def sha(path):
+    with open(path, "rb") as f:
+        return hashlib.sha256(f.read()).hexdigest()
+
+
+def hashes(folder):
+    d = os.path.join(folder, "figures")
+    return {n: sha(os.path.join(d, n)) for n in FIGURES if os.path.exists(os.path.join(d, n))}
+
+
+class RunFixture(unittest.TestCase):
+    """A short real run, made once per test case class, reported once."""
+
+    iterations = 2
+    run_flags = ()
+
+    @classmethod
+    def setUpClass(cls):
+        cls.tmp = tempfile.mkdtemp(prefix="flexarm_report_")
+        cls.run_dir = os.path.join(cls.tmp, "run")
+        make_run(cls.run_dir, cls.iterations, extra=cls.run_flags)
+        cls.report = report(cls.run_dir)
+
+    @classmethod
+    def tearDownClass(cls):
+        shutil.rmtree(cls.tmp, ignore_errors=True)
+
+    def has_identification(self, folder=None):
+        return os.path.isfile(os.path.join(folder or self.run_dir, "identification.json"))
+
+
+class Figures(RunFixture):
+    def test_report_exits_zero(self):
+        self.assertEqual(self.report.returncode, 0, self.report.stderr)
+
+    def test_every_figure_is_a_sensible_png(self):
+        for name in FIGURES:
+            path = os.path.join(self.run_dir, "figures", name)
+            if name == "fig3_validation.png" and not self.has_identification():
+                self.assertFalse(os.path.exists(path), "Fig. 3 without identification")
+                continue
+            with self.subTest(figure=name):
+                self.assertTrue(os.path.isfile(path), path)
+                check_png(self, path)
+
+    def test_figures_are_drawn_from_the_runs_data(self):
+        base = os.path.join(self.tmp, "mutated")
+        shutil.copytree(self.run_dir, base)
+        draw(base)
+        before = hashes(base)
+        self.assertEqual(before, hashes(self.run_dir), "drawing again must give the same bytes")
+        last = self.iterations
+
+        def db_change(sql):
+            con = sqlite3.connect(os.path.join(base, "run.db"))
+            with con:
+                n = con.execute(sql).rowcount
+            con.close()
+            self.assertGreater(n, 0, sql)
+
+        # The services (and so the design the figures use) run on config_identified.yaml
+        # after an identification, else on config.yaml.
+        identified_cfg = os.path.join(base, "config_identified.yaml")
+        cfg_file = identified_cfg if os.path.isfile(identified_cfg) else os.path.join(
+            base, "config.yaml")
+
+        def cfg_change(pattern, repl):
+            p = cfg_file
+            with open(p) as f:
+                text = f.read()
+            new = re.sub(pattern, repl, text, count=1)
+            self.assertNotEqual(new, text, pattern)
+            with open(p, "w") as f:
+                f.write(new)
+
+        changes = [
+            ("fig6_arm_estimate.png", lambda: db_change(
+                "UPDATE sensor SET theta_a_encoder = theta_a_encoder + 0.02 "
+                "WHERE trial = 0 AND idx > 300")),
+            ("fig7_convergence.png", lambda: db_change(
+                "UPDATE trial SET max_error_encoder = max_error_encoder / 3 WHERE iteration = 1")),
+            ("fig8_final_error.png", lambda: db_change(
+                f"UPDATE sensor SET theta_a_encoder = theta_a_encoder - 0.01 "
+                f"WHERE trial = {last} AND idx BETWEEN 100 AND 200")),
+            ("fig_ilc_input.png", lambda: db_change(
+                f"UPDATE ilc_input SET u = 2 * u WHERE iteration = {last}")),
+            ("fig5_reference.png", lambda: cfg_change(r"final_angle: 1\.5", "final_angle: 1.2")),
+        ]
+        if self.has_identification(base):
+            # The true plant is simulator.model of config_identified.yaml.
+            changes.append(("fig4_bode.png", lambda: cfg_change(
+                r"(\n  model: \{Ja: [^,]*, k: )[0-9.]+", r"\g<1>30.0")))
+
+            def ident_change():  # the measured validation half: identification.csv
+                p = os.path.join(base, "identification.csv")
+                with open(p) as f:
+                    lines = f.read().splitlines()
+                out = [lines[0]]
+                for i, line in enumerate(lines[1:]):
+                    t, u, y = line.split(",")
+                    out.append(f"{t},{u},{float(y) + 0.5 * math.sin(0.01 * i)!r}")
+                with open(p, "w") as f:
+                    f.write("\n".join(out) + "\n")
+            changes.insert(0, ("fig3_validation.png", ident_change))
+        else:
+            changes.append(("fig4_bode.png", lambda: cfg_change(
+                r"\nsimulator:\n", "\nsimulator:\n  model: {k: 30.0}\n")))
+        for name, change in changes:
+            with self.subTest(figure=name):
+                change()
+                draw(base)
+                after = hashes(base)
+                self.assertNotEqual(after[name], before[name],
+                                    f"{name} did not change with its data")
+                before = after
+
+    def test_report_html_is_self_contained_and_complete(self):
+        path = os.path.join(self.run_dir, "report.html")
+        with open(path, encoding="utf-8") as f:
+            text = f.read()
+
+        class Refs(html.parser.HTMLParser):
+            def __init__(self):
+                super().__init__()
+                self.srcs, self.external = [], []
+
+            def handle_starttag(self, tag, attrs):
+                a = dict(attrs)
+                if tag == "img":
+                    self.srcs.append(a.get("src", ""))
+                for k in ("src", "href"):
+                    v = a.get(k)
+                    if v and not v.startswith("data:") and not v.startswith("#"):
+                        self.external.append((tag, v))
+
+        refs = Refs()
+        refs.feed(text)
+        self.assertEqual(refs.external, [], "report.html must not reference other files")
+        drawn = [n for n in FIGURES if os.path.exists(os.path.join(self.run_dir, "figures", n))]
+        self.assertEqual(len(refs.srcs), len(drawn))
+        import base64
+        for src in refs.srcs:
+            self.assertTrue(src.startswith("data:image/png;base64,"))
+            self.assertEqual(base64.b64decode(src.split(",", 1)[1])[:8], b"\x89PNG\r\n\x1a\n")
+        for heading in ("headline", "Identified parameters", "LQG feedback", "ILC",
+                        "Convergence certificate", "Trials", "Loop timing", "Configuration",
+                        "Provenance"):
+            self.assertIn(heading, text)
+        with open(os.path.join(self.run_dir, "config.yaml"), "rb") as f:
+            self.assertIn(hashlib.sha256(f.read()).hexdigest(), text)
+        with open(os.path.join(self.run_dir, "summary.json")) as f:
+            summary = json.load(f)
+        # The run's own numbers are in it: the last trial's max error, as the table prints it.
+        last = summary["trials"][-1]["max_error_encoder"]
+        self.assertIn(f"{last:.4g}", text)
+        if not self.has_identification():
+            self.assertIn("no identification", text)
+
+
+class SkipIdentify(RunFixture):
+    """A run without identification: no Fig. 3, Fig. 4 of the configured model, and
+    report.html says so."""
+
+    run_flags = ("--skip-identify",)
+
+    def test_fig3_omitted_and_said_so(self):
+        self.assertEqual(self.report.returncode, 0, self.report.stderr)
+        self.assertFalse(self.has_identification())
+        figs = os.path.join(self.run_dir, "figures")
+        self.assertFalse(os.path.exists(os.path.join(figs, "fig3_validation.png")))
+        for name in FIGURES[1:]:
+            with self.subTest(figure=name):
+                check_png(self, os.path.join(figs, name))
+        with open(os.path.join(self.run_dir, "report.html"), encoding="utf-8") as f:
+            text = f.read()
+        self.assertIn("Fig. 3: measured and simulated motor angle on validation data: not drawn",
+                      text)
+        self.assertIn("made no identification", text)
+
+
+class ReportHtmlChromium(RunFixture):
+    def test_renders_in_headless_chromium(self):
+        chromium = shutil.which("chromium")
+        if not chromium:
+            print("skipped: Debian's chromium is not installed (apt-get install chromium)")
+            self.skipTest("Debian's chromium is not installed")
+        page = "file://" + os.path.join(self.run_dir, "report.html")
+        shot = os.path.join(self.tmp, "report.png")
+        profile = tempfile.mkdtemp(prefix="chromium_", dir=self.tmp)
+        flags = [chromium, "--headless", "--no-sandbox", "--disable-gpu", "--disable-quic",
+                 "--no-first-run", "--disable-background-networking",
+                 "--disable-component-update", "--disable-sync", f"--user-data-dir={profile}",
+                 "--enable-logging=stderr", "--v=0"]
+        p = subprocess.run(flags + ["--window-size=1200,3000", f"--screenshot={shot}", page],
+                           capture_output=True, text=True, timeout=180)
+        self.assertEqual(p.returncode, 0, p.stderr[-3000:])
+        for bad in ("net::ERR", "Uncaught", "Not allowed to load", "CONSOLE("):
+            self.assertNotIn(bad, p.stderr, p.stderr[-3000:])
+        self.assertEqual(png_info(shot), (1200, 3000))
+        check_png(self, shot)
+        dom = subprocess.run(flags + ["--dump-dom", page], capture_output=True, text=True,
+                             timeout=180)
+        self.assertEqual(dom.returncode, 0, dom.stderr[-3000:])
+        drawn = [n for n in FIGURES if os.path.exists(os.path.join(self.run_dir, "figures", n))]
+        self.assertEqual(dom.stdout.count("<img"), len(drawn))
+        self.assertIn("Provenance", dom.stdout)
+
+
+class Export(RunFixture):
+    def export(self, *args):
+        return subprocess.run([PY, os.path.join(REPORT, "export.py"), "--run", self.run_dir,
+                               *args], capture_output=True, text=True, timeout=60)
+
+    def db(self, sql, args=()):
+        con = sqlite3.connect(os.path.join(self.run_dir, "run.db"))
+        rows = con.execute(sql, args).fetchall()
+        con.close()
+        return rows
+
+    def test_sensor_csv_equals_the_database(self):
+        p = self.export("--topic", "flexarm/sensor", "--trial", "1", "--csv")
+        self.assertEqual(p.returncode, 0, p.stderr)
+        rows = list(csv.reader(io.StringIO(p.stdout)))
+        self.assertEqual(rows[0], ["plant_id", "trial", "idx", "t", "stamp_ns", "theta_m",
+                                   "arm_acc", "theta_a_encoder"])
+        want = self.db("SELECT plant_id, trial, idx, stamp_ns, theta_m, arm_acc, theta_a_encoder "
+                       "FROM sensor WHERE trial = 1 ORDER BY idx")
+        self.assertEqual(len(rows) - 1, len(want))
+        self.assertEqual(len(want), 376)  # N + 1 samples of a 6 s trial at 16 ms
+        for got, w in zip(rows[1:], want):
+            self.assertEqual([int(got[0]), int(got[1]), int(got[2]), int(got[4])], list(w[:4]))
+            self.assertEqual(float(got[3]), w[2] * 0.016)
+            self.assertEqual([float(v) for v in got[5:]], list(w[4:]))  # exact round trip
+
+    def test_ilc_input_and_trial_tables(self):
+        p = self.export("--topic", "ilc_input", "--trial", "2", "--csv")
+        self.assertEqual(p.returncode, 0, p.stderr)
+        rows = list(csv.DictReader(io.StringIO(p.stdout)))
+        want = self.db("SELECT idx, u FROM ilc_input WHERE iteration = 2 ORDER BY idx")
+        self.assertEqual([(int(r["idx"]), float(r["u"])) for r in rows], want)
+        p = self.export("--topic", "trial", "--csv")
+        rows = list(csv.DictReader(io.StringIO(p.stdout)))
+        want = self.db("SELECT iteration, ratio FROM trial ORDER BY iteration")
+        self.assertEqual([(int(r["iteration"]), float(r["ratio"])) for r in rows], want)
+
+    def test_out_file(self):
+        out = os.path.join(self.tmp, "cmd.csv")
+        p = self.export("--topic", "command", "--trial", "0", "--csv", "--out", out)
+        self.assertEqual(p.returncode, 0, p.stderr)
+        self.assertEqual(p.stdout, "")
+        with open(out) as f:
+            lines = f.read().splitlines()
+        self.assertTrue(lines[0].startswith("plant_id,trial,idx,t,sensor_stamp_ns,u_fb,u_ilc,u"))
+        self.assertEqual(len(lines) - 1, 375)  # a command for t = 0 .. N-1
+
+    def test_bad_arguments_are_named(self):
+        for args, named in ((["--topic", "flexarm/nope", "--csv"], "--topic"),
+                            (["--topic", "sensor", "--trial", "99", "--csv"], "--trial"),
+                            (["--topic", "status", "--trial", "0", "--csv"], "--trial"),
+                            (["--topic", "sensor"], "--csv")):
+            with self.subTest(args=args):
+                p = self.export(*args)
+                self.assertEqual(p.returncode, 2)
+                self.assertIn(named, p.stderr)
+        p = subprocess.run([PY, os.path.join(REPORT, "export.py"), "--run",
+                            os.path.join(self.tmp, "absent"), "--topic", "sensor", "--csv"],
+                           capture_output=True, text=True)
+        self.assertEqual(p.returncode, 2)
+        self.assertIn("--run", p.stderr)
+
+    def test_through_tools_lab(self):
+        p = subprocess.run([os.path.join(SRC, "tools", "lab"), "export", "--run", self.run_dir,
+                            "--topic", "flexarm/arm_estimate", "--trial", "0", "--csv"],
+                           capture_output=True, text=True, timeout=60)
+        self.assertEqual(p.returncode, 0, p.stderr)
+        lines = p.stdout.splitlines()
+        self.assertEqual(lines[0], "plant_id,trial,idx,t,theta_a_hat")
+        self.assertEqual(len(lines) - 1, len(self.db("SELECT 1 FROM estimate WHERE trial = 0")))
+
+
+class LabRun(unittest.TestCase):
+    """tools/lab run leaves the figures and report.html in the results folder."""
+
+    def test_lab_run_writes_the_report(self):
+        tmp = tempfile.mkdtemp(prefix="flexarm_labrun_")
+        try:
+            out = os.path.join(tmp, "run")
+            env = dict(os.environ, FLEXARM_BUILD_DIR=os.path.dirname(BIN), FLEXARM_JOBS="1")
+            p = subprocess.run([os.path.join(SRC, "tools", "lab"), "run", "--iterations", "1",
+                                "--domain", DOMAIN, "--out", out, "--timeout", "120"],
+                               capture_output=True, text=True, env=env, timeout=600)
+            self.assertEqual(p.returncode, 0, p.stdout[-2000:] + p.stderr[-3000:])
+            self.assertTrue(os.path.isfile(os.path.join(out, "report.html")))
+            for name in FIGURES[1:]:
+                check_png(self, os.path.join(out, "figures", name))
+        finally:
+            shutil.rmtree(tmp, ignore_errors=True)
+
+
+class Study(unittest.TestCase):
+    def test_study_writes_json_figure_and_verdict(self):
+        tmp = tempfile.mkdtemp(prefix="flexarm_study_")
+        try:
+            p = subprocess.run([PY, os.path.join(REPORT, "study.py"), "--bin-dir", BIN,
+                                "--iterations", "2", "--out", tmp],
+                               capture_output=True, text=True, timeout=600)
+            self.assertEqual(p.returncode, 0, p.stderr)
+            with open(os.path.join(tmp, "study.json")) as f:
+                study = json.load(f)
+            self.assertEqual(study["iterations"], 2)
+            self.assertEqual(sorted(study["ja_k_sweep"]), ["accelerometer", "kalman", "model"])
+            errors = [c["ja_over_k_error"] for c in study["ja_k_sweep"]["accelerometer"]]
+            self.assertEqual(min(errors), -0.5)
+            self.assertEqual(max(errors), 0.5)
+            r2 = [c["R2"] for c in study["r2_sweep"][0]["cases"]]
+            self.assertGreaterEqual(math.log10(max(r2) / min(r2)), 6)  # decades
+            self.assertIn(study["claim_holds"], (True, False))
+            verdict = "claim holds" if study["claim_holds"] else "claim does not hold"
+            self.assertIn(verdict, p.stdout)
+            with open(os.path.join(tmp, "verdict.txt")) as f:
+                self.assertIn(verdict, f.read())
+            check_png(self, os.path.join(tmp, "fig_estimator_study.png"))
+        finally:
+            shutil.rmtree(tmp, ignore_errors=True)
+
+
+if __name__ == "__main__":
+    unittest.main(verbosity=2)

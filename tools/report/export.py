@@ -1,0 +1,168 @@
+"""One topic of a run as CSV, for MATLAB (readtable) and pandas (read_csv).
+
+    /usr/bin/python3 tools/report/export.py --run DIR --topic NAME [--trial K] --csv
+                                            [--plant-id P] [--out FILE]
+
+NAME is a topic of README's topic table, with or without the "flexarm/" prefix, or one of the
+recorder's derived tables:
+  sensor, command, arm_estimate, ilc_input         one row per sample (t = idx T added)
+  plant_trial, estimate_trial                      one row per trial record
+  trial_control, trial_state, status               one row per message received
+  applied_input   PlantTrial.u, what the actuator applied, per sample
+  trial_estimate  EstimateTrial.theta_a_hat, the whole-record estimate, per sample
+  trial           per-iteration errors and ratio (what summary.json lists)
+--trial K keeps one trial (the iteration for ilc_input and trial). The first row is the header;
+a value the recorder stored as NULL (NaN) is written as NaN. Exit status 0, 2 for a bad
+argument (the message names it).
+"""
+
+import argparse
+import csv
+import os
+import sys
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from runio import RunError, connect  # noqa: E402
+
+# name: (table, trial column or None, columns, per-sample (adds t), order by)
+TOPICS = {
+    "sensor": ("sensor", "trial",
+               ["plant_id", "trial", "idx", "stamp_ns", "theta_m", "arm_acc", "theta_a_encoder"],
+               True, "plant_id, trial, idx"),
+    "command": ("command", "trial",
+                ["plant_id", "trial", "idx", "sensor_stamp_ns", "u_fb", "u_ilc", "u"],
+                True, "plant_id, trial, idx"),
+    "arm_estimate": ("estimate", "trial", ["plant_id", "trial", "idx", "theta_a_hat"], True,
+                     "plant_id, trial, idx"),
+    "ilc_input": ("ilc_input", "iteration", ["plant_id", "iteration", "idx", "u"], True,
+                  "plant_id, iteration, idx"),
+    "plant_trial": ("plant_trial", "trial",
+                    ["plant_id", "trial", "outcome", "start_ns", "end_ns", "missed_commands",
+                     "reason", "samples"], False, "plant_id, trial"),
+    "estimate_trial": ("estimate_trial", "trial",
+                       ["plant_id", "trial", "estimator", "samples", "missing",
+                        "missing_indices"], False, "plant_id, trial"),
+    "trial_control": ("control", "trial", ["stamp_ns", "plant_id", "trial", "command", "samples"],
+                      False, "rowid"),
+    "trial_state": ("trial_state", "trial", ["stamp_ns", "plant_id", "trial", "phase", "idx"],
+                    False, "rowid"),
+    "status": ("status", None,
+               ["stamp_ns", "role", "plant_id", "ready_trial", "messages_in", "messages_rejected",
+                "messages_out", "last_error"], False, "rowid"),
+    "applied_input": ("applied_input", "trial", ["plant_id", "trial", "idx", "u"], True,
+                      "plant_id, trial, idx"),
+    "trial_estimate": ("trial_estimate", "trial", ["plant_id", "trial", "idx", "theta_a_hat"],
+                       True, "plant_id, trial, idx"),
+    "trial": ("trial", "iteration",
+              ["plant_id", "iteration", "start_ns", "end_ns", "samples", "max_error_encoder",
+               "max_error_estimate", "rms_error_encoder", "rms_error_estimate", "ratio"], False,
+              "plant_id, iteration"),
+}
+
+
+class ArgError(Exception):
+    pass
+
+
+def topic_key(name):
+    key = name[len("flexarm/"):] if name.startswith("flexarm/") else name
+    if key not in TOPICS:
+        raise ArgError(f"--topic: unknown topic '{name}' (known: "
+                       + ", ".join(f"flexarm/{k}" if k in _DDS else k for k in TOPICS) + ")")
+    return key
+
+
+_DDS = {"sensor", "command", "arm_estimate", "ilc_input", "plant_trial", "estimate_trial",
+        "trial_control", "trial_state", "status"}
+
+
+def fmt(v):
+    if v is None:
+        return "NaN"
+    if isinstance(v, float):
+        return repr(v)
+    return v
+
+
+def export(folder, topic, trial=None, plant_id=None, out=sys.stdout):
+    """Writes the CSV to `out`; returns the number of data rows. Raises ArgError."""
+    db_path = os.path.join(folder, "run.db")
+    if not os.path.isdir(folder):
+        raise ArgError(f"--run: {folder}: not a directory")
+    if not os.path.isfile(db_path):
+        raise ArgError(f"--run: {folder}: no run.db")
+    key = topic_key(topic)
+    table, trial_col, cols, per_sample, order = TOPICS[key]
+    try:
+        db = connect(db_path)
+    except RunError as e:
+        raise ArgError(f"--run: {e}")
+    meta = dict(db.execute("SELECT key, value FROM meta"))
+    T = float(meta.get("sample_time", "nan"))
+    where, args = [], []
+    if trial is not None:
+        if trial_col is None:
+            raise ArgError(f"--trial: topic '{topic}' has no trial column")
+        where.append(f"{trial_col} = ?")
+        args.append(trial)
+    if plant_id is not None:
+        where.append("plant_id = ?")
+        args.append(plant_id)
+    sql = f"SELECT {', '.join(cols)} FROM {table}"
+    if where:
+        sql += " WHERE " + " AND ".join(where)
+    sql += f" ORDER BY {order}"
+    rows = db.execute(sql, args).fetchall()
+    if trial is not None and not rows:
+        have = [r[0] for r in db.execute(f"SELECT DISTINCT {trial_col} FROM {table} "
+                                         f"ORDER BY {trial_col}")]
+        span = f"{have[0]} .. {have[-1]}" if have else "none"
+        raise ArgError(f"--trial: no rows of '{topic}' for {trial_col} {trial} "
+                       f"({trial_col}s recorded: {span})")
+    w = csv.writer(out, lineterminator="\n")
+    header = list(cols)
+    idx_pos = cols.index("idx") if per_sample else None
+    if per_sample:
+        header.insert(idx_pos + 1, "t")
+    w.writerow(header)
+    for r in rows:
+        vals = [fmt(v) for v in r]
+        if per_sample:
+            vals.insert(idx_pos + 1, repr(r[idx_pos] * T))
+        w.writerow(vals)
+    return len(rows)
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser(description="One topic of a run as CSV.")
+    ap.add_argument("--run", required=True, help="results folder (with run.db)")
+    ap.add_argument("--topic", required=True, help="topic name, e.g. flexarm/sensor or sensor")
+    ap.add_argument("--trial", type=int, help="only this trial (iteration)")
+    ap.add_argument("--plant-id", type=int, help="only this plant id")
+    ap.add_argument("--csv", action="store_true", help="CSV with a header row (the format)")
+    ap.add_argument("--out", help="write to FILE instead of stdout")
+    args = ap.parse_args(argv)
+    try:
+        if not args.csv:
+            raise ArgError("--csv: give the output format (--csv is the one supported)")
+        if args.out:
+            tmp = args.out + ".part"
+            try:
+                with open(tmp, "w", newline="") as f:
+                    export(args.run, args.topic, args.trial, args.plant_id, f)
+                os.replace(tmp, args.out)
+            except OSError as e:
+                raise ArgError(f"--out: {e}")
+            finally:
+                if os.path.exists(tmp):
+                    os.remove(tmp)
+        else:
+            export(args.run, args.topic, args.trial, args.plant_id, sys.stdout)
+    except ArgError as e:
+        print(f"export: {e}", file=sys.stderr)
+        return 2
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,336 @@
+"""The report's figures from one run's data, drawn with matplotlib (Debian's python3-matplotlib).
+
+    /usr/bin/python3 tools/report/figures.py --run DIR [--bin-dir DIR]
+
+writes DIR/figures/:
+  fig3_validation.png   measured vs simulated theta_m on the validation data, with the fit
+                        (needs the run's identification; omitted with --skip-identify)
+  fig4_bode.png         Bode diagram (amplitude, phase) of u -> theta_m and u -> theta_a of the
+                        identified model, with the configured model and the simulated rig's
+                        true plant
+                        (without identification: the configured model, and the title says so)
+  fig5_reference.png    the reference r(t)
+  fig6_arm_estimate.png measured (arm encoder) vs estimated arm angle over the last third of
+                        trial 0 (the loop under feedback only, as in the report)
+  fig7_convergence.png  max|e_k| vs iteration on a log scale: arm encoder, estimate and the
+                        design tool's predictions
+  fig8_final_error.png  e(t) = r(t) - theta_a(t) after the last iteration
+  fig_ilc_input.png     the ILC input u_k(t) of every trial that ran, and the motor voltage
+                        the actuator applied
+"""
+
+import argparse
+import math
+import os
+import sys
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import matplotlib.ticker  # noqa: E402
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from runio import Run, RunError  # noqa: E402
+
+FIGURES = [
+    ("fig3_validation.png", "Fig. 3: measured and simulated motor angle on validation data"),
+    ("fig4_bode.png", "Fig. 4: Bode diagram of the model"),
+    ("fig5_reference.png", "Fig. 5: reference angle"),
+    ("fig6_arm_estimate.png", "Fig. 6: measured and estimated arm angle"),
+    ("fig7_convergence.png", "Fig. 7: max|e_k| as a function of the iteration"),
+    ("fig8_final_error.png", "Fig. 8: the error after the last iteration"),
+    ("fig_ilc_input.png", "The ILC input u_k(t) per iteration"),
+]
+
+SIZE = (7.5, 4.6)
+DPI = 100
+
+
+class Unavailable(Exception):
+    """The run lacks what a figure needs; the message says what."""
+
+
+def _new(title, size=SIZE):
+    fig, ax = plt.subplots(figsize=size, dpi=DPI)
+    ax.set_title(title, fontsize=10)
+    ax.grid(True, which="both", alpha=0.3)
+    return fig, ax
+
+
+def _times(run, idx):
+    return [i * run.T for i in idx]
+
+
+def _finite(values):
+    return [v for v in values if not math.isnan(v)]
+
+
+# ---- Fig. 3 and 4: identification ----------------------------------------------------------
+
+def _identification(run):
+    ident = run.identification()
+    if ident is None:
+        return None
+    return ident
+
+
+def fig3_validation(run):
+    ident = _identification(run)
+    if ident is None:
+        raise Unavailable("the run made no identification (identification.json absent, "
+                          "e.g. --skip-identify)")
+    series = run.identification_validation()
+    if series is None:
+        raise Unavailable("identification.json/identification.csv lack the validation series")
+    t, y, yhat = series
+    fit = ident.get("fit_percent")
+    title = "Measured and simulated model output (validation data)"
+    if fit is not None:
+        title += f", fit {fit:.1f} %"
+    fig, ax = _new(title)
+    ax.plot(t, y, "-", lw=0.9, label=r"measured $\theta_m$")
+    ax.plot(t, yhat, "--", lw=0.9, label=r"simulated $\hat\theta_m$")
+    ax.set_xlabel("time [s]")
+    ax.set_ylabel(r"$\theta_m$ (mean removed) [rad]")
+    ax.legend(loc="best", fontsize=8)
+    return fig
+
+
+def _identified_bode(ident):
+    """identification.json's bode {omega, motor {magnitude, phase_deg}, arm {...}} in the
+    form of flexarm-design's (magnitude_motor, phase_motor, ...), or None."""
+    b = (ident or {}).get("bode") or {}
+    if not b.get("omega") or "motor" not in b:
+        return None
+    out = {"omega": b["omega"]}
+    for part in ("motor", "arm"):
+        if part in b:
+            out[f"magnitude_{part}"] = b[part]["magnitude"]
+            out[f"phase_{part}"] = b[part]["phase_deg"]
+    return out
+
+
+def fig4_bode(run):
+    """Amplitude and phase of u -> theta_m (what was identified) and u -> theta_a (what the
+    ILC is designed on): the identified model, the configured model and the true plant."""
+    design = run.design()
+    bode = design.get("bode")
+    if not bode:
+        raise Unavailable("flexarm-design --json has no 'bode' key")
+    w = bode["omega"]
+    curves = []  # (omega, {magnitude_motor, ...}, label, style, width)
+    ident = _identification(run)
+    ib = _identified_bode(ident)
+    if ib:
+        # The design is then of config_identified.yaml: its model is the estimate.
+        curves.append((ib["omega"], ib, "identified model", "-", 1.6))
+        title = "Bode diagram of the identified model"
+    else:
+        title = "Bode diagram of the configured model (no identification in this run)"
+        curves.append((w, bode["model"], "configured model", "-", 1.2))
+    same = design.get("true_plant") == design.get("model")
+    curves.append((w, bode["true_plant"],
+                   "true plant (simulated rig" + (", = configured model)" if same else ")"),
+                   ":", 2.0))
+    fig, axes = plt.subplots(2, 2, figsize=(10.0, 6.4), dpi=DPI, sharex=True)
+    fig.suptitle(title, fontsize=11)
+    for col, (out, name) in enumerate((("motor", r"u $\to \theta_m$"),
+                                       ("arm", r"u $\to \theta_a$"))):
+        a1, a2 = axes[0][col], axes[1][col]
+        for om, data, label, style, lw in curves:
+            if f"magnitude_{out}" not in data:
+                continue
+            a1.loglog(om, data[f"magnitude_{out}"], style, lw=lw, label=label)
+            a2.semilogx(om, data[f"phase_{out}"], style, lw=lw, label=label)
+        a1.set_title(name, fontsize=10)
+        a1.set_ylabel("Amplitude [rad/V]")
+        a2.set_ylabel("Phase [deg]")
+        a2.set_xlabel("Frequency [rad/s]")
+        for a in (a1, a2):
+            a.grid(True, which="both", alpha=0.3)
+    axes[0][0].legend(loc="lower left", fontsize=8)
+    fig.tight_layout()
+    return fig
+
+
+# ---- Fig. 5 - 8 and the ILC input -----------------------------------------------------------
+
+def fig5_reference(run):
+    r = run.design()["reference"]
+    fig, ax = _new("Reference angle r(t)")
+    ax.plot(_times(run, range(len(r))), r, "-", lw=1.4)
+    ax.set_xlabel("time [s]")
+    ax.set_ylabel("arm angle [rad]")
+    return fig
+
+
+def fig6_arm_estimate(run, trial=0):
+    idx, enc = run.series("sensor", "theta_a_encoder", trial)
+    eidx, est = run.estimate_series(trial)
+    if not idx or not eidx:
+        raise Unavailable(f"trial {trial} has no sensor or estimate rows")
+    start = int(round(2 * run.N / 3))
+    t = [i * run.T for i in idx if i >= start]
+    y = [v for i, v in zip(idx, enc) if i >= start]
+    te = [i * run.T for i in eidx if i >= start]
+    ye = [v for i, v in zip(eidx, est) if i >= start]
+    fig, (ax, ax2) = plt.subplots(2, 1, figsize=(7.5, 5.6), dpi=DPI, sharex=True,
+                                  gridspec_kw={"height_ratios": [3, 1.3]})
+    ax.set_title(f"Measured (solid) and estimated (dashed) arm angle, trial {trial}, "
+                 "feedback only", fontsize=10)
+    ax.plot(t, y, "-", lw=1.2, label=r"arm encoder $\theta_a$")
+    ax.plot(te, ye, "--", lw=1.2, label=r"estimate $\hat\theta_a$")
+    ax.set_ylabel("arm angle [rad]")
+    ax.legend(loc="best", fontsize=8)
+    enc_at = dict(zip(idx, enc))
+    diff = [(i * run.T, v - enc_at[i]) for i, v in zip(eidx, est) if i >= start and i in enc_at]
+    ax2.plot([d[0] for d in diff], [d[1] for d in diff], "-", lw=0.9, color="C2")
+    ax2.set_ylabel(r"$\hat\theta_a - \theta_a$ [rad]")
+    ax2.set_xlabel("time [s]")
+    for a in (ax, ax2):
+        a.grid(True, which="both", alpha=0.3)
+    fig.tight_layout()
+    return fig
+
+
+def fig7_convergence(run):
+    trials = run.trials()
+    if not trials:
+        raise Unavailable("the trial table is empty")
+    k = [t["iteration"] for t in trials]
+    fig, ax = _new(r"$\max_t |e_k(t)|$ as a function of iteration $k$")
+    ax.semilogy(k, [t["max_error_encoder"] for t in trials], "o-", lw=1.4, ms=4,
+                label="measured, arm encoder")
+    ax.semilogy(k, [t["max_error_estimate"] for t in trials], "s--", lw=1.0, ms=3,
+                label="against the estimate (what the ILC sees)")
+    try:
+        d = run.design()
+        K = max(k)
+        for key, label, style in (
+                ("predicted_max_error_estimate_driven", "design prediction, ILC on the estimate",
+                 ":"),
+                ("predicted_max_error", "design prediction, ILC on the arm angle", "-.")):
+            p = d.get(key)
+            if p:
+                p = p[:K + 1]
+                ax.semilogy(range(len(p)), p, style, lw=1.2, label=label)
+    except RunError:
+        pass
+    ax.set_xlabel("iteration k")
+    ax.xaxis.set_major_locator(matplotlib.ticker.MaxNLocator(integer=True))
+    ax.set_ylabel("max error [rad]")
+    ax.set_xlim(-0.5, max(k) + 0.5)
+    ax.legend(loc="best", fontsize=8)
+    return fig
+
+
+def _last_completed_trial(run):
+    done = [p["trial"] for p in run.plant_trials() if p["outcome"] == "completed"]
+    if not done:
+        raise Unavailable("no completed trial in plant_trial")
+    return max(done)
+
+
+def fig8_final_error(run):
+    last = _last_completed_trial(run)
+    r = run.design()["reference"]
+    idx, enc = run.series("sensor", "theta_a_encoder", last)
+    eidx, est = run.estimate_series(last)
+    if not idx:
+        raise Unavailable(f"trial {last} has no sensor rows")
+    fig, ax = _new(f"The error signal after {last} iterations")
+    ax.plot([i * run.T for i in idx], [r[i] - v for i, v in zip(idx, enc)], "-",
+            lw=1.0, label=r"$r - \theta_a$ (arm encoder)")
+    if eidx:
+        ax.plot([i * run.T for i in eidx], [r[i] - v for i, v in zip(eidx, est)],
+                "--", lw=0.8, label=r"$r - \hat\theta_a$ (estimate)")
+    ax.set_xlabel("time [s]")
+    ax.set_ylabel("error [rad]")
+    ax.legend(loc="best", fontsize=8)
+    return fig
+
+
+def fig_ilc_input(run):
+    """u_k(t) of the trials that ran (the learner's input for the trial after the last is not
+    drawn), above the motor voltage the actuator applied, u_fb + u_k."""
+    ran = {p["trial"] for p in run.plant_trials() if p["outcome"] == "completed"}
+    its = [k for k in run.ilc_iterations() if k in ran]
+    if not its:
+        raise Unavailable("the ilc_input table has no input of a completed trial")
+    fig, (ax, ax2) = plt.subplots(2, 1, figsize=(7.5, 6.0), dpi=DPI, sharex=True)
+    ax.set_title(r"ILC input $u_k(t)$ and applied motor voltage per iteration", fontsize=10)
+    cmap = plt.get_cmap("viridis")
+    top = max(its) or 1
+    for k in its:
+        idx, u = run.series("ilc_input", "u", k, key="iteration")
+        ax.plot([i * run.T for i in idx], u, "-", lw=0.9, color=cmap(k / top),
+                label=f"k = {k}" if k in (its[0], its[-1]) else None)
+        aidx, ua = run.series("applied_input", "u", k)
+        ax2.plot([i * run.T for i in aidx], ua, "-", lw=0.7, color=cmap(k / top))
+    sm = plt.cm.ScalarMappable(cmap=cmap, norm=plt.Normalize(vmin=min(its), vmax=max(its)))
+    fig.colorbar(sm, ax=[ax, ax2], label="iteration k")
+    ax.set_ylabel("u_k [V]")
+    ax2.set_ylabel("applied u [V]")
+    ax2.set_xlabel("time [s]")
+    ax.legend(loc="best", fontsize=8)
+    for a in (ax, ax2):
+        a.grid(True, which="both", alpha=0.3)
+    return fig
+
+
+DRAW = {
+    "fig3_validation.png": fig3_validation,
+    "fig4_bode.png": fig4_bode,
+    "fig5_reference.png": fig5_reference,
+    "fig6_arm_estimate.png": fig6_arm_estimate,
+    "fig7_convergence.png": fig7_convergence,
+    "fig8_final_error.png": fig8_final_error,
+    "fig_ilc_input.png": fig_ilc_input,
+}
+
+
+def draw_all(run, outdir=None):
+    """Draws every figure into outdir (default RUN/figures). Returns {name: (path, note)}:
+    path None and a note saying why when a figure could not be drawn. A stale file of a
+    figure that cannot be drawn is removed."""
+    outdir = outdir or run.path("figures")
+    os.makedirs(outdir, exist_ok=True)
+    result = {}
+    for name, _ in FIGURES:
+        path = os.path.join(outdir, name)
+        try:
+            fig = DRAW[name](run)
+        except (Unavailable, RunError) as e:
+            if os.path.exists(path):
+                os.remove(path)
+            result[name] = (None, str(e))
+            continue
+        fig.savefig(path, dpi=DPI, metadata={"Software": None})
+        plt.close(fig)
+        result[name] = (path, "")
+    return result
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    ap.add_argument("--run", required=True, help="results folder (with run.db)")
+    ap.add_argument("--bin-dir", help="where flexarm-design is (default build/bin)")
+    args = ap.parse_args(argv)
+    try:
+        run = Run(args.run, args.bin_dir)
+    except RunError as e:
+        print(f"figures: --run: {e}", file=sys.stderr)
+        return 2
+    missing = 0
+    for name, (path, note) in draw_all(run).items():
+        if path:
+            print(f"figures: wrote {path}")
+        else:
+            print(f"figures: {name} not drawn: {note}", file=sys.stderr)
+            missing += 1
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

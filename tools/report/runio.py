@@ -1,0 +1,213 @@
+"""Reading one results folder (results/<run>/) for the figures, the report and the exports.
+
+A run folder holds run.db (SQLite, the recorder's tables, see
+services/recorder_db/run_database.hpp), summary.json and config.yaml (flexarm-run), and, when
+the run identified the model, identified_model.yaml, identification.json, identification.csv
+(the identification record) and config_identified.yaml (the config the services ran with).
+The design comes from `flexarm-design --json` of the config the services ran with; it is
+cached in DIR/design.json.
+"""
+
+import hashlib
+import json
+import math
+import os
+import sqlite3
+import subprocess
+
+ROOT = os.path.abspath(os.path.join(os.path.dirname(__file__), "..", ".."))
+
+
+class RunError(Exception):
+    """A run folder that cannot be read; the message names the file and what is wrong."""
+
+
+def default_bin_dir():
+    build = os.environ.get("FLEXARM_BUILD_DIR", os.path.join(ROOT, "build"))
+    return os.path.join(build, "bin")
+
+
+def connect(db_path, readonly=True):
+    if not os.path.isfile(db_path):
+        raise RunError(f"{db_path}: no such file")
+    if readonly:
+        return sqlite3.connect(f"file:{db_path}?mode=ro", uri=True)
+    return sqlite3.connect(db_path)
+
+
+def nan_if_none(v):
+    return math.nan if v is None else v
+
+
+class Run:
+    """The data of one run, read lazily from its folder."""
+
+    def __init__(self, folder, bin_dir=None):
+        self.folder = os.path.abspath(folder)
+        self.bin_dir = bin_dir or default_bin_dir()
+        self.db_path = os.path.join(self.folder, "run.db")
+        if not os.path.isdir(self.folder):
+            raise RunError(f"{self.folder}: not a directory")
+        self.db = connect(self.db_path)
+        self.meta = dict(self.db.execute("SELECT key, value FROM meta"))
+        try:
+            self.T = float(self.meta["sample_time"])
+            self.N = int(self.meta["samples"])
+        except (KeyError, ValueError) as e:
+            raise RunError(f"{self.db_path}: meta table lacks sample_time/samples ({e})")
+        ids = self.meta.get("plant_ids", "0").split(",")
+        self.plant_id = int(ids[0]) if ids and ids[0] else 0
+        self._design = None
+        self._design_error = None
+
+    # ---- files beside run.db ----
+    def path(self, name):
+        return os.path.join(self.folder, name)
+
+    def summary(self):
+        p = self.path("summary.json")
+        if not os.path.isfile(p):
+            return None
+        with open(p) as f:
+            return json.load(f)
+
+    def config_text(self):
+        p = self.path("config.yaml")
+        if os.path.isfile(p):
+            with open(p, encoding="utf-8") as f:
+                return f.read()
+        return self.meta.get("config", "")
+
+    def identification(self):
+        """identification.json of the identification stage, or None (e.g. --skip-identify)."""
+        p = self.path("identification.json")
+        if not os.path.isfile(p):
+            return None
+        with open(p) as f:
+            return json.load(f)
+
+    def design_config(self):
+        """The config the services ran with: config_identified.yaml (model: the estimate,
+        simulator.model: the true plant) after an identification, else config.yaml."""
+        ident = self.path("config_identified.yaml")
+        return ident if os.path.isfile(ident) else self.path("config.yaml")
+
+    def identification_validation(self):
+        """(t, measured, simulated) theta_m on the validation half, means removed, from
+        identification.json and identification.csv; None when either lacks them."""
+        ident = self.identification()
+        csv_path = self.path("identification.csv")
+        if not ident or not os.path.isfile(csv_path):
+            return None
+        val = ident.get("validation") or {}
+        sim = val.get("simulated")
+        first = val.get("first_sample")
+        mean = (ident.get("means_removed") or {}).get("theta_m")
+        if sim is None or first is None or mean is None:
+            return None
+        t, y = [], []
+        with open(csv_path) as f:
+            header = f.readline().strip().split(",")
+            if "t" not in header or "theta_m" not in header:
+                raise RunError(f"{csv_path}: header {header} lacks t, theta_m")
+            it, iy = header.index("t"), header.index("theta_m")
+            for line in f:
+                cols = line.strip().split(",")
+                if len(cols) == len(header):
+                    t.append(float(cols[it]))
+                    y.append(float(cols[iy]))
+        if len(y) - first != len(sim):
+            raise RunError(f"{csv_path}: {len(y)} samples, but identification.json has "
+                           f"{first} + {len(sim)}")
+        return t[first:], [v - mean for v in y[first:]], sim
+
+    def design(self):
+        """flexarm-design --json of the run's config; raises RunError.
+
+        Cached in design.json as {"config_sha256": ..., "design": ...}: a changed config.yaml
+        is designed again."""
+        if self._design is not None:
+            return self._design
+        if self._design_error is not None:
+            raise RunError(self._design_error)
+        cache = self.path("design.json")
+        cfg = self.design_config()
+        tool = os.path.join(self.bin_dir, "flexarm-design")
+        if not os.path.isfile(cfg):
+            self._design_error = f"{cfg}: no such file (needed by flexarm-design)"
+            raise RunError(self._design_error)
+        with open(cfg, "rb") as f:
+            digest = hashlib.sha256(f.read()).hexdigest()
+        if os.path.isfile(cache):
+            try:
+                with open(cache) as f:
+                    cached = json.load(f)
+                if cached.get("config_sha256") == digest and "reference" in cached["design"]:
+                    self._design = cached["design"]
+                    return self._design
+            except (ValueError, KeyError, TypeError, AttributeError):
+                pass
+        if not os.access(tool, os.X_OK):
+            self._design_error = f"{tool}: not built (tools/lab build)"
+            raise RunError(self._design_error)
+        p = subprocess.run([tool, "--json", "--config", cfg], capture_output=True, text=True)
+        if p.returncode != 0:
+            self._design_error = (f"flexarm-design --config {cfg} exited with status "
+                                  f"{p.returncode}: {p.stderr.strip()[:400]}")
+            raise RunError(self._design_error)
+        self._design = json.loads(p.stdout)
+        with open(cache, "w") as f:
+            json.dump({"config_sha256": digest, "design": self._design}, f)
+        return self._design
+
+    # ---- the database ----
+    def query(self, sql, args=()):
+        return self.db.execute(sql, args).fetchall()
+
+    def trials(self):
+        """Rows of the trial table, by iteration, as dicts."""
+        cols = ["iteration", "start_ns", "end_ns", "samples", "max_error_encoder",
+                "max_error_estimate", "rms_error_encoder", "rms_error_estimate", "ratio"]
+        rows = self.query(f"SELECT {', '.join(cols)} FROM trial WHERE plant_id = ? "
+                          "AND iteration >= 0 ORDER BY iteration", (self.plant_id,))
+        return [dict(zip(cols, map(nan_if_none, r))) for r in rows]
+
+    def series(self, table, column, trial, key="trial"):
+        """(idx list, values list) of one column of a per-sample table for one trial."""
+        rows = self.query(f"SELECT idx, {column} FROM {table} WHERE plant_id = ? AND {key} = ? "
+                          "ORDER BY idx", (self.plant_id, trial))
+        return [r[0] for r in rows], [nan_if_none(r[1]) for r in rows]
+
+    def estimate_series(self, trial):
+        """The whole-record estimate of a trial (trial_estimate), else the live one (estimate)."""
+        idx, v = self.series("trial_estimate", "theta_a_hat", trial)
+        if not idx:
+            idx, v = self.series("estimate", "theta_a_hat", trial)
+        return idx, v
+
+    def ilc_iterations(self):
+        return [r[0] for r in self.query(
+            "SELECT DISTINCT iteration FROM ilc_input WHERE plant_id = ? ORDER BY iteration",
+            (self.plant_id,))]
+
+    def plant_trials(self):
+        """The ILC trials' records (trial >= 0; the identification trial, -1, is left out)."""
+        cols = ["trial", "outcome", "start_ns", "end_ns", "missed_commands", "reason", "samples"]
+        rows = self.query(f"SELECT {', '.join(cols)} FROM plant_trial WHERE plant_id = ? "
+                          "AND trial >= 0 ORDER BY trial", (self.plant_id,))
+        return [dict(zip(cols, r)) for r in rows]
+
+
+def iterations_to_converge(max_errors, tolerance=0.10):
+    """The first k from which every later max|e_j| is within `tolerance` of the last one's.
+
+    This is how the report's "converged after five iterations" is read here: from k on, the
+    error no longer changes by more than 10 % of its final value.
+    """
+    if not max_errors:
+        return None
+    final = max_errors[-1]
+    k = len(max_errors) - 1
+    while k > 0 and abs(max_errors[k - 1] - final) <= tolerance * abs(final):
+        k -= 1
+    return k
