@@ -18,6 +18,15 @@ function(flexarm_add_test)
   gtest_discover_tests(${T_NAME} DISCOVERY_TIMEOUT 30 PROPERTIES LABELS "${T_LABELS}")
 endfunction()
 
+# What the end-to-end tests share (flexarm-run as a child process, the run database).
+add_library(flexarm_e2e_support STATIC support/e2e_support.cpp)
+target_include_directories(flexarm_e2e_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/support)
+target_link_libraries(flexarm_e2e_support PUBLIC SQLite::SQLite3 nlohmann_json::nlohmann_json
+  GTest::gtest PRIVATE flexarm_warnings)
+target_compile_definitions(flexarm_e2e_support PRIVATE
+  FLEXARM_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+  FLEXARM_BIN_DIR="${CMAKE_BINARY_DIR}/bin")
+
 add_subdirectory(common)
 add_subdirectory(tools)
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/services/CMakeLists.txt)

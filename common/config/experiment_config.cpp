@@ -15,12 +15,32 @@
 namespace flexarm {
 namespace {
 
+std::string printable(const std::string& text);
+
 std::string describe(const YAML::Node& n) {
   if (!n.IsDefined() || n.IsNull()) return "null";
-  if (n.IsScalar()) return "'" + n.Scalar() + "'";
+  if (n.IsScalar()) return "'" + printable(n.Scalar()) + "'";
   YAML::Emitter e;
   e << YAML::Flow << n;
   return e.c_str();
+}
+
+// A name as it can be printed: control characters (a NUL in a key, say) as \xNN, so that
+// the message shows the whole key and what() is not cut short.
+std::string printable(const std::string& text) {
+  std::string out;
+  for (const char c : text) {
+    const auto u = static_cast<unsigned char>(c);
+    if (u < 0x20 || u == 0x7f) {
+      static const char* hex = "0123456789abcdef";
+      out += "\\x";
+      out += hex[u >> 4];
+      out += hex[u & 0xf];
+    } else {
+      out += c;
+    }
+  }
+  return out;
 }
 
 [[noreturn]] void fail(const std::string& key, const std::string& what) {
@@ -107,8 +127,12 @@ class Section {
 
   void finish() const {
     for (const auto& kv : node_) {
-      const std::string k = kv.first.as<std::string>();
-      if (!known_.count(k)) fail(key(k), "unknown key");
+      // A key that is itself a list or a map ({[a]: 1}) is no key of ours.
+      if (!kv.first.IsScalar())
+        fail(path_.empty() ? "(top level)" : path_, "a key must be a name, got " +
+                                                        describe(kv.first));
+      const std::string k = kv.first.Scalar();
+      if (!known_.count(k)) fail(key(printable(k)), "unknown key");
     }
   }
 

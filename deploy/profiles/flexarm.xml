@@ -9,10 +9,10 @@
   flexarm/sensor           loop_writer       loop_reader, recorder_reader
   flexarm/command          loop_writer       loop_reader, recorder_reader
   flexarm/arm_estimate     loop_writer       loop_reader, recorder_reader
-  flexarm/ilc_input        trial_writer      trial_reader
-  flexarm/plant_trial      trial_writer      trial_reader
-  flexarm/estimate_trial   trial_writer      trial_reader
-  flexarm/trial_control    control_writer    control_reader
+  flexarm/ilc_input        trial_record_writer  trial_reader, recorder_trial_reader
+  flexarm/plant_trial      trial_record_writer  trial_reader, recorder_trial_reader
+  flexarm/estimate_trial   trial_record_writer  trial_reader, recorder_trial_reader
+  flexarm/trial_control    control_writer    control_reader, plant_control_reader (plant)
   flexarm/trial_state      control_writer    control_reader
   flexarm/status           status_writer     status_reader
   flexarm/plant_diagnostics control_writer   control_reader
@@ -403,6 +403,72 @@
       <historyMemoryPolicy>PREALLOCATED_WITH_REALLOC</historyMemoryPolicy>
     </data_reader>
 
+    <!-- The trial records (ilc_input, plant_trial, estimate_trial) with history: keep last 32 per plant,
+         TRANSIENT_LOCAL, so that a recorder restarted after missing trials gets the records
+         of up to the last 32 trials again and back-fills them (a reader with trial_reader
+         still keeps only the newest). DYNAMIC_REUSABLE: a pooled sample is as large as the
+         record it holds (N = 375: 12 kB), not the 2 MiB bound, so 32 of them cost 32 records
+         (at N = 60 000, ~60 MiB in the plant). Otherwise as trial_writer. -->
+    <data_writer profile_name="trial_record_writer">
+      <topic>
+        <historyQos>
+          <kind>KEEP_LAST</kind>
+          <depth>32</depth>
+        </historyQos>
+        <resourceLimitsQos>
+          <max_samples>2048</max_samples>
+          <max_instances>64</max_instances>
+          <max_samples_per_instance>32</max_samples_per_instance>
+          <allocated_samples>2</allocated_samples>
+          <extra_samples>1</extra_samples>
+        </resourceLimitsQos>
+      </topic>
+      <qos>
+        <reliability>
+          <kind>RELIABLE</kind>
+        </reliability>
+        <durability>
+          <kind>TRANSIENT_LOCAL</kind>
+        </durability>
+        <publishMode>
+          <kind>ASYNCHRONOUS</kind>
+        </publishMode>
+      </qos>
+      <times>
+        <heartbeatPeriod>
+          <sec>0</sec>
+          <nanosec>100000000</nanosec>
+        </heartbeatPeriod>
+      </times>
+      <historyMemoryPolicy>DYNAMIC_REUSABLE</historyMemoryPolicy>
+    </data_writer>
+
+    <!-- The recorder on the trial records: keeps the history trial_record_writer offers. -->
+    <data_reader profile_name="recorder_trial_reader">
+      <topic>
+        <historyQos>
+          <kind>KEEP_LAST</kind>
+          <depth>32</depth>
+        </historyQos>
+        <resourceLimitsQos>
+          <max_samples>2048</max_samples>
+          <max_instances>64</max_instances>
+          <max_samples_per_instance>32</max_samples_per_instance>
+          <allocated_samples>2</allocated_samples>
+          <extra_samples>1</extra_samples>
+        </resourceLimitsQos>
+      </topic>
+      <qos>
+        <reliability>
+          <kind>RELIABLE</kind>
+        </reliability>
+        <durability>
+          <kind>TRANSIENT_LOCAL</kind>
+        </durability>
+      </qos>
+      <historyMemoryPolicy>DYNAMIC_REUSABLE</historyMemoryPolicy>
+    </data_reader>
+
     <!-- Experiment control (trial_control, trial_state, plant_diagnostics): small keyed
          messages that must all arrive in order. RELIABLE + TRANSIENT_LOCAL keep last 8 per plant: a late joiner sees
          the recent commands (start/stop/abort of the current trial), and a burst such as
@@ -457,6 +523,35 @@
         </reliability>
         <durability>
           <kind>TRANSIENT_LOCAL</kind>
+        </durability>
+      </qos>
+      <historyMemoryPolicy>PREALLOCATED_WITH_REALLOC</historyMemoryPolicy>
+    </data_reader>
+
+    <!-- The plant on trial_control: as control_reader but VOLATILE. A plant that restarts
+         must not replay the supervisor's last RESET k / START k and run a trial on its own;
+         it waits for the supervisor's next RESET (the supervisor sends RESET again every
+         second until the plant is READY, which also covers a RESET sent before the plant's
+         reader was matched). A VOLATILE reader matches a TRANSIENT_LOCAL writer. -->
+    <data_reader profile_name="plant_control_reader">
+      <topic>
+        <historyQos>
+          <kind>KEEP_LAST</kind>
+          <depth>8</depth>
+        </historyQos>
+        <resourceLimitsQos>
+          <max_samples>512</max_samples>
+          <max_instances>64</max_instances>
+          <max_samples_per_instance>8</max_samples_per_instance>
+          <allocated_samples>16</allocated_samples>
+        </resourceLimitsQos>
+      </topic>
+      <qos>
+        <reliability>
+          <kind>RELIABLE</kind>
+        </reliability>
+        <durability>
+          <kind>VOLATILE</kind>
         </durability>
       </qos>
       <historyMemoryPolicy>PREALLOCATED_WITH_REALLOC</historyMemoryPolicy>

@@ -133,6 +133,8 @@ std::optional<ilc::ActuatorCommand> ControllerCore::onSensor(const ilc::SensorSa
   const std::int32_t k = sample.trial();
   if (k >= 0 && k == trial_ + 1) {
     resetFor(k);  // the first sample of the next trial resets as RESET k would
+  } else if (k == trial_ && t == 0 && phase_ != Phase::kIdle && sample.stamp_ns() > last_stamp_) {
+    resetFor(k);  // sample 0 taken after every sample seen: a new attempt at this trial
   } else if (k < 0 || k != trial_) {
     reject("trial", text(k), "neither the current trial " + text(trial_) + " nor the next one");
     return std::nullopt;
@@ -156,6 +158,7 @@ std::optional<ilc::ActuatorCommand> ControllerCore::onSensor(const ilc::SensorSa
   }
   last_ = Disposition::kUsed;
   last_rx_ns_ = received_ns;
+  last_stamp_ = std::max(last_stamp_, sample.stamp_ns());
   stale_sent_ = false;
   if (t == n_) {
     summary_.lost += n_ - next_;
@@ -229,6 +232,14 @@ Disposition ControllerCore::onControl(const ilc::TrialControl& control) {
       }
       if (k < trial_) {
         reject("trial", text(k), "stale: trial " + text(trial_) + " is current");
+        return last_;
+      }
+      // A RESET of the trial under way is not acted on: control and sensor samples travel on
+      // different topics, and the RESET that preceded this very run can be taken after its
+      // first samples (resetting then would throw away the observer mid-trial). A repeat of
+      // the trial is recognised by its sample 0 (onSensor).
+      if (control.command() == ilc::TRIAL_RESET && k == trial_ && phase_ == Phase::kRunning) {
+        ignore();
         return last_;
       }
       // START of a trial the core is not set up for (its RESET went missing, or a repeat).

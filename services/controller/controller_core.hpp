@@ -157,6 +157,7 @@ class ControllerCore {
   std::uint32_t next_ = 0;
   double last_u_ = 0.0;  // the command answered last in this trial (0 before the first)
   std::uint64_t last_rx_ns_ = 0;
+  std::uint64_t last_stamp_ = 0;  // the newest stamp_ns of a sample used, over all trials
   bool stale_sent_ = false;
   bool done_ = false;
 

@@ -207,6 +207,7 @@ fdds::DomainParticipantQos participant_qos(const DdsOptions& options) {
   if (!options.name.empty()) {
     qos.name(options.name);
   }
+  if (options.participant_id >= 0) qos.wire_protocol().participant_id = options.participant_id;
   apply_interface_whitelist(options, qos);
   apply_discovery_servers(options, qos);
   announce_physical_data(qos);

@@ -30,6 +30,10 @@ struct DdsOptions {
   std::string profile_file;
   std::string participant_profile = "flexarm_participant";
   std::string name;  // participant name seen by discovery tools; empty: the profile's
+  // RTPS participant id (it fixes the participant's ports, and its shared-memory port); < 0:
+  // the first free one. A process restarted after a crash takes a fresh id: Fast DDS 2.9 can
+  // lose data sent to a shared-memory port that a killed process held and a new one reopened.
+  int participant_id = -1;
 
   // Deployment settings applied on top of the participant profile, so that one XML file
   // serves every host (see apply_deployment_environment()). Empty: the profile's own.

@@ -38,8 +38,14 @@ inline constexpr std::string_view kLoopReader = "loop_reader";  // best effort, 
 inline constexpr std::string_view kRecorderReader = "recorder_reader";
 inline constexpr std::string_view kTrialWriter = "trial_writer";  // reliable, transient local
 inline constexpr std::string_view kTrialReader = "trial_reader";
+// plant_trial, estimate_trial: as trial_writer with the last 32 records per plant kept.
+inline constexpr std::string_view kTrialRecordWriter = "trial_record_writer";
+// The recorder on plant_trial and estimate_trial: takes that history (back-fill on restart).
+inline constexpr std::string_view kRecorderTrialReader = "recorder_trial_reader";
 inline constexpr std::string_view kControlWriter = "control_writer";  // reliable, keep last 8
 inline constexpr std::string_view kControlReader = "control_reader";
+// The plant on trial_control: VOLATILE, so that a restarted plant replays no RESET/START.
+inline constexpr std::string_view kPlantControlReader = "plant_control_reader";
 inline constexpr std::string_view kStatusWriter = "status_writer";  // reliable, keep last 1
 inline constexpr std::string_view kStatusReader = "status_reader";
 }  // namespace profile

@@ -36,6 +36,7 @@ class WriterEndpoint {
   // `sample` points to an object of the topic's type. Never throws.
   bool write(const void* sample) noexcept;
   std::size_t matched() const noexcept;
+  bool wait_for_acknowledgments(std::chrono::milliseconds timeout) noexcept;
   std::uint64_t incompatible_qos() const noexcept;
   bool wait_for_matched(std::size_t n, std::chrono::milliseconds timeout) const noexcept;
   const std::string& topic_name() const noexcept;
@@ -63,10 +64,22 @@ class Writer {
   // Publishes one sample. False when Fast DDS refuses it: a sample that serializes to more
   // than the IDL's bounds allow (e.g. a sequence longer than ilc::kMaxTrialSamples), or a
   // reliable writer whose history stays full. Never throws.
-  bool write(const T& sample) noexcept { return endpoint_.write(&sample); }
+  // The IDL bound is checked here, whatever the writer's memory policy: a DYNAMIC_REUSABLE
+  // pool (trial_record_writer) would otherwise serialize a sequence beyond its bound.
+  bool write(const T& sample) noexcept {
+    if (T::getCdrSerializedSize(sample) > T::getMaxCdrSerializedSize()) return false;
+    return endpoint_.write(&sample);
+  }
 
   // Remote readers currently matched. Never throws.
   std::size_t matched() const noexcept { return endpoint_.matched(); }
+
+  // Reliable writers: waits until every matched reader has acknowledged every sample written
+  // (an ASYNCHRONOUS writer may not even have sent the last one yet); true when they have
+  // within `timeout`. Call before a process ends after its last write. Never throws.
+  bool wait_for_acknowledgments(std::chrono::milliseconds timeout) noexcept {
+    return endpoint_.wait_for_acknowledgments(timeout);
+  }
 
   // Readers that were discovered on the topic but refused for incompatible QoS. Never throws.
   std::uint64_t incompatible_qos() const noexcept { return endpoint_.incompatible_qos(); }

@@ -72,6 +72,8 @@ std::optional<ilc::ArmAngleEstimate> EstimatorCore::onSensor(const ilc::SensorSa
   const std::int32_t k = sample.trial();
   if (k >= 0 && k == trial_ + 1) {
     resetFor(k);  // the first sample of the next trial resets as RESET k would
+  } else if (k == trial_ && t == 0 && last_index_ >= 0 && sample.stamp_ns() > last_stamp_) {
+    resetFor(k);  // sample 0 taken after every sample seen: a new attempt at this trial
   } else if (k != trial_) {
     reject("trial", text(k), "neither the current trial " + text(trial_) + " nor the next one");
     return std::nullopt;
@@ -83,6 +85,7 @@ std::optional<ilc::ArmAngleEstimate> EstimatorCore::onSensor(const ilc::SensorSa
     return std::nullopt;
   }
   last_ = Disposition::kUsed;
+  last_stamp_ = std::max(last_stamp_, sample.stamp_ns());
   received_[t] = 1;
   ++received_count_;
   last_index_ = t;
@@ -181,6 +184,13 @@ Disposition EstimatorCore::onControl(const ilc::TrialControl& control) {
       }
       if (k < trial_) {
         reject("trial", text(k), "stale: trial " + text(trial_) + " is current");
+        return last_;
+      }
+      // A late RESET of the trial whose samples are coming in (it preceded this run; control
+      // and samples are different topics) is not acted on; a repeat starts with a new sample 0.
+      if (control.command() == ilc::TRIAL_RESET && k == trial_ && last_index_ >= 0 &&
+          last_index_ < static_cast<std::int64_t>(n_) && !answered_) {
+        ignore();
         return last_;
       }
       // START of a trial the core is not set up for (its RESET went missing, or a repeat).

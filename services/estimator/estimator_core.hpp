@@ -105,6 +105,7 @@ class EstimatorCore {
   std::uint32_t received_count_ = 0;
   std::int64_t last_index_ = -1;  // highest index received in the current trial
   bool answered_ = false;         // EstimateTrial published since the last reset
+  std::uint64_t last_stamp_ = 0;  // the newest stamp_ns of a sample used, over all trials
   bool done_ = false;
 
   Disposition last_ = Disposition::kUsed;

@@ -23,7 +23,7 @@ EstimatorNode::EstimatorNode(const node::ServiceOptions& opts)
       participant_(opts.ddsOptions()),
       notifier_(std::make_shared<dds::Notifier>()),
       arm_estimate_(participant_, dds::topic::kArmEstimate, dds::profile::kLoopWriter),
-      estimate_trial_(participant_, dds::topic::kEstimateTrial, dds::profile::kTrialWriter),
+      estimate_trial_(participant_, dds::topic::kEstimateTrial, dds::profile::kTrialRecordWriter),
       reporter_(participant_, ilc::ROLE_ESTIMATOR, opts.plant_id),
       control_(participant_, dds::topic::kTrialControl, dds::profile::kControlReader,
                dds::ReaderMode::Queue, notifier_),

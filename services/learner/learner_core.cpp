@@ -170,6 +170,32 @@ ilc::IlcInput LearnerCore::initialInput(std::uint32_t plant) {
   return msg;
 }
 
+ilc::IlcInput LearnerCore::resume(std::uint32_t plant, std::int32_t iteration,
+                                  const Eigen::VectorXd& U) {
+  if (iteration < 0)
+    throw std::invalid_argument("learner resume: iteration = " + std::to_string(iteration) +
+                                ": must be >= 0");
+  if (U.size() != N_)
+    throw std::invalid_argument("learner resume: U has " + std::to_string(U.size()) +
+                                " values, expected N = " + std::to_string(N_));
+  for (Eigen::Index t = 0; t < U.size(); ++t) {
+    if (!std::isfinite(U(t)) || std::abs(U(t)) > u_max_)
+      throw std::invalid_argument("learner resume: u[" + std::to_string(t) + "] = " +
+                                  std::to_string(U(t)) + ": not finite or beyond u_max = " +
+                                  std::to_string(u_max_));
+  }
+  PlantState& s = plants_[plant];
+  s = PlantState{};
+  s.iteration = iteration;
+  s.U = U;
+  ilc::IlcInput msg;
+  msg.plant_id(plant);
+  msg.iteration(iteration);
+  msg.sample_time(T_);
+  msg.u(std::vector<double>(U.data(), U.data() + U.size()));
+  return msg;
+}
+
 std::vector<std::uint32_t> LearnerCore::plants() const {
   std::vector<std::uint32_t> out;
   out.reserve(plants_.size());

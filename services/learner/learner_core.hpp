@@ -82,6 +82,12 @@ class LearnerCore {
   // IlcInput{plant, 0, T, N zeros} to publish. Never throws except std::bad_alloc.
   ilc::IlcInput initialInput(std::uint32_t plant);
 
+  // Starts serving `plant` at `iteration` with U_k = `U` (a restart from the persisted
+  // state), dropping any state it had, and returns IlcInput{plant, k, T, U} to publish again.
+  // Throws std::invalid_argument naming the value when iteration < 0, U has not N values, or
+  // a value is not finite or exceeds controller.u_max.
+  ilc::IlcInput resume(std::uint32_t plant, std::int32_t iteration, const Eigen::VectorXd& U);
+
   // A record of trial k for a served plant. `received`: when it arrived (the update time is
   // measured from the arrival of the second record of a pair). Never throws except
   // std::bad_alloc.

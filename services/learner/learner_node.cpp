@@ -1,5 +1,7 @@
 #include "learner/learner_node.hpp"
 
+#include "learner/learner_state_store.hpp"
+
 #include <spdlog/fmt/fmt.h>
 #include <spdlog/spdlog.h>
 
@@ -22,10 +24,11 @@ double millis(std::chrono::steady_clock::duration d) {
 
 LearnerNode::LearnerNode(const node::ServiceOptions& options, const PlantSelection& plants)
     : all_plants_(plants.all),
+      state_dir_(plants.state_dir),
       core_(options.config),
       notifier_(std::make_shared<dds::Notifier>()),
       participant_(options.ddsOptions()),
-      input_writer_(participant_, dds::topic::kIlcInput, dds::profile::kTrialWriter),
+      input_writer_(participant_, dds::topic::kIlcInput, dds::profile::kTrialRecordWriter),
       plant_reader_(participant_, dds::topic::kPlantTrial, dds::profile::kTrialReader,
                     dds::ReaderMode::Queue, notifier_),
       estimate_reader_(participant_, dds::topic::kEstimateTrial, dds::profile::kTrialReader,
@@ -51,11 +54,36 @@ LearnerNode::LearnerNode(const node::ServiceOptions& options, const PlantSelecti
 LearnerNode::Served& LearnerNode::serve(std::uint32_t plant) {
   Served& s = served_[plant];
   s.reporter = std::make_unique<node::StatusReporter>(participant_, ilc::ROLE_LEARNER, plant);
-  s.pending = core_.initialInput(plant);
+  std::optional<LearnerState> stored;
+  if (!state_dir_.empty())
+    stored = loadLearnerState(state_dir_, plant, core_.samples(), core_.sampleTime());
+  if (stored) {
+    s.pending = core_.resume(plant, stored->iteration, stored->U);
+    spdlog::info("plant {}: resumed at iteration {} from {}", plant, stored->iteration,
+                 learnerStatePath(state_dir_, plant));
+  } else {
+    s.pending = core_.initialInput(plant);
+    save(plant);
+  }
   s.pending_received.reset();
   publishPending(plant, s);
   s.reporter->publish();
   return s;
+}
+
+void LearnerNode::save(std::uint32_t plant) {
+  if (state_dir_.empty()) return;
+  LearnerState st;
+  st.plant_id = plant;
+  st.iteration = core_.iteration(plant);
+  st.sample_time = core_.sampleTime();
+  st.U = core_.input(plant);
+  try {
+    saveLearnerState(state_dir_, st);
+  } catch (const std::exception& e) {
+    // Learning goes on; only a restart from this state is lost.
+    spdlog::error("plant {}: state not saved: {}", plant, e.what());
+  }
 }
 
 LearnerNode::Served* LearnerNode::servedFor(std::uint32_t plant, bool may_add) {
@@ -133,6 +161,7 @@ void LearnerNode::handle(std::uint32_t plant, const Outcome& out, const char* to
                       s->pending->iteration(), plant, in.iteration());
       }
       s->pending = in;
+      save(plant);
       s->pending_received = received;
       s->pending_trial_end_ns = out.trial_end_ns;
       publishPending(plant, *s);
@@ -219,6 +248,9 @@ int LearnerNode::run() {
     done = allDone();
     if (!done) notifier_->wait_for_change(seen, std::chrono::milliseconds(50));
   }
+  // The last input U(K+1) was just written (ASYNCHRONOUS): let it reach the recorder.
+  if (!input_writer_.wait_for_acknowledgments(std::chrono::seconds(3)))
+    spdlog::warn("ilc_input: not every reader acknowledged the last inputs within 3 s");
   for (auto& [plant, s] : served_) {
     s.reporter->publish();
     spdlog::info("plant {}: stops at iteration {}, {} inputs published, second record to "

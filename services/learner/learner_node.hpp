@@ -12,7 +12,9 @@
 // Plants served: --plant-id P (the default, one plant), --plant-ids 0,1,2 (or ranges 0-31), or
 // --all-plants (every plant id that appears on status, trial_control or a trial record). Each
 // has its own iteration, input and status; the ILC design is shared (one configuration). When
-// a plant starts being served the node publishes IlcInput{P, 0, T, zeros} for it.
+// a plant starts being served the node publishes IlcInput{P, 0, T, zeros} for it, or, with a
+// state directory that holds the plant's state, IlcInput{P, k, T, U_k} (a restart resumes);
+// every U_{k+1} is saved there before it is published.
 // The DDS listeners only queue samples; run() does the ILC updates in its own (the calling)
 // thread, never in a DDS callback, and logs per update the time from receipt of the second
 // record to publication and from the trial's end (PlantTrial.end_ns, same-host clock) to
@@ -39,6 +41,9 @@ namespace flexarm::learner {
 struct PlantSelection {
   std::vector<std::uint32_t> ids;  // served from start-up
   bool all = false;                // also every plant id seen on the topics read
+  // Where (k, U_k) of each plant is kept (learner_state_store.hpp); empty: not kept. A plant
+  // with a state there is resumed at k, publishing U_k again, instead of starting at U_0 = 0.
+  std::string state_dir;
 };
 
 class LearnerNode {
@@ -76,9 +81,12 @@ class LearnerNode {
   void handle(std::uint32_t plant, const Outcome& out, const char* topic, std::int32_t trial,
               Clock::time_point received);
   void publishPending(std::uint32_t plant, Served& s);
+  // Saves (k, U_k) of `plant` to the state directory, if any; a failure is logged.
+  void save(std::uint32_t plant);
   bool allDone() const;
 
   bool all_plants_;
+  std::string state_dir_;
   LearnerCore core_;
   std::shared_ptr<dds::Notifier> notifier_;
   dds::DdsParticipant participant_;

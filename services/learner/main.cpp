@@ -1,5 +1,5 @@
 // flexarm-learner: the ILC update of one plant or many (protocol step 7).
-//   flexarm-learner [common options] [--plant-ids LIST | --all-plants]
+//   flexarm-learner [common options] [--plant-ids LIST | --all-plants] [--state-dir DIR]
 // LIST: plant ids and ranges, e.g. 0,1,2 or 0-31; without either option the learner serves
 // --plant-id.
 #include <spdlog/spdlog.h>
@@ -12,6 +12,7 @@
 int main(int argc, char** argv) {
   std::string plant_ids;
   bool all_plants = false;
+  std::string state_dir;
   return flexarm::node::runService(
       argc, argv, "learner",
       [&](CLI::App& app) {
@@ -19,10 +20,13 @@ int main(int argc, char** argv) {
                        "serve these plants, e.g. 0,1,2 or 0-31 (default: --plant-id)");
         app.add_flag("--all-plants", all_plants,
                      "serve every plant id seen on status, trial_control or the trial records");
+        app.add_option("--state-dir", state_dir,
+                       "keep (k, U_k) of each plant here and resume from it when restarted");
       },
       [&](const flexarm::node::ServiceOptions& options) {
         flexarm::learner::PlantSelection plants;
         plants.all = all_plants;
+        plants.state_dir = state_dir;
         if (!plant_ids.empty()) {
           try {
             plants.ids = flexarm::learner::parsePlantIds(plant_ids);

@@ -33,6 +33,7 @@ dds::DdsOptions ServiceOptions::ddsOptions() const {
   dds::apply_deployment_environment(o);  // FLEXARM_INTERFACE, FLEXARM_DISCOVERY_SERVER
   o.security_dir = security_dir;
   o.security_identity = service;
+  o.participant_id = participant_id;
   return o;
 }
 
@@ -56,6 +57,11 @@ void addCommonOptions(CLI::App& app, ServiceOptions& opts) {
   opts.security_dir = envOr("FLEXARM_SECURITY_DIR", "");
   app.add_option("--security-dir", opts.security_dir,
                  "DDS Security directory of tools/lab secure-init (empty: not secured)");
+  app.add_option("--participant-id", opts.participant_id,
+                 "RTPS participant id (-1: the first free one); flexarm-run gives a restarted "
+                 "service a fresh one")
+      ->check(CLI::Range(-1, 119))
+      ->capture_default_str();
   app.add_option("--log-level", opts.log_level, "trace, debug, info, warn, error")
       ->check(CLI::IsMember({"trace", "debug", "info", "warn", "error"}))
       ->capture_default_str();

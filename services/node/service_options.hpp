@@ -32,6 +32,7 @@ struct ServiceOptions {
   std::uint32_t plant_id = 0;
   std::string log_level = "info";
   std::string security_dir;  ///< tools/lab secure-init's directory; empty: not secured
+  int participant_id = -1;   ///< RTPS participant id; < 0: the first free one
   ExperimentConfig config;  ///< loaded from config_path
 
   dds::DdsOptions ddsOptions() const;

@@ -1,5 +1,7 @@
 #include "plant/plant_core.hpp"
 
+#include "flexarm_idl/names.hpp"
+
 #include <cmath>
 #include <exception>
 #include <sstream>
@@ -123,7 +125,8 @@ ControlResult PlantCore::onControl(const ilc::TrialControl& c, std::uint64_t now
     case ilc::TRIAL_RESET: {
       if (running())
         result.out = endTrial(ilc::TRIAL_ABORTED,
-                              "reset to trial " + std::to_string(k) + " while running", now_ns);
+                              std::string(ilc::kAbortedByReset) + std::to_string(k) + " while running",
+                              now_ns);
       held_.reset();
       awaiting_ = false;
       index_ = 0;
@@ -162,6 +165,7 @@ ControlResult PlantCore::onControl(const ilc::TrialControl& c, std::uint64_t now
       index_ = 0;
       awaiting_ = false;
       missed_ = 0;
+      missed_in_row_ = 0;
       previous_u_ = 0.0;
       held_.reset();
       record_ = ilc::PlantTrial{};
@@ -341,10 +345,24 @@ ApplyResult PlantCore::applyPoint(std::uint64_t now_ns) {
   ApplyResult result;
   if (!awaitingCommand()) return result;
   result.missed = !held_;
-  const double u = held_ ? *held_ : previous_u_;
+  double u = held_ ? *held_ : previous_u_;
+  missed_in_row_ = result.missed ? missed_in_row_ + 1 : 0;
   if (result.missed) ++missed_;
+  const bool give_up = settings_.max_missed_in_row > 0 &&
+                       missed_in_row_ >= settings_.max_missed_in_row;
+  if (give_up) u = 0.0;
+  const std::uint32_t t = index_;
   if (auto ended = write(u, now_ns)) {
     result.out = std::move(*ended);
+    return result;
+  }
+  if (give_up) {
+    result.applied = 0.0;
+    result.out = endTrial(ilc::TRIAL_ABORTED,
+                          "no command for " + std::to_string(missed_in_row_) +
+                              " samples in a row (up to t = " + std::to_string(t) +
+                              "): 0 V applied",
+                          now_ns);
     return result;
   }
   result.applied = record_.u().back();

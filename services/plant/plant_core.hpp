@@ -47,6 +47,9 @@ struct PlantCoreSettings {
   ClockMode clock = ClockMode::Lockstep;
   /// N of the identification trial (same bounds as samples); 0: the plant refuses that trial.
   int identification_samples = 0;
+  /// Realtime: this many missed commands in a row abort the trial, with 0 V applied at the
+  /// last of them (the controller is gone, or too late to be trusted); 0: never.
+  int max_missed_in_row = 0;
 };
 
 /// A dropped message, for StatusReporter::reject(topic, field, value, why).
@@ -121,7 +124,8 @@ class PlantCore {
   CommandResult onCommand(const ilc::ActuatorCommand& command, std::uint64_t now_ns);
 
   /// Realtime only; precondition: awaitingCommand(). Writes the held command, or the previous
-  /// one counting a miss, and moves to sample t + 1.
+  /// one counting a miss, and moves to sample t + 1. The max_missed_in_row-th miss in a row
+  /// writes 0 V instead and aborts the trial (`out` holds its record and state).
   ApplyResult applyPoint(std::uint64_t now_ns);
 
   /// Lockstep: no command for t arrived within `timeout_s`: aborts the trial.
@@ -164,6 +168,7 @@ class PlantCore {
   bool awaiting_ = false;
   bool done_ = false;
   std::uint32_t missed_ = 0;
+  int missed_in_row_ = 0;
   int n_ = 0;  ///< N of the current trial
   double previous_u_ = 0.0;     ///< the last command written (realtime hold)
   std::optional<double> held_;  ///< realtime: accepted command for index_, not yet applied

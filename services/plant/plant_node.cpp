@@ -71,6 +71,9 @@ void PlantOptions::validate() const {
   if (rt_priority < 0 || rt_priority > 99)
     throw std::invalid_argument("--rt-priority must be in 0 .. 99, got " +
                                 std::to_string(rt_priority));
+  if (max_missed_in_row < 0)
+    throw std::invalid_argument("--max-missed-in-row must be >= 0, got " +
+                                std::to_string(max_missed_in_row));
 }
 
 void addPlantOptions(CLI::App& app, PlantOptions& options) {
@@ -102,6 +105,11 @@ void addPlantOptions(CLI::App& app, PlantOptions& options) {
                  "before DDS starts; 0: default policy. Refused: a warning, and on")
       ->check(CLI::Range(0, 99))
       ->capture_default_str();
+  app.add_option("--max-missed-in-row", options.max_missed_in_row,
+                 "realtime: this many missed commands in a row abort the trial with 0 V "
+                 "applied (0: never; the trial goes on holding the last command)")
+      ->check(CLI::NonNegativeNumber)
+      ->capture_default_str();
   app.add_option("--latency-log", options.latency_log,
                  "realtime: append every sample's timing to this CSV at the end of each trial "
                  "(trial,index,published_ns,latency_ns,missed,wake_ns; latency -1: no command)");
@@ -122,7 +130,7 @@ PlantNode::PlantNode(const node::ServiceOptions& service, const PlantOptions& op
         return std::move(driver);
       }()),
       core_(PlantCoreSettings{service.plant_id, service.config.trialSamples(), options.clock,
-                              identificationSamples(service.config)},
+                              identificationSamples(service.config), options.max_missed_in_row},
             *driver_),
       participant_(service.ddsOptions()),
       notifier_(std::make_shared<dds::Notifier>()),
@@ -132,7 +140,7 @@ PlantNode::PlantNode(const node::ServiceOptions& service, const PlantOptions& op
       diagnostics_(participant_, dds::topic::kPlantDiagnostics,
                    writerProfile(dds::topic::kPlantDiagnostics)),
       reporter_(participant_, ilc::ROLE_PLANT, service.plant_id),
-      control_(participant_, dds::topic::kTrialControl, readerProfile(dds::topic::kTrialControl),
+      control_(participant_, dds::topic::kTrialControl, dds::profile::kPlantControlReader,
                dds::ReaderMode::Queue, notifier_),
       timing_(service.config.sample_time, options.budget,
               windowSamples(service.config.sample_time)),

@@ -48,6 +48,9 @@ struct PlantOptions {
   double budget = 0.5;           ///< realtime: apply point as a fraction of T, in (0, 1)
   int rt_priority = 80;          ///< realtime: SCHED_FIFO priority, 0: default policy
   std::string latency_log;       ///< realtime: CSV of every sample's timing; empty: none
+  /// realtime: missed commands in a row that abort the trial with 0 V (0: never). Two: the
+  /// controller is gone (or hopelessly late) within two samples.
+  int max_missed_in_row = 2;
 
   /// Throws std::invalid_argument naming the option: command_timeout finite and > 0,
   /// budget in (0, 1), rt_priority in 0 .. 99.
@@ -55,7 +58,7 @@ struct PlantOptions {
 };
 
 /// --clock lockstep|realtime, --command-timeout SECONDS, --budget FRACTION,
-/// --rt-priority P, --latency-log FILE.
+/// --rt-priority P, --max-missed-in-row N, --latency-log FILE.
 void addPlantOptions(CLI::App& app, PlantOptions& options);
 
 class PlantNode {

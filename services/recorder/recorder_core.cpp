@@ -67,6 +67,38 @@ RecorderCore::RecorderCore(recorder_db::RunDatabase& db, const ExperimentConfig&
       u_max_(cfg.controller.u_max),
       reference_(sampleSCurve(cfg.reference, cfg.sample_time).angle) {
   for (std::uint32_t p : plants) plants_[p];
+  resumeFromDatabase();
+}
+
+void RecorderCore::resumeFromDatabase() {
+  for (auto& [plant, s] : plants_) {
+    for (const recorder_db::TrialRow& row : db_.trial_rows(plant)) {
+      s.rows[row.iteration] = row;
+      s.with_data.insert(row.iteration);
+      s.current = std::max(s.current, row.iteration);
+      ++counts_.resumed_rows;
+    }
+    // The trial that was under way when a previous recorder stopped: its rows are kept (the
+    // plant's record back-fills the rest), and a START of it that follows is a repeat only
+    // when it is the second one this recorder sees (s.started is not restored).
+    const std::int32_t next = s.current + 1;
+    for (const std::int32_t k : {kIdentificationTrial, next}) {
+      if (db_.count("sensor", plant, k) > 0 || db_.count("command", plant, k) > 0) {
+        s.with_data.insert(k);
+        if (k >= 0) s.current = std::max(s.current, k);
+      }
+    }
+  }
+}
+
+std::vector<std::int32_t> RecorderCore::missingTrials(std::uint32_t plant,
+                                                      std::int32_t last) const {
+  std::vector<std::int32_t> out;
+  const auto it = plants_.find(plant);
+  for (std::int32_t k = 0; k <= last; ++k) {
+    if (it == plants_.end() || it->second.rows.count(k) == 0) out.push_back(k);
+  }
+  return out;
 }
 
 void RecorderCore::writeMeta(const RunMeta& meta) {
@@ -201,6 +233,10 @@ Received RecorderCore::onCommand(const ilc::ActuatorCommand& m) {
   Received r;
   PlantState* s = accept(m.plant_id(), m.trial(), r);
   if (s == nullptr) return r;
+  // The controller's stale-timeout 0 V answers no sample; the plant does not apply it, and
+  // stored it would take the place of the real command for that index.
+  if (m.sensor_stamp_ns() == 0)
+    return reject("sensor_stamp_ns", "0", "answers no sample (the controller's stale-timeout command)");
   if (!liveSample(*s, 1, m.trial(), m.index(),
                   {{"u", m.u()}, {"u_fb", m.u_fb()}, {"u_ilc", m.u_ilc()}}, r)) {
     return r;
@@ -223,6 +259,8 @@ Received RecorderCore::onArmEstimate(const ilc::ArmAngleEstimate& m) {
 
 Received RecorderCore::onIlcInput(const ilc::IlcInput& m) {
   Received r;
+  // Held while its iteration is beyond the next trial, as the trial records are.
+  if (deferIfAhead(m.plant_id(), m.iteration(), nullptr, nullptr, &m, r)) return r;
   PlantState* s = accept(m.plant_id(), m.iteration(), r);
   if (s == nullptr || m.iteration() < 0) {
     if (s != nullptr) r = reject("iteration", std::to_string(m.iteration()), "must be >= 0");
@@ -252,8 +290,49 @@ Received RecorderCore::onIlcInput(const ilc::IlcInput& m) {
   return Received{};
 }
 
+bool RecorderCore::deferIfAhead(std::uint32_t plant, std::int32_t trial,
+                                const ilc::PlantTrial* pt, const ilc::EstimateTrial* et,
+                                const ilc::IlcInput* in, Received& r) {
+  const auto it = plants_.find(plant);
+  if (it == plants_.end()) return false;
+  PlantState& s = it->second;
+  if (s.current < 0 || trial <= s.current + 1 || trial > s.current + 1 + kMaxDeferredTrials ||
+      s.deferred.size() >= 2 * static_cast<std::size_t>(kMaxDeferredTrials))
+    return false;
+  Deferred d;
+  if (pt != nullptr) d.plant_trial = *pt;
+  if (et != nullptr) d.estimate_trial = *et;
+  if (in != nullptr) d.input = *in;
+  s.deferred.emplace(trial, std::move(d));
+  ++counts_.deferred;
+  r.note = "trial " + std::to_string(trial) + " record held until the trial is reached (trial " +
+           std::to_string(s.current) + " is the latest started here)";
+  return true;
+}
+
+void RecorderCore::releaseDeferred(std::uint32_t plant, Received& r) {
+  const auto it = plants_.find(plant);
+  if (it == plants_.end()) return;
+  PlantState& s = it->second;
+  while (!s.deferred.empty() && s.deferred.begin()->first <= s.current + 1) {
+    Deferred d = std::move(s.deferred.begin()->second);
+    s.deferred.erase(s.deferred.begin());
+    const Received got = d.plant_trial      ? onPlantTrial(*d.plant_trial)
+                         : d.estimate_trial ? onEstimateTrial(*d.estimate_trial)
+                                            : onIlcInput(*d.input);
+    r.trial_rows.insert(r.trial_rows.end(), got.trial_rows.begin(), got.trial_rows.end());
+    if (got.verdict == Verdict::kRejected && r.verdict != Verdict::kRejected) {
+      r.verdict = got.verdict;
+      r.field = got.field;
+      r.value = got.value;
+      r.why = got.why;
+    }
+  }
+}
+
 Received RecorderCore::onPlantTrial(const ilc::PlantTrial& m) {
   Received r;
+  if (deferIfAhead(m.plant_id(), m.trial(), &m, nullptr, nullptr, r)) return r;
   PlantState* s = accept(m.plant_id(), m.trial(), r);
   if (s == nullptr) return r;
   if (!known(ilc::name(m.outcome()))) {
@@ -316,6 +395,7 @@ Received RecorderCore::onPlantTrial(const ilc::PlantTrial& m) {
 
 Received RecorderCore::onEstimateTrial(const ilc::EstimateTrial& m) {
   Received r;
+  if (deferIfAhead(m.plant_id(), m.trial(), nullptr, &m, nullptr, r)) return r;
   PlantState* s = accept(m.plant_id(), m.trial(), r);
   if (s == nullptr) return r;
   const std::size_t max_samples = static_cast<std::size_t>(N_) + 1;
@@ -431,6 +511,8 @@ Received RecorderCore::onTrialControl(const ilc::TrialControl& m, std::uint64_t 
                   "stale: trial " + std::to_string(s.current) + " is the latest started");
   }
   if (trial_command) s.current = m.trial();
+  // EXPERIMENT_DONE carries K: every trial up to K was run, records held for them are due.
+  if (m.command() == ilc::EXPERIMENT_DONE && m.trial() > s.current) s.current = m.trial();
   db_.insert(recorder_db::ControlRow{received_ns, m.plant_id(), m.trial(),
                                      ilc::name(m.command()), m.samples()});
   ++counts_.stored;
@@ -451,6 +533,7 @@ Received RecorderCore::onTrialControl(const ilc::TrialControl& m, std::uint64_t 
     r.note = "trial " + std::to_string(m.trial()) +
              " is repeated: the data of its earlier attempt was deleted";
   }
+  releaseDeferred(m.plant_id(), r);
   return r;
 }
 

@@ -75,6 +75,8 @@ struct RecorderCounts {
   std::uint64_t backfilled = 0;   // sensor / estimate rows offered from the trial records
   std::uint64_t trial_rows = 0;   // trial rows written (including ratio rewrites)
   std::uint64_t repeats = 0;      // trials whose earlier data a TRIAL_START deleted
+  std::uint64_t resumed_rows = 0;  // trial rows found in the database at start (a restart)
+  std::uint64_t deferred = 0;      // trial records held until their trial was reached
 };
 
 // The meta rows of a run.
@@ -88,7 +90,9 @@ struct RunMeta {
 
 class RecorderCore {
  public:
-  // `db` must outlive the core. Serves `plants`. The reference is
+  // `db` must outlive the core. Serves `plants`. A database that already holds trial rows
+  // (a restarted recorder) is resumed: its rows count as written (ratios, highestTrialRow),
+  // and samples already stored are kept. The reference is
   // sampleSCurve(cfg.reference, cfg.sample_time).angle; N = cfg.trialSamples().
   // Throws std::invalid_argument when the configuration's reference does (see s_curve.hpp).
   RecorderCore(recorder_db::RunDatabase& db, const ExperimentConfig& cfg,
@@ -115,6 +119,9 @@ class RecorderCore {
 
   // The highest trial of `plant` whose trial row is in the database; -1 when none.
   std::int32_t highestTrialRow(std::uint32_t plant) const noexcept;
+  // Trials 0 .. last of `plant` without a trial row (e.g. missed while no recorder ran and
+  // no longer in the plant's record history), in increasing order.
+  std::vector<std::int32_t> missingTrials(std::uint32_t plant, std::int32_t last) const;
   // The highest iteration of `plant`'s ILC inputs stored; -1 when none.
   std::int32_t highestIlcInput(std::uint32_t plant) const noexcept;
   // The trial rows of `plant` as last written, by iteration.
@@ -127,6 +134,24 @@ class RecorderCore {
   const Eigen::VectorXd& reference() const noexcept { return reference_; }
 
  private:
+  // A restarted recorder can get the plant's record history (trial_record_writer) before
+  // the controls that tell it how far the experiment is: such records of up to this many
+  // trials ahead of the latest started one are held, and taken once a control (or
+  // EXPERIMENT_DONE with K) reaches their trial.
+  static constexpr int kMaxDeferredTrials = 64;
+  void resumeFromDatabase();
+
+  struct Deferred {
+    std::optional<ilc::PlantTrial> plant_trial;
+    std::optional<ilc::EstimateTrial> estimate_trial;
+    std::optional<ilc::IlcInput> input;
+  };
+  // Holds a record of a trial beyond the next one (within kMaxDeferredTrials); true if held.
+  bool deferIfAhead(std::uint32_t plant, std::int32_t trial, const ilc::PlantTrial* pt,
+                    const ilc::EstimateTrial* et, const ilc::IlcInput* in, Received& r);
+  // Takes the held records whose trial has been reached, in trial order, into `r`.
+  void releaseDeferred(std::uint32_t plant, Received& r);
+
   struct Pending {
     std::optional<ilc::PlantTrial> plant_trial;
     std::optional<ilc::EstimateTrial> estimate_trial;
@@ -137,6 +162,7 @@ class RecorderCore {
     std::set<std::int32_t> with_data;  // trials with stored samples (all but ilc_input)
     std::int32_t current = -1;  // the latest trial of a RESET/START; -1 before the first
     std::int32_t highest_input = -1;  // the highest ILC input iteration stored
+    std::multimap<std::int32_t, Deferred> deferred;  // records ahead of `current`, by trial
     std::set<std::int32_t> started;  // trials a TRIAL_START was received for
     // (topic 0 sensor / 1 command / 2 arm_estimate, trial) -> highest index stored live
     std::map<std::pair<int, std::int32_t>, std::int64_t> highest_index;

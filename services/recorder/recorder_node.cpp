@@ -55,11 +55,11 @@ RecorderNode::RecorderNode(const node::ServiceOptions& options, const std::strin
                dds::ReaderMode::Queue, notifier_),
       estimate_(participant_, dds::topic::kArmEstimate, dds::profile::kRecorderReader,
                 dds::ReaderMode::Queue, notifier_),
-      ilc_input_(participant_, dds::topic::kIlcInput, dds::profile::kTrialReader,
+      ilc_input_(participant_, dds::topic::kIlcInput, dds::profile::kRecorderTrialReader,
                  dds::ReaderMode::Queue, notifier_),
-      plant_trial_(participant_, dds::topic::kPlantTrial, dds::profile::kTrialReader,
+      plant_trial_(participant_, dds::topic::kPlantTrial, dds::profile::kRecorderTrialReader,
                    dds::ReaderMode::Queue, notifier_),
-      estimate_trial_(participant_, dds::topic::kEstimateTrial, dds::profile::kTrialReader,
+      estimate_trial_(participant_, dds::topic::kEstimateTrial, dds::profile::kRecorderTrialReader,
                       dds::ReaderMode::Queue, notifier_),
       trial_state_(participant_, dds::topic::kTrialState, dds::profile::kControlReader,
                    dds::ReaderMode::Queue, notifier_),
@@ -79,7 +79,13 @@ RecorderNode::RecorderNode(const node::ServiceOptions& options, const std::strin
   last_commit_ = Clock::now();
   spdlog::info("recording plant {} to {} (N = {}, domain {})", plant_, db_path, core_.samples(),
                options.domain_id);
-  reporter_.publish();  // ready_trial -1: up, no trial row yet
+  if (core_.counts().resumed_rows > 0) {
+    spdlog::warn("{} already holds {} trial rows (up to trial {}): a restarted recorder "
+                 "resumes; trials missed meanwhile are back-filled from the trial records",
+                 db_path, core_.counts().resumed_rows, core_.highestTrialRow(plant_));
+    reporter_.setReadyTrial(core_.highestTrialRow(plant_));
+  }
+  reporter_.publish();  // ready_trial: the highest trial row (-1: up, no trial row yet)
 }
 
 void RecorderNode::handle(const Received& r, const char* topic) {
@@ -126,7 +132,10 @@ std::size_t RecorderNode::drainAll(bool& done) {
   }
   for (const auto& m : control_.drain()) {
     handle(core_.onTrialControl(m, node::monotonicNs()), "trial_control");
-    if (m.plant_id() == plant_ && m.command() == ilc::EXPERIMENT_DONE) done = true;
+    if (m.plant_id() == plant_ && m.command() == ilc::EXPERIMENT_DONE) {
+      done = true;
+      last_trial_ = m.trial();
+    }
     ++n;
   }
   for (const auto& m : trial_state_.drain()) {
@@ -190,6 +199,16 @@ int RecorderNode::run() {
     notifier_->wait_for_change(seen, std::chrono::milliseconds(50));
   }
   drainAll(done);
+  if (last_trial_ >= 0) {
+    // Trials the experiment ran that have no row: lost (missed and no longer in the record
+    // history). Listed in the log and in the meta row missing_trials ("" when none).
+    const std::vector<std::int32_t> missing = core_.missingTrials(plant_, last_trial_);
+    std::string list;
+    for (std::int32_t k : missing) list += (list.empty() ? "" : ",") + std::to_string(k);
+    db_.set_meta("missing_trials", list);
+    if (!missing.empty())
+      spdlog::error("trials without a row in {} (lost): {}", db_.path(), list);
+  }
   commit();
   const RecorderCounts& c = core_.counts();
   spdlog::info("recorder for plant {} stops: {} samples stored, {} rejected, {} for other "

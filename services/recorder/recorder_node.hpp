@@ -51,6 +51,7 @@ class RecorderNode {
   void commit();
 
   std::uint32_t plant_;
+  std::int32_t last_trial_ = -1;  ///< K of EXPERIMENT_DONE; -1 before it
   recorder_db::RunDatabase db_;
   RecorderCore core_;
   std::shared_ptr<dds::Notifier> notifier_;

@@ -78,7 +78,7 @@ std::optional<Rejection> SupervisorCore::currentTrial(const char* topic, std::in
                        std::to_string(trial_) + " is current");
 }
 
-std::optional<Rejection> SupervisorCore::onStatus(const ilc::ServiceStatus& s) {
+std::optional<Rejection> SupervisorCore::onStatus(const ilc::ServiceStatus& s, double now) {
   if (s.plant_id() != settings_.plant_id) return std::nullopt;
   if (!known(ilc::name(s.role()))) {
     return rejection(kStatusTopic, "role", std::to_string(static_cast<std::uint32_t>(s.role())),
@@ -88,7 +88,17 @@ std::optional<Rejection> SupervisorCore::onStatus(const ilc::ServiceStatus& s) {
     return rejection(kStatusTopic, "ready_trial", std::to_string(s.ready_trial()),
                      "outside -1 .. K + 1 = " + std::to_string(settings_.iterations + 1));
   }
-  ready_[static_cast<int>(s.role())] = s.ready_trial();
+  const int role = static_cast<int>(s.role());
+  const auto previous = ready_.find(role);
+  const bool loop_service = s.role() == ilc::ROLE_PLANT || s.role() == ilc::ROLE_CONTROLLER;
+  if (loop_service && previous != ready_.end() && s.ready_trial() < previous->second &&
+      (state_ == State::kResetting || state_ == State::kRunning)) {
+    restarted_ = std::string(ilc::name(s.role())) + " restarted (ready_trial " +
+                 std::to_string(previous->second) + " -> " + std::to_string(s.ready_trial()) +
+                 ")";
+  }
+  ready_[role] = s.ready_trial();
+  if (now >= 0.0) last_seen_[role] = now;
   return std::nullopt;
 }
 
@@ -128,6 +138,10 @@ std::optional<Rejection> SupervisorCore::onPlantTrial(const ilc::PlantTrial& t) 
   }
   if (auto r = checkSeries(kPlantTrialTopic, "u", t.u(), n_plus_1 - 1, false)) return r;
   if (auto r = currentTrial(kPlantTrialTopic, t.trial())) return r;
+  // The record of an attempt this supervisor abandoned (its RESET aborted it) may arrive
+  // after the next attempt has started: it is not that attempt's outcome.
+  if (t.outcome() == ilc::TRIAL_ABORTED && t.reason().to_string().rfind(ilc::kAbortedByReset, 0) == 0)
+    return std::nullopt;
   plant_trial_ = t;
   return std::nullopt;
 }
@@ -172,6 +186,7 @@ ilc::TrialControl SupervisorCore::control(ilc::TrialCommandKind kind) const {
 
 void SupervisorCore::enter(State s, double now) {
   state_ = s;
+  if (s == State::kResetting) last_reset_ = now;
   entered_ = now;
 }
 
@@ -189,6 +204,7 @@ void SupervisorCore::repeatOrFail(Action& a, double now, const std::string& why)
                   std::to_string(attempt_ + 1) + ")");
   plant_trial_.reset();
   estimate_trial_.reset();
+  plant_state_.reset();  // READY must come from the plant after this RESET
   a.control = control(ilc::TRIAL_RESET);
   enter(State::kResetting, now);
 }
@@ -196,6 +212,32 @@ void SupervisorCore::repeatOrFail(Action& a, double now, const std::string& why)
 SupervisorCore::Action SupervisorCore::step(double now) {
   Action a;
   if (entered_ < 0.0) entered_ = now;
+  // Liveliness: a needed service silent for liveliness_timeout is away; hold until it is
+  // back (the time away does not count against any timeout).
+  if (state_ != State::kWaitServices && state_ != State::kDone && state_ != State::kFailed) {
+    std::string away;
+    for (ilc::ServiceRole r : kNeeded) {
+      const auto it = last_seen_.find(static_cast<int>(r));
+      if (it != last_seen_.end() && now - it->second > settings_.liveliness_timeout)
+        away += std::string(away.empty() ? "" : ", ") + ilc::name(r);
+    }
+    if (!away.empty()) {
+      if (!holding_) a.log.push_back("holding: no status from " + away + " for " +
+                                     printed(settings_.liveliness_timeout) + " s");
+      holding_ = true;
+      entered_ = now;
+      return a;
+    }
+    if (holding_) a.log.push_back("every service is back; going on");
+    holding_ = false;
+  }
+  if (restarted_ && (state_ == State::kResetting || state_ == State::kRunning)) {
+    const std::string why = *restarted_;
+    restarted_.reset();
+    repeatOrFail(a, now, why);
+    return a;
+  }
+  restarted_.reset();
   const double waited = now - entered_;
   switch (state_) {
     case State::kWaitServices: {
@@ -228,6 +270,11 @@ SupervisorCore::Action SupervisorCore::step(double now) {
           ready(ilc::ROLE_ESTIMATOR) >= trial_) {
         a.control = control(ilc::TRIAL_START);
         enter(State::kRunning, now);
+      } else if (!plant_ready && now - last_reset_ >= settings_.reset_resend) {
+        // The plant reads trial_control VOLATILE (a restarted plant replays nothing): a RESET
+        // it missed (not matched yet, restarted since) is sent again.
+        a.control = control(ilc::TRIAL_RESET);
+        last_reset_ = now;
       } else if (waited > settings_.ready_timeout) {
         std::ostringstream why;
         why << "not ready after " << settings_.ready_timeout << " s (plant "

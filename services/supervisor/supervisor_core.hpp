@@ -8,6 +8,9 @@
 //   recorder has written trial K -> EXPERIMENT_DONE
 // A trial is repeated at most `max_repeats` times; a step that waits longer than its timeout
 // repeats the trial (or fails the run when nothing can be repeated).
+// Faults: while a needed service sends no status for liveliness_timeout it is away and the
+// supervisor holds (no timeout runs out); a plant or controller that comes back restarted
+// (its ready_trial went back) has lost the trial under way, which is then repeated.
 #include <cstdint>
 #include <map>
 #include <optional>
@@ -32,6 +35,11 @@ struct SupervisorSettings {
   /// the services (a monitor, a second recorder) to finish discovery; a lost discovery
   /// message is repaired at Fast DDS's 3 s heartbeat.
   double start_delay = 0.0;
+  /// [s] a needed service whose status (sent about once a second) has not arrived for this
+  /// long is away: the supervisor holds (its timeouts wait) until it is back.
+  double liveliness_timeout = 3.0;
+  /// [s] RESET k is sent again this often until the plant reports READY k.
+  double reset_resend = 1.0;
 };
 
 /// A dropped message, for StatusReporter::reject(topic, field, value, why).
@@ -64,7 +72,10 @@ class SupervisorCore {
   /// theta_a_encoder not N + 1 finite values and u not N (completed; aborted: at most that), or
   /// a trial other than the current one; EstimateTrial with theta_a_hat not N + 1 finite values, `missing` not increasing
   /// indices 0 .. N, or a trial other than the current one.
-  std::optional<Rejection> onStatus(const ilc::ServiceStatus& s);
+  /// A service's status received at `now` (the clock of step(); < 0: not tracked, as in
+  /// tests that do not exercise liveness). A plant or controller whose ready_trial goes back
+  /// (a restarted process reports -1) marks the current trial for a repeat.
+  std::optional<Rejection> onStatus(const ilc::ServiceStatus& s, double now = -1.0);
   std::optional<Rejection> onTrialState(const ilc::TrialState& s);
   std::optional<Rejection> onPlantTrial(const ilc::PlantTrial& t);
   std::optional<Rejection> onEstimateTrial(const ilc::EstimateTrial& t);
@@ -97,6 +108,10 @@ class SupervisorCore {
   State state_ = State::kWaitServices;
   double entered_ = -1.0;
   std::optional<double> services_up_at_;  ///< when every needed service was first up
+  std::map<int, double> last_seen_;       ///< role -> when its last status arrived
+  std::optional<std::string> restarted_;  ///< a loop service restarted during this trial
+  bool holding_ = false;                  ///< a needed service is silent: timeouts wait
+  double last_reset_ = 0.0;               ///< when RESET of the current trial was last sent
   int trial_ = 0;
   int attempt_ = 0;
   int repeats_total_ = 0;

@@ -65,7 +65,7 @@ int SupervisorNode::run() {
       reporter_.countIn();
       if (r) reporter_.reject(r->topic, r->field, r->value, r->why);
     };
-    for (auto& m : status_.drain()) received(core_.onStatus(m));
+    for (auto& m : status_.drain()) received(core_.onStatus(m, nowSeconds()));
     for (auto& m : state_.drain()) received(core_.onTrialState(m));
     for (auto& m : plant_trial_.drain()) received(core_.onPlantTrial(m));
     for (auto& m : estimate_trial_.drain()) received(core_.onEstimateTrial(m));

@@ -48,3 +48,15 @@ flexarm_add_test(NAME secure_e2e_tests
   LABELS security)
 add_dependencies(secure_e2e_tests flexarm-run flexarm-plant flexarm-controller
   flexarm-estimator flexarm-learner flexarm-recorder flexarm-supervisor)
+
+# Faults: a service killed with SIGKILL mid-experiment (learner, controller, recorder, plant),
+# restarted by flexarm-run, against an undisturbed run. Domains 201-204 and 211-214. Writes
+# faults_report.json beside the test binary (tools/lab faults prints it).
+flexarm_add_test(NAME faults_e2e_tests
+  SOURCES faults_e2e_test.cpp
+  LIBS flexarm_e2e_support
+  LABELS faults)
+target_compile_definitions(faults_e2e_tests PRIVATE
+  FLEXARM_FAULTS_REPORT="${CMAKE_BINARY_DIR}/faults_report.json")
+add_dependencies(faults_e2e_tests flexarm-run flexarm-plant flexarm-controller
+  flexarm-estimator flexarm-learner flexarm-recorder flexarm-supervisor)

@@ -216,7 +216,9 @@ run_experiment() {
     say "$run: controller killed after trial 0; starting it again"
     echo "--- killed (SIGKILL) and started again ---" >>"$WORK/$run/logs/controller.log"
     sleep 0.5
-    start_service "$run" rig controller
+    # A fresh participant id, as flexarm-run gives a restarted service: Fast DDS 2.9 can lose
+    # what is sent to a shared-memory port that the killed process held (participant.hpp).
+    start_service "$run" rig controller --participant-id 20
   fi
 
   local status

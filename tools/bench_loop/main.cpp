@@ -281,7 +281,9 @@ int main(int argc, char** argv) {
       group.start(spec("estimator", {}), env);
       group.start(spec("controller", {"--rt-priority", prio, "--answer", answer}), env);
       group.start(spec("plant", {"--clock", "realtime", "--budget", std::to_string(budget),
-                                 "--rt-priority", prio, "--latency-log", log_path.string()}),
+                                 "--rt-priority", prio, "--latency-log", log_path.string(),
+                                 // the bench counts misses and runs of them; it aborts nothing
+                                 "--max-missed-in-row", "0"}),
                   env);
       group.start(spec("supervisor", {"--iterations", std::to_string(trials - 1)}), env);
       code = waitFor(group, "supervisor",

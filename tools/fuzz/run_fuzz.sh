@@ -5,8 +5,9 @@
 #
 # Configures DIR (default build-fuzz/) with CC=clang CXX=clang++, builds fuzz_config and
 # fuzz_csv (-fsanitize=fuzzer,address), and runs each for S seconds (default 10) on its corpus
-# in DIR/corpus/<target>, seeded with deploy/config/paper.yaml and tests/fuzz/seeds/csv; an
-# input that takes more than 10 s is a hang. Exits 0 when no target found anything, 1 when one
+# in DIR/corpus/<target>, seeded with deploy/config/paper.yaml, tests/fuzz/seeds/config
+# (inputs that once failed) and tests/fuzz/seeds/csv; an input that takes more than 10 s is
+# a hang. Exits 0 when no target found anything, 1 when one
 # did (the input is saved as DIR/fuzz/crash-* and the target's output says what failed), 77
 # when clang++ or libFuzzer is not installed (tools/lab deps installs clang and
 # libclang-rt-14-dev).
@@ -51,6 +52,7 @@ cmake --build "$BUILD" -j "$JOBS" --target fuzz_config fuzz_csv >/dev/null
 mkdir -p "$BUILD/corpus/config" "$BUILD/corpus/csv"
 cp -n "$ROOT/deploy/config/paper.yaml" "$BUILD/corpus/config/paper.yaml" 2>/dev/null || true
 cp -n "$ROOT"/tests/fuzz/seeds/csv/* "$BUILD/corpus/csv/" 2>/dev/null || true
+cp -n "$ROOT"/tests/fuzz/seeds/config/* "$BUILD/corpus/config/" 2>/dev/null || true
 
 status=0
 for target in config csv; do

@@ -2,7 +2,7 @@
 //
 //   flexarm-run --bin-dir DIR --root DIR [--config FILE] [--realtime] [--iterations K]
 //               [--out DIR] [--domain ID] [--timeout S] [--skip-identify] [--start-delay S]
-//               [--secure [--security-dir DIR]]
+//               [--max-restarts N] [--secure [--security-dir DIR]]
 //
 // Starts recorder and plant, then the identification (report §3): flexarm-identifier runs the
 // identification trial (trial -1, a PRBS) on the plant, estimates Ja, k, b, f, ktau and writes
@@ -13,6 +13,10 @@
 // identified model while the simulated rig stays what it was. --skip-identify designs on the
 // config's model as given (no identification trial).
 // The supervisor's progress goes to stdout, every other service logs to OUT/logs/<name>.log.
+// A service that dies (a failure status or a signal) before the experiment is done is started
+// again with the same arguments, at most --max-restarts times each (compose's restart policy):
+// the learner resumes from OUT/learner_state, the others from the topics' durable state.
+// summary.json counts them in `restarts` and lists them in `restart_log`.
 // When the supervisor finishes, the others are stopped, the trial table is printed and
 // OUT/summary.json written (with an `identification` object: null when skipped).
 // Exit status: 0 when the identification (unless skipped) and every trial completed and were
@@ -29,6 +33,7 @@
 #include <filesystem>
 #include <fstream>
 #include <iostream>
+#include <map>
 #include <nlohmann/json.hpp>
 #include <thread>
 
@@ -110,6 +115,7 @@ int main(int argc, char** argv) {
   double timeout_s = 600.0;
   bool skip_identify = false;
   double start_delay = 0.0;
+  int max_restarts = 5;
   app.add_option("--bin-dir", bin_dir, "where the service binaries are")->required();
   app.add_option("--root", root, "source tree (default config, profiles, results/)")->required();
   app.add_option("--config", config_path, "experiment YAML (default deploy/config/paper.yaml)");
@@ -128,6 +134,11 @@ int main(int argc, char** argv) {
   app.add_option("--start-delay", start_delay,
                  "seconds from all services up to trial 0 (lets a monitor started with the run "
                  "finish discovery)")
+      ->check(CLI::NonNegativeNumber)
+      ->capture_default_str();
+  app.add_option("--max-restarts", max_restarts,
+                 "restarts of each service that dies before the experiment is done (0: none; "
+                 "the supervisor is never restarted)")
       ->check(CLI::NonNegativeNumber)
       ->capture_default_str();
   bool secure = false;
@@ -214,16 +225,61 @@ int main(int argc, char** argv) {
   flexarm::run::ProcessGroup group;
   int supervisor_code = -1;
   std::vector<std::string> died;
+  // Restarts, as compose's restart policy would do them: a service (not the supervisor, not
+  // the identifier) that exits with a failure or a signal is started again with the same
+  // arguments, at most max_restarts times each; each restart is logged and counted.
+  std::map<std::string, flexarm::run::ProcessSpec> specs;
+  std::map<std::string, int> restarts_of;
+  nlohmann::json restart_log = nlohmann::json::array();
+  int restarts = 0;
   const std::vector<std::string> env = {"FASTRTPS_DEFAULT_PROFILES_FILE=" +
                                         fs::absolute(profile).string()};
+  auto launch = [&](const flexarm::run::ProcessSpec& s) {
+    specs[s.name] = s;
+    group.start(s, env);
+  };
+  // Handles an exit of a service other than the supervisor; false when it cannot go on.
+  auto onExit = [&](const flexarm::run::Exit& e) {
+    const double at =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    if (e.code == 0) return true;  // finished (EXPERIMENT_DONE)
+    std::fprintf(stderr, "flexarm-run: %s exited with status %d at %.2f s (see %s)\n",
+                 e.name.c_str(), e.code, at, (out / "logs" / (e.name + ".log")).c_str());
+    const auto spec_it = specs.find(e.name);
+    if (e.name == "identifier" || spec_it == specs.end() || restarts_of[e.name] >= max_restarts) {
+      died.push_back(e.name);
+      return false;
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(200));
+    // A fresh RTPS participant id (20, 21, ...; the loopback profile reaches ids up to 31):
+    // the killed process's shared-memory port is not reused (participant.hpp).
+    flexarm::run::ProcessSpec again = spec_it->second;
+    if (restarts < 12) {
+      again.argv.push_back("--participant-id");
+      again.argv.push_back(std::to_string(20 + restarts));
+    }
+    try {
+      group.start(again, env);
+    } catch (const std::exception& ex) {
+      std::fprintf(stderr, "flexarm-run: restarting %s failed: %s\n", e.name.c_str(), ex.what());
+      died.push_back(e.name);
+      return false;
+    }
+    ++restarts;
+    const int n = ++restarts_of[e.name];
+    std::printf("flexarm-run: restarted %s (restart %d of at most %d) after exit status %d\n",
+                e.name.c_str(), n, max_restarts, e.code);
+    std::fflush(stdout);
+    restart_log.push_back({{"service", e.name}, {"exit_status", e.code}, {"at_s", at}});
+    return true;
+  };
   // The learning services' config: the identified one, or the config as given.
   fs::path design_config = config_path;
   nlohmann::json identification;  // null when skipped
   bool identified = skip_identify;
   try {
-    group.start(spec("recorder", config_path, {"--db", db.string()}, false), env);
-    group.start(spec("plant", config_path, {"--clock", realtime ? "realtime" : "lockstep"}, false),
-                env);
+    launch(spec("recorder", config_path, {"--db", db.string()}, false));
+    launch(spec("plant", config_path, {"--clock", realtime ? "realtime" : "lockstep"}, false));
   } catch (const std::exception& e) {
     std::fprintf(stderr, "flexarm-run: %s\n", e.what());
     return 1;
@@ -234,11 +290,10 @@ int main(int argc, char** argv) {
     const fs::path json_file = out / "identification.json";
     int identifier_code = -1;
     try {
-      group.start(spec("identifier", config_path,
-                       {"--model-out", model_file.string(), "--json-out", json_file.string(),
-                        "--csv-out", (out / "identification.csv").string()},
-                       false),
-                  env);
+      launch(spec("identifier", config_path,
+                  {"--model-out", model_file.string(), "--json-out", json_file.string(),
+                   "--csv-out", (out / "identification.csv").string()},
+                  false));
     } catch (const std::exception& e) {
       std::fprintf(stderr, "flexarm-run: %s\n", e.what());
       return 1;
@@ -247,10 +302,12 @@ int main(int argc, char** argv) {
       for (const auto& e : group.poll()) {
         if (e.name == "identifier") {
           identifier_code = e.code;
+        } else if (e.code == 0) {
+          died.push_back(e.name);  // a service that ends before the learning trials
+          std::fprintf(stderr, "flexarm-run: %s ended before the learning trials\n",
+                       e.name.c_str());
         } else {
-          died.push_back(e.name);
-          std::fprintf(stderr, "flexarm-run: %s exited early with status %d (see %s)\n",
-                       e.name.c_str(), e.code, (out / "logs" / (e.name + ".log")).c_str());
+          onExit(e);
         }
       }
       if (!died.empty()) break;
@@ -285,20 +342,19 @@ int main(int argc, char** argv) {
 
   if (identified && !g_interrupted.load()) {
     try {
-      group.start(spec("learner", design_config, {}, false), env);
-      group.start(spec("estimator", design_config, {}, false), env);
+      // The learner keeps (k, U_k) in OUT/learner_state: restarted, it resumes from there.
+      launch(spec("learner", design_config, {"--state-dir", (out / "learner_state").string()},
+                  false));
+      launch(spec("estimator", design_config, {}, false));
       // Realtime: the loop's two processes run SCHED_FIFO (the plant by default, the
       // controller when asked); refused, they warn and go on.
-      group.start(spec("controller", design_config,
-                       realtime ? std::vector<std::string>{"--rt-priority", "80"}
-                                : std::vector<std::string>{},
-                       false),
-                  env);
-      group.start(spec("supervisor", design_config,
-                       {"--iterations", std::to_string(K), "--start-delay",
-                        std::to_string(start_delay)},
-                       true),
-                  env);
+      launch(spec("controller", design_config,
+                  realtime ? std::vector<std::string>{"--rt-priority", "80"}
+                           : std::vector<std::string>{},
+                  false));
+      launch(spec("supervisor", design_config,
+                  {"--iterations", std::to_string(K), "--start-delay", std::to_string(start_delay)},
+                  true));
     } catch (const std::exception& e) {
       std::fprintf(stderr, "flexarm-run: %s\n", e.what());
       return 1;
@@ -309,10 +365,8 @@ int main(int argc, char** argv) {
     for (const auto& e : group.poll()) {
       if (e.name == "supervisor") {
         supervisor_code = e.code;
-      } else if (e.code != 0) {
-        died.push_back(e.name);
-        std::fprintf(stderr, "flexarm-run: %s exited early with status %d (see %s)\n",
-                     e.name.c_str(), e.code, (out / "logs" / (e.name + ".log")).c_str());
+      } else {
+        onExit(e);
       }
     }
     if (timedOut()) {
@@ -348,6 +402,7 @@ int main(int argc, char** argv) {
   summary.iterations = K;
   summary.clock = realtime ? "realtime" : "lockstep";
   summary.domain_id = domain;
+  summary.restarts = restarts;
   summary.elapsed_s = elapsed;
   summary.config = fs::absolute(config_path).string();
   summary.completed = identified && supervisor_code == 0 && !g_interrupted.load() &&
@@ -359,6 +414,7 @@ int main(int argc, char** argv) {
     identification.erase("validation");
   }
   summary_json["identification"] = identification;
+  summary_json["restart_log"] = restart_log;
   std::ofstream(out / "summary.json") << summary_json.dump(2) << "\n";
   std::printf("\n%s in %.1f s; database %s, summary %s\n",
               summary.completed ? "completed" : "NOT completed", elapsed, db.c_str(),

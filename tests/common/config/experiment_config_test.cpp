@@ -56,6 +56,12 @@ TEST(ExperimentConfig, PaperConfigLoads) {
 TEST(ExperimentConfig, UnknownKeyIsNamed) {
   expectError(edit("ktau: 0.122", "ktau: 0.122, kappa: 3"), "model.kappa", "unknown key");
   expectError(paperYaml() + "\nextra_section: 1\n", "extra_section", "unknown key");
+  // A key that is not a name (found by fuzz_config: it used to escape as YAML::BadConversion).
+  expectError(edit("ktau: 0.122", "ktau: 0.122, [x]: 3"), "model", "a key must be a name");
+  expectError(paperYaml() + "\n? {a: 1}\n: 2\n", "(top level)", "a key must be a name");
+  // A control character in a key is printed escaped (found by fuzz_config: a NUL cut the
+  // message short before the key).
+  expectError(paperYaml() + "\n\"bad\\0key\": 1\n", "bad\\x00key", "unknown key");
 }
 
 TEST(ExperimentConfig, MissingRequiredKeyIsNamed) {

@@ -402,6 +402,33 @@ TEST_F(ControllerCoreTest, ResetRepeatsTheSameTrial) {
   }
 }
 
+// The RESET that preceded a run can be taken after the run's first samples (another topic):
+// it must not reset the observer mid-trial. A new attempt is recognised by a sample 0 stamped
+// after every sample seen; a copy of the old sample 0 is a duplicate.
+TEST_F(ControllerCoreTest, ALateResetOfTheRunningTrialIsIgnoredANewSampleZeroResets) {
+  ControllerCore core(cfg_, kPlant);
+  const std::vector<double> u = smoothInput();
+  ASSERT_EQ(core.onIlcInput(input(0, u)), Disposition::kUsed);
+  LqgController direct = directLqg();
+  for (std::uint32_t t = 0; t < 10; ++t) {
+    ASSERT_TRUE(core.onSensor(sample(0, t), t));
+    direct.step(thetaM(t), ref_(t), u[t]);
+  }
+  EXPECT_EQ(core.onControl(control(0, ilc::TRIAL_RESET)), Disposition::kIgnored);
+  const std::optional<ilc::ActuatorCommand> next = core.onSensor(sample(0, 10), 10);
+  ASSERT_TRUE(next);
+  EXPECT_EQ(next->u_fb(), direct.step(thetaM(10), ref_(10), u[10]).u_fb) << "observer kept";
+
+  EXPECT_FALSE(core.onSensor(sample(0, 0), 11)) << "a copy of sample 0";
+  expectRejected(core, "index");
+
+  ilc::SensorSample again = sample(0, 0);
+  again.stamp_ns(50'000'000'000ull);  // a new attempt of trial 0
+  const std::optional<ilc::ActuatorCommand> first = core.onSensor(again, 12);
+  ASSERT_TRUE(first);
+  EXPECT_EQ(first->u_fb(), directLqg().step(thetaM(0), ref_(0), u[0]).u_fb) << "fresh observer";
+}
+
 // Samples 5 and 6 lost on the way: the observer predicts through them with zero innovation
 // (the direct run feeds theta_m = C xhat there), and sample 7 is answered.
 TEST_F(ControllerCoreTest, LostSamplesAreBridgedByTheObserversPrediction) {
@@ -528,7 +555,10 @@ TEST_F(ControllerCoreTest, RejectsControlForAnEarlierTrial) {
   EXPECT_EQ(core.currentTrial(), 3);
   EXPECT_EQ(core.nextIndex(), 2u) << "the running trial went on untouched";
   EXPECT_TRUE(core.onSensor(sample(3, 2), 2));
-  EXPECT_EQ(core.onControl(control(3, ilc::TRIAL_RESET)), Disposition::kUsed) << "a repeat";
+  // A RESET of the running trial is not acted on (it may be the one that preceded this run,
+  // taken late); a repeat shows itself by a new sample 0 (see the test above).
+  EXPECT_EQ(core.onControl(control(3, ilc::TRIAL_RESET)), Disposition::kIgnored);
+  EXPECT_EQ(core.nextIndex(), 3u);
 }
 
 // Once trial k is known, only inputs for k and k + 1 can be real: the learner publishes

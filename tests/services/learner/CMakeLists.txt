@@ -12,3 +12,9 @@ target_include_directories(learner_node_test PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}
 target_compile_definitions(learner_node_test PRIVATE
   FLEXARM_SOURCE_DIR="${PROJECT_SOURCE_DIR}" FLEXARM_BIN_DIR="${CMAKE_BINARY_DIR}/bin")
 add_dependencies(learner_node_test flexarm-learner)
+
+# The learner's persisted state (restart resumes from it).
+flexarm_add_test(NAME learner_state_store_tests
+  SOURCES learner_state_store_test.cpp
+  LIBS flexarm_learner_core
+  LABELS unit)

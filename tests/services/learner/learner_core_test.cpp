@@ -151,6 +151,38 @@ TEST_F(LearnerCoreTest, SecondIterationUsesTheHeldInput) {
   EXPECT_LT((inputOf(out) - expectedNext(U1)).cwiseAbs().maxCoeff(), 1e-12);
 }
 
+// A learner resumed at iteration 1 with U_1 (a restart) computes from trial 1's records the
+// same U_2 as the learner that never stopped, bit for bit.
+TEST_F(LearnerCoreTest, ResumedLearnerContinuesExactly) {
+  core.initialInput(0);
+  core.onPlantTrial(plantTrial(0, 0, zeros()));
+  const Eigen::VectorXd U1 = inputOf(core.onEstimateTrial(estimateTrial(0, 0, zeros())));
+  core.onEstimateTrial(estimateTrial(0, 1, U1));
+  const Outcome undisturbed = core.onPlantTrial(plantTrial(0, 1, U1));
+  ASSERT_EQ(undisturbed.disposition, Disposition::kUpdated);
+
+  LearnerCore restarted(shortConfig());
+  const ilc::IlcInput again = restarted.resume(0, 1, U1);
+  EXPECT_EQ(again.iteration(), 1);
+  EXPECT_EQ(again.u(), std::vector<double>(U1.data(), U1.data() + U1.size()));
+  EXPECT_EQ(restarted.iteration(0), 1);
+  // trial 0's records, delivered again by durability, are not the current iteration.
+  EXPECT_EQ(restarted.onPlantTrial(plantTrial(0, 0, zeros())).disposition,
+            Disposition::kIgnored);
+  restarted.onEstimateTrial(estimateTrial(0, 1, U1));
+  const Outcome resumed = restarted.onPlantTrial(plantTrial(0, 1, U1));
+  ASSERT_EQ(resumed.disposition, Disposition::kUpdated) << resumed.reason();
+  EXPECT_EQ(resumed.input->u(), undisturbed.input->u());
+
+  EXPECT_THROW(restarted.resume(0, -1, U1), std::invalid_argument);
+  EXPECT_THROW(restarted.resume(0, 1, Eigen::VectorXd::Zero(N() - 1)), std::invalid_argument);
+  Eigen::VectorXd bad = U1;
+  bad(5) = std::nan("");
+  EXPECT_THROW(restarted.resume(0, 1, bad), std::invalid_argument);
+  bad(5) = 1e6;  // beyond controller.u_max
+  EXPECT_THROW(restarted.resume(0, 1, bad), std::invalid_argument);
+}
+
 TEST_F(LearnerCoreTest, TrialOtherThanTheCurrentIsIgnored) {
   core.initialInput(0);
   const Outcome future = core.onPlantTrial(plantTrial(0, 1, zeros()));

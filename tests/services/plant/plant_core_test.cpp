@@ -552,6 +552,37 @@ TEST_F(RealtimeCore, ACommandThatAnswersNoSampleIsAMiss) {
   EXPECT_EQ(a.applied, 0.0);
 }
 
+// Two missed commands in a row (the controller gone): 0 V at the second, the trial aborted.
+TEST(PlantCore, RealtimeTwoMissesInARowAbortWithZeroVolts) {
+  FakeDriver driver;
+  PlantCoreSettings st = settings(6, ClockMode::Realtime);
+  st.max_missed_in_row = 2;
+  PlantCore core(st, driver);
+  startTrial(core, 0);
+  ASSERT_TRUE(core.nextSample(0).sample);
+  ASSERT_EQ(answer(core, command(0, 0, 1.5), 1).kind, CommandResult::Kind::kAccepted);
+  EXPECT_FALSE(core.applyPoint(2).missed);
+  ASSERT_TRUE(core.nextSample(3).sample);
+  ApplyResult a = core.applyPoint(4);  // one miss: 1.5 V held
+  EXPECT_TRUE(a.missed);
+  EXPECT_TRUE(a.out.empty());
+  EXPECT_EQ(a.applied, 1.5);
+  ASSERT_TRUE(core.nextSample(5).sample);
+  ASSERT_EQ(answer(core, command(0, 2, 1.0), 6).kind, CommandResult::Kind::kAccepted);
+  EXPECT_FALSE(core.applyPoint(7).missed);  // a command again: the run of misses starts over
+  ASSERT_TRUE(core.nextSample(8).sample);
+  EXPECT_TRUE(core.applyPoint(9).out.empty());
+  ASSERT_TRUE(core.nextSample(10).sample);
+  a = core.applyPoint(11);  // the second miss in a row
+  EXPECT_TRUE(a.missed);
+  ASSERT_TRUE(a.out.trial);
+  EXPECT_EQ(a.out.trial->outcome(), ilc::TRIAL_ABORTED);
+  EXPECT_NE(a.out.trial->reason().to_string().find("2 samples in a row"), std::string::npos)
+      << a.out.trial->reason().to_string();
+  EXPECT_EQ(driver.writes, (std::vector<double>{1.5, 1.5, 1.0, 1.0, 0.0}));
+  EXPECT_FALSE(core.running());
+}
+
 TEST(PlantCoreSettings, RejectsBadSampleCounts) {
   FakeDriver driver;
   EXPECT_THROW(PlantCore(settings(0), driver), std::invalid_argument);

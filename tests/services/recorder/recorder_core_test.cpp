@@ -231,6 +231,7 @@ TEST_F(RecorderCoreTest, StoresTheIdentificationTrialWithItsOwnSampleCount) {
   c.plant_id(0);
   c.trial(kIdentificationTrial);
   c.index(900);
+  c.sensor_stamp_ns(9000);
   c.u_ilc(1.0);
   c.u_fb(-0.25);
   c.u(0.75);
@@ -492,6 +493,7 @@ TEST_F(RecorderCoreTest, DuplicateOutOfOrderAndFutureLiveSamplesAreRejected) {
   c.plant_id(0);
   c.trial(2);
   c.index(0);
+  c.sensor_stamp_ns(77);
   c.u(0.5);
   c.u_fb(std::numeric_limits<double>::infinity());
   c.u_ilc(0.0);
@@ -615,6 +617,60 @@ TEST_F(RecorderCoreTest, MalformedControlStateAndStatusAreRejected) {
   EXPECT_EQ(db_->control_rows().size(), 1u) << "only START 1 was stored";
   EXPECT_TRUE(db_->trial_state_rows().empty());
   EXPECT_TRUE(db_->status_rows().empty());
+}
+
+// The controller's stale-timeout 0 V (sensor_stamp_ns 0) answers no sample: not stored, so
+// the real command for that index still is.
+TEST_F(RecorderCoreTest, AStaleTimeoutCommandIsNotStored) {
+  ASSERT_EQ(core_->onTrialControl(control(0, ilc::TRIAL_START), 1).verdict, Verdict::kStored);
+  ilc::ActuatorCommand stale;
+  stale.plant_id(0);
+  stale.trial(0);
+  stale.index(4);
+  const Received r = core_->onCommand(stale);
+  EXPECT_EQ(r.verdict, Verdict::kRejected);
+  EXPECT_EQ(r.field, "sensor_stamp_ns");
+  ilc::ActuatorCommand real = stale;
+  real.sensor_stamp_ns(5004);
+  real.u(0.3);
+  EXPECT_EQ(core_->onCommand(real).verdict, Verdict::kStored);
+  EXPECT_EQ(db_->command_rows(0, 0).size(), 1u);
+}
+
+// A recorder restarted on the database of the run: the trial rows it finds count as written
+// (ratios against trial 0, the highest row), and the records of trials it missed, delivered
+// again before the controls that reach them, are held and then stored.
+TEST_F(RecorderCoreTest, ARestartedRecorderResumesAndBackFills) {
+  for (int k = 0; k <= 1; ++k) {
+    core_->onTrialControl(control(k, ilc::TRIAL_START), 1);
+    core_->onPlantTrial(plantTrial(0, k, k == 0 ? 1.0 : 0.5));
+    core_->onEstimateTrial(estimateTrial(0, k));
+  }
+  ASSERT_EQ(core_->highestTrialRow(0), 1);
+  db_->flush();
+  core_.reset();  // the recorder is killed ...
+  core_ = std::make_unique<RecorderCore>(*db_, smallConfig(), std::set<std::uint32_t>{0});
+  EXPECT_EQ(core_->counts().resumed_rows, 2u);
+  EXPECT_EQ(core_->highestTrialRow(0), 1);
+  // ... while trials 2 to 4 ran. Their records come first (the record history), trial 2's
+  // is the next one and is taken at once; 3 and 4 are held.
+  for (int k = 2; k <= 4; ++k) {
+    EXPECT_EQ(core_->onPlantTrial(plantTrial(0, k, 0.25)).verdict, Verdict::kStored) << k;
+    EXPECT_EQ(core_->onEstimateTrial(estimateTrial(0, k)).verdict, Verdict::kStored) << k;
+  }
+  EXPECT_EQ(core_->highestTrialRow(0), 2);
+  EXPECT_EQ(core_->counts().deferred, 4u);
+  // A record far beyond any trial is not held.
+  EXPECT_EQ(core_->onPlantTrial(plantTrial(0, 1000, 0.25)).verdict, Verdict::kRejected);
+  // EXPERIMENT_DONE with K = 4: the held records are due.
+  const Received done = core_->onTrialControl(control(4, ilc::EXPERIMENT_DONE), 9);
+  EXPECT_EQ(done.verdict, Verdict::kStored);
+  EXPECT_EQ(core_->highestTrialRow(0), 4);
+  EXPECT_TRUE(core_->missingTrials(0, 4).empty());
+  const std::vector<recorder_db::TrialRow> rows = db_->trial_rows(0);
+  ASSERT_EQ(rows.size(), 5u);
+  EXPECT_NEAR(rows[4].ratio, 0.25, 1e-12);  // against trial 0's row from before the restart
+  EXPECT_EQ(core_->missingTrials(0, 6), (std::vector<std::int32_t>{5, 6}));
 }
 
 }  // namespace

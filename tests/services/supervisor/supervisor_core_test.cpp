@@ -4,6 +4,8 @@
 
 #include <limits>
 
+#include "flexarm_idl/names.hpp"
+
 namespace flexarm::supervisor {
 namespace {
 
@@ -179,6 +181,71 @@ TEST(SupervisorCore, StartDelayHoldsTrialZeroAfterTheServicesAreUp) {
   EXPECT_THROW(SupervisorCore(st, reference()), std::invalid_argument);
   st.start_delay = std::numeric_limits<double>::quiet_NaN();
   EXPECT_THROW(SupervisorCore(st, reference()), std::invalid_argument);
+}
+
+// A service whose status stops for liveliness_timeout is away: the supervisor holds (no
+// timeout runs out) and goes on when it is back; a plant that comes back restarted (ready_trial
+// went back) has lost the trial, which is repeated.
+TEST(SupervisorCore, HoldsWhileAServiceIsAwayAndRepeatsTheTrialARestartedPlantLost) {
+  SupervisorSettings st = settings(1);  // trial timeout 5 s, liveliness 3 s
+  SupervisorCore c(st, reference());
+  double now = 0.0;
+  for (auto r : {ilc::ROLE_PLANT, ilc::ROLE_CONTROLLER, ilc::ROLE_ESTIMATOR, ilc::ROLE_LEARNER,
+                 ilc::ROLE_RECORDER})
+    c.onStatus(status(r, 0), now);
+  auto a = c.step(now += 0.1);
+  ASSERT_TRUE(a.control);
+  EXPECT_EQ(a.control->command(), ilc::TRIAL_RESET);
+  c.onTrialState(state(0, ilc::PHASE_READY));
+  c.onStatus(status(ilc::ROLE_PLANT, 0), now);
+  a = c.step(now += 0.1);
+  ASSERT_TRUE(a.control);
+  EXPECT_EQ(a.control->command(), ilc::TRIAL_START);
+  // Trial 0 runs; only the plant keeps reporting, for 20 s (far beyond the trial timeout).
+  bool held = false;
+  for (int i = 0; i < 200; ++i) {
+    c.onStatus(status(ilc::ROLE_PLANT, 0), now += 0.1);
+    a = c.step(now);
+    EXPECT_FALSE(a.control) << "no repeat while the others are away";
+    for (const auto& line : a.log) held = held || line.find("holding") != std::string::npos;
+  }
+  EXPECT_TRUE(held);
+  EXPECT_EQ(c.repeats(), 0);
+  // Everyone is back; then the plant reports ready_trial -1: it restarted.
+  for (auto r : {ilc::ROLE_CONTROLLER, ilc::ROLE_ESTIMATOR, ilc::ROLE_LEARNER, ilc::ROLE_RECORDER})
+    c.onStatus(status(r, 0), now);
+  EXPECT_FALSE(c.step(now += 0.1).control);
+  c.onStatus(status(ilc::ROLE_PLANT, -1), now);
+  a = c.step(now += 0.1);
+  ASSERT_TRUE(a.control);
+  EXPECT_EQ(a.control->command(), ilc::TRIAL_RESET);
+  EXPECT_EQ(a.control->trial(), 0);
+  EXPECT_EQ(c.repeats(), 1);
+  // Without READY the RESET goes out again every second.
+  EXPECT_FALSE(c.step(now += 0.5).control);
+  a = c.step(now += 0.6);
+  ASSERT_TRUE(a.control);
+  EXPECT_EQ(a.control->command(), ilc::TRIAL_RESET);
+  EXPECT_EQ(c.repeats(), 1) << "a resent RESET is not a repeat";
+}
+
+// The record of an attempt the supervisor gave up (its RESET aborted it) is not the outcome of
+// the attempt under way.
+TEST(SupervisorCore, IgnoresTheRecordOfAnAttemptItsResetAborted) {
+  SupervisorCore c(settings(1), reference());
+  double now = 0.0;
+  allUp(c, 0);
+  c.step(now += 0.1);
+  c.onTrialState(state(0, ilc::PHASE_READY));
+  ASSERT_EQ(c.step(now += 0.1).control->command(), ilc::TRIAL_START);
+  ilc::PlantTrial aborted = plantTrial(0, 0.2, false);
+  aborted.reason(std::string(ilc::kAbortedByReset) + "0 while running");
+  c.onPlantTrial(aborted);
+  EXPECT_FALSE(c.step(now += 0.1).control) << "no repeat for it";
+  EXPECT_EQ(c.repeats(), 0);
+  c.onPlantTrial(plantTrial(0, 0.2));
+  c.onEstimateTrial(estimateTrial(0));
+  EXPECT_TRUE(c.step(now += 0.1).progress);
 }
 
 TEST(SupervisorCore, FailsWhenServicesNeverComeUp) {

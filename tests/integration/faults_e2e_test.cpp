@@ -1,0 +1,184 @@
+// Faults end to end: one service process is killed with SIGKILL in the middle of a lockstep
+// experiment; flexarm-run restarts it (as compose's restart policy would) and the experiment
+// must end exactly as an undisturbed run does: the same trial table, the same ILC inputs U(k)
+// bit for bit, every sample of every trial in the database, nothing lost.
+//   learner     resumes from its persisted (k, U_k) and the durable trial records
+//   controller  the plant misses its command, aborts the trial; the supervisor repeats it
+//   recorder    resumes its database, back-fills the trials it missed from the record history
+//   plant       the supervisor sees it restarted and repeats the trial it lost
+// Domains 201-204 (with the fault) and 211-214 (the undisturbed run of each case). Each case is written to the faults report
+// (FLEXARM_FAULTS_REPORT, JSON): what was killed and when, what was lost, the final ratio.
+#include <gtest/gtest.h>
+
+#include <chrono>
+#include <cmath>
+#include <cstdlib>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <regex>
+#include <string>
+#include <thread>
+
+#include "e2e_support.hpp"
+
+namespace fs = std::filesystem;
+using flexarm::e2e::Db;
+using flexarm::e2e::RunResult;
+using flexarm::e2e::runFlexarm;
+
+namespace {
+
+constexpr int kIterations = 8;
+constexpr int kN = 375;
+
+std::string args() { return "--skip-identify --iterations " + std::to_string(kIterations); }
+
+// The undisturbed run of a case, on its own domain and folder: ctest runs the cases in
+// separate processes, possibly at the same time.
+RunResult reference(const std::string& service, int domain) {
+  return runFlexarm("faults_reference_" + service, domain, args());
+}
+
+// Adds (or replaces) one case in the report file; ctest runs each case in its own process.
+void writeReport(const std::string& name, const nlohmann::json& entry) {
+  nlohmann::json all = nlohmann::json::object();
+  if (std::ifstream in{FLEXARM_FAULTS_REPORT}) {
+    all = nlohmann::json::parse(in, nullptr, false);
+    if (!all.is_object()) all = nlohmann::json::object();
+  }
+  all[name] = entry;
+  std::ofstream(FLEXARM_FAULTS_REPORT) << all.dump(2) << "\n";
+}
+
+struct Fault {
+  std::string service;
+  int after_trial = 0;  ///< kill once the supervisor reports this trial
+  int delay_ms = 0;     ///< and this much later (into the next trial)
+  int domain = 0;
+};
+
+// Runs the experiment with `f` injected and checks it against the undisturbed run.
+void runWithFault(const Fault& f) {
+  const RunResult ref = reference(f.service, f.domain + 10);
+  ASSERT_EQ(ref.status, 0) << ref.output;
+
+  const std::regex progress("^trial " + std::to_string(f.after_trial) + " of ");
+  bool killed = false;
+  double killed_at = -1.0;
+  int pkill_status = -1;
+  const auto t0 = std::chrono::steady_clock::now();
+  const std::string name = "faults_" + f.service;
+  const RunResult run = runFlexarm(name, f.domain, args(), 240, [&](const std::string& line) {
+    if (killed || !std::regex_search(line, progress)) return;
+    std::this_thread::sleep_for(std::chrono::milliseconds(f.delay_ms));
+    // Only this run's process: the binary path and this test's domain id.
+    const std::string cmd = "pkill -KILL -f '^" FLEXARM_BIN_DIR "/flexarm-" + f.service +
+                            " .*--domain " + std::to_string(f.domain) + " '";
+    pkill_status = std::system(cmd.c_str());
+    killed = true;
+    killed_at = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  });
+  ASSERT_TRUE(killed) << "the progress line of trial " << f.after_trial << " never came\n"
+                      << run.output;
+  ASSERT_EQ(pkill_status, 0) << "no flexarm-" << f.service << " process on domain " << f.domain;
+  ASSERT_EQ(run.status, 0) << run.output;
+  ASSERT_TRUE(run.summary.is_object()) << run.output;
+
+  // Restarted once, by flexarm-run, and the experiment completed.
+  EXPECT_TRUE(run.summary["completed"].get<bool>());
+  EXPECT_EQ(run.summary["restarts"].get<int>(), 1) << run.output;
+  ASSERT_EQ(run.summary["restart_log"].size(), 1u) << run.summary.dump(2);
+  EXPECT_EQ(run.summary["restart_log"][0]["service"], f.service);
+  EXPECT_EQ(run.summary["restart_log"][0]["exit_status"], 128 + 9);  // SIGKILL
+
+  // The same trial table (lockstep: the same samples, the same arithmetic; 1e-12 relative
+  // allows only for printing and reading back through JSON).
+  const auto& got = run.summary["trials"];
+  const auto& want = ref.summary["trials"];
+  ASSERT_EQ(got.size(), static_cast<std::size_t>(kIterations + 1));
+  ASSERT_EQ(want.size(), got.size());
+  int differing = 0;
+  for (std::size_t k = 0; k < got.size(); ++k) {
+    for (const char* key : {"max_error_encoder", "max_error_estimate", "rms_error_encoder",
+                            "rms_error_estimate", "ratio"}) {
+      const double a = got[k][key].get<double>(), b = want[k][key].get<double>();
+      if (std::abs(a - b) > 1e-12 * std::abs(b)) ++differing;
+      EXPECT_NEAR(a, b, 1e-12 * std::abs(b)) << "trial " << k << " " << key;
+    }
+  }
+
+  // What the recorder stored: intact, complete, and equal to the undisturbed run's.
+  Db db(run.out / "run.db");
+  EXPECT_EQ(db.text("PRAGMA integrity_check"), "ok");
+  db.scalar("ATTACH DATABASE '" + (ref.out / "run.db").string() + "' AS ref");
+  int lost_rows = 0;
+  for (int k = 0; k <= kIterations; ++k) {
+    SCOPED_TRACE("trial " + std::to_string(k));
+    const std::string w = " WHERE plant_id = 0 AND trial = " + std::to_string(k);
+    const double sensor = db.scalar("SELECT COUNT(*) FROM main.sensor" + w);
+    const double estimate = db.scalar("SELECT COUNT(*) FROM main.estimate" + w);
+    const double applied = db.scalar("SELECT COUNT(*) FROM main.applied_input" + w);
+    EXPECT_EQ(sensor, kN + 1);
+    EXPECT_EQ(estimate, kN + 1);
+    EXPECT_EQ(applied, kN);
+    lost_rows += static_cast<int>((kN + 1 - sensor) + (kN + 1 - estimate) + (kN - applied));
+  }
+  const std::string key = " USING (plant_id, trial, idx) WHERE a.plant_id = 0 AND a.trial >= 0 AND (";
+  const double sensor_diff =
+      db.scalar("SELECT COUNT(*) FROM main.sensor a JOIN ref.sensor b" + key +
+                "a.theta_m <> b.theta_m OR a.arm_acc <> b.arm_acc OR "
+                "a.theta_a_encoder <> b.theta_a_encoder)");
+  const double applied_diff = db.scalar("SELECT COUNT(*) FROM main.applied_input a JOIN "
+                                        "ref.applied_input b" + key + "a.u <> b.u)");
+  EXPECT_EQ(sensor_diff, 0);
+  EXPECT_EQ(applied_diff, 0);
+  // U(0) .. U(K+1), bit for bit (U(K+1) is the input the learner computes from the last trial).
+  const double inputs = db.scalar("SELECT COUNT(*) FROM main.ilc_input WHERE plant_id = 0");
+  const double input_diff = db.scalar("SELECT COUNT(*) FROM main.ilc_input a JOIN ref.ilc_input b "
+                                      "USING (plant_id, iteration, idx) WHERE a.u <> b.u");
+  EXPECT_EQ(inputs, (kIterations + 2) * kN);
+  EXPECT_EQ(input_diff, 0);
+  // One row per trial and record: nothing stored twice, no trial missing.
+  EXPECT_EQ(db.scalar("SELECT COUNT(*) FROM trial WHERE plant_id = 0"), kIterations + 1);
+  EXPECT_EQ(db.scalar("SELECT COUNT(*) FROM plant_trial WHERE plant_id = 0 AND trial >= 0"),
+            kIterations + 1);
+  const std::string missing = db.text("SELECT value FROM meta WHERE key = 'missing_trials'");
+  EXPECT_EQ(missing, "");
+
+  int repeats = 0;
+  for (std::size_t at = run.output.find("; repeating"); at != std::string::npos;
+       at = run.output.find("; repeating", at + 1))
+    ++repeats;
+  writeReport(f.service, {
+      {"killed", "flexarm-" + f.service},
+      {"signal", "SIGKILL"},
+      {"when", "after trial " + std::to_string(f.after_trial) + " + " +
+                   std::to_string(f.delay_ms) + " ms"},
+      {"killed_at_s", killed_at},
+      {"restarted_at_s", run.summary["restart_log"][0]["at_s"]},
+      {"trials_repeated", repeats},
+      {"lost", {{"missing_trials", missing},
+                {"missing_rows", lost_rows},
+                {"trial_metrics_differing", differing},
+                {"sensor_values_differing", sensor_diff},
+                {"applied_inputs_differing", applied_diff},
+                {"ilc_input_values_differing", input_diff}}},
+      {"final_ratio", run.summary["final_ratio"]},
+      {"final_ratio_undisturbed", ref.summary["final_ratio"]},
+      {"elapsed_s", run.seconds},
+      {"elapsed_s_undisturbed", ref.seconds}});
+}
+
+TEST(FaultsE2E, LearnerKilledResumesFromItsState) { runWithFault({"learner", 3, 0, 201}); }
+
+TEST(FaultsE2E, ControllerKilledMidTrialTheTrialIsRepeated) {
+  runWithFault({"controller", 2, 15, 202});
+}
+
+TEST(FaultsE2E, RecorderKilledBackFillsWhatItMissed) { runWithFault({"recorder", 2, 0, 203}); }
+
+TEST(FaultsE2E, PlantKilledMidTrialTheOthersHoldAndContinue) {
+  runWithFault({"plant", 4, 15, 204});
+}
+
+}  // namespace

@@ -1,0 +1,48 @@
+#pragma once
+// What the end-to-end tests share: running flexarm-run as a child process (its output read
+// line by line as it comes, so a test can act on the progress of the experiment), and reading
+// the run's database. Only loopback is used (flexarm-run's default participant profile), on
+// the domain id the test gives.
+#include <sqlite3.h>
+
+#include <filesystem>
+#include <functional>
+#include <nlohmann/json.hpp>
+#include <string>
+
+namespace flexarm::e2e {
+
+struct RunResult {
+  int status = -1;      ///< flexarm-run's exit status; -1 when it did not exit normally
+  std::string output;   ///< stdout and stderr
+  std::filesystem::path out;
+  double seconds = 0.0;
+  nlohmann::json summary;  ///< OUT/summary.json (null when absent)
+};
+
+/// flexarm-run --bin-dir BIN --root SRC --domain `domain` --out TMP/flexarm_`name` `extra`,
+/// under `timeout -k 5 timeout_s`. `on_line` (optional) sees each output line as it arrives.
+RunResult runFlexarm(const std::string& name, int domain, const std::string& extra,
+                     int timeout_s = 240,
+                     const std::function<void(const std::string&)>& on_line = {});
+
+/// A read-only SQLite connection; failures are reported as test failures.
+class Db {
+ public:
+  explicit Db(const std::filesystem::path& p);
+  ~Db();
+  Db(const Db&) = delete;
+  Db& operator=(const Db&) = delete;
+  /// The first column of the first row as a number (NaN when there is none).
+  double scalar(const std::string& sql);
+  /// The first column of the first row as text ("" when there is none).
+  std::string text(const std::string& sql);
+
+ private:
+  sqlite3* db_ = nullptr;
+};
+
+/// The file's contents ("" when it cannot be read).
+std::string readFile(const std::filesystem::path& p);
+
+}  // namespace flexarm::e2e
