@@ -2,7 +2,7 @@
 # the recorder stored. Each test has its own DDS domain id.
 flexarm_add_test(NAME experiment_e2e_tests
   SOURCES experiment_e2e_test.cpp
-  LIBS SQLite::SQLite3 flexarm_common
+  LIBS flexarm_e2e_support flexarm_common
   LABELS e2e)
 add_dependencies(experiment_e2e_tests flexarm-run flexarm-plant flexarm-controller
   flexarm-estimator flexarm-learner flexarm-recorder flexarm-supervisor flexarm-identifier)
@@ -28,7 +28,7 @@ add_dependencies(realtime_e2e_tests flexarm-run flexarm-plant flexarm-controller
 # undisturbed run. Domains 180-181.
 flexarm_add_test(NAME badinput_e2e_tests
   SOURCES badinput_e2e_test.cpp
-  LIBS SQLite::SQLite3
+  LIBS flexarm_e2e_support
   LABELS badinput)
 add_dependencies(badinput_e2e_tests flexarm-run flexarm-inject flexarm-plant flexarm-controller
   flexarm-estimator flexarm-learner flexarm-recorder flexarm-supervisor)

@@ -20,22 +20,22 @@
 #include <thread>
 #include <vector>
 
+#include "e2e_support.hpp"
+
 namespace fs = std::filesystem;
 
 namespace {
 
 constexpr int kIterations = 5;
 
-struct RunResult {
-  int status = -1;
-  std::string output;
-  fs::path out;
-  nlohmann::json summary;
-};
+using flexarm::e2e::Db;
+using flexarm::e2e::readFile;
+using flexarm::e2e::RunResult;
 
 // paper.yaml with a stale timeout of 5 s: on a loaded machine a lockstep sample can take more
-// than the default 0.1 s, and the controller's 0 V stale command then takes its place, which
-// would make two runs differ for a reason that has nothing to do with bad input.
+// than the default 0.1 s. The plant never applies the controller's stale 0 V and the recorder
+// does not store it, but its rejection would be counted and logged in one run and not in the
+// other; this keeps the two runs' logs about bad input only.
 std::string config() {
   static const std::string path = [] {
     std::ifstream in(FLEXARM_SOURCE_DIR "/deploy/config/paper.yaml");
@@ -56,24 +56,11 @@ std::string config() {
 // that is lost is repaired only at Fast DDS's 3 s heartbeat; without the wait that service
 // would, in some runs, never see the injector at all.
 RunResult runExperiment(const std::string& name, int domain) {
-  RunResult r;
-  r.out = fs::path(::testing::TempDir()) / ("flexarm_badinput_" + name);
-  fs::remove_all(r.out);
-  const std::string cmd = "timeout -k 5 300 " FLEXARM_BIN_DIR "/flexarm-run --bin-dir " FLEXARM_BIN_DIR
-                          " --root " FLEXARM_SOURCE_DIR " --domain " + std::to_string(domain) +
-                          " --out " + r.out.string() + " --config " + config() +
-                          " --skip-identify --start-delay 4 --iterations " +
-                          std::to_string(kIterations) + " 2>&1";
-  FILE* pipe = popen(cmd.c_str(), "r");
-  if (!pipe) return r;
-  char buf[4096];
-  std::size_t n = 0;
-  while ((n = fread(buf, 1, sizeof buf, pipe)) > 0) r.output.append(buf, n);
-  const int raw = pclose(pipe);
-  r.status = WIFEXITED(raw) ? WEXITSTATUS(raw) : -1;
-  std::ifstream in(r.out / "summary.json");
-  if (in) r.summary = nlohmann::json::parse(in, nullptr, false);
-  return r;
+  return flexarm::e2e::runFlexarm("badinput_" + name, domain,
+                                  "--config " + config() +
+                                      " --skip-identify --start-delay 4 --iterations " +
+                                      std::to_string(kIterations),
+                                  300);
 }
 
 // flexarm-inject on `domain`, its output in `log`; returns its pid.
@@ -113,49 +100,7 @@ int waitFor(pid_t pid, double seconds) {
   return -1;
 }
 
-std::string readFile(const fs::path& p) {
-  std::ifstream in(p);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
 
-class Db {
- public:
-  explicit Db(const fs::path& p) {
-    if (sqlite3_open_v2(p.c_str(), &db_, SQLITE_OPEN_READONLY, nullptr) != SQLITE_OK)
-      ADD_FAILURE() << "cannot open " << p;
-  }
-  ~Db() { sqlite3_close(db_); }
-  Db(const Db&) = delete;
-  Db& operator=(const Db&) = delete;
-  double scalar(const std::string& sql) {
-    sqlite3_stmt* st = nullptr;
-    double v = std::nan("");
-    if (sqlite3_prepare_v2(db_, sql.c_str(), -1, &st, nullptr) != SQLITE_OK) {
-      ADD_FAILURE() << sql << ": " << sqlite3_errmsg(db_);
-      return v;
-    }
-    if (sqlite3_step(st) == SQLITE_ROW) v = sqlite3_column_double(st, 0);
-    sqlite3_finalize(st);
-    return v;
-  }
-  std::string text(const std::string& sql) {
-    sqlite3_stmt* st = nullptr;
-    std::string v;
-    if (sqlite3_prepare_v2(db_, sql.c_str(), -1, &st, nullptr) != SQLITE_OK) {
-      ADD_FAILURE() << sql << ": " << sqlite3_errmsg(db_);
-      return v;
-    }
-    if (sqlite3_step(st) == SQLITE_ROW && sqlite3_column_text(st, 0) != nullptr)
-      v = reinterpret_cast<const char*>(sqlite3_column_text(st, 0));
-    sqlite3_finalize(st);
-    return v;
-  }
-
- private:
-  sqlite3* db_ = nullptr;
-};
 
 // "rejected <topic>: <field> = <value>: <why>", as node::StatusReporter logs it.
 const std::regex kRejectionLine(R"(rejected \S+: \S+ = \S+: \S)");

@@ -15,66 +15,21 @@
 #include <string>
 
 #include "config/experiment_config.hpp"
+#include "e2e_support.hpp"
 #include "ilc/experiment_design.hpp"
 
 namespace fs = std::filesystem;
 
 namespace {
 
-struct RunResult {
-  int status = -1;
-  std::string output;
-  fs::path out;
-  double seconds = 0.0;
-  nlohmann::json summary;
-};
+using flexarm::e2e::Db;
+using flexarm::e2e::RunResult;
 
 // Runs flexarm-run under `timeout`, on domain `domain`, into a fresh folder.
 RunResult runExperiment(const std::string& name, int domain, const std::string& extra,
-                  int timeout_s = 240) {
-  RunResult r;
-  r.out = fs::path(::testing::TempDir()) / ("flexarm_e2e_" + name);
-  fs::remove_all(r.out);
-  const std::string cmd = "timeout -k 5 " + std::to_string(timeout_s) + " " FLEXARM_BIN_DIR
-                          "/flexarm-run --bin-dir " FLEXARM_BIN_DIR " --root " FLEXARM_SOURCE_DIR
-                          " --domain " + std::to_string(domain) + " --out " + r.out.string() +
-                          " " + extra + " 2>&1";
-  const auto t0 = std::chrono::steady_clock::now();
-  FILE* pipe = popen(cmd.c_str(), "r");
-  if (!pipe) return r;
-  char buf[4096];
-  std::size_t n = 0;
-  while ((n = fread(buf, 1, sizeof buf, pipe)) > 0) r.output.append(buf, n);
-  const int raw = pclose(pipe);
-  r.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  r.status = WIFEXITED(raw) ? WEXITSTATUS(raw) : -1;
-  std::ifstream in(r.out / "summary.json");
-  if (in) r.summary = nlohmann::json::parse(in, nullptr, false);
-  return r;
+                        int timeout_s = 240) {
+  return flexarm::e2e::runFlexarm("e2e_" + name, domain, extra, timeout_s);
 }
-
-class Db {
- public:
-  explicit Db(const fs::path& p) {
-    if (sqlite3_open_v2(p.c_str(), &db_, SQLITE_OPEN_READONLY, nullptr) != SQLITE_OK)
-      ADD_FAILURE() << "cannot open " << p;
-  }
-  ~Db() { sqlite3_close(db_); }
-  double scalar(const std::string& sql) {
-    sqlite3_stmt* st = nullptr;
-    double v = std::nan("");
-    if (sqlite3_prepare_v2(db_, sql.c_str(), -1, &st, nullptr) != SQLITE_OK) {
-      ADD_FAILURE() << sql << ": " << sqlite3_errmsg(db_);
-      return v;
-    }
-    if (sqlite3_step(st) == SQLITE_ROW) v = sqlite3_column_double(st, 0);
-    sqlite3_finalize(st);
-    return v;
-  }
-
- private:
-  sqlite3* db_ = nullptr;
-};
 
 std::string writeConfig(const std::string& name, const std::string& from, const std::string& to) {
   std::ifstream in(FLEXARM_SOURCE_DIR "/deploy/config/paper.yaml");

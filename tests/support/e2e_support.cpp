@@ -58,8 +58,7 @@ double Db::scalar(const std::string& sql) {
     ADD_FAILURE() << sql << ": " << sqlite3_errmsg(db_);
     return v;
   }
-  if (sqlite3_step(st) == SQLITE_ROW && sqlite3_column_type(st, 0) != SQLITE_NULL)
-    v = sqlite3_column_double(st, 0);
+  if (sqlite3_step(st) == SQLITE_ROW) v = sqlite3_column_double(st, 0);
   sqlite3_finalize(st);
   return v;
 }

@@ -33,7 +33,8 @@ class Db {
   ~Db();
   Db(const Db&) = delete;
   Db& operator=(const Db&) = delete;
-  /// The first column of the first row as a number (NaN when there is none).
+  /// The first column of the first row as a number (NULL: 0, as sqlite3_column_double; no
+  /// row: NaN).
   double scalar(const std::string& sql);
   /// The first column of the first row as text ("" when there is none).
   std::string text(const std::string& sql);
