@@ -19,7 +19,7 @@ add_dependencies(identification_e2e_tests flexarm-plant flexarm-recorder flexarm
 # The realtime clock at 62.5 Hz against lockstep (about 30 s of wall time: label "realtime").
 flexarm_add_test(NAME realtime_e2e_tests
   SOURCES realtime_e2e_test.cpp
-  LIBS flexarm_common
+  LIBS flexarm_e2e_support flexarm_common
   LABELS realtime)
 add_dependencies(realtime_e2e_tests flexarm-run flexarm-plant flexarm-controller
   flexarm-estimator flexarm-learner flexarm-recorder flexarm-supervisor)
@@ -36,7 +36,7 @@ add_dependencies(badinput_e2e_tests flexarm-run flexarm-inject flexarm-plant fle
 # A 60 s trial at 1 kHz (N = 60000) through every service, Riccati solver. Domain 151.
 flexarm_add_test(NAME long_trial_e2e_tests
   SOURCES long_trial_e2e_test.cpp
-  LIBS SQLite::SQLite3
+  LIBS flexarm_e2e_support
   LABELS e2e)
 add_dependencies(long_trial_e2e_tests flexarm-run flexarm-plant flexarm-controller
   flexarm-estimator flexarm-learner flexarm-recorder flexarm-supervisor)
@@ -44,7 +44,7 @@ add_dependencies(long_trial_e2e_tests flexarm-run flexarm-plant flexarm-controll
 # The experiment with DDS Security (flexarm-run --secure; secure-init runs first). Domain 188.
 flexarm_add_test(NAME secure_e2e_tests
   SOURCES secure_e2e_test.cpp
-  LIBS nlohmann_json::nlohmann_json
+  LIBS flexarm_e2e_support
   LABELS security)
 add_dependencies(secure_e2e_tests flexarm-run flexarm-plant flexarm-controller
   flexarm-estimator flexarm-learner flexarm-recorder flexarm-supervisor)

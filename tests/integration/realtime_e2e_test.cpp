@@ -13,34 +13,16 @@
 #include <regex>
 #include <string>
 
+#include "e2e_support.hpp"
+
 namespace fs = std::filesystem;
 
 namespace {
 
-struct RunResult {
-  int status = -1;
-  std::string output;
-  nlohmann::json summary;
-};
+using flexarm::e2e::RunResult;
 
 RunResult runExperiment(const std::string& name, int domain, const std::string& extra) {
-  RunResult r;
-  const fs::path out = fs::path(::testing::TempDir()) / ("flexarm_rt_e2e_" + name);
-  fs::remove_all(out);
-  const std::string cmd = "timeout -k 5 240 " FLEXARM_BIN_DIR "/flexarm-run --bin-dir "
-                          FLEXARM_BIN_DIR " --root " FLEXARM_SOURCE_DIR " --domain " +
-                          std::to_string(domain) + " --out " + out.string() + " " + extra +
-                          " 2>&1";
-  FILE* pipe = popen(cmd.c_str(), "r");
-  if (!pipe) return r;
-  char buf[4096];
-  std::size_t n = 0;
-  while ((n = fread(buf, 1, sizeof buf, pipe)) > 0) r.output.append(buf, n);
-  const int raw = pclose(pipe);
-  r.status = WIFEXITED(raw) ? WEXITSTATUS(raw) : -1;
-  std::ifstream in(out / "summary.json");
-  if (in) r.summary = nlohmann::json::parse(in, nullptr, false);
-  return r;
+  return flexarm::e2e::runFlexarm("rt_e2e_" + name, domain, extra);
 }
 
 TEST(RealtimeE2E, ReachesTheLockstepRatiosAndPrintsTheTiming) {
