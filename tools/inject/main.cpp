@@ -237,6 +237,30 @@ class Injector {
     controlStateStatus(k, started);
   }
 
+  // What every per-sample message can get wrong in its numbers: a stale trial (k - 2; trial
+  // -1 is the identification trial, so a stale number is >= 0), a trial that does not exist
+  // (k + 1000, once trial 0 is under way), an index beyond N, a plant nobody serves.
+  template <class T>
+  void wrongNumbers(dds::Writer<T>& w, const char* topic, const T& base, std::int32_t k,
+                    bool started, std::uint32_t beyond_n) {
+    T m = base;
+    if (k >= 2) {
+      m.trial(k - 2);
+      send(w, topic, "stale_trial", m);
+    }
+    if (started) {
+      m = base;
+      m.trial(k + 1000);
+      send(w, topic, "unknown_trial", m);
+    }
+    m = base;
+    m.index(beyond_n);
+    send(w, topic, "index_beyond_N", m);
+    m = base;
+    m.plant_id(kStranger);
+    send(w, topic, "unknown_plant", m);
+  }
+
   void loopTopics(std::int32_t k, bool started) {
     const char* kS = "flexarm/sensor";
     ilc::SensorSample base;
@@ -259,24 +283,9 @@ class Injector {
       if (sensors_.size() >= 4) send(sensor_w_, kS, "out_of_order", sensors_[sensors_.size() - 4]);
     }
     ilc::SensorSample s = base;
-    if (k >= 2) {  // trial -1 is the identification trial: a stale number is >= 0
-      s.trial(k - 2);
-      send(sensor_w_, kS, "stale_trial", s);
-    }
-    s = base;
     s.trial(-7);
     send(sensor_w_, kS, "negative_trial", s);
-    if (started) {
-      s = base;
-      s.trial(k + 1000);
-      send(sensor_w_, kS, "unknown_trial", s);
-    }
-    s = base;
-    s.index(n_ + 7);
-    send(sensor_w_, kS, "index_beyond_N", s);
-    s = base;
-    s.plant_id(kStranger);
-    send(sensor_w_, kS, "unknown_plant", s);
+    wrongNumbers(sensor_w_, kS, base, k, started, n_ + 7);
 
     const char* kC = "flexarm/command";
     ilc::ActuatorCommand c;
@@ -300,22 +309,7 @@ class Injector {
       if (commands_.size() >= 4)
         send(command_w_, kC, "out_of_order", commands_[commands_.size() - 4]);
     }
-    if (k >= 2) {
-      bad = c;
-      bad.trial(k - 2);
-      send(command_w_, kC, "stale_trial", bad);
-    }
-    if (started) {
-      bad = c;
-      bad.trial(k + 1000);
-      send(command_w_, kC, "unknown_trial", bad);
-    }
-    bad = c;
-    bad.index(n_ + 3);
-    send(command_w_, kC, "index_beyond_N", bad);
-    bad = c;
-    bad.plant_id(kStranger);
-    send(command_w_, kC, "unknown_plant", bad);
+    wrongNumbers(command_w_, kC, c, k, started, n_ + 3);
 
     const char* kE = "flexarm/arm_estimate";
     ilc::ArmAngleEstimate e;
