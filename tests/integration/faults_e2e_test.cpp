@@ -6,8 +6,9 @@
 //   controller  the plant misses its command, aborts the trial; the supervisor repeats it
 //   recorder    resumes its database, back-fills the trials it missed from the record history
 //   plant       the supervisor sees it restarted and repeats the trial it lost
-// Domains 201-204 (with the fault) and 211-214 (the undisturbed run of each case). Each case is written to the faults report
-// (FLEXARM_FAULTS_REPORT, JSON): what was killed and when, what was lost, the final ratio.
+// Domains 201-204 (with the fault) and 211-214 (the undisturbed run of each case). Each case
+// is written to the faults report (FLEXARM_FAULTS_REPORT, JSON): what was killed and when,
+// what was lost, the final ratio.
 #include <gtest/gtest.h>
 
 #include <chrono>
@@ -28,7 +29,7 @@ using flexarm::e2e::runFlexarm;
 
 namespace {
 
-constexpr int kIterations = 8;
+constexpr int kIterations = 20;  // the paper experiment: U(20) must be the undisturbed one
 constexpr int kN = 375;
 
 std::string args() { return "--skip-identify --iterations " + std::to_string(kIterations); }
