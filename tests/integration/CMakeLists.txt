@@ -11,7 +11,7 @@ add_dependencies(experiment_e2e_tests flexarm-run flexarm-plant flexarm-controll
 # flexarm-identify offline on what was recorded. Domains 145 and 147.
 flexarm_add_test(NAME identification_e2e_tests
   SOURCES identification_e2e_test.cpp
-  LIBS SQLite::SQLite3 flexarm_common flexarm_run_lib
+  LIBS flexarm_e2e_support flexarm_common flexarm_run_lib
   LABELS e2e)
 add_dependencies(identification_e2e_tests flexarm-plant flexarm-recorder flexarm-identifier
   flexarm-identify)

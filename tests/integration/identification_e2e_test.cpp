@@ -3,6 +3,8 @@
 // (loopback participant profile); the test judges the estimate, what the recorder stored, and
 // that flexarm-identify finds the same estimate offline in the run's database and CSV.
 #include <gtest/gtest.h>
+
+#include "e2e_support.hpp"
 #include <sqlite3.h>
 #include <sys/wait.h>
 
@@ -82,13 +84,8 @@ Outcome runIdentification(const std::string& name, int domain, const std::string
 
 // flexarm-identify with `args`; its stdout and exit status.
 std::pair<int, std::string> identifyTool(const std::string& args) {
-  FILE* pipe = popen((kBin + "/flexarm-identify " + args + " 2>&1").c_str(), "r");
-  std::string out;
-  char buf[4096];
-  std::size_t n = 0;
-  while (pipe && (n = fread(buf, 1, sizeof buf, pipe)) > 0) out.append(buf, n);
-  const int raw = pipe ? pclose(pipe) : -1;
-  return {WIFEXITED(raw) ? WEXITSTATUS(raw) : -1, out};
+  flexarm::e2e::CommandResult r = flexarm::e2e::runCommand(kBin + "/flexarm-identify " + args);
+  return {r.status, std::move(r.out)};
 }
 
 double scalar(const fs::path& db_path, const std::string& sql) {

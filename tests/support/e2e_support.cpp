@@ -13,22 +13,15 @@ namespace flexarm::e2e {
 
 namespace fs = std::filesystem;
 
-RunResult runFlexarm(const std::string& name, int domain, const std::string& extra,
-                     int timeout_s, const std::function<void(const std::string&)>& on_line) {
-  RunResult r;
-  r.out = fs::path(::testing::TempDir()) / ("flexarm_" + name);
-  fs::remove_all(r.out);
-  const std::string cmd = "timeout -k 5 " + std::to_string(timeout_s) + " " FLEXARM_BIN_DIR
-                          "/flexarm-run --bin-dir " FLEXARM_BIN_DIR " --root " FLEXARM_SOURCE_DIR
-                          " --domain " + std::to_string(domain) + " --out " + r.out.string() +
-                          " " + extra + " 2>&1";
-  const auto t0 = std::chrono::steady_clock::now();
-  FILE* pipe = popen(cmd.c_str(), "r");
+CommandResult runCommand(const std::string& cmd,
+                         const std::function<void(const std::string&)>& on_line) {
+  CommandResult r;
+  FILE* pipe = popen((cmd + " 2>&1").c_str(), "r");
   if (!pipe) return r;
   char buf[4096];
   std::string line;
   while (std::fgets(buf, sizeof buf, pipe) != nullptr) {
-    r.output += buf;
+    r.out += buf;
     line += buf;
     if (!line.empty() && line.back() == '\n') {
       line.pop_back();
@@ -37,8 +30,24 @@ RunResult runFlexarm(const std::string& name, int domain, const std::string& ext
     }
   }
   const int raw = pclose(pipe);
-  r.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   r.status = WIFEXITED(raw) ? WEXITSTATUS(raw) : -1;
+  return r;
+}
+
+RunResult runFlexarm(const std::string& name, int domain, const std::string& extra,
+                     int timeout_s, const std::function<void(const std::string&)>& on_line) {
+  RunResult r;
+  r.out = fs::path(::testing::TempDir()) / ("flexarm_" + name);
+  fs::remove_all(r.out);
+  const auto t0 = std::chrono::steady_clock::now();
+  CommandResult c = runCommand(
+      "timeout -k 5 " + std::to_string(timeout_s) + " " FLEXARM_BIN_DIR
+      "/flexarm-run --bin-dir " FLEXARM_BIN_DIR " --root " FLEXARM_SOURCE_DIR " --domain " +
+          std::to_string(domain) + " --out " + r.out.string() + " " + extra,
+      on_line);
+  r.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  r.status = c.status;
+  r.output = std::move(c.out);
   std::ifstream in(r.out / "summary.json");
   if (in) r.summary = nlohmann::json::parse(in, nullptr, false);
   return r;

@@ -1,7 +1,7 @@
 #pragma once
-// What the end-to-end tests share: running flexarm-run as a child process (its output read
-// line by line as it comes, so a test can act on the progress of the experiment), and reading
-// the run's database. Only loopback is used (flexarm-run's default participant profile), on
+// What the end-to-end and tool tests share: running a command or flexarm-run as a child
+// process (its output read line by line as it comes, so a test can act on the progress of the
+// experiment), and reading the run's database. Only loopback is used (flexarm-run's default participant profile), on
 // the domain id the test gives.
 #include <sqlite3.h>
 
@@ -11,6 +11,16 @@
 #include <string>
 
 namespace flexarm::e2e {
+
+struct CommandResult {
+  int status = -1;  ///< the command's exit status; -1 when it did not exit normally
+  std::string out;  ///< stdout and stderr
+};
+
+/// Runs `cmd` with /bin/sh, stderr joined to stdout. `on_line` (optional) sees each output
+/// line as it arrives.
+CommandResult runCommand(const std::string& cmd,
+                         const std::function<void(const std::string&)>& on_line = {});
 
 struct RunResult {
   int status = -1;      ///< flexarm-run's exit status; -1 when it did not exit normally

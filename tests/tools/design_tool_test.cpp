@@ -3,6 +3,8 @@
 // the key.
 #include <gtest/gtest.h>
 
+#include "e2e_support.hpp"
+
 #include <array>
 #include <cstdio>
 #include <fstream>
@@ -19,22 +21,10 @@ using test::referenceData;
 using test::relativeError;
 using test::vectorOf;
 
-struct Result {
-  int status = -1;
-  std::string out;
-};
+using Result = flexarm::e2e::CommandResult;
 
 Result runTool(const std::string& args) {
-  const std::string cmd = std::string(FLEXARM_BIN_DIR) + "/flexarm-design " + args + " 2>&1";
-  Result r;
-  FILE* pipe = popen(cmd.c_str(), "r");
-  if (!pipe) return r;
-  std::array<char, 4096> buf{};
-  std::size_t n = 0;
-  while ((n = fread(buf.data(), 1, buf.size(), pipe)) > 0) r.out.append(buf.data(), n);
-  const int raw = pclose(pipe);
-  r.status = WIFEXITED(raw) ? WEXITSTATUS(raw) : -1;
-  return r;
+  return flexarm::e2e::runCommand(std::string(FLEXARM_BIN_DIR) + "/flexarm-design " + args);
 }
 
 const std::string kPaper = std::string(FLEXARM_SOURCE_DIR) + "/deploy/config/paper.yaml";

@@ -2,6 +2,8 @@
 // rig simulator gives the estimate and its JSON contract; malformed records are refused with
 // exit status 2, the line number and the reason.
 #include <gtest/gtest.h>
+
+#include "e2e_support.hpp"
 #include <sys/wait.h>
 
 #include <array>
@@ -23,22 +25,10 @@ namespace fs = std::filesystem;
 namespace flexarm {
 namespace {
 
-struct Result {
-  int status = -1;
-  std::string out;
-};
+using Result = flexarm::e2e::CommandResult;
 
 Result runTool(const std::string& args) {
-  const std::string cmd = std::string(FLEXARM_BIN_DIR) + "/flexarm-identify " + args + " 2>&1";
-  Result r;
-  FILE* pipe = popen(cmd.c_str(), "r");
-  if (!pipe) return r;
-  std::array<char, 4096> buf{};
-  std::size_t n = 0;
-  while ((n = fread(buf.data(), 1, buf.size(), pipe)) > 0) r.out.append(buf.data(), n);
-  const int raw = pclose(pipe);
-  r.status = WIFEXITED(raw) ? WEXITSTATUS(raw) : -1;
-  return r;
+  return flexarm::e2e::runCommand(std::string(FLEXARM_BIN_DIR) + "/flexarm-identify " + args);
 }
 
 fs::path dir() {
