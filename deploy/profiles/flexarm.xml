@@ -12,6 +12,7 @@
   flexarm/ilc_input        trial_record_writer  trial_reader, recorder_trial_reader
   flexarm/plant_trial      trial_record_writer  trial_reader, recorder_trial_reader
   flexarm/estimate_trial   trial_record_writer  trial_reader, recorder_trial_reader
+  flexarm/command_trial    trial_record_writer  recorder_trial_reader
   flexarm/trial_control    control_writer    control_reader, plant_control_reader (plant)
   flexarm/trial_state      control_writer    control_reader
   flexarm/status           status_writer     status_reader
@@ -403,7 +404,7 @@
       <historyMemoryPolicy>PREALLOCATED_WITH_REALLOC</historyMemoryPolicy>
     </data_reader>
 
-    <!-- The trial records (ilc_input, plant_trial, estimate_trial) with history: keep last 32 per plant,
+    <!-- The trial records (ilc_input, plant_trial, estimate_trial, command_trial) with history: keep last 32 per plant,
          TRANSIENT_LOCAL, so that a recorder restarted after missing trials gets the records
          of up to the last 32 trials again and back-fills them (a reader with trial_reader
          still keeps only the newest). DYNAMIC_REUSABLE: a pooled sample is as large as the
@@ -470,20 +471,26 @@
     </data_reader>
 
     <!-- Experiment control (trial_control, trial_state, plant_diagnostics): small keyed
-         messages that must all arrive in order. RELIABLE + TRANSIENT_LOCAL keep last 8 per plant: a late joiner sees
-         the recent commands (start/stop/abort of the current trial), and a burst such as
-         STOP then RESET then START is not collapsed to its last command. Heartbeat 100 ms.
-         Up to 64 plants (instances); Fast DDS's default resource limits hold only 10. -->
+         messages that must all arrive in order. RELIABLE + TRANSIENT_LOCAL keep last 32 per
+         plant: a late joiner sees the recent commands (start/stop/abort of the current trial),
+         a burst such as STOP then RESET then START is not collapsed to its last command, and a
+         reader that falls behind (a recorder busy with its disk, or starved for a second or
+         two) still gets every command of the last 16 lockstep trials (RESET and START each)
+         instead of a gap: a KEEP_LAST writer drops its oldest sample, acknowledged or not.
+         32 is the depth of the trial record history too (trial_record_writer), so what a
+         restarted recorder replays of the controls stays within what it can back-fill.
+         Heartbeat 100 ms. Up to 64 plants (instances); Fast DDS's default resource limits
+         hold only 10. -->
     <data_writer profile_name="control_writer">
       <topic>
         <historyQos>
           <kind>KEEP_LAST</kind>
-          <depth>8</depth>
+          <depth>32</depth>
         </historyQos>
         <resourceLimitsQos>
-          <max_samples>512</max_samples>
+          <max_samples>2048</max_samples>
           <max_instances>64</max_instances>
-          <max_samples_per_instance>8</max_samples_per_instance>
+          <max_samples_per_instance>32</max_samples_per_instance>
           <allocated_samples>16</allocated_samples>
         </resourceLimitsQos>
       </topic>
@@ -508,12 +515,12 @@
       <topic>
         <historyQos>
           <kind>KEEP_LAST</kind>
-          <depth>8</depth>
+          <depth>32</depth>
         </historyQos>
         <resourceLimitsQos>
-          <max_samples>512</max_samples>
+          <max_samples>2048</max_samples>
           <max_instances>64</max_instances>
-          <max_samples_per_instance>8</max_samples_per_instance>
+          <max_samples_per_instance>32</max_samples_per_instance>
           <allocated_samples>16</allocated_samples>
         </resourceLimitsQos>
       </topic>
@@ -537,12 +544,12 @@
       <topic>
         <historyQos>
           <kind>KEEP_LAST</kind>
-          <depth>8</depth>
+          <depth>32</depth>
         </historyQos>
         <resourceLimitsQos>
-          <max_samples>512</max_samples>
+          <max_samples>2048</max_samples>
           <max_instances>64</max_instances>
-          <max_samples_per_instance>8</max_samples_per_instance>
+          <max_samples_per_instance>32</max_samples_per_instance>
           <allocated_samples>16</allocated_samples>
         </resourceLimitsQos>
       </topic>

@@ -59,6 +59,8 @@ void ControllerCore::resetFor(std::int32_t trial) noexcept {
   phase_ = Phase::kIdle;
   next_ = 0;
   last_u_ = 0.0;
+  last_sample_.reset();
+  last_command_.reset();
   stale_sent_ = false;
 }
 
@@ -107,6 +109,8 @@ ilc::ActuatorCommand ControllerCore::answer(const ilc::SensorSample& sample) noe
   cmd.u_fb(step.u_fb);
   cmd.u_ilc(u_ilc);
   cmd.u(u);
+  last_sample_ = sample;
+  last_command_ = cmd;
   return cmd;
 }
 
@@ -151,6 +155,13 @@ std::optional<ilc::ActuatorCommand> ControllerCore::onSensor(const ilc::SensorSa
       break;
     case Phase::kRunning:
       break;
+  }
+  if (t < next_ && last_sample_ && sample == *last_sample_) {
+    last_ = Disposition::kUsed;  // the same sample again: the same answer
+    last_rx_ns_ = received_ns;
+    stale_sent_ = false;
+    ++summary_.answered_again;
+    return last_command_;
   }
   if (t < next_) {
     reject("index", text(t), "duplicate or out of order: expected " + text(next_) + " or later");

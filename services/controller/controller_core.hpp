@@ -16,7 +16,9 @@
 // rejected. An index above it means samples were lost on the way: the observer is advanced
 // through the missing samples with its own prediction (zero innovation,
 //   xhat(j+1) = Ad xhat(j) + Bd u_fb(j)  [+ Bd u_k(j) if the observer sees the ILC])
-// and then the sample is answered. Sample N ends the trial and is not answered.
+// and then the sample is answered. Sample N ends the trial and is not answered. The sample
+// answered last, received again unchanged (a lockstep plant that got no command for it
+// publishes it again), gets the same command again, without a new LQG step.
 //
 // Not thread-safe; one loop owns it. Answering a sample (onSensor, staleCommand) does not
 // allocate; a rejection does (it builds its message).
@@ -55,6 +57,7 @@ struct TrialSummary {
   std::uint32_t lost = 0;      // samples 0 .. N never received (coasted over or skipped)
   std::uint32_t clamped = 0;   // commands where |u_fb + u_ilc| > u_max
   std::uint32_t rate_limited = 0;  // commands where |u - u(t-1)| would have exceeded du_max
+  std::uint32_t answered_again = 0;  // samples that came again (lockstep re-send): same command
   bool zero_input = false;     // ran with zeros because no IlcInput was held
 };
 
@@ -156,6 +159,8 @@ class ControllerCore {
   Phase phase_ = Phase::kIdle;
   std::uint32_t next_ = 0;
   double last_u_ = 0.0;  // the command answered last in this trial (0 before the first)
+  std::optional<ilc::SensorSample> last_sample_;      // the sample answered last, this trial
+  std::optional<ilc::ActuatorCommand> last_command_;  // and its answer
   std::uint64_t last_rx_ns_ = 0;
   std::uint64_t last_stamp_ = 0;  // the newest stamp_ns of a sample used, over all trials
   bool stale_sent_ = false;

@@ -25,6 +25,8 @@ ControllerNode::ControllerNode(const node::ServiceOptions& opts, const Experimen
       participant_(opts.ddsOptions()),
       notifier_(std::make_shared<dds::Notifier>()),
       command_(participant_, dds::topic::kCommand, dds::profile::kLoopWriter),
+      command_trial_(participant_, dds::topic::kCommandTrial, dds::profile::kTrialRecordWriter),
+      log_(opts.plant_id, static_cast<std::uint32_t>(core_.trialSamples())),
       reporter_(participant_, ilc::ROLE_CONTROLLER, opts.plant_id),
       control_(participant_, dds::topic::kTrialControl, dds::profile::kControlReader,
                dds::ReaderMode::Queue, notifier_),
@@ -96,6 +98,7 @@ void ControllerNode::serveSensor(const ilc::SensorSample& sample) {
   reporter_.countIn();
   if (std::optional<ilc::ActuatorCommand> cmd = core_.onSensor(sample, node::monotonicNs())) {
     publish(*cmd);
+    log_.add(*cmd);
   } else if (core_.lastDisposition() == Disposition::kRejected) {
     const Rejection& r = core_.lastRejection();
     reporter_.reject(kSensorTopic, r.field, r.value, r.why);
@@ -108,9 +111,16 @@ void ControllerNode::afterSample() {
     spdlog::error("trial {} started without an IlcInput for it: running with u_ilc = 0", *k);
   }
   if (std::optional<TrialSummary> s = core_.takeFinishedTrial()) {
-    spdlog::info("trial {} done: {} commands, {} samples lost, {} clamped, {} rate-limited{}",
-                 s->trial, s->answered, s->lost, s->clamped, s->rate_limited,
+    spdlog::info("trial {} done: {} commands, {} samples lost, {} clamped, {} rate-limited, {} "
+                 "answered again{}",
+                 s->trial, s->answered, s->lost, s->clamped, s->rate_limited, s->answered_again,
                  s->zero_input ? ", without ILC input" : "");
+    if (std::optional<ilc::CommandTrial> record = log_.take(s->trial)) {
+      if (command_trial_.write(*record))
+        reporter_.countOut();
+      else
+        spdlog::error("the command record of trial {} was not written", s->trial);
+    }
   }
 }
 

@@ -5,6 +5,8 @@
 //   flexarm/ilc_input     Reader<IlcInput>        trial_reader,   Queue
 //   flexarm/trial_control Reader<TrialControl>    control_reader, Queue
 //   flexarm/command       Writer<ActuatorCommand> loop_writer
+//   flexarm/command_trial Writer<CommandTrial>    trial_record_writer: every command of a
+//                                                 trial (CommandLog), once its sample N came
 // and a StatusReporter(ROLE_CONTROLLER) whose ready_trial is the highest iteration an input
 // is held for. The loop wakes on the readers' shared Notifier, handles control and inputs
 // before samples (a RESET k is acted on before the samples of trial k it precedes), and wakes
@@ -23,6 +25,7 @@
 #include "dds/participant.hpp"
 #include "dds/reader.hpp"
 #include "dds/writer.hpp"
+#include "node/command_log.hpp"
 #include "node/service_options.hpp"
 #include "node/status_reporter.hpp"
 
@@ -56,6 +59,8 @@ class ControllerNode {
   dds::DdsParticipant participant_;
   std::shared_ptr<dds::Notifier> notifier_;
   dds::Writer<ilc::ActuatorCommand> command_;
+  dds::Writer<ilc::CommandTrial> command_trial_;
+  node::CommandLog log_;  // the running trial's commands (under core_mutex_)
   node::StatusReporter reporter_;
   dds::Reader<ilc::TrialControl> control_;
   dds::Reader<ilc::IlcInput> ilc_input_;

@@ -46,6 +46,7 @@ void register_idl_types(eprosima::fastdds::dds::DomainParticipant& participant) 
   register_one<ilc::IlcInput>(participant);
   register_one<ilc::PlantTrial>(participant);
   register_one<ilc::EstimateTrial>(participant);
+  register_one<ilc::CommandTrial>(participant);
   register_one<ilc::TrialControl>(participant);
   register_one<ilc::TrialState>(participant);
   register_one<ilc::ServiceStatus>(participant);

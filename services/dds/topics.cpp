@@ -15,6 +15,8 @@ constexpr std::array<TopicSpec, kTopicCount> kTopics{{
     {topic::kPlantTrial, "ilc::PlantTrial", profile::kTrialRecordWriter, profile::kTrialReader},
     {topic::kEstimateTrial, "ilc::EstimateTrial", profile::kTrialRecordWriter,
      profile::kTrialReader},
+    {topic::kCommandTrial, "ilc::CommandTrial", profile::kTrialRecordWriter,
+     profile::kTrialReader},
     {topic::kTrialControl, "ilc::TrialControl", profile::kControlWriter, profile::kControlReader},
     {topic::kTrialState, "ilc::TrialState", profile::kControlWriter, profile::kControlReader},
     {topic::kStatus, "ilc::ServiceStatus", profile::kStatusWriter, profile::kStatusReader},

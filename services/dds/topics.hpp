@@ -19,6 +19,7 @@ inline constexpr std::string_view kArmEstimate = "flexarm/arm_estimate";  // ilc
 inline constexpr std::string_view kIlcInput = "flexarm/ilc_input";            // ilc::IlcInput
 inline constexpr std::string_view kPlantTrial = "flexarm/plant_trial";        // ilc::PlantTrial
 inline constexpr std::string_view kEstimateTrial = "flexarm/estimate_trial";  // ilc::EstimateTrial
+inline constexpr std::string_view kCommandTrial = "flexarm/command_trial";    // ilc::CommandTrial
 // Experiment control and health.
 inline constexpr std::string_view kTrialControl = "flexarm/trial_control";  // ilc::TrialControl
 inline constexpr std::string_view kTrialState = "flexarm/trial_state";      // ilc::TrialState
@@ -38,11 +39,12 @@ inline constexpr std::string_view kLoopReader = "loop_reader";  // best effort, 
 inline constexpr std::string_view kRecorderReader = "recorder_reader";
 inline constexpr std::string_view kTrialWriter = "trial_writer";  // reliable, transient local
 inline constexpr std::string_view kTrialReader = "trial_reader";
-// plant_trial, estimate_trial: as trial_writer with the last 32 records per plant kept.
+// plant_trial, estimate_trial, command_trial, ilc_input: as trial_writer with the last 32
+// records per plant kept.
 inline constexpr std::string_view kTrialRecordWriter = "trial_record_writer";
-// The recorder on plant_trial and estimate_trial: takes that history (back-fill on restart).
+// The recorder on those topics: takes that history (back-fill on restart).
 inline constexpr std::string_view kRecorderTrialReader = "recorder_trial_reader";
-inline constexpr std::string_view kControlWriter = "control_writer";  // reliable, keep last 8
+inline constexpr std::string_view kControlWriter = "control_writer";  // reliable, keep last 32
 inline constexpr std::string_view kControlReader = "control_reader";
 // The plant on trial_control: VOLATILE, so that a restarted plant replays no RESET/START.
 inline constexpr std::string_view kPlantControlReader = "plant_control_reader";
@@ -58,7 +60,7 @@ struct TopicSpec {
   std::string_view reader_profile;  // data_reader profile of an ordinary (non-recorder) reader
 };
 
-inline constexpr std::size_t kTopicCount = 10;
+inline constexpr std::size_t kTopicCount = 11;
 
 // All topics of the system, in the order of the namespace `topic` above. Never throws.
 const std::array<TopicSpec, kTopicCount>& all_topics() noexcept;

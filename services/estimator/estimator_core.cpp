@@ -78,6 +78,10 @@ std::optional<ilc::ArmAngleEstimate> EstimatorCore::onSensor(const ilc::SensorSa
     reject("trial", text(k), "neither the current trial " + text(trial_) + " nor the next one");
     return std::nullopt;
   }
+  if (static_cast<std::int64_t>(t) == last_index_ && last_sample_ && sample == *last_sample_) {
+    ignore();  // the same sample again (a lockstep plant that got no command for it)
+    return std::nullopt;
+  }
   if (static_cast<std::int64_t>(t) <= last_index_) {
     reject("index", text(t),
            std::string(received_[t] ? "duplicate" : "out of order") + ": index " +
@@ -89,6 +93,7 @@ std::optional<ilc::ArmAngleEstimate> EstimatorCore::onSensor(const ilc::SensorSa
   received_[t] = 1;
   ++received_count_;
   last_index_ = t;
+  last_sample_ = sample;
 
   ilc::ArmAngleEstimate estimate;
   estimate.plant_id(plant_id_);

@@ -32,7 +32,8 @@ namespace flexarm::estimator {
 // What became of the last message handed to the core.
 enum class Disposition {
   kUsed,      // valid and acted on (it may still produce nothing, e.g. an aborted trial)
-  kIgnored,   // for another plant or of a trial < 0 (identification): counted, not an error
+  kIgnored,   // for another plant or of a trial < 0 (identification), or the sample used last
+              // received again (a lockstep re-send): counted, not an error
   kRejected,  // malformed or inconsistent: see lastRejection()
 };
 
@@ -106,6 +107,7 @@ class EstimatorCore {
   std::int64_t last_index_ = -1;  // highest index received in the current trial
   bool answered_ = false;         // EstimateTrial published since the last reset
   std::uint64_t last_stamp_ = 0;  // the newest stamp_ns of a sample used, over all trials
+  std::optional<ilc::SensorSample> last_sample_;  // the sample used last
   bool done_ = false;
 
   Disposition last_ = Disposition::kUsed;

@@ -104,6 +104,10 @@ std::optional<ilc::ActuatorCommand> IdentifierCore::onSensor(const ilc::SensorSa
     reject(kSensorTopic, "theta_m", printed(s.theta_m()), "not finite");
     return std::nullopt;
   }
+  if (t + 1 == next_ && t < static_cast<std::uint32_t>(n_) && last_sample_ && s == *last_sample_) {
+    last_rx_ns_ = now_ns;  // the same sample again (a lockstep re-send): the same command
+    return command(t, s.theta_m(), s.stamp_ns());
+  }
   if (t < next_) {
     reject(kSensorTopic, "index", std::to_string(t),
            "duplicate or out of order: expected " + std::to_string(next_) + " or later");
@@ -111,6 +115,7 @@ std::optional<ilc::ActuatorCommand> IdentifierCore::onSensor(const ilc::SensorSa
   }
   last_rx_ns_ = now_ns;
   last_theta_m_ = s.theta_m();
+  last_sample_ = s;
   stale_sent_ = false;
   next_ = t + 1;
   if (t == static_cast<std::uint32_t>(n_)) return std::nullopt;
@@ -195,6 +200,7 @@ IdentifierCore::Action IdentifierCore::step(double now) {
     case State::kResetting: {
       if (plant_state_ && plant_state_->phase() == ilc::PHASE_READY) {
         next_ = 0;
+        last_sample_.reset();
         stale_sent_ = false;
         plant_trial_.reset();
         a.control = control(ilc::TRIAL_START);

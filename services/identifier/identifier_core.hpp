@@ -122,6 +122,7 @@ class IdentifierCore {
   std::uint32_t next_ = 0;  // next index to answer in the running attempt
   double last_theta_m_ = 0.0;
   std::uint64_t last_rx_ns_ = 0;
+  std::optional<ilc::SensorSample> last_sample_;  // the sample answered last in this attempt
   bool stale_sent_ = false;
   std::optional<ilc::PlantTrial> plant_trial_;
   IdentificationData record_;

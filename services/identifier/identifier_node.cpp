@@ -59,6 +59,8 @@ IdentifierNode::IdentifierNode(const node::ServiceOptions& service,
       notifier_(std::make_shared<dds::Notifier>()),
       control_(participant_, dds::topic::kTrialControl, dds::profile::kControlWriter),
       command_(participant_, dds::topic::kCommand, dds::profile::kLoopWriter),
+      command_trial_(participant_, dds::topic::kCommandTrial, dds::profile::kTrialRecordWriter),
+      log_(service.plant_id, static_cast<std::uint32_t>(core_.samples())),
       reporter_(participant_, ilc::ROLE_IDENTIFIER, service.plant_id),
       status_(participant_, dds::topic::kStatus, dds::profile::kStatusReader,
               dds::ReaderMode::Queue, notifier_),
@@ -77,6 +79,7 @@ void IdentifierNode::publish(const ilc::TrialControl& c) {
 void IdentifierNode::publish(const ilc::ActuatorCommand& c) {
   if (!command_.write(c)) spdlog::warn("command for index {} was not written", c.index());
   reporter_.countOut();
+  log_.add(c);
 }
 
 int IdentifierNode::run() {
@@ -115,6 +118,12 @@ int IdentifierNode::run() {
   }
   int code = 1;
   if (core_.done()) {
+    if (std::optional<ilc::CommandTrial> record = log_.take(kIdentificationTrial)) {
+      if (command_trial_.write(*record))
+        reporter_.countOut();
+      else
+        spdlog::error("the command record of the identification trial was not written");
+    }
     code = estimate();
   } else if (node::stopRequested()) {
     code = 130;

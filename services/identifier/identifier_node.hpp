@@ -3,7 +3,8 @@
 //
 //   reads  flexarm/status, flexarm/trial_state, flexarm/plant_trial, flexarm/sensor
 //   writes flexarm/trial_control (RESET/START of trial -1), flexarm/command, flexarm/status
-//          (ROLE_IDENTIFIER)
+//          (ROLE_IDENTIFIER), flexarm/command_trial (the trial's commands, CommandLog, once
+//          the plant's record of the completed trial is in)
 //
 // When the identification trial is complete it estimates the model from the record
 // (identification_report.hpp: identify()), prints the report to stdout and writes the files
@@ -21,6 +22,7 @@
 #include "dds/writer.hpp"
 #include "flexarm_idl/flexarm.h"
 #include "identifier/identifier_core.hpp"
+#include "node/command_log.hpp"
 #include "node/service_options.hpp"
 #include "node/status_reporter.hpp"
 
@@ -58,6 +60,8 @@ class IdentifierNode {
   std::shared_ptr<dds::Notifier> notifier_;
   dds::Writer<ilc::TrialControl> control_;
   dds::Writer<ilc::ActuatorCommand> command_;
+  dds::Writer<ilc::CommandTrial> command_trial_;
+  node::CommandLog log_;
   node::StatusReporter reporter_;
   dds::Reader<ilc::ServiceStatus> status_;
   dds::Reader<ilc::TrialState> state_;

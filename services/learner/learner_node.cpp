@@ -59,6 +59,7 @@ LearnerNode::Served& LearnerNode::serve(std::uint32_t plant) {
     stored = loadLearnerState(state_dir_, plant, core_.samples(), core_.sampleTime());
   if (stored) {
     s.pending = core_.resume(plant, stored->iteration, stored->U);
+    s.handled_trial = stored->iteration - 1;  // U(k) came from trial k - 1
     spdlog::info("plant {}: resumed at iteration {} from {}", plant, stored->iteration,
                  learnerStatePath(state_dir_, plant));
   } else {
@@ -94,10 +95,24 @@ LearnerNode::Served* LearnerNode::servedFor(std::uint32_t plant, bool may_add) {
   return &serve(plant);
 }
 
-bool LearnerNode::allDone() const {
+bool LearnerNode::allDone() {
   if (served_.empty()) return false;
-  return std::all_of(served_.begin(), served_.end(),
-                     [](const auto& kv) { return kv.second.done; });
+  bool all = true;
+  for (auto& [plant, s] : served_) {
+    if (!s.done_trial) {
+      all = false;
+    } else if (s.handled_trial < *s.done_trial && !s.gave_up) {
+      if (Clock::now() - *s.done_at < kDoneLimit) {
+        all = false;
+      } else {
+        spdlog::warn("plant {}: no usable records of trial {} within {} ms of EXPERIMENT_DONE: "
+                     "no input for trial {}",
+                     plant, *s.done_trial, kDoneLimit.count(), *s.done_trial + 1);
+        s.gave_up = true;
+      }
+    }
+  }
+  return all;
 }
 
 void LearnerNode::publishPending(std::uint32_t plant, Served& s) {
@@ -147,6 +162,7 @@ void LearnerNode::handle(std::uint32_t plant, const Outcome& out, const char* to
       return;
     case Disposition::kUpdated: {
       ++updates_;
+      s->handled_trial = std::max(s->handled_trial, trial);
       const ilc::IlcInput& in = *out.input;
       double peak = 0.0;
       for (double v : in.u()) peak = std::max(peak, std::abs(v));
@@ -183,6 +199,7 @@ void LearnerNode::handle(std::uint32_t plant, const Outcome& out, const char* to
       return;
     case Disposition::kRefused:
       ++refusals_;
+      s->handled_trial = std::max(s->handled_trial, trial);
       reporter.reject(topic, out.field, out.value, out.why);
       spdlog::error("{} plant {} trial {}: refused ({}); no input for trial {} published{}", topic,
                     plant, trial, out.reason(), trial + 1,
@@ -236,9 +253,10 @@ int LearnerNode::run() {
         s->reporter->reject("trial_control", "trial", std::to_string(c.trial()), "must be >= 0");
         continue;
       }
-      if (c.command() == ilc::EXPERIMENT_DONE && !s->done) {
+      if (c.command() == ilc::EXPERIMENT_DONE && !s->done_trial) {
         spdlog::info("plant {}: EXPERIMENT_DONE after trial {}", c.plant_id(), c.trial());
-        s->done = true;
+        s->done_trial = c.trial();
+        s->done_at = Clock::now();
       }
     }
     for (auto& [plant, s] : served_) {

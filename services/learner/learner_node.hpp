@@ -18,8 +18,11 @@
 // The DDS listeners only queue samples; run() does the ILC updates in its own (the calling)
 // thread, never in a DDS callback, and logs per update the time from receipt of the second
 // record to publication and from the trial's end (PlantTrial.end_ns, same-host clock) to
-// publication. It returns 0 when every served plant has had TrialControl{P, EXPERIMENT_DONE}
-// (after handling every record received before it), or when a stop is requested.
+// publication. It returns 0 when every served plant is done, or when a stop is requested. A
+// plant is done when TrialControl{P, EXPERIMENT_DONE, K} has come and trial K has been dealt
+// with (U(K+1) published, or trial K refused), or kDoneLimit after the DONE: the supervisor
+// sends DONE once the plant's record of trial K is in, and the estimator's record of K, on
+// another topic, can still be on its way.
 #include <chrono>
 #include <cstdint>
 #include <map>
@@ -48,6 +51,8 @@ struct PlantSelection {
 
 class LearnerNode {
  public:
+  static constexpr std::chrono::milliseconds kDoneLimit{5000};
+
   // Designs the ILC and creates the DDS entities. Throws what LearnerCore and the DDS layer
   // throw (std::invalid_argument, std::runtime_error), and std::invalid_argument when
   // `plants` names no plant and `all` is false.
@@ -68,7 +73,10 @@ class LearnerNode {
     std::optional<ilc::IlcInput> pending;
     std::optional<Clock::time_point> pending_received;  // second record of the pair
     std::uint64_t pending_trial_end_ns = 0;
-    bool done = false;  // EXPERIMENT_DONE received
+    std::optional<std::int32_t> done_trial;  // K of EXPERIMENT_DONE, once received
+    std::optional<Clock::time_point> done_at;
+    std::int32_t handled_trial = -1;  // the highest trial updated from or refused
+    bool gave_up = false;             // kDoneLimit passed without trial K dealt with
     std::uint64_t updates = 0;
     double latency_sum_ms = 0.0, latency_max_ms = 0.0;  // second record -> publication
   };
@@ -83,7 +91,8 @@ class LearnerNode {
   void publishPending(std::uint32_t plant, Served& s);
   // Saves (k, U_k) of `plant` to the state directory, if any; a failure is logged.
   void save(std::uint32_t plant);
-  bool allDone() const;
+  // Every served plant done (see run()); logs a plant given up on at kDoneLimit.
+  bool allDone();
 
   bool all_plants_;
   std::string state_dir_;

@@ -1,6 +1,7 @@
 # flexarm_node: what every service process shares: command line, config loading, signals,
-# logging, and the ServiceStatus reporter.
-add_library(flexarm_node STATIC realtime.cpp service_options.cpp status_reporter.cpp)
+# logging, the ServiceStatus reporter and the CommandLog of a trial's commands.
+add_library(flexarm_node STATIC command_log.cpp realtime.cpp service_options.cpp
+  status_reporter.cpp)
 target_include_directories(flexarm_node PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/..)
 target_link_libraries(flexarm_node
   PUBLIC flexarm_dds flexarm_common CLI11::CLI11 spdlog::spdlog

@@ -248,6 +248,7 @@ void PlantNode::publishSample(const SampleResult& r) {
   if (r.sample) {
     sensor_.write(*r.sample);
     reporter_.countOut();
+    last_sample_ = *r.sample;
   }
   publish(r.out);
 }
@@ -284,14 +285,17 @@ void PlantNode::runTrial() {
 
 void PlantNode::runLockstep() {
   const auto timeout = nanoseconds(static_cast<std::int64_t>(options_.command_timeout * 1e9));
+  resent_ = 0;
+  const std::int32_t trial = core_.trial();
   while (core_.running()) {
-    if (abortOnStop()) return;
+    if (abortOnStop()) break;
     if (core_.wantsSample()) {
       publishSample(core_.nextSample(node::monotonicNs()));
       continue;
     }
     // Awaiting the command for index(): wait on the readers' Notifier.
     const auto deadline = steady_clock::now() + timeout;
+    auto resend_at = steady_clock::now() + kResendAfter;
     while (core_.awaitingCommand()) {
       const std::uint64_t seen = notifier_->generation();
       serveCommands();
@@ -303,10 +307,20 @@ void PlantNode::runLockstep() {
         publish(core_.commandTimeout(node::monotonicNs(), options_.command_timeout));
         break;
       }
-      notifier_->wait_until_change(seen, std::min(deadline, now + kIdleWait));
+      if (now >= resend_at && last_sample_ && last_sample_->index() == core_.index() &&
+          last_sample_->stamp_ns() == core_.sampleStamp()) {
+        sensor_.write(*last_sample_);  // the same sample: the same stamp, the same command
+        reporter_.countOut();
+        ++resent_;
+        resend_at = now + kResendAfter;
+      }
+      notifier_->wait_until_change(seen, std::min({deadline, resend_at, now + kIdleWait}));
     }
     reporter_.tick();
   }
+  if (resent_ > 0)
+    spdlog::warn("plant {}: trial {}: {} samples published again (no command within {} ms)",
+                 plant_id_, trial, resent_, kResendAfter.count());
 }
 
 void PlantNode::runRealtime() {

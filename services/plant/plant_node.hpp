@@ -17,7 +17,11 @@
 //
 // Clocks (see plant_driver.hpp for the contract with the driver):
 //   lockstep  sample t+1 is taken as soon as the command for t is accepted; waiting for a
-//             command costs one Notifier wait. No command within --command-timeout: abort.
+//             command costs one Notifier wait. The loop readers are best effort, so sample t
+//             or its command can be lost (a controller whose reader was not matched yet, a
+//             lossy network): without a command for kResendAfter the same sample (same stamp)
+//             is published again, and the controller answers it again with the same command.
+//             No command within --command-timeout: abort.
 //   realtime  samples at absolute deadlines t0 + t T (clock_nanosleep TIMER_ABSTIME on
 //             CLOCK_MONOTONIC) and applies the command at budget x T after the sample's
 //             publication (loop_timing.hpp); a command that had not arrived by then is a miss
@@ -25,8 +29,10 @@
 //             apply point), not per message. SCHED_FIFO and mlockall are requested before the
 //             participant exists (--rt-priority; node/realtime.hpp).
 #include <CLI/CLI.hpp>
+#include <chrono>
 #include <cstdint>
 #include <memory>
+#include <optional>
 #include <string>
 
 #include "dds/notifier.hpp"
@@ -63,6 +69,9 @@ void addPlantOptions(CLI::App& app, PlantOptions& options);
 
 class PlantNode {
  public:
+  /// Lockstep: a sample without a command for this long is published again.
+  static constexpr std::chrono::milliseconds kResendAfter{200};
+
   /// Serves `service.plant_id` with `driver` and the experiment of service.config.
   /// Throws std::invalid_argument for invalid options or a lockstep clock with a driver that
   /// does not advance on write(); throws what DdsParticipant, Reader and Writer throw.
@@ -112,6 +121,8 @@ class PlantNode {
   dds::Reader<ilc::ActuatorCommand> command_;  // last: its listener starts after the rest
   std::uint64_t other_plant_ = 0;              ///< messages for other plants, ignored
   std::uint64_t overruns_ = 0;  ///< realtime: periods that started after their deadline
+  std::optional<ilc::SensorSample> last_sample_;  ///< lockstep: the sample awaiting its command
+  std::uint64_t resent_ = 0;  ///< lockstep: samples published again in this trial
 };
 
 /// The plant service's body: a SimulatedPlantDriver over service.config.simulator at

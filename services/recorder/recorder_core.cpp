@@ -164,6 +164,7 @@ bool RecorderCore::futureTrialOk(const PlantState& s, std::int32_t trial, Receiv
 }
 
 bool RecorderCore::liveSample(PlantState& s, int topic, std::int32_t trial, std::uint32_t index,
+                              std::uint64_t stamp,
                               std::initializer_list<std::pair<const char*, double>> values,
                               Received& r) {
   if (index > static_cast<std::uint32_t>(samplesOf(trial))) {
@@ -178,14 +179,27 @@ bool RecorderCore::liveSample(PlantState& s, int topic, std::int32_t trial, std:
     }
   }
   const auto key = std::make_pair(topic, trial);
-  const auto it = s.highest_index.find(key);
-  if (it != s.highest_index.end() && static_cast<std::int64_t>(index) <= it->second) {
+  PlantState::Live& live = s.live[key];
+  std::array<double, 3> given{};
+  std::size_t n = 0;
+  for (const auto& value : values)
+    if (n < given.size()) given[n++] = value.second;
+  if (stamp != 0 && static_cast<std::int64_t>(index) == live.highest && stamp == live.stamp &&
+      given == live.values) {
+    ++counts_.repeats_live;
+    r.verdict = Verdict::kRepeat;
+    return false;
+  }
+  if (static_cast<std::int64_t>(index) <= live.highest) {
     r = reject("index", std::to_string(index),
-               "duplicate or out of order: index " + std::to_string(it->second) +
+               "duplicate or out of order: index " + std::to_string(live.highest) +
                    " was received already");
     return false;
   }
-  s.highest_index[key] = index;
+  live.highest = index;
+  live.stamp = stamp;
+  live.values = given;
+  ++live.count;
   return true;
 }
 
@@ -218,7 +232,7 @@ Received RecorderCore::onSensor(const ilc::SensorSample& m) {
   Received r;
   PlantState* s = accept(m.plant_id(), m.trial(), r);
   if (s == nullptr) return r;
-  if (!liveSample(*s, 0, m.trial(), m.index(),
+  if (!liveSample(*s, 0, m.trial(), m.index(), m.stamp_ns(),
                   {{"theta_m", m.theta_m()}, {"arm_acc", m.arm_acc()},
                    {"theta_a_encoder", m.theta_a_encoder()}},
                   r)) {
@@ -237,7 +251,7 @@ Received RecorderCore::onCommand(const ilc::ActuatorCommand& m) {
   // stored it would take the place of the real command for that index.
   if (m.sensor_stamp_ns() == 0)
     return reject("sensor_stamp_ns", "0", "answers no sample (the controller's stale-timeout command)");
-  if (!liveSample(*s, 1, m.trial(), m.index(),
+  if (!liveSample(*s, 1, m.trial(), m.index(), m.sensor_stamp_ns(),
                   {{"u", m.u()}, {"u_fb", m.u_fb()}, {"u_ilc", m.u_ilc()}}, r)) {
     return r;
   }
@@ -250,7 +264,7 @@ Received RecorderCore::onArmEstimate(const ilc::ArmAngleEstimate& m) {
   Received r;
   PlantState* s = accept(m.plant_id(), m.trial(), r);
   if (s == nullptr) return r;
-  if (!liveSample(*s, 2, m.trial(), m.index(), {{"theta_a_hat", m.theta_a_hat()}}, r)) {
+  if (!liveSample(*s, 2, m.trial(), m.index(), 0, {{"theta_a_hat", m.theta_a_hat()}}, r)) {
     return r;
   }
   db_.insert(recorder_db::EstimateRow{m.plant_id(), m.trial(), m.index(), m.theta_a_hat()});
@@ -260,7 +274,7 @@ Received RecorderCore::onArmEstimate(const ilc::ArmAngleEstimate& m) {
 Received RecorderCore::onIlcInput(const ilc::IlcInput& m) {
   Received r;
   // Held while its iteration is beyond the next trial, as the trial records are.
-  if (deferIfAhead(m.plant_id(), m.iteration(), nullptr, nullptr, &m, r)) return r;
+  if (deferIfAhead(m.plant_id(), m.iteration(), Deferred{{}, {}, m, {}}, r)) return r;
   PlantState* s = accept(m.plant_id(), m.iteration(), r);
   if (s == nullptr || m.iteration() < 0) {
     if (s != nullptr) r = reject("iteration", std::to_string(m.iteration()), "must be >= 0");
@@ -290,24 +304,29 @@ Received RecorderCore::onIlcInput(const ilc::IlcInput& m) {
   return Received{};
 }
 
-bool RecorderCore::deferIfAhead(std::uint32_t plant, std::int32_t trial,
-                                const ilc::PlantTrial* pt, const ilc::EstimateTrial* et,
-                                const ilc::IlcInput* in, Received& r) {
+bool RecorderCore::deferIfAhead(std::uint32_t plant, std::int32_t trial, Deferred record,
+                                Received& r) {
   const auto it = plants_.find(plant);
   if (it == plants_.end()) return false;
   PlantState& s = it->second;
   if (s.current < 0 || trial <= s.current + 1 || trial > s.current + 1 + kMaxDeferredTrials ||
-      s.deferred.size() >= 2 * static_cast<std::size_t>(kMaxDeferredTrials))
+      s.deferred.size() >= 3 * static_cast<std::size_t>(kMaxDeferredTrials))
     return false;
-  Deferred d;
-  if (pt != nullptr) d.plant_trial = *pt;
-  if (et != nullptr) d.estimate_trial = *et;
-  if (in != nullptr) d.input = *in;
-  s.deferred.emplace(trial, std::move(d));
+  s.deferred.emplace(trial, std::move(record));
   ++counts_.deferred;
   r.note = "trial " + std::to_string(trial) + " record held until the trial is reached (trial " +
            std::to_string(s.current) + " is the latest started here)";
   return true;
+}
+
+void RecorderCore::merge(const Received& got, Received& r) {
+  r.trial_rows.insert(r.trial_rows.end(), got.trial_rows.begin(), got.trial_rows.end());
+  if (got.verdict == Verdict::kRejected && r.verdict != Verdict::kRejected) {
+    r.verdict = got.verdict;
+    r.field = got.field;
+    r.value = got.value;
+    r.why = got.why;
+  }
 }
 
 void RecorderCore::releaseDeferred(std::uint32_t plant, Received& r) {
@@ -319,20 +338,15 @@ void RecorderCore::releaseDeferred(std::uint32_t plant, Received& r) {
     s.deferred.erase(s.deferred.begin());
     const Received got = d.plant_trial      ? onPlantTrial(*d.plant_trial)
                          : d.estimate_trial ? onEstimateTrial(*d.estimate_trial)
-                                            : onIlcInput(*d.input);
-    r.trial_rows.insert(r.trial_rows.end(), got.trial_rows.begin(), got.trial_rows.end());
-    if (got.verdict == Verdict::kRejected && r.verdict != Verdict::kRejected) {
-      r.verdict = got.verdict;
-      r.field = got.field;
-      r.value = got.value;
-      r.why = got.why;
-    }
+                         : d.input          ? onIlcInput(*d.input)
+                                            : onCommandTrial(*d.command_trial);
+    merge(got, r);
   }
 }
 
 Received RecorderCore::onPlantTrial(const ilc::PlantTrial& m) {
   Received r;
-  if (deferIfAhead(m.plant_id(), m.trial(), &m, nullptr, nullptr, r)) return r;
+  if (deferIfAhead(m.plant_id(), m.trial(), Deferred{m, {}, {}, {}}, r)) return r;
   PlantState* s = accept(m.plant_id(), m.trial(), r);
   if (s == nullptr) return r;
   if (!known(ilc::name(m.outcome()))) {
@@ -387,6 +401,21 @@ Received RecorderCore::onPlantTrial(const ilc::PlantTrial& m) {
   }
 
   r = stored(*s, m.trial());
+  const std::pair<std::uint64_t, std::uint64_t> span{m.start_ns(), m.end_ns()};
+  s->spans[m.trial()] = span;
+  if (const auto w = s->commands_waiting.find(m.trial()); w != s->commands_waiting.end()) {
+    // Newest first: the last record of a trial is its last attempt's. Once one is stored, the
+    // others are records of other attempts (duplicates now); a later attempt's stay held.
+    std::vector<ilc::CommandTrial> held = std::move(w->second);
+    s->commands_waiting.erase(w);
+    for (auto it = held.rbegin(); it != held.rend(); ++it) {
+      merge(s->commands_filled.count(m.trial()) != 0
+                ? reject("trial", std::to_string(m.trial()),
+                         "command_trial: a record of this attempt is stored already")
+                : fillCommands(*s, *it, span),
+            r);
+    }
+  }
   if (m.trial() < 0) return r;  // the identification trial has no trial row
   s->pending[m.trial()].plant_trial = m;
   tryTrialRow(m.plant_id(), *s, m.trial(), r);
@@ -395,7 +424,7 @@ Received RecorderCore::onPlantTrial(const ilc::PlantTrial& m) {
 
 Received RecorderCore::onEstimateTrial(const ilc::EstimateTrial& m) {
   Received r;
-  if (deferIfAhead(m.plant_id(), m.trial(), nullptr, &m, nullptr, r)) return r;
+  if (deferIfAhead(m.plant_id(), m.trial(), Deferred{{}, m, {}, {}}, r)) return r;
   PlantState* s = accept(m.plant_id(), m.trial(), r);
   if (s == nullptr) return r;
   const std::size_t max_samples = static_cast<std::size_t>(N_) + 1;
@@ -433,6 +462,102 @@ Received RecorderCore::onEstimateTrial(const ilc::EstimateTrial& m) {
   s->pending[m.trial()].estimate_trial = m;
   tryTrialRow(m.plant_id(), *s, m.trial(), r);
   return r;
+}
+
+std::optional<std::pair<std::uint64_t, std::uint64_t>> RecorderCore::spanOf(
+    std::uint32_t plant, PlantState& s, std::int32_t trial) {
+  if (const auto it = s.spans.find(trial); it != s.spans.end()) return it->second;
+  // Stored by an earlier recorder on this database (a restart).
+  for (const recorder_db::PlantTrialRow& row : db_.plant_trial_rows(plant)) {
+    if (row.trial != trial) continue;
+    s.spans[trial] = {row.start_ns, row.end_ns};
+    return s.spans[trial];
+  }
+  return std::nullopt;
+}
+
+Received RecorderCore::onCommandTrial(const ilc::CommandTrial& m) {
+  Received r;
+  if (deferIfAhead(m.plant_id(), m.trial(), Deferred{{}, {}, {}, m}, r)) return r;
+  PlantState* s = accept(m.plant_id(), m.trial(), r);
+  if (s == nullptr) return r;
+  const auto n = static_cast<std::size_t>(samplesOf(m.trial()));
+  const std::pair<const char*, std::size_t> sizes[] = {{"sensor_stamp_ns", m.sensor_stamp_ns().size()},
+                                                       {"u_fb", m.u_fb().size()},
+                                                       {"u_ilc", m.u_ilc().size()},
+                                                       {"u", m.u().size()}};
+  for (const auto& [name, size] : sizes) {
+    if (size != n) {
+      return reject(std::string(name) + ".size", std::to_string(size),
+                    "expected N = " + std::to_string(n) + " commands");
+    }
+  }
+  if (!finiteSeries(m.u_fb(), "u_fb", r) || !finiteSeries(m.u_ilc(), "u_ilc", r) ||
+      !finiteSeries(m.u(), "u", r))
+    return r;
+  std::uint64_t previous = 0;
+  for (std::size_t t = 0; t < n; ++t) {
+    const std::uint64_t stamp = m.sensor_stamp_ns()[t];
+    if (stamp == 0) continue;
+    if (stamp <= previous) {
+      return reject("sensor_stamp_ns[" + std::to_string(t) + "]", std::to_string(stamp),
+                    "not after the stamp " + std::to_string(previous) +
+                        " of an earlier command's sample");
+    }
+    previous = stamp;
+  }
+  if (s->commands_filled.count(m.trial()) != 0) {
+    return reject("trial", std::to_string(m.trial()),
+                  "its command record is stored already (a repeat begins with TRIAL_START)");
+  }
+  const auto span = spanOf(m.plant_id(), *s, m.trial());
+  if (!span) {
+    // The plant's record of the attempt is still on its way (another topic): hold this one.
+    holdCommands(*s, m);
+    return r;
+  }
+  return fillCommands(*s, m, *span);
+}
+
+void RecorderCore::holdCommands(PlantState& s, const ilc::CommandTrial& m) {
+  std::vector<ilc::CommandTrial>& list = s.commands_waiting[m.trial()];
+  if (list.size() >= kMaxWaitingCommandRecords) list.erase(list.begin());
+  list.push_back(m);
+}
+
+Received RecorderCore::fillCommands(PlantState& s, const ilc::CommandTrial& m,
+                                    std::pair<std::uint64_t, std::uint64_t> span) {
+  // The stamps increase (checked): the first and the last non-zero one bound the attempt.
+  const std::vector<std::uint64_t>& stamps = m.sensor_stamp_ns();
+  std::optional<std::size_t> first, last;
+  for (std::size_t t = 0; t < stamps.size(); ++t) {
+    if (stamps[t] == 0) continue;
+    if (!first) first = t;
+    last = t;
+  }
+  if (first && stamps[*first] > span.second) {
+    // A later attempt than the plant's record held: its own PlantTrial is still to come.
+    holdCommands(s, m);
+    return Received{};
+  }
+  for (const std::optional<std::size_t>& t : {first, last}) {
+    if (t && (stamps[*t] < span.first || stamps[*t] > span.second)) {
+      return reject("sensor_stamp_ns[" + std::to_string(*t) + "]", std::to_string(stamps[*t]),
+                    "outside trial " + std::to_string(m.trial()) + " as the plant ran it [" +
+                        std::to_string(span.first) + ", " + std::to_string(span.second) +
+                        "] (a record of another attempt)");
+    }
+  }
+  std::uint64_t offered = 0;
+  for (std::size_t t = 0; t < stamps.size(); ++t) {
+    if (stamps[t] == 0) continue;  // no command answered sample t
+    db_.insert(recorder_db::CommandRow{m.plant_id(), m.trial(), static_cast<std::uint32_t>(t),
+                                       stamps[t], m.u_fb()[t], m.u_ilc()[t], m.u()[t]});
+    ++offered;
+  }
+  counts_.backfilled += offered;
+  s.commands_filled.insert(m.trial());
+  return stored(s, m.trial());
 }
 
 void RecorderCore::tryTrialRow(std::uint32_t plant, PlantState& s, std::int32_t trial,
@@ -525,8 +650,10 @@ Received RecorderCore::onTrialControl(const ilc::TrialControl& m, std::uint64_t 
     // A repeated trial: its earlier attempt's samples and trial row make way for the new one.
     db_.delete_trial(m.plant_id(), m.trial());
     s.with_data.erase(m.trial());
-    for (int topic = 0; topic < 3; ++topic) s.highest_index.erase(std::make_pair(topic, m.trial()));
+    for (int topic = 0; topic < 3; ++topic) s.live.erase(std::make_pair(topic, m.trial()));
     s.pending.erase(m.trial());
+    s.spans.erase(m.trial());
+    s.commands_filled.erase(m.trial());  // (a held command record stays: it may be this attempt's)
     const bool had_row = s.rows.erase(m.trial()) != 0;
     if (had_row && m.trial() == 0) refreshRatios(s, r);
     ++counts_.repeats;
@@ -583,6 +710,29 @@ std::int32_t RecorderCore::highestTrialRow(std::uint32_t plant) const noexcept {
   const auto it = plants_.find(plant);
   if (it == plants_.end() || it->second.rows.empty()) return -1;
   return it->second.rows.rbegin()->first;
+}
+
+RecorderCore::FilledRows RecorderCore::filledRows(std::uint32_t plant) {
+  FilledRows out;
+  const auto it = plants_.find(plant);
+  if (it == plants_.end()) return out;
+  const PlantState& s = it->second;
+  std::uint64_t* const counts[] = {&out.sensor, &out.command, &out.estimate};
+  const char* const tables[] = {"sensor", "command", "estimate"};
+  for (const std::int32_t trial : s.with_data) {
+    for (int topic = 0; topic < 3; ++topic) {
+      const std::int64_t rows = db_.count(tables[topic], plant, trial);
+      const auto l = s.live.find(std::make_pair(topic, trial));
+      const std::int64_t live = l == s.live.end() ? 0 : static_cast<std::int64_t>(l->second.count);
+      if (rows > live) *counts[topic] += static_cast<std::uint64_t>(rows - live);
+    }
+  }
+  return out;
+}
+
+bool RecorderCore::hasCommandRecord(std::uint32_t plant, std::int32_t trial) const noexcept {
+  const auto it = plants_.find(plant);
+  return it != plants_.end() && it->second.commands_filled.count(trial) != 0;
 }
 
 std::int32_t RecorderCore::highestIlcInput(std::uint32_t plant) const noexcept {

@@ -30,10 +30,17 @@
 // the experiment) is stored like any trial, with its own sample count
 // N_id = cfg.identificationSamples() in place of N (no trial row: it has no estimate or
 // reference); when the config's identification duration is not usable, trial -1 is refused.
+// CommandTrial k (the controller's record of its commands; the identifier's for trial -1) is
+// rejected when a series is not N long, a value is not finite, the non-zero sensor stamps do
+// not increase, or it was stored already for this attempt. Its stamps must fall within the
+// attempt the plant recorded, [PlantTrial.start_ns, end_ns] (in memory or in the plant_trial
+// table): until that PlantTrial is in (or while the one held is of an earlier attempt than
+// the record), the record is held; a record of an earlier attempt is rejected. Its commands fill the gaps of the live command table (INSERT OR IGNORE).
 // A TRIAL_START k for a trial that was started before and already has data (a repeated trial)
 // deletes that data and
 // its trial row, so the database holds the last attempt of every trial. (START rather than
 // RESET: the earlier attempt's PlantTrial precedes the plant's READY, which precedes START.)
+#include <array>
 #include <cstdint>
 #include <initializer_list>
 #include <map>
@@ -54,6 +61,9 @@ namespace flexarm::recorder {
 enum class Verdict {
   kStored,      // written to the database
   kOtherPlant,  // for a plant this recorder does not serve: counted, not an error
+  kRepeat,      // the live sample stored last, again (a lockstep plant publishes a sample
+                // again when its command did not come, and the controller answers it
+                // again): not stored twice, not an error
   kRejected,    // malformed: not stored (see field / value / why)
 };
 
@@ -72,7 +82,8 @@ struct RecorderCounts {
   std::uint64_t stored = 0;       // samples stored
   std::uint64_t rejected = 0;     // samples rejected as malformed
   std::uint64_t other_plant = 0;  // samples for plants not served
-  std::uint64_t backfilled = 0;   // sensor / estimate rows offered from the trial records
+  std::uint64_t repeats_live = 0;  // live samples received again (kRepeat)
+  std::uint64_t backfilled = 0;   // sensor / estimate / command rows offered from the records
   std::uint64_t trial_rows = 0;   // trial rows written (including ratio rewrites)
   std::uint64_t repeats = 0;      // trials whose earlier data a TRIAL_START deleted
   std::uint64_t resumed_rows = 0;  // trial rows found in the database at start (a restart)
@@ -112,6 +123,7 @@ class RecorderCore {
   Received onIlcInput(const ilc::IlcInput& in);
   Received onPlantTrial(const ilc::PlantTrial& t);
   Received onEstimateTrial(const ilc::EstimateTrial& e);
+  Received onCommandTrial(const ilc::CommandTrial& c);
   Received onTrialControl(const ilc::TrialControl& c, std::uint64_t received_ns);
   Received onTrialState(const ilc::TrialState& s, std::uint64_t received_ns);
   // Stored for every plant id (the supervisor and tools want all of them).
@@ -122,8 +134,16 @@ class RecorderCore {
   // Trials 0 .. last of `plant` without a trial row (e.g. missed while no recorder ran and
   // no longer in the plant's record history), in increasing order.
   std::vector<std::int32_t> missingTrials(std::uint32_t plant, std::int32_t last) const;
+  // Whether the commands of `plant`'s trial were filled from its CommandTrial (this attempt).
+  bool hasCommandRecord(std::uint32_t plant, std::int32_t trial) const noexcept;
   // The highest iteration of `plant`'s ILC inputs stored; -1 when none.
   std::int32_t highestIlcInput(std::uint32_t plant) const noexcept;
+  // Rows of `plant`'s loop tables that did not arrive live here: filled from the trial records
+  // (or stored by an earlier recorder on this database). Queries the database.
+  struct FilledRows {
+    std::uint64_t sensor = 0, command = 0, estimate = 0;
+  };
+  FilledRows filledRows(std::uint32_t plant);
   // The trial rows of `plant` as last written, by iteration.
   std::vector<recorder_db::TrialRow> trialRows(std::uint32_t plant) const;
 
@@ -139,16 +159,17 @@ class RecorderCore {
   // trials ahead of the latest started one are held, and taken once a control (or
   // EXPERIMENT_DONE with K) reaches their trial.
   static constexpr int kMaxDeferredTrials = 64;
+  static constexpr std::size_t kMaxWaitingCommandRecords = 4;
   void resumeFromDatabase();
 
   struct Deferred {
     std::optional<ilc::PlantTrial> plant_trial;
     std::optional<ilc::EstimateTrial> estimate_trial;
     std::optional<ilc::IlcInput> input;
+    std::optional<ilc::CommandTrial> command_trial;
   };
   // Holds a record of a trial beyond the next one (within kMaxDeferredTrials); true if held.
-  bool deferIfAhead(std::uint32_t plant, std::int32_t trial, const ilc::PlantTrial* pt,
-                    const ilc::EstimateTrial* et, const ilc::IlcInput* in, Received& r);
+  bool deferIfAhead(std::uint32_t plant, std::int32_t trial, Deferred record, Received& r);
   // Takes the held records whose trial has been reached, in trial order, into `r`.
   void releaseDeferred(std::uint32_t plant, Received& r);
 
@@ -164,8 +185,21 @@ class RecorderCore {
     std::int32_t highest_input = -1;  // the highest ILC input iteration stored
     std::multimap<std::int32_t, Deferred> deferred;  // records ahead of `current`, by trial
     std::set<std::int32_t> started;  // trials a TRIAL_START was received for
-    // (topic 0 sensor / 1 command / 2 arm_estimate, trial) -> highest index stored live
-    std::map<std::pair<int, std::int32_t>, std::int64_t> highest_index;
+    // [start_ns, end_ns] of the attempt whose PlantTrial is stored, by trial
+    std::map<std::int32_t, std::pair<std::uint64_t, std::uint64_t>> spans;
+    // Command records waiting for their attempt's PlantTrial, by trial, oldest first (at
+    // most kMaxWaitingCommandRecords each: a well-formed record of another attempt must not
+    // push the real one out).
+    std::map<std::int32_t, std::vector<ilc::CommandTrial>> commands_waiting;
+    std::set<std::int32_t> commands_filled;  // trials whose CommandTrial was stored
+    // (topic 0 sensor / 1 command / 2 arm_estimate, trial) -> what arrived live
+    struct Live {
+      std::int64_t highest = -1;  // the highest index stored live
+      std::uint64_t stamp = 0;    // its (sensor_)stamp_ns; 0: none (arm_estimate)
+      std::array<double, 3> values{};  // and its values
+      std::uint64_t count = 0;    // samples stored live
+    };
+    std::map<std::pair<int, std::int32_t>, Live> live;
   };
 
   // Plant and trial checks shared by every per-trial sample; null when not accepted.
@@ -173,11 +207,23 @@ class RecorderCore {
   Received reject(std::string field, std::string value, std::string why);
   // Rejects (into r) a trial beyond the next one once a trial has been started.
   bool futureTrialOk(const PlantState& s, std::int32_t trial, Received& r);
-  // The checks of a live loop sample: index range, finite values, above the last index.
+  // The checks of a live loop sample: index range, finite values, above the last index (the
+  // last one again, with the same non-zero `stamp` and the same values, is kRepeat).
   bool liveSample(PlantState& s, int topic, std::int32_t trial, std::uint32_t index,
+                  std::uint64_t stamp,
                   std::initializer_list<std::pair<const char*, double>> values, Received& r);
   bool finiteSeries(const std::vector<double>& v, const char* name, Received& r);
   bool rowNotWritten(const PlantState& s, std::int32_t trial, Received& r);
+  // The stored attempt's [start_ns, end_ns] of `trial`, from memory or the plant_trial table.
+  std::optional<std::pair<std::uint64_t, std::uint64_t>> spanOf(std::uint32_t plant,
+                                                                PlantState& s, std::int32_t trial);
+  // Stores the commands of a checked CommandTrial whose attempt spans `span`.
+  Received fillCommands(PlantState& s, const ilc::CommandTrial& m,
+                        std::pair<std::uint64_t, std::uint64_t> span);
+  // Holds `m` until a PlantTrial of its trial comes (the oldest of a full list is dropped).
+  void holdCommands(PlantState& s, const ilc::CommandTrial& m);
+  // Merges the outcome of a record taken later (held, deferred) into `r`.
+  static void merge(const Received& got, Received& r);
   // N of `trial`: N_id for the identification trial, N otherwise.
   int samplesOf(std::int32_t trial) const noexcept;
   Received stored(PlantState& s, std::int32_t trial);

@@ -61,6 +61,8 @@ RecorderNode::RecorderNode(const node::ServiceOptions& options, const std::strin
                    dds::ReaderMode::Queue, notifier_),
       estimate_trial_(participant_, dds::topic::kEstimateTrial, dds::profile::kRecorderTrialReader,
                       dds::ReaderMode::Queue, notifier_),
+      command_trial_(participant_, dds::topic::kCommandTrial, dds::profile::kRecorderTrialReader,
+                     dds::ReaderMode::Queue, notifier_),
       trial_state_(participant_, dds::topic::kTrialState, dds::profile::kControlReader,
                    dds::ReaderMode::Queue, notifier_),
       control_(participant_, dds::topic::kTrialControl, dds::profile::kControlReader,
@@ -94,6 +96,8 @@ void RecorderNode::handle(const Received& r, const char* topic) {
       break;
     case Verdict::kOtherPlant:
       return;  // counted by the core; several plants may share a domain
+    case Verdict::kRepeat:
+      return;  // counted by the core; stored once
     case Verdict::kRejected:
       reporter_.reject(topic, r.field, r.value, r.why);
       return;
@@ -130,6 +134,10 @@ std::size_t RecorderNode::drainAll(bool& done) {
     handle(core_.onEstimateTrial(m), "estimate_trial");
     ++n;
   }
+  for (const auto& m : command_trial_.drain()) {
+    handle(core_.onCommandTrial(m), "command_trial");
+    ++n;
+  }
   for (const auto& m : control_.drain()) {
     handle(core_.onTrialControl(m, node::monotonicNs()), "trial_control");
     if (m.plant_id() == plant_ && m.command() == ilc::EXPERIMENT_DONE) {
@@ -162,6 +170,12 @@ std::size_t RecorderNode::drainAll(bool& done) {
   return n;
 }
 
+bool RecorderNode::lastRecordsIn() const {
+  const bool last_input =
+      last_trial_ < 0 || core_.highestIlcInput(plant_) > core_.highestTrialRow(plant_);
+  return last_input && core_.hasCommandRecord(plant_, last_trial_);
+}
+
 void RecorderNode::commit() {
   db_.flush();
   commit_now_ = false;
@@ -187,18 +201,34 @@ int RecorderNode::run() {
     if (node::stopRequested()) break;
     if (done_at) {
       const auto waited = Clock::now() - *done_at;
-      const bool last_input =
-          core_.highestIlcInput(plant_) > core_.highestTrialRow(plant_);
-      if (waited >= kDrainLimit || (waited >= kDrainTime && last_input)) {
-        if (!last_input)
-          spdlog::warn("EXPERIMENT_DONE: no ILC input after trial {} within {} ms",
-                       core_.highestTrialRow(plant_), kDrainLimit.count());
+      const bool records_in = lastRecordsIn();
+      if (waited >= kDrainLimit || (waited >= kDrainTime && records_in)) {
+        if (!records_in) {
+          const bool input = last_trial_ < 0 ||
+                             core_.highestIlcInput(plant_) > core_.highestTrialRow(plant_);
+          spdlog::warn("EXPERIMENT_DONE: within {} ms came no {}", kDrainLimit.count(),
+                       input ? fmt::format("command record of trial {}", last_trial_)
+                             : fmt::format("ILC input after trial {}{}",
+                                           core_.highestTrialRow(plant_),
+                                           core_.hasCommandRecord(plant_, last_trial_)
+                                               ? std::string()
+                                               : " and no command record of trial " +
+                                                     std::to_string(last_trial_)));
+        }
         break;
       }
     }
     notifier_->wait_for_change(seen, std::chrono::milliseconds(50));
   }
   drainAll(done);
+  const RecorderCore::FilledRows filled = core_.filledRows(plant_);
+  db_.set_meta("filled_rows", fmt::format("sensor={},command={},estimate={}", filled.sensor,
+                                          filled.command, filled.estimate));
+  if (filled.sensor + filled.command + filled.estimate > 0)
+    spdlog::warn("rows that did not arrive live and came from the trial records: sensor {}, "
+                 "command {}, estimate {} (the recorder fell behind the writers' history, or "
+                 "was down)",
+                 filled.sensor, filled.command, filled.estimate);
   if (last_trial_ >= 0) {
     // Trials the experiment ran that have no row: lost (missed and no longer in the record
     // history). Listed in the log and in the meta row missing_trials ("" when none).

@@ -3,7 +3,8 @@
 //
 //   reads  flexarm/sensor, flexarm/command, flexarm/arm_estimate   (recorder_reader, Queue)
 //          flexarm/ilc_input, flexarm/plant_trial, flexarm/estimate_trial,
-//          flexarm/trial_state                                       (trial_reader, Queue)
+//          flexarm/command_trial                              (recorder_trial_reader, Queue)
+//          flexarm/trial_state                                       (control_reader, Queue)
 //          flexarm/trial_control                                     (control_reader, Queue)
 //          flexarm/status                                            (status_reader, Queue)
 //   writes flexarm/status (ROLE_RECORDER from start-up; ready_trial = the highest trial whose
@@ -12,7 +13,11 @@
 // transactions (committed when a trial row is written, at least once a second, and at exit).
 // On TrialControl{P, EXPERIMENT_DONE} it keeps draining for kDrainTime for stragglers, and
 // up to kDrainLimit until it holds the learner's last input U(K+1) (the input after the last
-// trial row), then flushes and returns 0; on SIGINT/SIGTERM it flushes and returns 0.
+// trial row) and the command record of trial K, then flushes and returns 0; on SIGINT/SIGTERM
+// it flushes and returns 0. Rows of the loop tables that never arrived live (the recorder fell
+// behind the writers' history, or was down) and were filled from the trial records are
+// counted per table, logged and written to the meta row filled_rows
+// ("sensor=S,command=C,estimate=E").
 #include <chrono>
 #include <cstdint>
 #include <memory>
@@ -49,6 +54,8 @@ class RecorderNode {
   std::size_t drainAll(bool& done);
   void handle(const Received& r, const char* topic);
   void commit();
+  // Whether the records a finished experiment still owes are in (see the file comment).
+  bool lastRecordsIn() const;
 
   std::uint32_t plant_;
   std::int32_t last_trial_ = -1;  ///< K of EXPERIMENT_DONE; -1 before it
@@ -62,6 +69,7 @@ class RecorderNode {
   dds::Reader<ilc::IlcInput> ilc_input_;
   dds::Reader<ilc::PlantTrial> plant_trial_;
   dds::Reader<ilc::EstimateTrial> estimate_trial_;
+  dds::Reader<ilc::CommandTrial> command_trial_;
   dds::Reader<ilc::TrialState> trial_state_;
   dds::Reader<ilc::TrialControl> control_;
   dds::Reader<ilc::ServiceStatus> status_;

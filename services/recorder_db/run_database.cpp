@@ -66,9 +66,12 @@ CREATE TABLE IF NOT EXISTS trial_state (
 INSERT OR IGNORE INTO meta (key, value) VALUES ('schema_version', '1');
 )sql";
 
+// A row back-filled from the plant's record (stamp_ns 0) takes the stamp of the live sample
+// that arrives after it; otherwise the first row of an index stays.
 constexpr const char* kInsertSensor =
-    "INSERT OR IGNORE INTO sensor (plant_id, trial, idx, stamp_ns, theta_m, arm_acc, "
-    "theta_a_encoder) VALUES (?, ?, ?, ?, ?, ?, ?)";
+    "INSERT INTO sensor (plant_id, trial, idx, stamp_ns, theta_m, arm_acc, theta_a_encoder) "
+    "VALUES (?, ?, ?, ?, ?, ?, ?) ON CONFLICT (plant_id, trial, idx) DO UPDATE SET "
+    "stamp_ns = excluded.stamp_ns WHERE sensor.stamp_ns = 0 AND excluded.stamp_ns <> 0";
 constexpr const char* kInsertCommand =
     "INSERT OR IGNORE INTO command (plant_id, trial, idx, sensor_stamp_ns, u_fb, u_ilc, u) "
     "VALUES (?, ?, ?, ?, ?, ?, ?)";

@@ -182,7 +182,9 @@ class RunDatabase {
   RunDatabase& operator=(const RunDatabase&) = delete;
 
   // Each adds one row to the open batch (starting one if needed) and commits the batch when
-  // it reaches batch_rows rows.
+  // it reaches batch_rows rows. Per-sample rows keep the first row of an index (INSERT OR
+  // IGNORE), except that a sensor row with stamp_ns 0 (back-filled) takes the stamp of a
+  // later row with one (the live sample).
   void insert(const SensorRow& row);
   void insert(const CommandRow& row);
   void insert(const EstimateRow& row);

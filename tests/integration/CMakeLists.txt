@@ -50,7 +50,8 @@ add_dependencies(secure_e2e_tests flexarm-run flexarm-plant flexarm-controller
   flexarm-estimator flexarm-learner flexarm-recorder flexarm-supervisor)
 
 # Faults: a service killed with SIGKILL mid-experiment (learner, controller, recorder, plant),
-# restarted by flexarm-run, against an undisturbed run. Domains 201-204 and 211-214. Writes
+# restarted by flexarm-run, and the recorder stopped (SIGSTOP) mid-trial, each against an
+# undisturbed run. Domains 201-205 and 211-215. Writes
 # faults_report.json beside the test binary (tools/lab faults prints it).
 flexarm_add_test(NAME faults_e2e_tests
   SOURCES faults_e2e_test.cpp

@@ -128,7 +128,8 @@ TEST(BadInputE2E, MalformedMessagesOnEveryTopicChangeNothing) {
   EXPECT_GT(report["rounds"].get<int>(), kIterations) << report.dump(2);
   for (const char* topic :
        {"flexarm/sensor", "flexarm/command", "flexarm/arm_estimate", "flexarm/ilc_input",
-        "flexarm/plant_trial", "flexarm/estimate_trial", "flexarm/trial_control",
+        "flexarm/plant_trial", "flexarm/estimate_trial", "flexarm/command_trial",
+        "flexarm/trial_control",
         "flexarm/trial_state", "flexarm/status"}) {
     EXPECT_TRUE(report["published"].contains(topic)) << topic << "\n" << report.dump(2);
   }
@@ -155,11 +156,9 @@ TEST(BadInputE2E, MalformedMessagesOnEveryTopicChangeNothing) {
   EXPECT_NEAR(bad.summary["final_ratio"].get<double>(), clean.summary["final_ratio"].get<double>(),
               1e-12);
 
-  // Nothing lost, nothing foreign stored: every sample of every trial, with the numbers of the
-  // undisturbed run to the last bit. Sensor and estimate rows are complete (the trial records
-  // back-fill what the best-effort stream lost); the live command stream may lose a row in any
-  // run, so commands are compared where both runs have them and the applied input (from the
-  // plant's record) completely.
+  // Nothing lost, nothing foreign stored: every sample and every command of every trial, with
+  // the numbers of the undisturbed run to the last bit (the trial records fill what the live
+  // streams did not deliver).
   Db db(bad.out / "run.db");
   Db ref(clean.out / "run.db");
   db.scalar("ATTACH DATABASE '" + (clean.out / "run.db").string() + "' AS ref");
@@ -169,7 +168,7 @@ TEST(BadInputE2E, MalformedMessagesOnEveryTopicChangeNothing) {
     EXPECT_EQ(db.scalar("SELECT COUNT(*) FROM sensor" + w), 376);
     EXPECT_EQ(db.scalar("SELECT COUNT(*) FROM estimate" + w), 376);
     EXPECT_EQ(db.scalar("SELECT COUNT(*) FROM applied_input" + w), 375);
-    EXPECT_GE(db.scalar("SELECT COUNT(*) FROM command" + w), 370);
+    EXPECT_EQ(db.scalar("SELECT COUNT(*) FROM command" + w), 375);
   }
   const std::string key = " USING (plant_id, trial, idx) WHERE a.plant_id = 0 AND a.trial >= 0 AND (";
   EXPECT_EQ(db.scalar("SELECT COUNT(*) FROM main.sensor a JOIN ref.sensor b" + key +

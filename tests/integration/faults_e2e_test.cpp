@@ -6,7 +6,11 @@
 //   controller  the plant misses its command, aborts the trial; the supervisor repeats it
 //   recorder    resumes its database, back-fills the trials it missed from the record history
 //   plant       the supervisor sees it restarted and repeats the trial it lost
-// Domains 201-204 (with the fault) and 211-214 (the undisturbed run of each case). Each case
+// and one process is stopped (SIGSTOP) for 2 s in the middle of a one-minute trial, then
+// continued (SIGCONT):
+//   recorder    the writers' history moves on without it; the trial records (plant, estimate,
+//               command) fill every row it did not get live
+// Domains 201-205 (with the fault) and 211-215 (the undisturbed run of each case). Each case
 // is written to the faults report (FLEXARM_FAULTS_REPORT, JSON): what was killed and when,
 // what was lost, the final ratio.
 #include <gtest/gtest.h>
@@ -32,12 +36,29 @@ namespace {
 constexpr int kIterations = 20;  // the paper experiment: U(20) must be the undisturbed one
 constexpr int kN = 375;
 
-std::string args() { return "--skip-identify --iterations " + std::to_string(kIterations); }
+struct Fault {
+  std::string service;
+  int after_trial = 0;  ///< act once the supervisor reports this trial (-1: once all are up)
+  int delay_ms = 0;     ///< and this much later (into the next trial)
+  int domain = 0;
+  int stop_ms = 0;      ///< 0: SIGKILL (flexarm-run restarts it); > 0: SIGSTOP, SIGCONT after
+  std::string config;   ///< empty: the paper experiment
+  int iterations = kIterations;
+  int samples = kN;
+};
+
+std::string args(const Fault& f) {
+  std::string a = "--skip-identify --iterations " + std::to_string(f.iterations);
+  if (!f.config.empty()) a += " --config " FLEXARM_SOURCE_DIR "/" + f.config;
+  return a;
+}
+
+std::string caseName(const Fault& f) { return f.service + (f.stop_ms > 0 ? "_stopped" : ""); }
 
 // The undisturbed run of a case, on its own domain and folder: ctest runs the cases in
 // separate processes, possibly at the same time.
-RunResult reference(const std::string& service, int domain) {
-  return runFlexarm("faults_reference_" + service, domain, args());
+RunResult reference(const Fault& f) {
+  return runFlexarm("faults_reference_" + caseName(f), f.domain + 10, args(f));
 }
 
 // Adds (or replaces) one case in the report file; ctest runs each case in its own process.
@@ -51,52 +72,56 @@ void writeReport(const std::string& name, const nlohmann::json& entry) {
   std::ofstream(FLEXARM_FAULTS_REPORT) << all.dump(2) << "\n";
 }
 
-struct Fault {
-  std::string service;
-  int after_trial = 0;  ///< kill once the supervisor reports this trial
-  int delay_ms = 0;     ///< and this much later (into the next trial)
-  int domain = 0;
-};
-
 // Runs the experiment with `f` injected and checks it against the undisturbed run.
 void runWithFault(const Fault& f) {
-  const RunResult ref = reference(f.service, f.domain + 10);
+  const RunResult ref = reference(f);
   ASSERT_EQ(ref.status, 0) << ref.output;
 
-  const std::regex progress("^trial " + std::to_string(f.after_trial) + " of ");
+  const std::regex progress(f.after_trial < 0
+                                ? std::string("^all services up")
+                                : "^trial " + std::to_string(f.after_trial) + " of ");
   bool killed = false;
   double killed_at = -1.0;
   int pkill_status = -1;
   const auto t0 = std::chrono::steady_clock::now();
-  const std::string name = "faults_" + f.service;
-  const RunResult run = runFlexarm(name, f.domain, args(), 240, [&](const std::string& line) {
+  const std::string name = "faults_" + caseName(f);
+  // Only this run's process: the binary path and this test's domain id.
+  const auto signal = [&](const char* sig) {
+    const std::string cmd = std::string("pkill -") + sig + " -f '^" FLEXARM_BIN_DIR "/flexarm-" +
+                            f.service + " .*--domain " + std::to_string(f.domain) + " '";
+    return std::system(cmd.c_str());
+  };
+  const RunResult run = runFlexarm(name, f.domain, args(f), 240, [&](const std::string& line) {
     if (killed || !std::regex_search(line, progress)) return;
     std::this_thread::sleep_for(std::chrono::milliseconds(f.delay_ms));
-    // Only this run's process: the binary path and this test's domain id.
-    const std::string cmd = "pkill -KILL -f '^" FLEXARM_BIN_DIR "/flexarm-" + f.service +
-                            " .*--domain " + std::to_string(f.domain) + " '";
-    pkill_status = std::system(cmd.c_str());
+    pkill_status = signal(f.stop_ms > 0 ? "STOP" : "KILL");
     killed = true;
     killed_at = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    if (f.stop_ms > 0) {
+      std::this_thread::sleep_for(std::chrono::milliseconds(f.stop_ms));
+      if (signal("CONT") != 0) pkill_status = -2;
+    }
   });
-  ASSERT_TRUE(killed) << "the progress line of trial " << f.after_trial << " never came\n"
-                      << run.output;
+  ASSERT_TRUE(killed) << "the progress line '" << f.after_trial << "' never came\n" << run.output;
   ASSERT_EQ(pkill_status, 0) << "no flexarm-" << f.service << " process on domain " << f.domain;
   ASSERT_EQ(run.status, 0) << run.output;
   ASSERT_TRUE(run.summary.is_object()) << run.output;
-
-  // Restarted once, by flexarm-run, and the experiment completed.
   EXPECT_TRUE(run.summary["completed"].get<bool>());
-  EXPECT_EQ(run.summary["restarts"].get<int>(), 1) << run.output;
-  ASSERT_EQ(run.summary["restart_log"].size(), 1u) << run.summary.dump(2);
-  EXPECT_EQ(run.summary["restart_log"][0]["service"], f.service);
-  EXPECT_EQ(run.summary["restart_log"][0]["exit_status"], 128 + 9);  // SIGKILL
+  if (f.stop_ms == 0) {
+    // Restarted once, by flexarm-run, and the experiment completed.
+    EXPECT_EQ(run.summary["restarts"].get<int>(), 1) << run.output;
+    ASSERT_EQ(run.summary["restart_log"].size(), 1u) << run.summary.dump(2);
+    EXPECT_EQ(run.summary["restart_log"][0]["service"], f.service);
+    EXPECT_EQ(run.summary["restart_log"][0]["exit_status"], 128 + 9);  // SIGKILL
+  } else {
+    EXPECT_EQ(run.summary["restarts"].get<int>(), 0) << run.output;
+  }
 
   // The same trial table (lockstep: the same samples, the same arithmetic; 1e-12 relative
   // allows only for printing and reading back through JSON).
   const auto& got = run.summary["trials"];
   const auto& want = ref.summary["trials"];
-  ASSERT_EQ(got.size(), static_cast<std::size_t>(kIterations + 1));
+  ASSERT_EQ(got.size(), static_cast<std::size_t>(f.iterations + 1));
   ASSERT_EQ(want.size(), got.size());
   int differing = 0;
   for (std::size_t k = 0; k < got.size(); ++k) {
@@ -113,16 +138,20 @@ void runWithFault(const Fault& f) {
   EXPECT_EQ(db.text("PRAGMA integrity_check"), "ok");
   db.scalar("ATTACH DATABASE '" + (ref.out / "run.db").string() + "' AS ref");
   int lost_rows = 0;
-  for (int k = 0; k <= kIterations; ++k) {
+  const int n = f.samples;
+  for (int k = 0; k <= f.iterations; ++k) {
     SCOPED_TRACE("trial " + std::to_string(k));
     const std::string w = " WHERE plant_id = 0 AND trial = " + std::to_string(k);
     const double sensor = db.scalar("SELECT COUNT(*) FROM main.sensor" + w);
+    const double command = db.scalar("SELECT COUNT(*) FROM main.command" + w);
     const double estimate = db.scalar("SELECT COUNT(*) FROM main.estimate" + w);
     const double applied = db.scalar("SELECT COUNT(*) FROM main.applied_input" + w);
-    EXPECT_EQ(sensor, kN + 1);
-    EXPECT_EQ(estimate, kN + 1);
-    EXPECT_EQ(applied, kN);
-    lost_rows += static_cast<int>((kN + 1 - sensor) + (kN + 1 - estimate) + (kN - applied));
+    EXPECT_EQ(sensor, n + 1);
+    EXPECT_EQ(command, n);
+    EXPECT_EQ(estimate, n + 1);
+    EXPECT_EQ(applied, n);
+    lost_rows += static_cast<int>((n + 1 - sensor) + (n - command) + (n + 1 - estimate) +
+                                  (n - applied));
   }
   const std::string key = " USING (plant_id, trial, idx) WHERE a.plant_id = 0 AND a.trial >= 0 AND (";
   const double sensor_diff =
@@ -131,18 +160,32 @@ void runWithFault(const Fault& f) {
                 "a.theta_a_encoder <> b.theta_a_encoder)");
   const double applied_diff = db.scalar("SELECT COUNT(*) FROM main.applied_input a JOIN "
                                         "ref.applied_input b" + key + "a.u <> b.u)");
+  // The commands too (their sensor stamps are clock times, different in every run).
+  const double command_diff = db.scalar(
+      "SELECT COUNT(*) FROM main.command a JOIN ref.command b" + key +
+      "a.u <> b.u OR a.u_fb <> b.u_fb OR a.u_ilc <> b.u_ilc OR a.sensor_stamp_ns = 0)");
   EXPECT_EQ(sensor_diff, 0);
   EXPECT_EQ(applied_diff, 0);
+  EXPECT_EQ(command_diff, 0);
   // U(0) .. U(K+1), bit for bit (U(K+1) is the input the learner computes from the last trial).
   const double inputs = db.scalar("SELECT COUNT(*) FROM main.ilc_input WHERE plant_id = 0");
   const double input_diff = db.scalar("SELECT COUNT(*) FROM main.ilc_input a JOIN ref.ilc_input b "
                                       "USING (plant_id, iteration, idx) WHERE a.u <> b.u");
-  EXPECT_EQ(inputs, (kIterations + 2) * kN);
+  EXPECT_EQ(inputs, (f.iterations + 2) * n);
   EXPECT_EQ(input_diff, 0);
   // One row per trial and record: nothing stored twice, no trial missing.
-  EXPECT_EQ(db.scalar("SELECT COUNT(*) FROM trial WHERE plant_id = 0"), kIterations + 1);
+  EXPECT_EQ(db.scalar("SELECT COUNT(*) FROM trial WHERE plant_id = 0"), f.iterations + 1);
   EXPECT_EQ(db.scalar("SELECT COUNT(*) FROM plant_trial WHERE plant_id = 0 AND trial >= 0"),
-            kIterations + 1);
+            f.iterations + 1);
+  // What did not come live and came from the records ("sensor=S,command=C,estimate=E").
+  const std::string filled = db.text("SELECT value FROM meta WHERE key = 'filled_rows'");
+  std::smatch filled_commands;
+  ASSERT_TRUE(std::regex_search(filled, filled_commands, std::regex("command=([0-9]+)")))
+      << filled;
+  if (f.stop_ms > 0) {
+    // The case is only what it says if the stop made the recorder miss live commands.
+    EXPECT_GT(std::stoll(filled_commands[1].str()), 0) << filled;
+  }
   const std::string missing = db.text("SELECT value FROM meta WHERE key = 'missing_trials'");
   EXPECT_EQ(missing, "");
 
@@ -150,20 +193,25 @@ void runWithFault(const Fault& f) {
   for (std::size_t at = run.output.find("; repeating"); at != std::string::npos;
        at = run.output.find("; repeating", at + 1))
     ++repeats;
-  writeReport(f.service, {
+  writeReport(caseName(f), {
       {"killed", "flexarm-" + f.service},
-      {"signal", "SIGKILL"},
-      {"when", "after trial " + std::to_string(f.after_trial) + " + " +
-                   std::to_string(f.delay_ms) + " ms"},
+      {"signal", f.stop_ms > 0 ? "SIGSTOP " + std::to_string(f.stop_ms) + " ms, SIGCONT"
+                               : std::string("SIGKILL")},
+      {"when", (f.after_trial < 0 ? std::string("start")
+                                  : "after trial " + std::to_string(f.after_trial)) +
+                   " + " + std::to_string(f.delay_ms) + " ms"},
       {"killed_at_s", killed_at},
-      {"restarted_at_s", run.summary["restart_log"][0]["at_s"]},
+      {"restarted_at_s", f.stop_ms > 0 ? nlohmann::json(nullptr)
+                                       : run.summary["restart_log"][0]["at_s"]},
       {"trials_repeated", repeats},
       {"lost", {{"missing_trials", missing},
                 {"missing_rows", lost_rows},
                 {"trial_metrics_differing", differing},
                 {"sensor_values_differing", sensor_diff},
                 {"applied_inputs_differing", applied_diff},
+                {"commands_differing", command_diff},
                 {"ilc_input_values_differing", input_diff}}},
+      {"filled_from_records", filled},
       {"final_ratio", run.summary["final_ratio"]},
       {"final_ratio_undisturbed", ref.summary["final_ratio"]},
       {"elapsed_s", run.seconds},
@@ -180,6 +228,13 @@ TEST(FaultsE2E, RecorderKilledBackFillsWhatItMissed) { runWithFault({"recorder",
 
 TEST(FaultsE2E, PlantKilledMidTrialTheOthersHoldAndContinue) {
   runWithFault({"plant", 4, 15, 204});
+}
+
+// A one-minute trial at 1 kHz (N = 60000) with the recorder stopped for 2 s, 1.5 s into it:
+// thousands of live samples pass it by, and the trial records fill every one of them.
+TEST(FaultsE2E, RecorderStoppedMidTrialFillsWhatPassedItBy) {
+  Fault f{"recorder", -1, 1500, 205, 2000, "deploy/config/long_trial.yaml", 0, 60000};
+  runWithFault(f);
 }
 
 }  // namespace

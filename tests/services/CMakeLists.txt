@@ -61,7 +61,7 @@ flexarm_service_test(run_database_test DOMAIN 103 LABELS unit
   LIBS flexarm_recorder_db GTest::gtest_main)
 
 # Unit tests of the services' DDS-free cores, each folder with its own CMakeLists.txt.
-foreach(core_tests plant estimator controller learner recorder supervisor identifier)
+foreach(core_tests node plant estimator controller learner recorder supervisor identifier)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${core_tests}/CMakeLists.txt)
     add_subdirectory(${core_tests})
   endif()

@@ -20,7 +20,8 @@
 //     exist (k + 1000, negative other than -1, the identification trial), indices beyond N;
 //   - duplicated and out-of-order indices (exact copies of real samples of trial k);
 //   - unknown plant ids, unknown enum values (outcome, command, phase, role);
-//   - EstimateTrial.missing lists that are too long, beyond N or not increasing.
+//   - EstimateTrial.missing lists that are too long, beyond N or not increasing;
+//   - CommandTrial stamps that do not increase, or that belong to no attempt the plant ran.
 // It never publishes a message that a service could take for a real one (a well-formed sample
 // for an index still to come, a RESET or START of a trial the supervisor has not reached),
 // which only access control can keep out (tools/lab secure-init). Trial numbers beyond the
@@ -89,6 +90,7 @@ class Injector {
         input_w_(writer<ilc::IlcInput>(participant_, dds::topic::kIlcInput)),
         plant_trial_w_(writer<ilc::PlantTrial>(participant_, dds::topic::kPlantTrial)),
         estimate_trial_w_(writer<ilc::EstimateTrial>(participant_, dds::topic::kEstimateTrial)),
+        command_trial_w_(writer<ilc::CommandTrial>(participant_, dds::topic::kCommandTrial)),
         control_w_(writer<ilc::TrialControl>(participant_, dds::topic::kTrialControl)),
         state_w_(writer<ilc::TrialState>(participant_, dds::topic::kTrialState)),
         status_w_(writer<ilc::ServiceStatus>(participant_, dds::topic::kStatus)),
@@ -458,6 +460,50 @@ class Injector {
     eb = e;
     eb.plant_id(kStranger);
     send(estimate_trial_w_, kT, "unknown_plant", eb);
+
+    // Command records: well-formed but of no attempt the plant ran (stamps 1 .. N, long
+    // before any trial started), and broken ones.
+    const char* kM = "flexarm/command_trial";
+    ilc::CommandTrial m;
+    m.plant_id(plant_);
+    m.trial(k);
+    std::vector<std::uint64_t> stamps(n_);
+    for (std::uint32_t t = 0; t < n_; ++t) stamps[t] = t + 1;
+    m.sensor_stamp_ns(stamps);
+    m.u_fb(std::vector<double>(n_, 0.0));
+    m.u_ilc(std::vector<double>(n_, 0.0));
+    m.u(std::vector<double>(n_, 0.0));
+    send(command_trial_w_, kM, "no_such_attempt", m);
+    ilc::CommandTrial mb = m;
+    mb.u()[4] = kNaN;
+    send(command_trial_w_, kM, "u_nan", mb);
+    mb = m;
+    mb.u_fb()[9] = kInf;
+    send(command_trial_w_, kM, "u_fb_inf", mb);
+    mb = m;
+    mb.u_ilc().resize(n_ - 3);
+    send(command_trial_w_, kM, "short", mb);
+    mb = m;
+    mb.sensor_stamp_ns()[6] = mb.sensor_stamp_ns()[5];
+    send(command_trial_w_, kM, "stamps_not_increasing", mb);
+    if (k >= 2) {
+      mb = m;
+      mb.trial(k - 2);
+      send(command_trial_w_, kM, "stale_trial", mb);
+    }
+    if (oversized) {
+      mb = m;
+      mb.u().resize(ilc::kMaxTrialSamples, 0.0);
+      send(command_trial_w_, kM, "oversized", mb);
+    }
+    if (started) {
+      mb = m;
+      mb.trial(k + 1000);
+      send(command_trial_w_, kM, "unknown_trial", mb);
+    }
+    mb = m;
+    mb.plant_id(kStranger);
+    send(command_trial_w_, kM, "unknown_plant", mb);
   }
 
   void controlStateStatus(std::int32_t k, bool started) {
@@ -540,6 +586,7 @@ class Injector {
   dds::Writer<ilc::IlcInput> input_w_;
   dds::Writer<ilc::PlantTrial> plant_trial_w_;
   dds::Writer<ilc::EstimateTrial> estimate_trial_w_;
+  dds::Writer<ilc::CommandTrial> command_trial_w_;
   dds::Writer<ilc::TrialControl> control_w_;
   dds::Writer<ilc::TrialState> state_w_;
   dds::Writer<ilc::ServiceStatus> status_w_;

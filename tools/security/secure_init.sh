@@ -64,17 +64,18 @@ PUBLISH[plant]="flexarm/sensor flexarm/plant_trial flexarm/trial_state flexarm/p
 SUBSCRIBE[plant]="flexarm/command flexarm/trial_control"
 PUBLISH[estimator]="flexarm/arm_estimate flexarm/estimate_trial flexarm/status"
 SUBSCRIBE[estimator]="flexarm/sensor flexarm/plant_trial flexarm/trial_control"
-PUBLISH[controller]="flexarm/command flexarm/status"
+PUBLISH[controller]="flexarm/command flexarm/command_trial flexarm/status"
 SUBSCRIBE[controller]="flexarm/sensor flexarm/ilc_input flexarm/trial_control"
 PUBLISH[learner]="flexarm/ilc_input flexarm/status"
 SUBSCRIBE[learner]="flexarm/plant_trial flexarm/estimate_trial flexarm/trial_control"
 # The identifier drives the identification trial (trial -1) before the learning trials: it
-# sends that trial's control and its PRBS commands, so it too may write flexarm/command.
-PUBLISH[identifier]="flexarm/command flexarm/trial_control flexarm/status"
+# sends that trial's control and its PRBS commands (and their record), so it too may write
+# flexarm/command and flexarm/command_trial.
+PUBLISH[identifier]="flexarm/command flexarm/command_trial flexarm/trial_control flexarm/status"
 SUBSCRIBE[identifier]="flexarm/sensor flexarm/plant_trial flexarm/trial_state flexarm/status"
 PUBLISH[supervisor]="flexarm/trial_control flexarm/status"
 SUBSCRIBE[supervisor]="flexarm/status flexarm/trial_state flexarm/plant_trial flexarm/estimate_trial flexarm/plant_diagnostics"
-ALL="flexarm/sensor flexarm/command flexarm/arm_estimate flexarm/ilc_input flexarm/plant_trial flexarm/estimate_trial flexarm/trial_control flexarm/trial_state flexarm/status flexarm/plant_diagnostics"
+ALL="flexarm/sensor flexarm/command flexarm/arm_estimate flexarm/ilc_input flexarm/plant_trial flexarm/estimate_trial flexarm/command_trial flexarm/trial_control flexarm/trial_state flexarm/status flexarm/plant_diagnostics"
 PUBLISH[recorder]="flexarm/status"
 SUBSCRIBE[recorder]="$ALL"
 PUBLISH[monitor]=""

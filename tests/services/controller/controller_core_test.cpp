@@ -208,9 +208,13 @@ TEST_F(ControllerCoreTest, RejectsTrialsOtherThanTheCurrentOrNext) {
 TEST_F(ControllerCoreTest, RejectsDuplicateOutOfOrderAndOutOfRangeIndices) {
   ControllerCore core(cfg_, kPlant);
   for (std::uint32_t t = 0; t < 3; ++t) ASSERT_TRUE(core.onSensor(sample(0, t), t));
-  EXPECT_FALSE(core.onSensor(sample(0, 2), 3));  // duplicate
+  ilc::SensorSample duplicate = sample(0, 2);
+  duplicate.stamp_ns(duplicate.stamp_ns() + 1);  // index 2 again, but not the sample answered
+  EXPECT_FALSE(core.onSensor(duplicate, 3));
   expectRejected(core, "index");
   EXPECT_EQ(core.lastRejection().value, "2");
+  EXPECT_FALSE(core.onSensor(sample(0, 1), 3));  // an earlier sample, even unchanged
+  expectRejected(core, "index");
   EXPECT_FALSE(core.onSensor(sample(0, 0), 3));  // out of order
   expectRejected(core, "index");
   EXPECT_FALSE(core.onSensor(sample(0, n_ + 1), 3));  // no such sample
@@ -222,6 +226,39 @@ TEST_F(ControllerCoreTest, RejectsDuplicateOutOfOrderAndOutOfRangeIndices) {
   ASSERT_EQ(core.lastDisposition(), Disposition::kUsed);
   EXPECT_FALSE(core.onSensor(sample(0, 5), 5));
   expectRejected(core, "index");
+}
+
+// A lockstep plant that got no command for sample t publishes it again (same stamp): the
+// controller answers with the same command, without stepping the observer again.
+TEST_F(ControllerCoreTest, TheSampleAnsweredLastComingAgainGetsTheSameCommand) {
+  ControllerCore core(cfg_, kPlant);
+  ControllerCore reference(cfg_, kPlant);
+  ASSERT_EQ(core.onIlcInput(input(0, smoothInput())), Disposition::kUsed);
+  ASSERT_EQ(reference.onIlcInput(input(0, smoothInput())), Disposition::kUsed);
+  for (std::uint32_t t = 0; t < 6; ++t) {
+    const std::optional<ilc::ActuatorCommand> first = core.onSensor(sample(0, t), 10 * t);
+    ASSERT_TRUE(first);
+    if (t == 2 || t == 4) {
+      for (int again = 0; again < 2; ++again) {
+        const std::optional<ilc::ActuatorCommand> repeat = core.onSensor(sample(0, t), 10 * t + 5);
+        ASSERT_TRUE(repeat) << "t = " << t;
+        EXPECT_EQ(core.lastDisposition(), Disposition::kUsed);
+        EXPECT_EQ(repeat->index(), t);
+        EXPECT_EQ(repeat->sensor_stamp_ns(), first->sensor_stamp_ns());
+        EXPECT_EQ(repeat->u(), first->u());
+        EXPECT_EQ(repeat->u_fb(), first->u_fb());
+      }
+    }
+    // The observer was not stepped by the repeats: the same commands as without them.
+    const std::optional<ilc::ActuatorCommand> want = reference.onSensor(sample(0, t), 10 * t);
+    ASSERT_TRUE(want);
+    EXPECT_EQ(first->u(), want->u()) << "t = " << t;
+  }
+  ASSERT_FALSE(core.onSensor(sample(0, n_), 100));
+  const std::optional<TrialSummary> summary = core.takeFinishedTrial();
+  ASSERT_TRUE(summary);
+  EXPECT_EQ(summary->answered_again, 4u);
+  EXPECT_EQ(summary->answered, 6u);
 }
 
 TEST_F(ControllerCoreTest, RejectsSamplesOfAStoppedTrial) {

@@ -120,13 +120,14 @@ TEST(IdlTypes, TrialAndControlTypesAreKeyedAndNotPlain) {
   // Keyed, so never eligible for data-sharing whatever the other flags say.
   ilc::IlcInputPubSubType ilc_input;
   ilc::EstimateTrialPubSubType estimate_trial;
+  ilc::CommandTrialPubSubType command_trial;
   ilc::PlantTrialPubSubType plant_trial;
   ilc::TrialControlPubSubType trial_control;
   ilc::TrialStatePubSubType trial_state;
   ilc::ServiceStatusPubSubType status;
   using Type = eprosima::fastdds::dds::TopicDataType;
   for (const Type* type : {static_cast<Type*>(&ilc_input), static_cast<Type*>(&estimate_trial),
-                           static_cast<Type*>(&plant_trial), static_cast<Type*>(&trial_control),
+                           static_cast<Type*>(&command_trial), static_cast<Type*>(&plant_trial), static_cast<Type*>(&trial_control),
                            static_cast<Type*>(&trial_state), static_cast<Type*>(&status)}) {
     SCOPED_TRACE(type->getName());
     EXPECT_TRUE(type->m_isGetKeyDefined);
@@ -135,6 +136,7 @@ TEST(IdlTypes, TrialAndControlTypesAreKeyedAndNotPlain) {
   // Bounded sequences and strings keep a type bounded...
   EXPECT_TRUE(ilc_input.is_bounded());
   EXPECT_TRUE(estimate_trial.is_bounded());
+  EXPECT_TRUE(command_trial.is_bounded());
   // ...but fastddsgen 2.3 reports every struct with an enum member as unbounded and not
   // plain, even a fixed-size one such as TrialControl.
   EXPECT_FALSE(plant_trial.is_bounded());
@@ -150,6 +152,7 @@ TEST(IdlTypes, TraitNamesMatchGeneratedNames) {
   EXPECT_EQ(ilc::IlcInputPubSubType().getName(), IdlType<ilc::IlcInput>::kTypeName);
   EXPECT_EQ(ilc::PlantTrialPubSubType().getName(), IdlType<ilc::PlantTrial>::kTypeName);
   EXPECT_EQ(ilc::EstimateTrialPubSubType().getName(), IdlType<ilc::EstimateTrial>::kTypeName);
+  EXPECT_EQ(ilc::CommandTrialPubSubType().getName(), IdlType<ilc::CommandTrial>::kTypeName);
   EXPECT_EQ(ilc::TrialControlPubSubType().getName(), IdlType<ilc::TrialControl>::kTypeName);
   EXPECT_EQ(ilc::TrialStatePubSubType().getName(), IdlType<ilc::TrialState>::kTypeName);
   EXPECT_EQ(ilc::ServiceStatusPubSubType().getName(), IdlType<ilc::ServiceStatus>::kTypeName);

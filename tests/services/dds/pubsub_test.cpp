@@ -189,6 +189,8 @@ TEST(PubSub, EveryTopicOfTheTableMatchesItsReaders) {
       expect_topic_matches<ilc::PlantTrial>(a, b, spec);
     } else if (type == IdlType<ilc::EstimateTrial>::kTypeName) {
       expect_topic_matches<ilc::EstimateTrial>(a, b, spec);
+    } else if (type == IdlType<ilc::CommandTrial>::kTypeName) {
+      expect_topic_matches<ilc::CommandTrial>(a, b, spec);
     } else if (type == IdlType<ilc::TrialControl>::kTypeName) {
       expect_topic_matches<ilc::TrialControl>(a, b, spec);
     } else if (type == IdlType<ilc::TrialState>::kTypeName) {
@@ -263,10 +265,10 @@ TEST(PubSub, ProfilesCarryTheDocumentedQos) {
   const fdds::DataWriterQos control_w = writer_qos(profile::kControlWriter);
   EXPECT_EQ(control_w.reliability().kind, fdds::RELIABLE_RELIABILITY_QOS);
   EXPECT_EQ(control_w.durability().kind, fdds::TRANSIENT_LOCAL_DURABILITY_QOS);
-  EXPECT_EQ(control_w.history().depth, 8);
+  EXPECT_EQ(control_w.history().depth, 32);
   EXPECT_EQ(control_w.reliable_writer_qos().times.heartbeatPeriod,
             eprosima::fastrtps::Duration_t(0, 100'000'000));
-  EXPECT_EQ(reader_qos(profile::kControlReader).history().depth, 8);
+  EXPECT_EQ(reader_qos(profile::kControlReader).history().depth, 32);
 
   const fdds::DataWriterQos status_w = writer_qos(profile::kStatusWriter);
   EXPECT_EQ(status_w.reliability().kind, fdds::RELIABLE_RELIABILITY_QOS);

@@ -238,9 +238,16 @@ TEST_F(EstimatorCoreTest, RejectsMalformedLiveSamples) {
 
   ASSERT_TRUE(core.onSensor(sample(0, 0)));
   ASSERT_TRUE(core.onSensor(sample(0, 1)));
-  EXPECT_FALSE(core.onSensor(sample(0, 1)));
+  ilc::SensorSample duplicate = sample(0, 1);
+  duplicate.stamp_ns(duplicate.stamp_ns() + 1);  // index 1 again, not the sample used
+  EXPECT_FALSE(core.onSensor(duplicate));
   expectRejected(core, "index");
   EXPECT_EQ(core.lastRejection().why.rfind("duplicate", 0), 0u) << core.lastRejection().why;
+  // The sample used last, again (a lockstep plant publishes it again when no command came):
+  // no second estimate, and not an error.
+  EXPECT_FALSE(core.onSensor(sample(0, 1)));
+  EXPECT_EQ(core.lastDisposition(), Disposition::kIgnored);
+  const std::uint64_t ignored = core.ignoredCount();
   ASSERT_TRUE(core.onSensor(sample(0, 4)));
   EXPECT_FALSE(core.onSensor(sample(0, 3)));
   expectRejected(core, "index");
@@ -257,7 +264,7 @@ TEST_F(EstimatorCoreTest, RejectsMalformedLiveSamples) {
   other.plant_id(kPlant + 1);
   EXPECT_FALSE(core.onSensor(other));
   EXPECT_EQ(core.lastDisposition(), Disposition::kIgnored);
-  EXPECT_EQ(core.ignoredCount(), 1u);
+  EXPECT_EQ(core.ignoredCount(), ignored + 1);
 }
 
 TEST_F(EstimatorCoreTest, RejectsMalformedTrialControl) {

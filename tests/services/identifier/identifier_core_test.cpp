@@ -212,8 +212,17 @@ TEST(IdentifierCore, IgnoresOtherPlantsAndTrialsAndRejectsMalformedSamples) {
   EXPECT_FALSE(core.onSensor(sample(0, std::nan("")), 0));
   ASSERT_TRUE(core.lastWasRejected());
   EXPECT_EQ(core.lastRejection().field, "theta_m");
-  EXPECT_TRUE(core.onSensor(sample(0, 0.0), 0));
-  EXPECT_FALSE(core.onSensor(sample(0, 0.0), 0));
+  const std::optional<ilc::ActuatorCommand> first = core.onSensor(sample(0, 0.0), 0);
+  ASSERT_TRUE(first);
+  // The same sample again (a lockstep plant re-sends it when no command came): the same
+  // command again, not an error.
+  const std::optional<ilc::ActuatorCommand> again = core.onSensor(sample(0, 0.0), 1);
+  ASSERT_TRUE(again);
+  EXPECT_FALSE(core.lastWasRejected());
+  EXPECT_EQ(again->u(), first->u());
+  EXPECT_EQ(again->sensor_stamp_ns(), first->sensor_stamp_ns());
+  // Index 0 again with other values is a duplicate.
+  EXPECT_FALSE(core.onSensor(sample(0, 0.5), 0));
   ASSERT_TRUE(core.lastWasRejected());
   EXPECT_EQ(core.lastRejection().field, "index");
   EXPECT_FALSE(core.onSensor(sample(kNid + 1, 0.0), 0));

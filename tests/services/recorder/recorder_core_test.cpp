@@ -103,6 +103,30 @@ ilc::SensorSample sensor(std::uint32_t plant, std::int32_t trial, std::uint32_t 
   return s;
 }
 
+// The controller's record of trial `trial` as plantTrial() spans it: the command for sample t
+// answers a sample stamped 1'000'100 + 10 trial + 100 t, with u = 0.5 t; `skipped` got none.
+ilc::CommandTrial commandTrial(std::uint32_t plant, std::int32_t trial,
+                               std::vector<std::uint32_t> skipped = {},
+                               std::uint64_t offset = 0) {
+  ilc::CommandTrial c;
+  c.plant_id(plant);
+  c.trial(trial);
+  std::vector<std::uint64_t> stamp(kN);
+  std::vector<double> u_fb(kN), u_ilc(kN), u(kN);
+  for (int t = 0; t < kN; ++t) {
+    stamp[t] = 1'000'100 + 10 * static_cast<std::uint64_t>(trial) + 100 * t + offset;
+    u_fb[t] = 0.25 * t;
+    u_ilc[t] = 0.25 * t;
+    u[t] = 0.5 * t;
+  }
+  for (std::uint32_t t : skipped) stamp[t] = u_fb[t] = u_ilc[t] = u[t] = 0;
+  c.sensor_stamp_ns(stamp);
+  c.u_fb(u_fb);
+  c.u_ilc(u_ilc);
+  c.u(u);
+  return c;
+}
+
 ilc::TrialControl control(std::int32_t trial, ilc::TrialCommandKind kind) {
   ilc::TrialControl c;
   c.plant_id(0);
@@ -477,10 +501,13 @@ TEST_F(RecorderCoreTest, NonFiniteEstimateIsRejectedAndTheRealOneGivesTheRow) {
 TEST_F(RecorderCoreTest, DuplicateOutOfOrderAndFutureLiveSamplesAreRejected) {
   ASSERT_EQ(core_->onTrialControl(control(2, ilc::TRIAL_START), 1).verdict, Verdict::kStored);
   ASSERT_EQ(core_->onSensor(sensor(0, 2, 5, 1.0)).verdict, Verdict::kStored);
-  Received r = core_->onSensor(sensor(0, 2, 5, 2.0));  // duplicate
+  Received r = core_->onSensor(sensor(0, 2, 5, 2.0));  // duplicate: index 5, other values
   EXPECT_EQ(r.verdict, Verdict::kRejected);
   EXPECT_EQ(r.field, "index");
   EXPECT_EQ(r.value, "5");
+  // The same sample again (a lockstep plant publishes it again): stored once, not an error.
+  EXPECT_EQ(core_->onSensor(sensor(0, 2, 5, 1.0)).verdict, Verdict::kRepeat);
+  EXPECT_EQ(core_->counts().repeats_live, 1u);
   r = core_->onSensor(sensor(0, 2, 3, 2.0));  // out of order
   EXPECT_EQ(r.verdict, Verdict::kRejected);
   EXPECT_EQ(r.field, "index");
@@ -671,6 +698,126 @@ TEST_F(RecorderCoreTest, ARestartedRecorderResumesAndBackFills) {
   ASSERT_EQ(rows.size(), 5u);
   EXPECT_NEAR(rows[4].ratio, 0.25, 1e-12);  // against trial 0's row from before the restart
   EXPECT_EQ(core_->missingTrials(0, 6), (std::vector<std::int32_t>{5, 6}));
+}
+
+// The controller's command record fills the command rows the live stream missed; a live row
+// stays as it arrived, an index no command answered stays empty.
+TEST_F(RecorderCoreTest, CommandRecordFillsTheGapsOfTheLiveCommands) {
+  core_->onTrialControl(control(1, ilc::TRIAL_START), 1);
+  ilc::ActuatorCommand live;
+  live.plant_id(0);
+  live.trial(1);
+  live.index(3);
+  live.sensor_stamp_ns(1'000'410);
+  live.u_fb(9.0);  // differs from the record's, to tell which row is kept
+  live.u_ilc(0.0);
+  live.u(9.0);
+  ASSERT_EQ(core_->onCommand(live).verdict, Verdict::kStored);
+  ASSERT_EQ(core_->onPlantTrial(plantTrial(0, 1, 1.0)).verdict, Verdict::kStored);
+  EXPECT_FALSE(core_->hasCommandRecord(0, 1));
+  const Received r = core_->onCommandTrial(commandTrial(0, 1, {5}));
+  EXPECT_EQ(r.verdict, Verdict::kStored) << r.field << " = " << r.value << ": " << r.why;
+  EXPECT_TRUE(core_->hasCommandRecord(0, 1));
+  const auto rows = db_->command_rows(0, 1);
+  ASSERT_EQ(rows.size(), static_cast<std::size_t>(kN - 1));  // all but index 5
+  for (const recorder_db::CommandRow& row : rows) {
+    SCOPED_TRACE("index " + std::to_string(row.idx));
+    EXPECT_NE(row.idx, 5u);
+    if (row.idx == 3) {
+      EXPECT_EQ(row, (recorder_db::CommandRow{0, 1, 3, 1'000'410, 9.0, 0.0, 9.0}));
+    } else {
+      EXPECT_EQ(row.sensor_stamp_ns, 1'000'110u + 100u * row.idx);
+      EXPECT_EQ(row.u, 0.5 * row.idx);
+    }
+  }
+  // 8 of the 9 rows came from the record; the sensor and estimate rows from theirs.
+  const RecorderCore::FilledRows filled = core_->filledRows(0);
+  EXPECT_EQ(filled.command, 8u);
+  EXPECT_EQ(filled.sensor, static_cast<std::uint64_t>(kN + 1));
+  EXPECT_EQ(filled.estimate, 0u);
+  // The same record again is a duplicate.
+  const Received again = core_->onCommandTrial(commandTrial(0, 1, {5}));
+  EXPECT_EQ(again.verdict, Verdict::kRejected);
+  EXPECT_EQ(again.field, "trial");
+}
+
+// A command record that comes before the plant's record of its attempt is held until that
+// PlantTrial is in (they are different topics from different processes).
+TEST_F(RecorderCoreTest, CommandRecordWaitsForThePlantsRecordOfTheAttempt) {
+  core_->onTrialControl(control(0, ilc::TRIAL_START), 1);
+  // A well-formed record of no attempt the plant ran (a stranger's), then the real one.
+  ilc::CommandTrial foreign = commandTrial(0, 0);
+  for (std::size_t t = 0; t < foreign.sensor_stamp_ns().size(); ++t)
+    foreign.sensor_stamp_ns()[t] = t + 1;
+  foreign.u()[0] = 7.0;
+  EXPECT_EQ(core_->onCommandTrial(foreign).verdict, Verdict::kStored);
+  EXPECT_EQ(core_->onCommandTrial(commandTrial(0, 0)).verdict, Verdict::kStored);
+  EXPECT_EQ(db_->count("command", 0, 0), 0);
+  EXPECT_FALSE(core_->hasCommandRecord(0, 0));
+  // The plant's record: the real one is stored, the other is rejected.
+  const Received r = core_->onPlantTrial(plantTrial(0, 0, 1.0));
+  EXPECT_EQ(r.verdict, Verdict::kRejected);
+  EXPECT_EQ(r.field, "trial") << r.why;
+  EXPECT_EQ(db_->count("command", 0, 0), kN);
+  EXPECT_TRUE(core_->hasCommandRecord(0, 0));
+  EXPECT_EQ(db_->command_rows(0, 0)[0].u, 0.0);
+  EXPECT_EQ(db_->count("trial_estimate", 0, 0), 0);  // (the PlantTrial itself was stored)
+  EXPECT_EQ(db_->count("applied_input", 0, 0), kN);
+}
+
+// The record of the attempt that follows an aborted one can come before the repeat's START
+// and before that attempt's PlantTrial: it waits through the repeat and fills the new attempt.
+TEST_F(RecorderCoreTest, CommandRecordOfTheRepeatWaitsThroughTheRepeatedStart) {
+  core_->onTrialControl(control(2, ilc::TRIAL_START), 1);
+  ilc::PlantTrial aborted = plantTrial(0, 2, 1.0);
+  aborted.outcome(ilc::TRIAL_ABORTED);
+  aborted.end_ns(1'000'050);  // ended before any command of the record below
+  aborted.theta_m().resize(1);
+  aborted.arm_acc().resize(1);
+  aborted.theta_a_encoder().resize(1);
+  aborted.u().clear();
+  ASSERT_EQ(core_->onPlantTrial(aborted).verdict, Verdict::kStored);
+  ilc::PlantTrial repeat = plantTrial(0, 2, 1.0);
+  repeat.start_ns(1'000'060);
+  EXPECT_EQ(core_->onCommandTrial(commandTrial(0, 2)).verdict, Verdict::kStored);
+  EXPECT_EQ(db_->count("command", 0, 2), 0);
+  core_->onTrialControl(control(2, ilc::TRIAL_START), 2);  // the repeat
+  ASSERT_EQ(core_->counts().repeats, 1u);
+  EXPECT_EQ(core_->onPlantTrial(repeat).verdict, Verdict::kStored);
+  EXPECT_EQ(db_->count("command", 0, 2), kN);
+}
+
+TEST_F(RecorderCoreTest, MalformedCommandRecordsAreRejectedNamingTheField) {
+  core_->onTrialControl(control(0, ilc::TRIAL_START), 1);
+  core_->onPlantTrial(plantTrial(0, 0, 1.0));
+  const auto rejected = [&](const ilc::CommandTrial& c, const std::string& field,
+                            const std::string& why_part) {
+    const Received r = core_->onCommandTrial(c);
+    EXPECT_EQ(r.verdict, Verdict::kRejected) << field;
+    EXPECT_EQ(r.field, field);
+    EXPECT_NE(r.why.find(why_part), std::string::npos) << r.why;
+  };
+  ilc::CommandTrial c = commandTrial(0, 0);
+  c.u_fb().pop_back();
+  rejected(c, "u_fb.size", "expected N = 10");
+  c = commandTrial(0, 0);
+  c.u()[2] = kNaN;
+  rejected(c, "u[2]", "not finite");
+  c = commandTrial(0, 0);
+  c.sensor_stamp_ns()[4] = c.sensor_stamp_ns()[3];
+  rejected(c, "sensor_stamp_ns[4]", "not after");
+  // Stamps before the plant's start of the attempt: a record of an earlier attempt.
+  c = commandTrial(0, 0);
+  c.sensor_stamp_ns()[0] = 999'000;
+  rejected(c, "sensor_stamp_ns[0]", "another attempt");
+  // A trial beyond the next one, once trial 0 started, is deferred, not stored.
+  EXPECT_EQ(core_->onCommandTrial(commandTrial(0, 5)).verdict, Verdict::kStored);
+  EXPECT_EQ(db_->count("command", 0, 5), 0);
+  EXPECT_EQ(db_->count("command", 0, 0), 0);
+  EXPECT_EQ(core_->counts().rejected, 4u);
+  // The real record is taken.
+  EXPECT_EQ(core_->onCommandTrial(commandTrial(0, 0)).verdict, Verdict::kStored);
+  EXPECT_EQ(db_->count("command", 0, 0), kN);
 }
 
 }  // namespace
