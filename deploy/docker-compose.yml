@@ -22,6 +22,14 @@
 #   FLEXARM_CLOCK               lockstep (default) or realtime
 #   FLEXARM_RESULTS             host folder for run.db (default ./results beside this file)
 # To run the learner and the recorder on another host, add docker-compose.remote-learner.yml.
+#
+# Faults: a service that fails is restarted (restart: on-failure; README "Faults" says what
+# each one does when it comes back). It takes a fresh RTPS participant id by itself (the
+# lowest one that no live process holds and no killed one left a shared-memory port for), so
+# the peers reach it through shared memory again. The learner keeps k and U(k) in
+# learner_state/ and the recorder run.db, both in FLEXARM_RESULTS: use a fresh folder per run
+# (a restarted learner resumes from what it finds there). The supervisor is not restarted: it
+# drives the experiment, and a new one would begin it again from trial 0.
 version: "3.9"
 
 x-flexarm: &flexarm
@@ -38,6 +46,9 @@ x-flexarm: &flexarm
     FLEXARM_DISCOVERY_SERVER: ${FLEXARM_DISCOVERY_SERVER:-127.0.0.1:11811}
     FLEXARM_INTERFACE: ${FLEXARM_INTERFACE:-}
 
+x-restart: &restart
+  restart: on-failure
+
 x-realtime: &realtime
   cap_add:
     - SYS_NICE
@@ -47,24 +58,24 @@ x-realtime: &realtime
 
 services:
   discovery:
-    <<: *flexarm
+    <<: [*flexarm, *restart]
     command: ["fast-discovery-server",
               "-x", "flexarm_discovery_server@/opt/flexarm/deploy/profiles/discovery_server.xml",
               "-l", "${FLEXARM_DISCOVERY_LISTEN:-0.0.0.0}", "-p", "11811"]
 
   plant:
-    <<: [*flexarm, *realtime]
+    <<: [*flexarm, *realtime, *restart]
     command: ["flexarm-plant", "--config", "${FLEXARM_CONFIG:-/opt/flexarm/deploy/config/paper.yaml}",
               "--clock", "${FLEXARM_CLOCK:-lockstep}"]
     depends_on: [discovery]
 
   controller:
-    <<: [*flexarm, *realtime]
+    <<: [*flexarm, *realtime, *restart]
     command: ["flexarm-controller", "--config", "${FLEXARM_CONFIG:-/opt/flexarm/deploy/config/paper.yaml}"]
     depends_on: [discovery]
 
   estimator:
-    <<: [*flexarm, *realtime]
+    <<: [*flexarm, *realtime, *restart]
     command: ["flexarm-estimator", "--config", "${FLEXARM_CONFIG:-/opt/flexarm/deploy/config/paper.yaml}"]
     depends_on: [discovery]
 
@@ -74,11 +85,14 @@ services:
     depends_on: [discovery]
 
   learner:
-    <<: *flexarm
-    command: ["flexarm-learner", "--config", "${FLEXARM_CONFIG:-/opt/flexarm/deploy/config/paper.yaml}"]
+    <<: [*flexarm, *restart]
+    command: ["flexarm-learner", "--config", "${FLEXARM_CONFIG:-/opt/flexarm/deploy/config/paper.yaml}",
+              "--state-dir", "/var/lib/flexarm/results/learner_state"]
+    volumes:
+      - ${FLEXARM_RESULTS:-./results}:/var/lib/flexarm/results
 
   recorder:
-    <<: *flexarm
+    <<: [*flexarm, *restart]
     command: ["flexarm-recorder", "--config", "${FLEXARM_CONFIG:-/opt/flexarm/deploy/config/paper.yaml}",
               "--db", "/var/lib/flexarm/results/run.db"]
     volumes:

@@ -6,6 +6,7 @@ add_library(flexarm_dds STATIC
   match_count.cpp
   notifier.cpp
   participant.cpp
+  participant_id.cpp
   reader.cpp
   security.cpp
   topics.cpp

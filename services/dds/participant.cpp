@@ -19,9 +19,11 @@
 #include <map>
 #include <memory>
 #include <mutex>
+#include <optional>
 #include <stdexcept>
 #include <string>
 
+#include "dds/participant_id.hpp"
 #include "dds/topics.hpp"
 
 namespace flexarm::dds {
@@ -62,6 +64,9 @@ struct DdsParticipant::Entities {
   fdds::Subscriber* subscriber = nullptr;
   std::mutex topics_mutex;
   std::map<std::string, fdds::Topic*, std::less<>> topics;
+  // The participant id this process holds (DdsOptions::participant_id < 0); released after
+  // the participant is deleted (members are destroyed after the destructor's body).
+  std::optional<ParticipantIdLease> id_lease;
 
   Entities() = default;
   Entities(const Entities&) = delete;
@@ -241,8 +246,19 @@ void apply_deployment_environment(DdsOptions& options) {
   }
 }
 
-DdsParticipant::DdsParticipant(const DdsOptions& options)
+DdsParticipant::DdsParticipant(const DdsOptions& given)
     : entities_(std::make_shared<Entities>()) {
+  DdsOptions options = given;
+  if (options.participant_id < 0) {
+    entities_->id_lease = ParticipantIdLease::acquire(options.domain_id);
+    if (entities_->id_lease) {
+      options.participant_id = entities_->id_lease->id();
+    } else {
+      spdlog::warn("dds: every participant id 0 .. 119 of domain {} is held or has a stale "
+                   "shared-memory port (fastdds shm clean removes those); Fast DDS chooses",
+                   options.domain_id);
+    }
+  }
   load_profiles(options);
   const fdds::DomainParticipantQos qos = participant_qos(options);
   // Before any participant exists: Fast DDS's TypeObjectFactory is not thread-safe, and a
@@ -255,6 +271,18 @@ DdsParticipant::DdsParticipant(const DdsOptions& options)
   entities_->participant =
       factory->create_participant(static_cast<fdds::DomainId_t>(options.domain_id), qos,
                                   options.listener, fdds::StatusMask::none());
+  if (entities_->participant == nullptr && entities_->id_lease) {
+    // Fast DDS may hold the id for a participant of this process created outside a lease
+    // (or one whose creation failed): not this id again, and once more with Fast DDS's own
+    // choice. A participant refused for another reason (DDS Security) fails again below.
+    entities_->id_lease->give_up();
+    entities_->id_lease.reset();
+    options.participant_id = -1;
+    const fdds::DomainParticipantQos retry = participant_qos(options);
+    entities_->participant =
+        factory->create_participant(static_cast<fdds::DomainId_t>(options.domain_id), retry,
+                                    options.listener, fdds::StatusMask::none());
+  }
   if (entities_->participant == nullptr && !options.security_dir.empty()) {
     const SecurityFiles f = security_files(options.security_dir, options.security_identity);
     throw std::runtime_error(

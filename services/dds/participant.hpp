@@ -31,8 +31,9 @@ struct DdsOptions {
   std::string participant_profile = "flexarm_participant";
   std::string name;  // participant name seen by discovery tools; empty: the profile's
   // RTPS participant id (it fixes the participant's ports, and its shared-memory port); < 0:
-  // the first free one. A process restarted after a crash takes a fresh id: Fast DDS 2.9 can
-  // lose data sent to a shared-memory port that a killed process held and a new one reopened.
+  // the lowest one that no live process holds and no killed process left a shared-memory
+  // port for (ParticipantIdLease, participant_id.hpp): Fast DDS 2.9 can lose data sent to a
+  // shared-memory port that a killed process held and a new one reopened.
   int participant_id = -1;
 
   // Deployment settings applied on top of the participant profile, so that one XML file

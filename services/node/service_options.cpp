@@ -58,8 +58,8 @@ void addCommonOptions(CLI::App& app, ServiceOptions& opts) {
   app.add_option("--security-dir", opts.security_dir,
                  "DDS Security directory of tools/lab secure-init (empty: not secured)");
   app.add_option("--participant-id", opts.participant_id,
-                 "RTPS participant id (-1: the first free one); flexarm-run gives a restarted "
-                 "service a fresh one")
+                 "RTPS participant id (-1: the lowest one no live process holds and no killed "
+                 "one left a shared-memory port for)")
       ->check(CLI::Range(-1, 119))
       ->capture_default_str();
   app.add_option("--log-level", opts.log_level, "trace, debug, info, warn, error")

@@ -3,9 +3,12 @@
 // build produces (or fast-discovery-server, from fastdds-tools), with files and profiles that
 // exist, and the Dockerfile copies every source folder the build needs.
 #include <gtest/gtest.h>
+
+#include <algorithm>
 #include <unistd.h>
 #include <yaml-cpp/yaml.h>
 
+#include <algorithm>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -147,6 +150,22 @@ TEST(DeployCompose, BaseFileIsValidAndEveryServiceRunsABuiltBinary) {
   }
   // Without profiles everything but the monitor starts.
   EXPECT_FALSE(config["services"]["learner"]["profiles"]);
+  // A failed service is restarted, except the supervisor (a new one would begin the
+  // experiment again) and the interactive monitor.
+  for (const auto& entry : config["services"]) {
+    const std::string name = entry.first.as<std::string>();
+    const bool restarted = name != "supervisor" && name != "monitor";
+    EXPECT_EQ(entry.second["restart"].as<std::string>("no"), restarted ? "on-failure" : "no")
+        << name;
+  }
+  // The restarted learner resumes from its state, kept on the results volume with run.db.
+  std::vector<std::string> learner;
+  for (const auto& a : config["services"]["learner"]["command"]) learner.push_back(a.as<std::string>());
+  const auto at = std::find(learner.begin(), learner.end(), "--state-dir");
+  ASSERT_NE(at, learner.end());
+  ASSERT_NE(at + 1, learner.end());
+  EXPECT_EQ(at[1].rfind("/var/lib/flexarm/results/", 0), 0u) << at[1];
+  ASSERT_TRUE(config["services"]["learner"]["volumes"].IsSequence());
 }
 
 TEST(DeployCompose, RemoteLearnerOverrideMovesLearnerAndRecorderOnly) {

@@ -46,6 +46,11 @@ flexarm_service_test(idl_types_test DOMAIN 101 LABELS dds unit
   SOURCES dds/idl_types_test.cpp
   LIBS flexarm_dds GTest::gtest_main)
 
+# Domains 104 and 105 (its ports are bound briefly to test them).
+flexarm_service_test(participant_id_test DOMAIN 104 LABELS dds unit
+  SOURCES dds/participant_id_test.cpp
+  LIBS flexarm_dds GTest::gtest_main)
+
 flexarm_service_test(pubsub_test DOMAIN 102 LABELS dds
   SOURCES dds/pubsub_test.cpp
   LIBS flexarm_dds GTest::gtest)

@@ -251,13 +251,9 @@ int main(int argc, char** argv) {
       return false;
     }
     std::this_thread::sleep_for(std::chrono::milliseconds(200));
-    // A fresh RTPS participant id (20, 21, ...; the loopback profile reaches ids up to 31):
-    // the killed process's shared-memory port is not reused (participant.hpp).
-    flexarm::run::ProcessSpec again = spec_it->second;
-    if (restarts < 12) {
-      again.argv.push_back("--participant-id");
-      again.argv.push_back(std::to_string(20 + restarts));
-    }
+    // The same arguments: the restarted service leases a fresh RTPS participant id by itself,
+    // not the killed process's, whose shared-memory port is stale (participant_id.hpp).
+    const flexarm::run::ProcessSpec& again = spec_it->second;
     try {
       group.start(again, env);
     } catch (const std::exception& ex) {
