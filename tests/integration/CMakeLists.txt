@@ -50,8 +50,9 @@ add_dependencies(secure_e2e_tests flexarm-run flexarm-plant flexarm-controller
   flexarm-estimator flexarm-learner flexarm-recorder flexarm-supervisor)
 
 # Faults: a service killed with SIGKILL mid-experiment (learner, controller, recorder, plant),
-# restarted by flexarm-run, and the recorder stopped (SIGSTOP) mid-trial, each against an
-# undisturbed run. Domains 201-205 and 211-215. Writes
+# restarted by flexarm-run, the learner and the recorder killed together, and the recorder
+# stopped (SIGSTOP) mid-trial, each against an undisturbed run. Domains 201-206 and 211-216.
+# Writes
 # faults_report.json beside the test binary (tools/lab faults prints it).
 flexarm_add_test(NAME faults_e2e_tests
   SOURCES faults_e2e_test.cpp

@@ -10,7 +10,8 @@
 // continued (SIGCONT):
 //   recorder    the writers' history moves on without it; the trial records (plant, estimate,
 //               command) fill every row it did not get live
-// Domains 201-205 (with the fault) and 211-215 (the undisturbed run of each case). Each case
+// and the learner and the recorder are killed together (the learner's host going down).
+// Domains 201-206 (with the fault) and 211-216 (the undisturbed run of each case). Each case
 // is written to the faults report (FLEXARM_FAULTS_REPORT, JSON): what was killed and when,
 // what was lost, the final ratio.
 #include <gtest/gtest.h>
@@ -21,8 +22,11 @@
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <regex>
+#include <set>
+#include <sstream>
 #include <string>
 #include <thread>
+#include <vector>
 
 #include "e2e_support.hpp"
 
@@ -55,6 +59,14 @@ std::string args(const Fault& f) {
 
 std::string caseName(const Fault& f) { return f.service + (f.stop_ms > 0 ? "_stopped" : ""); }
 
+// The services of a case: "learner+recorder" is two at once.
+std::vector<std::string> servicesOf(const Fault& f) {
+  std::vector<std::string> out;
+  std::stringstream in(f.service);
+  for (std::string s; std::getline(in, s, '+');) out.push_back(s);
+  return out;
+}
+
 // The undisturbed run of a case, on its own domain and folder: ctest runs the cases in
 // separate processes, possibly at the same time.
 RunResult reference(const Fault& f) {
@@ -85,11 +97,16 @@ void runWithFault(const Fault& f) {
   int pkill_status = -1;
   const auto t0 = std::chrono::steady_clock::now();
   const std::string name = "faults_" + caseName(f);
-  // Only this run's process: the binary path and this test's domain id.
+  // Only this run's processes: the binary path and this test's domain id.
+  const std::vector<std::string> services = servicesOf(f);
   const auto signal = [&](const char* sig) {
-    const std::string cmd = std::string("pkill -") + sig + " -f '^" FLEXARM_BIN_DIR "/flexarm-" +
-                            f.service + " .*--domain " + std::to_string(f.domain) + " '";
-    return std::system(cmd.c_str());
+    int status = 0;
+    for (const std::string& service : services) {
+      const std::string cmd = std::string("pkill -") + sig + " -f '^" FLEXARM_BIN_DIR "/flexarm-" +
+                              service + " .*--domain " + std::to_string(f.domain) + " '";
+      if (const int st = std::system(cmd.c_str()); st != 0) status = st;
+    }
+    return status;
   };
   const RunResult run = runFlexarm(name, f.domain, args(f), 240, [&](const std::string& line) {
     if (killed || !std::regex_search(line, progress)) return;
@@ -103,16 +120,20 @@ void runWithFault(const Fault& f) {
     }
   });
   ASSERT_TRUE(killed) << "the progress line '" << f.after_trial << "' never came\n" << run.output;
-  ASSERT_EQ(pkill_status, 0) << "no flexarm-" << f.service << " process on domain " << f.domain;
+  ASSERT_EQ(pkill_status, 0) << "no flexarm-" << f.service << " process(es) on domain " << f.domain;
   ASSERT_EQ(run.status, 0) << run.output;
   ASSERT_TRUE(run.summary.is_object()) << run.output;
   EXPECT_TRUE(run.summary["completed"].get<bool>());
   if (f.stop_ms == 0) {
-    // Restarted once, by flexarm-run, and the experiment completed.
-    EXPECT_EQ(run.summary["restarts"].get<int>(), 1) << run.output;
-    ASSERT_EQ(run.summary["restart_log"].size(), 1u) << run.summary.dump(2);
-    EXPECT_EQ(run.summary["restart_log"][0]["service"], f.service);
-    EXPECT_EQ(run.summary["restart_log"][0]["exit_status"], 128 + 9);  // SIGKILL
+    // Each restarted once, by flexarm-run, and the experiment completed.
+    EXPECT_EQ(run.summary["restarts"].get<std::size_t>(), services.size()) << run.output;
+    ASSERT_EQ(run.summary["restart_log"].size(), services.size()) << run.summary.dump(2);
+    std::set<std::string> restarted;
+    for (const auto& entry : run.summary["restart_log"]) {
+      restarted.insert(entry["service"].get<std::string>());
+      EXPECT_EQ(entry["exit_status"], 128 + 9);  // SIGKILL
+    }
+    EXPECT_EQ(restarted, std::set<std::string>(services.begin(), services.end()));
   } else {
     EXPECT_EQ(run.summary["restarts"].get<int>(), 0) << run.output;
   }
@@ -194,7 +215,11 @@ void runWithFault(const Fault& f) {
        at = run.output.find("; repeating", at + 1))
     ++repeats;
   writeReport(caseName(f), {
-      {"killed", "flexarm-" + f.service},
+      {"killed", [&] {
+         std::string all;
+         for (const std::string& service : services) all += (all.empty() ? "" : ", ") + ("flexarm-" + service);
+         return all;
+       }()},
       {"signal", f.stop_ms > 0 ? "SIGSTOP " + std::to_string(f.stop_ms) + " ms, SIGCONT"
                                : std::string("SIGKILL")},
       {"when", (f.after_trial < 0 ? std::string("start")
@@ -228,6 +253,12 @@ TEST(FaultsE2E, RecorderKilledBackFillsWhatItMissed) { runWithFault({"recorder",
 
 TEST(FaultsE2E, PlantKilledMidTrialTheOthersHoldAndContinue) {
   runWithFault({"plant", 4, 15, 204});
+}
+
+// The learner's host goes down in a two-host set-up (README, Containers): the learner and the
+// recorder are killed together, and both resume.
+TEST(FaultsE2E, LearnerAndRecorderKilledTogetherBothResume) {
+  runWithFault({"learner+recorder", 3, 0, 206});
 }
 
 // A one-minute trial at 1 kHz (N = 60000) with the recorder stopped for 2 s, 1.5 s into it:
