@@ -151,6 +151,14 @@ std::optional<ilc::ActuatorCommand> ControllerCore::onSensor(const ilc::SensorSa
       reject("index", text(t), "trial " + text(k) + " already ended with sample N");
       return std::nullopt;
     case Phase::kIdle:
+      if (t != 0) {
+        // Its observer has not seen samples 0 .. t-1 (a controller started while the trial
+        // ran): answering would give other commands than an undisturbed run. The plant times
+        // out (lockstep) or misses (realtime) and the supervisor repeats the trial.
+        reject("index", text(t),
+               "trial " + text(k) + " was not followed from its sample 0: not answered");
+        return std::nullopt;
+      }
       begin();
       break;
     case Phase::kRunning:

@@ -10,9 +10,10 @@
 // with ref = sampleSCurve(cfg.reference, T).angle and u_k the IlcInput held for iteration k
 // (zeros when none is held when the trial begins).
 //
-// Samples must come in order: a trial begins with its first sample (normally t = 0) after a
-// RESET k, or with the first sample of trial current + 1, which resets the observer as RESET
-// does. Within a trial an index below the next expected one (duplicate, out of order) is
+// Samples must come in order: a trial begins with its sample 0 after a RESET k, or with sample
+// 0 of trial current + 1, which resets the observer as RESET does. A trial whose first sample
+// here is not sample 0 is not answered (a controller restarted while it ran: the observer
+// has not seen the trial's start); a lockstep plant sends an unanswered sample 0 again. Within a trial an index below the next expected one (duplicate, out of order) is
 // rejected. An index above it means samples were lost on the way: the observer is advanced
 // through the missing samples with its own prediction (zero innovation,
 //   xhat(j+1) = Ad xhat(j) + Bd u_fb(j)  [+ Bd u_k(j) if the observer sees the ILC])

@@ -4,6 +4,7 @@
 #include <netinet/in.h>
 #include <sys/file.h>
 #include <sys/socket.h>
+#include <sys/stat.h>
 #include <unistd.h>
 
 #include <filesystem>
@@ -62,8 +63,11 @@ std::optional<ParticipantIdLease> ParticipantIdLease::acquire(int domain_id, int
     if (wasGivenUp(domain_id, id)) continue;
     const std::string lock = shm_dir + "/flexarm_participant_" + std::to_string(domain_id) + "_" +
                              std::to_string(id);
-    const int fd = ::open(lock.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0666);
+    // Readable by every user of the host (an flock needs no write access), whatever the umask.
+    int fd = ::open(lock.c_str(), O_RDONLY | O_CREAT | O_CLOEXEC, 0666);
+    if (fd < 0) fd = ::open(lock.c_str(), O_RDONLY | O_CLOEXEC);
     if (fd < 0) continue;
+    (void)::fchmod(fd, 0666);  // fails, harmlessly, on another user's file
     if (::flock(fd, LOCK_EX | LOCK_NB) != 0) {  // a live flexarm process holds this id
       ::close(fd);
       continue;

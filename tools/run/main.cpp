@@ -22,6 +22,7 @@
 // Exit status: 0 when the identification (unless skipped) and every trial completed and were
 // recorded, 1 otherwise, 2 for a bad config, 130 when interrupted.
 #include <CLI/CLI.hpp>
+#include <sys/wait.h>
 #include <csignal>
 #include <unistd.h>
 
@@ -150,15 +151,22 @@ int main(int argc, char** argv) {
                  "created when missing)");
   CLI11_PARSE(app, argc, argv);
   if (secure) {
-    if (security_dir.empty()) security_dir = bin_dir + "/../security";
+    // secure-init creates the directory when it is missing and refuses (status 3) one made
+    // for fewer topics than this version has; the default one is then made anew.
+    const bool default_dir = security_dir.empty();
+    if (default_dir) security_dir = bin_dir + "/../security";
     security_dir = fs::weakly_canonical(fs::absolute(security_dir)).string();
-    if (!fs::exists(fs::path(security_dir) / "governance.smime")) {
-      const std::string init = "'" + root + "/tools/security/secure_init.sh' --dir '" +
-                               security_dir + "'";
-      if (std::system(init.c_str()) != 0) {
-        std::fprintf(stderr, "flexarm-run: %s failed\n", init.c_str());
-        return 1;
-      }
+    const std::string init = "'" + root + "/tools/security/secure_init.sh' --dir '" +
+                             security_dir + "' >/dev/null";
+    int status = std::system(init.c_str());
+    if (default_dir && WIFEXITED(status) && WEXITSTATUS(status) == 3) {
+      std::printf("flexarm-run: %s is of an older version: creating it anew\n",
+                  security_dir.c_str());
+      status = std::system((init + " --force").c_str());
+    }
+    if (status != 0) {
+      std::fprintf(stderr, "flexarm-run: %s failed\n", init.c_str());
+      return 1;
     }
   }
 

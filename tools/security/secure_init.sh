@@ -21,7 +21,8 @@
 #                                    subscribe only
 # The .smime files are the XML signed with the CA's key (openssl smime -sign -text), the form
 # Fast DDS's builtin.Access-Permissions plugin reads. An existing DIR is left as it is unless
-# --force is given (then it is created anew). Exit status 0, or 1 with a message.
+# --force is given (then it is created anew); an existing DIR whose permissions lack a topic of
+# this version is refused with exit status 3. Exit status 0, or 1 (3) with a message.
 set -euo pipefail
 
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/../.." && pwd)"
@@ -37,26 +38,6 @@ while [ $# -gt 0 ]; do
 done
 
 command -v openssl >/dev/null || { echo "secure-init: openssl is not installed" >&2; exit 1; }
-
-if [ -f "$DIR/governance.smime" ] && [ "$FORCE" -eq 0 ]; then
-  echo "secure-init: $DIR exists (use --force to create it anew)"
-  exit 0
-fi
-rm -rf "$DIR"
-mkdir -p "$DIR/identities" "$DIR/permissions"
-umask 077
-
-ORG="flexarm-ilc"
-DAYS=3650
-NOT_BEFORE="$(date -u -d '-1 day' +%Y-%m-%dT%H:%M:%S)"
-NOT_AFTER="$(date -u -d "+$DAYS days" +%Y-%m-%dT%H:%M:%S)"
-
-quiet() { "$@" >/dev/null 2>"$DIR/.openssl.err" || { cat "$DIR/.openssl.err" >&2; exit 1; }; }
-
-# The CA (self-signed, CA:TRUE).
-quiet openssl ecparam -name prime256v1 -genkey -noout -out "$DIR/ca.key.pem"
-quiet openssl req -new -x509 -sha256 -days "$DAYS" -key "$DIR/ca.key.pem" \
-  -subj "/O=$ORG/CN=$ORG CA" -out "$DIR/ca.cert.pem"
 
 # Topics (services/dds/topics.hpp). Each service publishes its own and reads what it uses.
 declare -A PUBLISH SUBSCRIBE
@@ -79,6 +60,37 @@ ALL="flexarm/sensor flexarm/command flexarm/arm_estimate flexarm/ilc_input flexa
 PUBLISH[recorder]="flexarm/status"
 SUBSCRIBE[recorder]="$ALL"
 PUBLISH[monitor]=""
+
+if [ -f "$DIR/governance.smime" ] && [ "$FORCE" -eq 0 ]; then
+  # Made by an older version, before a topic was added? The recorder reads every topic.
+  missing=""
+  for topic in $ALL; do
+    grep -qF "<topic>$topic</topic>" "$DIR/permissions/recorder.smime" 2>/dev/null ||
+      missing="$missing $topic"
+  done
+  if [ -n "$missing" ]; then
+    echo "secure-init: $DIR was made for fewer topics (no permissions for:$missing); create it anew with --force" >&2
+    exit 3
+  fi
+  echo "secure-init: $DIR exists (use --force to create it anew)"
+  exit 0
+fi
+rm -rf "$DIR"
+mkdir -p "$DIR/identities" "$DIR/permissions"
+umask 077
+
+ORG="flexarm-ilc"
+DAYS=3650
+NOT_BEFORE="$(date -u -d '-1 day' +%Y-%m-%dT%H:%M:%S)"
+NOT_AFTER="$(date -u -d "+$DAYS days" +%Y-%m-%dT%H:%M:%S)"
+
+quiet() { "$@" >/dev/null 2>"$DIR/.openssl.err" || { cat "$DIR/.openssl.err" >&2; exit 1; }; }
+
+# The CA (self-signed, CA:TRUE).
+quiet openssl ecparam -name prime256v1 -genkey -noout -out "$DIR/ca.key.pem"
+quiet openssl req -new -x509 -sha256 -days "$DAYS" -key "$DIR/ca.key.pem" \
+  -subj "/O=$ORG/CN=$ORG CA" -out "$DIR/ca.cert.pem"
+
 SUBSCRIBE[monitor]="$ALL"
 
 topics_xml() {

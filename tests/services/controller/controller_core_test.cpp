@@ -228,6 +228,24 @@ TEST_F(ControllerCoreTest, RejectsDuplicateOutOfOrderAndOutOfRangeIndices) {
   expectRejected(core, "index");
 }
 
+// A controller started while a trial runs (a restart) sees it first at a sample t > 0: its
+// observer missed the start, so it answers nothing of that trial, and the next trial (or the
+// repeat, from sample 0) as usual.
+TEST_F(ControllerCoreTest, ATrialJoinedAfterItsSampleZeroIsNotAnswered) {
+  ControllerCore core(cfg_, kPlant);
+  ASSERT_EQ(core.onControl(control(1, ilc::TRIAL_RESET)), Disposition::kUsed);
+  EXPECT_FALSE(core.onSensor(sample(1, 33), 1));
+  expectRejected(core, "index");
+  EXPECT_EQ(core.lastRejection().value, "33");
+  EXPECT_FALSE(core.onSensor(sample(1, 34), 2));
+  expectRejected(core, "index");
+  // The repeat of trial 1, from its sample 0 (stamped later than any seen), is answered.
+  ilc::SensorSample zero = sample(1, 0);
+  zero.stamp_ns(sample(1, 35).stamp_ns());
+  EXPECT_TRUE(core.onSensor(zero, 3));
+  EXPECT_EQ(core.nextIndex(), 1u);
+}
+
 // A lockstep plant that got no command for sample t publishes it again (same stamp): the
 // controller answers with the same command, without stepping the observer again.
 TEST_F(ControllerCoreTest, TheSampleAnsweredLastComingAgainGetsTheSameCommand) {

@@ -2,6 +2,7 @@
 // and writes what on flexarm/command, and what a tampered document does. Each test has its own
 // domain (185-187); the directory comes from tools/security/secure_init.sh, run per process.
 #include <gtest/gtest.h>
+#include <sys/wait.h>
 #include <unistd.h>
 
 #include <chrono>
@@ -10,6 +11,7 @@
 #include <fstream>
 #include <iterator>
 #include <optional>
+#include <sstream>
 #include <stdexcept>
 #include <string>
 #include <thread>
@@ -211,6 +213,42 @@ TEST(Security, TamperedPermissionsFailToLoadNamingTheFile) {
 
   // The untouched directory works with the same identity.
   EXPECT_NO_THROW(DdsParticipant(options(kDomain, "sec-good", "estimator")));
+}
+
+// The recorder may read every topic of this version, and a directory made for fewer topics
+// (by an older version) is refused with status 3 until it is made anew with --force.
+TEST(Security, SecureInitCoversEveryTopicAndRefusesAnOlderDirectory) {
+  const auto read = [](const fs::path& p) {
+    std::ifstream in(p);
+    std::stringstream text;
+    text << in.rdbuf();
+    return text.str();
+  };
+  const std::string recorder = read(securityDir() / "permissions" / "recorder.smime");
+  for (const TopicSpec& spec : all_topics())
+    EXPECT_NE(recorder.find("<topic>" + std::string(spec.name) + "</topic>"), std::string::npos)
+        << spec.name;
+
+  const fs::path old = fs::path(::testing::TempDir()) /
+                       ("flexarm_security_old_" + std::to_string(::getpid()));
+  fs::remove_all(old);
+  fs::copy(securityDir(), old, fs::copy_options::recursive);
+  const fs::path permissions = old / "permissions" / "recorder.smime";
+  std::string text = read(permissions);
+  const std::string topic = "<topic>flexarm/command_trial</topic>";
+  text.erase(text.find(topic), topic.size());
+  std::ofstream(permissions) << text;
+  const std::string init =
+      std::string(FLEXARM_SOURCE_DIR "/tools/security/secure_init.sh --dir ") + old.string();
+  const fs::path err = old.string() + ".err";
+  const int status = std::system((init + " > /dev/null 2> " + err.string()).c_str());
+  ASSERT_TRUE(WIFEXITED(status));
+  EXPECT_EQ(WEXITSTATUS(status), 3);
+  EXPECT_NE(read(err).find("flexarm/command_trial"), std::string::npos) << read(err);
+  EXPECT_EQ(std::system((init + " --force > /dev/null").c_str()), 0);
+  EXPECT_NE(read(permissions).find(topic), std::string::npos);
+  fs::remove_all(old);
+  fs::remove(err);
 }
 
 TEST(Security, MissingIdentityIsNamed) {
