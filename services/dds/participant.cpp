@@ -309,8 +309,11 @@ DdsParticipant::DdsParticipant(const DdsOptions& given)
     throw std::runtime_error("cannot create a Subscriber on domain " +
                              std::to_string(options.domain_id));
   }
-  spdlog::debug("dds: participant '{}' on domain {} (profile '{}')", qos.name().to_string(),
-                options.domain_id, options.participant_profile);
+  spdlog::debug("dds: participant '{}' on domain {}, profile '{}', participant id {}",
+                qos.name().to_string(), options.domain_id, options.participant_profile,
+                entities_->id_lease          ? std::to_string(options.participant_id) + " (leased)"
+                : options.participant_id < 0 ? std::string("chosen by Fast DDS")
+                                             : std::to_string(options.participant_id));
 }
 
 DdsParticipant::~DdsParticipant() = default;

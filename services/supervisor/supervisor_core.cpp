@@ -90,15 +90,20 @@ std::optional<Rejection> SupervisorCore::onStatus(const ilc::ServiceStatus& s, d
   }
   const int role = static_cast<int>(s.role());
   const auto previous = ready_.find(role);
-  const bool loop_service = s.role() == ilc::ROLE_PLANT || s.role() == ilc::ROLE_CONTROLLER;
-  if (loop_service && previous != ready_.end() && s.ready_trial() < previous->second &&
-      (state_ == State::kResetting || state_ == State::kRunning)) {
+  // A restarted plant lost its READY; a restarted controller loses only a trial that runs.
+  const bool lost = (s.role() == ilc::ROLE_PLANT &&
+                     (state_ == State::kResetting || state_ == State::kRunning)) ||
+                    (s.role() == ilc::ROLE_CONTROLLER && state_ == State::kRunning);
+  if (lost && previous != ready_.end() && s.ready_trial() < previous->second) {
     restarted_ = std::string(ilc::name(s.role())) + " restarted (ready_trial " +
                  std::to_string(previous->second) + " -> " + std::to_string(s.ready_trial()) +
                  ")";
   }
   ready_[role] = s.ready_trial();
   if (now >= 0.0) last_seen_[role] = now;
+  if (s.role() == ilc::ROLE_CONTROLLER && controller_status_after_ &&
+      now > *controller_status_after_)
+    controller_status_after_.reset();  // heard from after the abort
   return std::nullopt;
 }
 
@@ -266,7 +271,7 @@ SupervisorCore::Action SupervisorCore::step(double now) {
     case State::kResetting: {
       const bool plant_ready = plant_state_ && plant_state_->trial() == trial_ &&
                                plant_state_->phase() == ilc::PHASE_READY;
-      if (plant_ready && ready(ilc::ROLE_CONTROLLER) >= trial_ &&
+      if (plant_ready && !controller_status_after_ && ready(ilc::ROLE_CONTROLLER) >= trial_ &&
           ready(ilc::ROLE_ESTIMATOR) >= trial_) {
         a.control = control(ilc::TRIAL_START);
         enter(State::kRunning, now);
@@ -279,7 +284,8 @@ SupervisorCore::Action SupervisorCore::step(double now) {
         std::ostringstream why;
         why << "not ready after " << settings_.ready_timeout << " s (plant "
             << (plant_ready ? "ready" : "not ready") << ", controller holds input "
-            << ready(ilc::ROLE_CONTROLLER) << ", estimator " << ready(ilc::ROLE_ESTIMATOR) << ")";
+            << ready(ilc::ROLE_CONTROLLER) << ", estimator " << ready(ilc::ROLE_ESTIMATOR)
+            << (controller_status_after_ ? ", no controller status since the abort" : "") << ")";
         repeatOrFail(a, now, why.str());
       }
       break;
@@ -287,6 +293,7 @@ SupervisorCore::Action SupervisorCore::step(double now) {
     case State::kRunning: {
       if (plant_trial_) {
         if (plant_trial_->outcome() != ilc::TRIAL_COMPLETED) {
+          controller_status_after_ = now;
           repeatOrFail(a, now, "aborted by the plant: " + plant_trial_->reason().to_string());
         } else {
           enter(State::kFinishing, now);

@@ -9,8 +9,11 @@
 // A trial is repeated at most `max_repeats` times; a step that waits longer than its timeout
 // repeats the trial (or fails the run when nothing can be repeated).
 // Faults: while a needed service sends no status for liveliness_timeout it is away and the
-// supervisor holds (no timeout runs out); a plant or controller that comes back restarted
-// (its ready_trial went back) has lost the trial under way, which is then repeated.
+// supervisor holds (no timeout runs out); a plant that comes back restarted (its ready_trial
+// went back) while a trial is reset or runs, or a controller while it runs, has lost the trial
+// under way, which is then repeated (a controller restarted before START only delays it: START
+// waits for its ready_trial). A trial the plant aborted (e.g. no command: the controller may
+// be dead) is started again only after a controller status newer than the abort.
 #include <cstdint>
 #include <map>
 #include <optional>
@@ -112,6 +115,9 @@ class SupervisorCore {
   std::optional<std::string> restarted_;  ///< a loop service restarted during this trial
   bool holding_ = false;                  ///< a needed service is silent: timeouts wait
   double last_reset_ = 0.0;               ///< when RESET of the current trial was last sent
+  /// After a trial the plant aborted: START waits for a controller status sent after this
+  /// (a controller that stopped answering may be gone; its last ready_trial is no proof).
+  std::optional<double> controller_status_after_;
   int trial_ = 0;
   int attempt_ = 0;
   int repeats_total_ = 0;

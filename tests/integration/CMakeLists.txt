@@ -51,7 +51,8 @@ add_dependencies(secure_e2e_tests flexarm-run flexarm-plant flexarm-controller
 
 # Faults: a service killed with SIGKILL mid-experiment (learner, controller, recorder, plant),
 # restarted by flexarm-run, the learner and the recorder killed together, and the recorder
-# stopped (SIGSTOP) mid-trial, each against an undisturbed run. Domains 201-206 and 211-216.
+# stopped (SIGSTOP) mid-trial, each against an undisturbed run (domains 201-206 and 211-216);
+# and the controller killed under the realtime clock (domain 207).
 # Writes
 # faults_report.json beside the test binary (tools/lab faults prints it).
 flexarm_add_test(NAME faults_e2e_tests

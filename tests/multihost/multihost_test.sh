@@ -216,9 +216,9 @@ run_experiment() {
     say "$run: controller killed after trial 0; starting it again"
     echo "--- killed (SIGKILL) and started again ---" >>"$WORK/$run/logs/controller.log"
     sleep 0.5
-    # The same arguments: it leases a fresh participant id by itself, not the killed
-    # process's, whose shared-memory port is stale (services/dds/participant_id.hpp).
-    start_service "$run" rig controller
+    # A fresh participant id, as flexarm-run gives a restarted service (31, from the top):
+    # Fast DDS 2.9 can lose what is sent to a shared-memory port that the killed process held.
+    start_service "$run" rig controller --participant-id 31
   fi
 
   local status

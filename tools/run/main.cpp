@@ -259,9 +259,14 @@ int main(int argc, char** argv) {
       return false;
     }
     std::this_thread::sleep_for(std::chrono::milliseconds(200));
-    // The same arguments: the restarted service leases a fresh RTPS participant id by itself,
-    // not the killed process's, whose shared-memory port is stale (participant_id.hpp).
-    const flexarm::run::ProcessSpec& again = spec_it->second;
+    // A fresh RTPS participant id, not the killed process's, whose shared-memory port is stale
+    // (participant.hpp): 31, 30, ... (the loopback profile reaches ids up to 31), from the top
+    // of the range, while services started without one lease ids from the bottom.
+    flexarm::run::ProcessSpec again = spec_it->second;
+    if (restarts < 12) {
+      again.argv.push_back("--participant-id");
+      again.argv.push_back(std::to_string(31 - restarts));
+    }
     try {
       group.start(again, env);
     } catch (const std::exception& ex) {

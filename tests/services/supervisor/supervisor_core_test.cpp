@@ -133,6 +133,13 @@ TEST(SupervisorCore, RepeatsAnAbortedTrialThenGivesUp) {
   for (int attempt = 0; attempt <= 2; ++attempt) {
     c.onTrialState(state(0, ilc::PHASE_READY));
     auto a = c.step(now += 0.1);
+    if (attempt > 0) {
+      // The plant aborted for want of commands: the controller may be gone, and its last
+      // ready_trial proves nothing. START waits for a status it sends after the abort.
+      EXPECT_FALSE(a.control) << "started again without news from the controller";
+      c.onStatus(status(ilc::ROLE_CONTROLLER, 0), now);
+      a = c.step(now += 0.1);
+    }
     ASSERT_TRUE(a.control);
     EXPECT_EQ(a.control->command(), ilc::TRIAL_START);
     c.onTrialState(state(0, ilc::PHASE_ABORTED));
@@ -147,6 +154,27 @@ TEST(SupervisorCore, RepeatsAnAbortedTrialThenGivesUp) {
   }
   EXPECT_TRUE(c.failed());
   EXPECT_NE(c.failure().find("trial 0"), std::string::npos) << c.failure();
+}
+
+// A controller restarted before START has lost nothing: no repeat, START waits until it
+// holds the input again.
+TEST(SupervisorCore, AControllerRestartedBeforeStartOnlyDelaysIt) {
+  SupervisorCore c(settings(1), reference());
+  double now = 0.0;
+  allUp(c, 0);
+  auto a = c.step(now);
+  ASSERT_TRUE(a.control);
+  EXPECT_EQ(a.control->command(), ilc::TRIAL_RESET);
+  c.onStatus(status(ilc::ROLE_CONTROLLER, -1), now);  // restarted: holds no input yet
+  c.onTrialState(state(0, ilc::PHASE_READY));
+  a = c.step(now += 0.1);
+  EXPECT_FALSE(a.control);
+  EXPECT_EQ(c.repeats(), 0);
+  c.onStatus(status(ilc::ROLE_CONTROLLER, 0), now);
+  a = c.step(now += 0.1);
+  ASSERT_TRUE(a.control);
+  EXPECT_EQ(a.control->command(), ilc::TRIAL_START);
+  EXPECT_EQ(c.repeats(), 0);
 }
 
 TEST(SupervisorCore, RepeatsATrialTheLearnerRefused) {
