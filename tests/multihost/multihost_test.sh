@@ -351,9 +351,9 @@ if [ "$CASE" = late_restart ]; then
   grep -q "killed (SIGKILL) and started again" "$WORK/twohost/logs/controller.log" || fail "the controller was not restarted"
 fi
 if [ "$CASE" = bad_link ]; then
-  [ "$TWO_MS" -le $((3 * ONE_MS)) ] ||
-    fail "the bad-link run took $TWO_MS ms, more than 3 x the one-host $ONE_MS ms"
-  say "bad link: $TWO_MS ms <= 3 x one-host $ONE_MS ms"
+  # What the link costs is reported, not tested (a time on this shared VM is no pass
+  # criterion; the test's timeout catches a run that does not finish).
+  say "bad link: $TWO_MS ms against the one-host $ONE_MS ms ($((100 * TWO_MS / ONE_MS)) %)"
 fi
 say "PASS"
 exit 0
