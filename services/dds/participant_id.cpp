@@ -17,7 +17,9 @@ namespace flexarm::dds {
 namespace {
 
 // RTPS well-known ports (DDSI-RTPS 9.6.1.1): PB 7400, DG 250, PG 2, d1 10, d3 11.
-int unicastPort(int domain_id, int id, int offset) { return 7400 + 250 * domain_id + offset + 2 * id; }
+int unicastPort(int domain_id, int id, int offset) {
+  return 7400 + 250 * domain_id + offset + 2 * id;
+}
 
 bool udpPortFree(int port) {
   const int s = ::socket(AF_INET, SOCK_DGRAM | SOCK_CLOEXEC, 0);

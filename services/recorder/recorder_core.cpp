@@ -482,10 +482,11 @@ Received RecorderCore::onCommandTrial(const ilc::CommandTrial& m) {
   PlantState* s = accept(m.plant_id(), m.trial(), r);
   if (s == nullptr) return r;
   const auto n = static_cast<std::size_t>(samplesOf(m.trial()));
-  const std::pair<const char*, std::size_t> sizes[] = {{"sensor_stamp_ns", m.sensor_stamp_ns().size()},
-                                                       {"u_fb", m.u_fb().size()},
-                                                       {"u_ilc", m.u_ilc().size()},
-                                                       {"u", m.u().size()}};
+  const std::pair<const char*, std::size_t> sizes[] = {
+      {"sensor_stamp_ns", m.sensor_stamp_ns().size()},
+      {"u_fb", m.u_fb().size()},
+      {"u_ilc", m.u_ilc().size()},
+      {"u", m.u().size()}};
   for (const auto& [name, size] : sizes) {
     if (size != n) {
       return reject(std::string(name) + ".size", std::to_string(size),

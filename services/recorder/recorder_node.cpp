@@ -170,10 +170,13 @@ std::size_t RecorderNode::drainAll(bool& done) {
   return n;
 }
 
-bool RecorderNode::lastRecordsIn() const {
-  const bool last_input =
-      last_trial_ < 0 || core_.highestIlcInput(plant_) > core_.highestTrialRow(plant_);
-  return last_input && core_.hasCommandRecord(plant_, last_trial_);
+std::string RecorderNode::recordsOwed() const {
+  std::string owed;
+  if (last_trial_ >= 0 && core_.highestIlcInput(plant_) <= core_.highestTrialRow(plant_))
+    owed = fmt::format("ILC input after trial {}", core_.highestTrialRow(plant_));
+  if (!core_.hasCommandRecord(plant_, last_trial_))
+    owed += fmt::format("{}command record of trial {}", owed.empty() ? "" : ", ", last_trial_);
+  return owed;
 }
 
 void RecorderNode::commit() {
@@ -201,20 +204,10 @@ int RecorderNode::run() {
     if (node::stopRequested()) break;
     if (done_at) {
       const auto waited = Clock::now() - *done_at;
-      const bool records_in = lastRecordsIn();
-      if (waited >= kDrainLimit || (waited >= kDrainTime && records_in)) {
-        if (!records_in) {
-          const bool input = last_trial_ < 0 ||
-                             core_.highestIlcInput(plant_) > core_.highestTrialRow(plant_);
-          spdlog::warn("EXPERIMENT_DONE: within {} ms came no {}", kDrainLimit.count(),
-                       input ? fmt::format("command record of trial {}", last_trial_)
-                             : fmt::format("ILC input after trial {}{}",
-                                           core_.highestTrialRow(plant_),
-                                           core_.hasCommandRecord(plant_, last_trial_)
-                                               ? std::string()
-                                               : " and no command record of trial " +
-                                                     std::to_string(last_trial_)));
-        }
+      const std::string owed = recordsOwed();
+      if (waited >= kDrainLimit || (waited >= kDrainTime && owed.empty())) {
+        if (!owed.empty())
+          spdlog::warn("EXPERIMENT_DONE: within {} ms came no {}", kDrainLimit.count(), owed);
         break;
       }
     }

@@ -54,8 +54,9 @@ class RecorderNode {
   std::size_t drainAll(bool& done);
   void handle(const Received& r, const char* topic);
   void commit();
-  // Whether the records a finished experiment still owes are in (see the file comment).
-  bool lastRecordsIn() const;
+  // What a finished experiment still owes the recorder (see the file comment), e.g. "ILC
+  // input after trial 20, command record of trial 20"; empty when everything is in.
+  std::string recordsOwed() const;
 
   std::uint32_t plant_;
   std::int32_t last_trial_ = -1;  ///< K of EXPERIMENT_DONE; -1 before it

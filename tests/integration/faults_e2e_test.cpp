@@ -28,6 +28,7 @@
 #include <sstream>
 #include <string>
 #include <thread>
+#include <utility>
 #include <vector>
 
 #include "e2e_support.hpp"
@@ -53,6 +54,16 @@ struct Fault {
   int samples = kN;
 };
 
+// A SIGKILL case of the paper experiment.
+Fault killed(std::string service, int after_trial, int delay_ms, int domain) {
+  Fault f;
+  f.service = std::move(service);
+  f.after_trial = after_trial;
+  f.delay_ms = delay_ms;
+  f.domain = domain;
+  return f;
+}
+
 std::string args(const Fault& f) {
   std::string a = "--skip-identify --iterations " + std::to_string(f.iterations);
   if (!f.config.empty()) a += " --config " FLEXARM_SOURCE_DIR "/" + f.config;
@@ -60,6 +71,23 @@ std::string args(const Fault& f) {
 }
 
 std::string caseName(const Fault& f) { return f.service + (f.stop_ms > 0 ? "_stopped" : ""); }
+
+// Sends `sig` to this run's flexarm-`service` only (the binary path and the test's domain id);
+// pkill's exit status (0: a process was signalled).
+int signalService(const std::string& service, int domain, const char* sig) {
+  const std::string cmd = std::string("pkill -") + sig + " -f '^" FLEXARM_BIN_DIR "/flexarm-" +
+                          service + " .*--domain " + std::to_string(domain) + " '";
+  return std::system(cmd.c_str());
+}
+
+// Trials the supervisor repeated, from flexarm-run's output.
+int repeatsIn(const std::string& output) {
+  int repeats = 0;
+  for (std::size_t at = output.find("; repeating"); at != std::string::npos;
+       at = output.find("; repeating", at + 1))
+    ++repeats;
+  return repeats;
+}
 
 // The services of a case: "learner+recorder" is two at once.
 std::vector<std::string> servicesOf(const Fault& f) {
@@ -103,11 +131,8 @@ void runWithFault(const Fault& f) {
   const std::vector<std::string> services = servicesOf(f);
   const auto signal = [&](const char* sig) {
     int status = 0;
-    for (const std::string& service : services) {
-      const std::string cmd = std::string("pkill -") + sig + " -f '^" FLEXARM_BIN_DIR "/flexarm-" +
-                              service + " .*--domain " + std::to_string(f.domain) + " '";
-      if (const int st = std::system(cmd.c_str()); st != 0) status = st;
-    }
+    for (const std::string& service : services)
+      if (const int st = signalService(service, f.domain, sig); st != 0) status = st;
     return status;
   };
   const RunResult run = runFlexarm(name, f.domain, args(f), 240, [&](const std::string& line) {
@@ -211,10 +236,7 @@ void runWithFault(const Fault& f) {
   const std::string missing = db.text("SELECT value FROM meta WHERE key = 'missing_trials'");
   EXPECT_EQ(missing, "");
 
-  int repeats = 0;
-  for (std::size_t at = run.output.find("; repeating"); at != std::string::npos;
-       at = run.output.find("; repeating", at + 1))
-    ++repeats;
+  const int repeats = repeatsIn(run.output);
   writeReport(caseName(f), {
       {"killed", [&] {
          std::string all;
@@ -244,22 +266,22 @@ void runWithFault(const Fault& f) {
       {"elapsed_s_undisturbed", ref.seconds}});
 }
 
-TEST(FaultsE2E, LearnerKilledResumesFromItsState) { runWithFault({"learner", 3, 0, 201}); }
+TEST(FaultsE2E, LearnerKilledResumesFromItsState) { runWithFault(killed("learner", 3, 0, 201)); }
 
 TEST(FaultsE2E, ControllerKilledMidTrialTheTrialIsRepeated) {
-  runWithFault({"controller", 2, 15, 202});
+  runWithFault(killed("controller", 2, 15, 202));
 }
 
-TEST(FaultsE2E, RecorderKilledBackFillsWhatItMissed) { runWithFault({"recorder", 2, 0, 203}); }
+TEST(FaultsE2E, RecorderKilledBackFillsWhatItMissed) { runWithFault(killed("recorder", 2, 0, 203)); }
 
 TEST(FaultsE2E, PlantKilledMidTrialTheOthersHoldAndContinue) {
-  runWithFault({"plant", 4, 15, 204});
+  runWithFault(killed("plant", 4, 15, 204));
 }
 
 // The learner's host goes down in a two-host set-up (README, Containers): the learner and the
 // recorder are killed together, and both resume.
 TEST(FaultsE2E, LearnerAndRecorderKilledTogetherBothResume) {
-  runWithFault({"learner+recorder", 3, 0, 206});
+  runWithFault(killed("learner+recorder", 3, 0, 206));
 }
 
 // A one-minute trial at 1 kHz (N = 60000) with the recorder stopped for 2 s, 1.5 s into it:
@@ -284,10 +306,7 @@ TEST(FaultsE2E, ControllerKilledRealtimeZeroVoltWithinTwoSamplesAndTheTrialIsRep
       [&](const std::string& line) {
         if (killed || line.rfind("all services up", 0) != 0) return;
         std::this_thread::sleep_for(std::chrono::milliseconds(1500));
-        const std::string cmd = "pkill -KILL -f '^" FLEXARM_BIN_DIR
-                                "/flexarm-controller .*--domain " +
-                                std::to_string(kDomain) + " '";
-        killed = std::system(cmd.c_str()) == 0;
+        killed = signalService("controller", kDomain, "KILL") == 0;
         killed_at = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
       });
   ASSERT_TRUE(killed) << run.output;
@@ -308,7 +327,7 @@ TEST(FaultsE2E, ControllerKilledRealtimeZeroVoltWithinTwoSamplesAndTheTrialIsRep
                  R"(\(up to t = (\d+)\): 0 V applied)")))
       << plant;
   EXPECT_GT(std::stoi(abort[2].str()), 0);
-  EXPECT_NE(run.output.find("; repeating"), std::string::npos) << run.output;
+  EXPECT_GE(repeatsIn(run.output), 1) << run.output;
 
   // The repeat completed trial 0 from its start; every trial is complete in run.db.
   Db db(run.out / "run.db");
@@ -344,13 +363,7 @@ TEST(FaultsE2E, ControllerKilledRealtimeZeroVoltWithinTwoSamplesAndTheTrialIsRep
       {"when", "start + 1500 ms"},
       {"killed_at_s", killed_at},
       {"restarted_at_s", run.summary["restart_log"][0]["at_s"]},
-      {"trials_repeated", [&] {
-         int repeats = 0;
-         for (std::size_t at = run.output.find("; repeating"); at != std::string::npos;
-              at = run.output.find("; repeating", at + 1))
-           ++repeats;
-         return repeats;
-       }()},
+      {"trials_repeated", repeatsIn(run.output)},
       {"zero_volt_at_sample", std::stoi(abort[2].str())},
       // No undisturbed run to compare values with: realtime timing differs run to run.
       {"lost", {{"missing_trials", missing}, {"missing_rows", missing_rows}}},

@@ -219,6 +219,15 @@ class Injector {
     return done;
   }
 
+  // Sends, as case `name`, a copy of `base` that `change(T&)` made wrong.
+  template <class T, class F>
+  void sendChanged(dds::Writer<T>& w, const char* topic, const char* name, const T& base,
+                   F change) {
+    T bad = base;
+    change(bad);
+    send(w, topic, name, bad);
+  }
+
   template <class T>
   void send(dds::Writer<T>& w, const char* topic, const char* name, const T& m) {
     if (w.write(m)) {
@@ -389,37 +398,20 @@ class Injector {
     const std::int32_t real = t.trial();
     if (plant_trial_ && real < k) send(plant_trial_w_, kP, "stale_trial_copy", t);
     t.trial(k);
-    ilc::PlantTrial bad = t;
-    bad.theta_a_encoder()[7] = kNaN;
-    send(plant_trial_w_, kP, "theta_a_encoder_nan", bad);
-    bad = t;
-    bad.arm_acc()[11] = -kInf;
-    send(plant_trial_w_, kP, "arm_acc_-inf", bad);
-    bad = t;
-    bad.theta_m().resize(n_ - 5);
-    send(plant_trial_w_, kP, "short", bad);
-    bad = t;
-    bad.u().resize(n_ + 1);
-    send(plant_trial_w_, kP, "u_too_long", bad);
-    bad = t;
-    bad.outcome(static_cast<ilc::TrialOutcome>(7));
-    send(plant_trial_w_, kP, "unknown_outcome", bad);
-    if (oversized) {
-      bad = t;
-      bad.theta_m().resize(ilc::kMaxTrialSamples, 0.0);
-      send(plant_trial_w_, kP, "oversized", bad);
-    }
-    if (started) {
-      bad = t;
-      bad.trial(k + 1000);
-      send(plant_trial_w_, kP, "unknown_trial", bad);
-    }
-    bad = t;
-    bad.trial(-5);
-    send(plant_trial_w_, kP, "negative_trial", bad);
-    bad = t;
-    bad.plant_id(kStranger);
-    send(plant_trial_w_, kP, "unknown_plant", bad);
+    using PT = ilc::PlantTrial;
+    auto plant = [&](const char* name, auto change) {
+      sendChanged(plant_trial_w_, kP, name, t, change);
+    };
+    plant("theta_a_encoder_nan", [](PT& b) { b.theta_a_encoder()[7] = kNaN; });
+    plant("arm_acc_-inf", [](PT& b) { b.arm_acc()[11] = -kInf; });
+    plant("short", [&](PT& b) { b.theta_m().resize(n_ - 5); });
+    plant("u_too_long", [&](PT& b) { b.u().resize(n_ + 1); });
+    plant("unknown_outcome", [](PT& b) { b.outcome(static_cast<ilc::TrialOutcome>(7)); });
+    if (oversized)
+      plant("oversized", [](PT& b) { b.theta_m().resize(ilc::kMaxTrialSamples, 0.0); });
+    if (started) plant("unknown_trial", [&](PT& b) { b.trial(k + 1000); });
+    plant("negative_trial", [](PT& b) { b.trial(-5); });
+    plant("unknown_plant", [](PT& b) { b.plant_id(kStranger); });
 
     const char* kT = "flexarm/estimate_trial";
     ilc::EstimateTrial e;
@@ -432,34 +424,23 @@ class Injector {
     }
     if (estimate_trial_ && e.trial() < k) send(estimate_trial_w_, kT, "stale_trial_copy", e);
     e.trial(k);
-    ilc::EstimateTrial eb = e;
-    eb.theta_a_hat()[3] = kNaN;
-    send(estimate_trial_w_, kT, "theta_a_hat_nan", eb);
-    eb = e;
-    eb.theta_a_hat().resize(n_);
-    send(estimate_trial_w_, kT, "short", eb);
-    eb = e;
-    eb.missing({2, static_cast<std::uint32_t>(n_ + 9)});
-    send(estimate_trial_w_, kT, "missing_beyond_N", eb);
-    eb = e;
-    eb.missing({9, 4});
-    send(estimate_trial_w_, kT, "missing_out_of_order", eb);
+    using ET = ilc::EstimateTrial;
+    auto estimate = [&](const char* name, auto change) {
+      sendChanged(estimate_trial_w_, kT, name, e, change);
+    };
+    estimate("theta_a_hat_nan", [](ET& b) { b.theta_a_hat()[3] = kNaN; });
+    estimate("short", [&](ET& b) { b.theta_a_hat().resize(n_); });
+    estimate("missing_beyond_N",
+             [&](ET& b) { b.missing({2, static_cast<std::uint32_t>(n_ + 9)}); });
+    estimate("missing_out_of_order", [](ET& b) { b.missing({9, 4}); });
     if (oversized) {
-      eb = e;
-      eb.theta_a_hat().resize(ilc::kMaxTrialSamples, 0.0);
-      send(estimate_trial_w_, kT, "oversized", eb);
-      eb = e;
-      eb.missing(std::vector<std::uint32_t>(ilc::kMaxTrialSamples, 0));
-      send(estimate_trial_w_, kT, "missing_oversized", eb);
+      estimate("oversized", [](ET& b) { b.theta_a_hat().resize(ilc::kMaxTrialSamples, 0.0); });
+      estimate("missing_oversized", [](ET& b) {
+        b.missing(std::vector<std::uint32_t>(ilc::kMaxTrialSamples, 0));
+      });
     }
-    if (started) {
-      eb = e;
-      eb.trial(k + 1000);
-      send(estimate_trial_w_, kT, "unknown_trial", eb);
-    }
-    eb = e;
-    eb.plant_id(kStranger);
-    send(estimate_trial_w_, kT, "unknown_plant", eb);
+    if (started) estimate("unknown_trial", [&](ET& b) { b.trial(k + 1000); });
+    estimate("unknown_plant", [](ET& b) { b.plant_id(kStranger); });
 
     // Command records: well-formed but of no attempt the plant ran (stamps 1 .. N, long
     // before any trial started), and broken ones.
@@ -474,36 +455,19 @@ class Injector {
     m.u_ilc(std::vector<double>(n_, 0.0));
     m.u(std::vector<double>(n_, 0.0));
     send(command_trial_w_, kM, "no_such_attempt", m);
-    ilc::CommandTrial mb = m;
-    mb.u()[4] = kNaN;
-    send(command_trial_w_, kM, "u_nan", mb);
-    mb = m;
-    mb.u_fb()[9] = kInf;
-    send(command_trial_w_, kM, "u_fb_inf", mb);
-    mb = m;
-    mb.u_ilc().resize(n_ - 3);
-    send(command_trial_w_, kM, "short", mb);
-    mb = m;
-    mb.sensor_stamp_ns()[6] = mb.sensor_stamp_ns()[5];
-    send(command_trial_w_, kM, "stamps_not_increasing", mb);
-    if (k >= 2) {
-      mb = m;
-      mb.trial(k - 2);
-      send(command_trial_w_, kM, "stale_trial", mb);
-    }
-    if (oversized) {
-      mb = m;
-      mb.u().resize(ilc::kMaxTrialSamples, 0.0);
-      send(command_trial_w_, kM, "oversized", mb);
-    }
-    if (started) {
-      mb = m;
-      mb.trial(k + 1000);
-      send(command_trial_w_, kM, "unknown_trial", mb);
-    }
-    mb = m;
-    mb.plant_id(kStranger);
-    send(command_trial_w_, kM, "unknown_plant", mb);
+    using CT = ilc::CommandTrial;
+    auto command = [&](const char* name, auto change) {
+      sendChanged(command_trial_w_, kM, name, m, change);
+    };
+    command("u_nan", [](CT& b) { b.u()[4] = kNaN; });
+    command("u_fb_inf", [](CT& b) { b.u_fb()[9] = kInf; });
+    command("short", [&](CT& b) { b.u_ilc().resize(n_ - 3); });
+    command("stamps_not_increasing",
+            [](CT& b) { b.sensor_stamp_ns()[6] = b.sensor_stamp_ns()[5]; });
+    if (k >= 2) command("stale_trial", [&](CT& b) { b.trial(k - 2); });
+    if (oversized) command("oversized", [](CT& b) { b.u().resize(ilc::kMaxTrialSamples, 0.0); });
+    if (started) command("unknown_trial", [&](CT& b) { b.trial(k + 1000); });
+    command("unknown_plant", [](CT& b) { b.plant_id(kStranger); });
   }
 
   void controlStateStatus(std::int32_t k, bool started) {
