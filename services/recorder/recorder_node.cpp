@@ -235,10 +235,10 @@ int RecorderNode::run() {
   commit();
   const RecorderCounts& c = core_.counts();
   spdlog::info("recorder for plant {} stops: {} samples stored, {} rejected, {} for other "
-               "plants, {} sensor rows offered from trial records, {} trial row writes, {} "
-               "repeated trials; last trial row {}",
-               plant_, c.stored, c.rejected, c.other_plant, c.backfilled, c.trial_rows,
-               c.repeats, core_.highestTrialRow(plant_));
+               "plants, {} live samples received again, {} rows offered from trial records, {} "
+               "trial row writes, {} repeated trials; last trial row {}",
+               plant_, c.stored, c.rejected, c.other_plant, c.repeats_live, c.backfilled,
+               c.trial_rows, c.repeats, core_.highestTrialRow(plant_));
   if (!db_.integrity_ok()) {
     spdlog::error("{}: integrity check failed", db_.path());
     return 1;
