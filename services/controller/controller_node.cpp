@@ -156,6 +156,7 @@ int ControllerNode::run() {
     notifier_->wait_until_change(seen, std::chrono::steady_clock::now() + wait);
   }
   reporter_.publish();
+  node::deliverBeforeExit(participant_);
   if (core_.ignoredCount() > 0) {
     spdlog::debug("{} messages for other plants ignored", core_.ignoredCount());
   }

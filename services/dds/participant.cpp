@@ -354,4 +354,13 @@ int DdsParticipant::domain_id() const noexcept {
   return static_cast<int>(entities_->participant->get_domain_id());
 }
 
+bool DdsParticipant::wait_for_acknowledgments(std::chrono::milliseconds timeout) const noexcept {
+  const auto ns = std::chrono::duration_cast<std::chrono::nanoseconds>(
+                      std::max(timeout, std::chrono::milliseconds(0)))
+                      .count();
+  const eprosima::fastrtps::Duration_t max_wait(static_cast<std::int32_t>(ns / 1000000000),
+                                                static_cast<std::uint32_t>(ns % 1000000000));
+  return entities_->publisher->wait_for_acknowledgments(max_wait) == ReturnCode_t::RETCODE_OK;
+}
+
 }  // namespace flexarm::dds

@@ -5,6 +5,7 @@
 // does not set QoS itself.
 #pragma once
 
+#include <chrono>
 #include <memory>
 #include <string>
 #include <string_view>
@@ -128,6 +129,14 @@ class DdsParticipant {
   std::shared_ptr<void> keep_alive() const noexcept;
 
   int domain_id() const noexcept;
+
+  // Blocks until every sample written by this participant's reliable writers has been
+  // acknowledged by every matched reliable reader, or `timeout` has passed. True when all
+  // were acknowledged. Called by a service before it exits, so that what it wrote last (a
+  // trial record, EXPERIMENT_DONE) is still re-sent to a reader that lost it on the wire.
+  // A reader of a process that died stays matched until its lease ends, and makes this wait
+  // the whole timeout. Never throws.
+  bool wait_for_acknowledgments(std::chrono::milliseconds timeout) const noexcept;
 
  private:
   struct Entities;

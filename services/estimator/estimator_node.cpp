@@ -104,6 +104,7 @@ int EstimatorNode::run() {
     notifier_->wait_for_change(seen, kIdleWait);
   }
   reporter_.publish();
+  node::deliverBeforeExit(participant_);
   if (core_.ignoredCount() > 0) {
     spdlog::debug("{} messages for other plants ignored", core_.ignoredCount());
   }

@@ -6,7 +6,6 @@
 #include <chrono>
 #include <cstdio>
 #include <fstream>
-#include <thread>
 
 #include "dds/topics.hpp"
 #include "identification/io_data.hpp"
@@ -138,8 +137,8 @@ int IdentifierNode::run() {
     c.samples(static_cast<std::uint32_t>(core_.samples()));
     publish(c);
   }
-  // Give the reliable trial-control writer time to deliver the last command.
-  std::this_thread::sleep_for(std::chrono::milliseconds(500));
+  // The record and the last command are re-sent until every reader has them.
+  node::deliverBeforeExit(participant_);
   return code;
 }
 

@@ -267,8 +267,7 @@ int LearnerNode::run() {
     if (!done) notifier_->wait_for_change(seen, std::chrono::milliseconds(50));
   }
   // The last input U(K+1) was just written (ASYNCHRONOUS): let it reach the recorder.
-  if (!input_writer_.wait_for_acknowledgments(std::chrono::seconds(3)))
-    spdlog::warn("ilc_input: not every reader acknowledged the last inputs within 3 s");
+  node::deliverBeforeExit(participant_);
   for (auto& [plant, s] : served_) {
     s.reporter->publish();
     spdlog::info("plant {}: stops at iteration {}, {} inputs published, second record to "

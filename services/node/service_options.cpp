@@ -24,6 +24,17 @@ std::string envOr(const char* name, const std::string& fallback) {
 bool stopRequested() noexcept { return g_stop.load(std::memory_order_relaxed); }
 void requestStop() noexcept { g_stop.store(true); }
 
+void deliverBeforeExit(const dds::DdsParticipant& participant,
+                       std::chrono::milliseconds timeout) noexcept {
+  if (participant.wait_for_acknowledgments(timeout)) return;
+  try {
+    spdlog::warn("not every reader acknowledged what this service wrote within {} ms (a reader "
+                 "of a process that died stays matched until its lease ends)",
+                 timeout.count());
+  } catch (...) {
+  }
+}
+
 dds::DdsOptions ServiceOptions::ddsOptions() const {
   dds::DdsOptions o;
   o.domain_id = domain_id;

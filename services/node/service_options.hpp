@@ -14,6 +14,7 @@
 // directory of tools/lab secure-init; the service authenticates as its own identity there.
 #include <CLI/CLI.hpp>
 #include <atomic>
+#include <chrono>
 #include <cstdint>
 #include <functional>
 #include <string>
@@ -42,6 +43,16 @@ struct ServiceOptions {
 bool stopRequested() noexcept;
 /// Asks the loops to stop (as a signal would).
 void requestStop() noexcept;
+
+/// How long a service waits at its end for what it wrote to be acknowledged.
+inline constexpr std::chrono::milliseconds kDeliverTimeout{3000};
+
+/// Waits until every matched reliable reader has acknowledged everything `participant` wrote,
+/// or `timeout` has passed; logs a warning when some reader did not. Every service that
+/// writes records or trial control calls it once its loop has ended: a sample lost on the
+/// wire is re-sent only while its writer still exists. Never throws.
+void deliverBeforeExit(const dds::DdsParticipant& participant,
+                       std::chrono::milliseconds timeout = kDeliverTimeout) noexcept;
 
 /// Adds the common options to `app` (service-specific ones may be added before parsing).
 void addCommonOptions(CLI::App& app, ServiceOptions& opts);

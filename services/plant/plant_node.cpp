@@ -170,6 +170,7 @@ int PlantNode::run() {
   }
   driver_->stop();
   reporter_.publish();
+  node::deliverBeforeExit(participant_);
   spdlog::info("plant {}: {} ({} messages for other plants ignored)", plant_id_,
                core_.experimentDone() ? "experiment done" : "stopped", other_plant_);
   return 0;

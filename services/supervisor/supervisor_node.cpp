@@ -5,7 +5,6 @@
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
-#include <thread>
 
 #include "dds/topics.hpp"
 #include "reference/s_curve.hpp"
@@ -93,9 +92,9 @@ int SupervisorNode::run() {
     c.command(ilc::EXPERIMENT_DONE);
     publish(c);
   }
-  // Give the reliable trial-control writer time to deliver the last command.
+  // The last command (EXPERIMENT_DONE) is re-sent until every reader has it.
   control_.wait_for_matched(1, std::chrono::milliseconds(100));
-  std::this_thread::sleep_for(std::chrono::milliseconds(500));
+  node::deliverBeforeExit(participant_);
   if (node::stopRequested() && !core_.done()) return 130;
   return core_.done() ? 0 : 1;
 }

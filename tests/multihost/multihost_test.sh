@@ -236,7 +236,16 @@ run_experiment() {
     if [ "$status" = timeout ] && command -v gdb >/dev/null 2>&1; then
       gdb -batch -p "${SVC_PID[$name]}" -ex "thread apply all bt 12" >"$WORK/$run/logs/$name.stuck.txt" 2>&1
     fi
-    [ "$status" = 0 ] || fail "$run: $name ended with status $status (log $WORK/$run/logs/$name.log)"
+    if [ "$status" != 0 ]; then
+      # What CI shows is all there is to go on: the end of the log and, for a hang, the stacks.
+      say "$run: $name ended with status $status; the end of its log:"
+      tail -n 25 "$WORK/$run/logs/$name.log"
+      if [ -f "$WORK/$run/logs/$name.stuck.txt" ]; then
+        say "$run: $name's threads (gdb):"
+        grep -E '^(Thread|#)' "$WORK/$run/logs/$name.stuck.txt" | head -n 80
+      fi
+      fail "$run: $name ended with status $status (log $WORK/$run/logs/$name.log)"
+    fi
   done
   if [ -n "${SVC_PID[discovery_server]:-}" ]; then
     kill -TERM "${SVC_PID[discovery_server]}" 2>/dev/null
