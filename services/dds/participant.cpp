@@ -4,6 +4,7 @@
 
 #include <fastdds/dds/domain/DomainParticipant.hpp>
 #include <fastdds/dds/domain/DomainParticipantFactory.hpp>
+#include <fastdds/dds/domain/DomainParticipantListener.hpp>
 #include <fastdds/dds/domain/qos/DomainParticipantQos.hpp>
 #include <fastdds/dds/publisher/Publisher.hpp>
 #include <fastdds/dds/subscriber/Subscriber.hpp>
@@ -20,6 +21,7 @@
 #include <memory>
 #include <mutex>
 #include <optional>
+#include <sstream>
 #include <stdexcept>
 #include <string>
 
@@ -30,6 +32,51 @@ namespace flexarm::dds {
 
 namespace fdds = eprosima::fastdds::dds;
 using eprosima::fastrtps::types::ReturnCode_t;
+
+namespace {
+
+template <class T>
+std::string streamed(const T& value) {
+  std::ostringstream out;
+  out << value;
+  return out.str();
+}
+
+// Logs every discovery event at debug level: which remote participants, readers and writers
+// this participant saw come and go. Installed when the caller gives no listener and the log
+// level is debug or lower; a service started with --log-level debug thus shows in its log
+// whom it matched.
+class DiscoveryLog final : public fdds::DomainParticipantListener {
+ public:
+  void on_participant_discovery(fdds::DomainParticipant*,
+                                eprosima::fastrtps::rtps::ParticipantDiscoveryInfo&& info) override {
+    using Status = eprosima::fastrtps::rtps::ParticipantDiscoveryInfo;
+    const char* what = info.status == Status::DISCOVERED_PARTICIPANT   ? "discovered"
+                       : info.status == Status::CHANGED_QOS_PARTICIPANT ? "changed"
+                       : info.status == Status::REMOVED_PARTICIPANT     ? "removed"
+                                                                        : "dropped (lease)";
+    spdlog::debug("dds: participant {} '{}' {}", streamed(info.info.m_guid.guidPrefix),
+                  info.info.m_participantName.to_string(), what);
+  }
+  void on_subscriber_discovery(fdds::DomainParticipant*,
+                               eprosima::fastrtps::rtps::ReaderDiscoveryInfo&& info) override {
+    using Status = eprosima::fastrtps::rtps::ReaderDiscoveryInfo;
+    if (info.status == Status::CHANGED_QOS_READER) return;
+    spdlog::debug("dds: reader {} on '{}' {}", streamed(info.info.guid()),
+                  info.info.topicName().to_string(),
+                  info.status == Status::DISCOVERED_READER ? "discovered" : "removed");
+  }
+  void on_publisher_discovery(fdds::DomainParticipant*,
+                              eprosima::fastrtps::rtps::WriterDiscoveryInfo&& info) override {
+    using Status = eprosima::fastrtps::rtps::WriterDiscoveryInfo;
+    if (info.status == Status::CHANGED_QOS_WRITER) return;
+    spdlog::debug("dds: writer {} on '{}' {}", streamed(info.info.guid()),
+                  info.info.topicName().to_string(),
+                  info.status == Status::DISCOVERED_WRITER ? "discovered" : "removed");
+  }
+};
+
+}  // namespace
 
 struct DdsParticipant::Entities {
   // Fast DDS 2.9's delete_contained_entities() deletes the statistics DataWriters while the
@@ -67,6 +114,8 @@ struct DdsParticipant::Entities {
   // The participant id this process holds (DdsOptions::participant_id < 0); released after
   // the participant is deleted (members are destroyed after the destructor's body).
   std::optional<ParticipantIdLease> id_lease;
+  // The listener when the caller gives none and debug logging is on.
+  std::unique_ptr<DiscoveryLog> discovery_log;
 
   Entities() = default;
   Entities(const Entities&) = delete;
@@ -266,6 +315,10 @@ DdsParticipant::DdsParticipant(const DdsOptions& given)
   register_idl_type_objects();
 
   auto* factory = fdds::DomainParticipantFactory::get_instance();
+  if (options.listener == nullptr && spdlog::should_log(spdlog::level::debug)) {
+    entities_->discovery_log = std::make_unique<DiscoveryLog>();
+    options.listener = entities_->discovery_log.get();
+  }
   // Discovery callbacks reach the listener whatever the mask; no status callback is taken away
   // from the endpoints' own listeners.
   entities_->participant =

@@ -49,7 +49,8 @@ struct DdsOptions {
   // (with a warning) by profiles that use another discovery protocol.
   std::string discovery_servers;
   // Receives the participant's discovery callbacks (participants, readers, writers) from the
-  // moment it is enabled; must outlive the DdsParticipant. Null: none.
+  // moment it is enabled; must outlive the DdsParticipant. Null: none, or, when spdlog's
+  // level is debug or lower, one that logs every discovery event at debug level.
   eprosima::fastdds::dds::DomainParticipantListener* listener = nullptr;
 
   // DDS Security (tools/lab secure-init). Empty: the participant is not secured. Otherwise the

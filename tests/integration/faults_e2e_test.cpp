@@ -18,10 +18,12 @@
 // what was lost, the final ratio.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdlib>
 #include <fstream>
+#include <iostream>
 #include <nlohmann/json.hpp>
 #include <regex>
 #include <set>
@@ -89,6 +91,25 @@ int repeatsIn(const std::string& output) {
   return repeats;
 }
 
+// After a failure: what the recorder and the restarted services discovered, and the end of
+// their logs (the run's folder is removed by the next run of the case).
+void showLogs(const fs::path& logs, const std::vector<std::string>& restarted) {
+  std::vector<std::string> names = restarted;
+  if (std::find(names.begin(), names.end(), "recorder") == names.end())
+    names.push_back("recorder");
+  for (const std::string& name : names) {
+    std::ifstream in(logs / (name + ".log"));
+    std::vector<std::string> lines;
+    for (std::string line; std::getline(in, line);)
+      if (line.find("debug") == std::string::npos || line.find("dds: participant") != std::string::npos)
+        lines.push_back(line);
+    std::cout << "--- " << name << ".log: discovered participants and every line above debug "
+              << "(last 60) ---\n";
+    for (std::size_t i = lines.size() > 60 ? lines.size() - 60 : 0; i < lines.size(); ++i)
+      std::cout << lines[i] << "\n";
+  }
+}
+
 // The services of a case: "learner+recorder" is two at once.
 std::vector<std::string> servicesOf(const Fault& f) {
   std::vector<std::string> out;
@@ -135,7 +156,9 @@ void runWithFault(const Fault& f) {
       if (const int st = signalService(service, f.domain, sig); st != 0) status = st;
     return status;
   };
-  const RunResult run = runFlexarm(name, f.domain, args(f), 240, [&](const std::string& line) {
+  // Debug logging: the services' logs then show whom each discovered and when (showLogs).
+  const RunResult run = runFlexarm(name, f.domain, args(f) + " --log-level debug", 240,
+                                   [&](const std::string& line) {
     if (killed || !std::regex_search(line, progress)) return;
     std::this_thread::sleep_for(std::chrono::milliseconds(f.delay_ms));
     pkill_status = signal(f.stop_ms > 0 ? "STOP" : "KILL");
@@ -235,6 +258,8 @@ void runWithFault(const Fault& f) {
   // nothing may be missing. The report says which.)
   const std::string missing = db.text("SELECT value FROM meta WHERE key = 'missing_trials'");
   EXPECT_EQ(missing, "");
+
+  if (::testing::Test::HasFailure()) showLogs(run.out / "logs", services);
 
   const int repeats = repeatsIn(run.output);
   writeReport(caseName(f), {

@@ -149,6 +149,11 @@ int main(int argc, char** argv) {
   app.add_option("--security-dir", security_dir,
                  "with --secure: tools/lab secure-init's directory (default <bin-dir>/../security, "
                  "created when missing)");
+  std::string log_level;
+  app.add_option("--log-level", log_level,
+                 "log level of every service (default: the services' own, info); debug also "
+                 "logs DDS discovery")
+      ->check(CLI::IsMember({"trace", "debug", "info", "warn", "error", "critical", "off"}));
   CLI11_PARSE(app, argc, argv);
   if (secure) {
     // secure-init creates the directory when it is missing and refuses (status 3) one made
@@ -208,6 +213,7 @@ int main(int argc, char** argv) {
         "--config", fs::absolute(cfg_file).string(), "--domain", std::to_string(domain),
         "--profile", fs::absolute(profile).string(), "--participant-profile", participant_profile};
     if (secure) args.insert(args.end(), {"--security-dir", security_dir});
+    if (!log_level.empty()) args.insert(args.end(), {"--log-level", log_level});
     return args;
   };
   auto spec = [&](const std::string& name, const fs::path& cfg_file,
