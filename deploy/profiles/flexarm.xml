@@ -53,8 +53,14 @@
     </transport_descriptors>
 
     <!-- Deployment on one or more hosts: SHM between local participants, UDPv4 (default
-         multicast discovery) between hosts. Lease 10 s with an announcement every 2 s: a
-         crashed service is noticed within 10 s (Fast DDS default: 20 s / 3 s). -->
+         multicast discovery) between hosts. Lease 10 s: a crashed service is noticed within
+         10 s (Fast DDS default: 20 s). Announcement every 250 ms (default 3 s): a participant
+         that starts answers the first announcement of a new one at once, but in about one
+         start in 30 the new one misses that answer (measured with the discovery log, all
+         profiles of this file) and only learns of the older participant at its next periodic
+         announcement; with 2 s, a recorder running since identification was unheard by
+         the controller for a whole 1 s experiment. The same period in every simple-discovery
+         profile below. -->
     <participant profile_name="flexarm_participant">
       <rtps>
         <name>flexarm</name>
@@ -64,7 +70,8 @@
               <sec>10</sec>
             </leaseDuration>
             <leaseAnnouncement>
-              <sec>2</sec>
+              <sec>0</sec>
+              <nanosec>250000000</nanosec>
             </leaseAnnouncement>
           </discovery_config>
         </builtin>
@@ -94,7 +101,8 @@
               <sec>10</sec>
             </leaseDuration>
             <leaseAnnouncement>
-              <sec>2</sec>
+              <sec>0</sec>
+              <nanosec>250000000</nanosec>
             </leaseAnnouncement>
           </discovery_config>
           <metatrafficUnicastLocatorList>
@@ -136,7 +144,8 @@
               <sec>10</sec>
             </leaseDuration>
             <leaseAnnouncement>
-              <sec>2</sec>
+              <sec>0</sec>
+              <nanosec>250000000</nanosec>
             </leaseAnnouncement>
           </discovery_config>
         </builtin>

@@ -55,6 +55,13 @@ class DiscoveryLog final : public fdds::DomainParticipantListener {
                        : info.status == Status::CHANGED_QOS_PARTICIPANT ? "changed"
                        : info.status == Status::REMOVED_PARTICIPANT     ? "removed"
                                                                         : "dropped (lease)";
+    if (info.status == Status::DISCOVERED_PARTICIPANT) {
+      spdlog::debug("dds: participant {} '{}' {} (metatraffic {}, data {})",
+                    streamed(info.info.m_guid.guidPrefix), info.info.m_participantName.to_string(),
+                    what, streamed(info.info.metatraffic_locators),
+                    streamed(info.info.default_locators));
+      return;
+    }
     spdlog::debug("dds: participant {} '{}' {}", streamed(info.info.m_guid.guidPrefix),
                   info.info.m_participantName.to_string(), what);
   }
