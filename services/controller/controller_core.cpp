@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <iterator>
 #include <new>
 #include <utility>
 
@@ -202,9 +203,10 @@ Disposition ControllerCore::onIlcInput(const ilc::IlcInput& input) {
     reject("iteration", text(input.iteration()), "stale: trial " + text(trial_) + " is current");
     return last_;
   }
-  if (trial_ >= 0 && input.iteration() > trial_ + 1) {
+  if (trial_ >= 0 && input.iteration() > trial_ + kInputsAhead) {
     reject("iteration", text(input.iteration()),
-           "beyond the next trial: trial " + text(trial_) + " is current");
+           "more than " + text(kInputsAhead) + " iterations ahead: trial " + text(trial_) +
+               " is current");
     return last_;
   }
   if (!(std::abs(input.sample_time() - sample_time_) <= kSampleTimeTolerance)) {
@@ -228,6 +230,9 @@ Disposition ControllerCore::onIlcInput(const ilc::IlcInput& input) {
     }
   }
   inputs_[input.iteration()] = u;
+  // Bounded whatever arrives before the first trial control: the newest inputs are kept.
+  while (inputs_.size() > static_cast<std::size_t>(kInputsAhead) + 1)
+    inputs_.erase(inputs_.begin());
   last_ = Disposition::kUsed;
   return last_;
 }
@@ -306,7 +311,10 @@ std::optional<ilc::ActuatorCommand> ControllerCore::staleCommand(std::uint64_t n
 }
 
 std::int32_t ControllerCore::readyTrial() const noexcept {
-  return inputs_.empty() ? -1 : inputs_.rbegin()->first;
+  if (trial_ < 0) return inputs_.empty() ? -1 : inputs_.rbegin()->first;
+  // An input held ahead of the next trial says nothing about the next one.
+  const auto above = inputs_.upper_bound(trial_ + 1);
+  return above == inputs_.begin() ? -1 : std::prev(above)->first;
 }
 
 std::optional<std::int32_t> ControllerCore::takeTrialWithoutInput() noexcept {

@@ -64,6 +64,10 @@ struct TrialSummary {
 
 class ControllerCore {
  public:
+  // How far ahead of the known trial an input is held (the depth of the trial records'
+  // history, trial_record_writer in deploy/profiles/flexarm.xml).
+  static constexpr std::int32_t kInputsAhead = 32;
+
   // Designs the LQG (designLqg(cfg.model, cfg.sample_time, cfg.lqg)) and samples the
   // reference for N = cfg.trialSamples(). cfg.controller.stale_timeout <= 0 switches the stale
   // command off. Throws what designLqg and sampleSCurve throw (std::invalid_argument,
@@ -81,10 +85,14 @@ class ControllerCore {
                                                std::uint64_t received_ns);
 
   // Stores the feed-forward input for input.iteration (the newest per iteration wins; an input
-  // for the trial that is running takes effect from the trial's next run). Rejected, keeping
-  // what was held: iteration < 0, once a trial k is known an iteration < k (stale) or > k + 1
-  // (no such input can exist yet), |sample_time - T| > 1e-12, u.size() != N, a u value that is
-  // not finite or exceeds u_max. Throws std::bad_alloc at most.
+  // for the trial that is running takes effect from the trial's next run). An input may come
+  // before the trial control of its trial: the two are separate topics, and a controller that
+  // starts late receives both histories (up to 32 records each) in no fixed order. So inputs
+  // up to kInputsAhead iterations beyond the known trial are held; at most kInputsAhead + 1
+  // inputs are held in all (the lowest iterations go first). Rejected, keeping what was
+  // held: iteration < 0, once a trial k is known an iteration < k (stale) or
+  // > k + kInputsAhead, |sample_time - T| > 1e-12, u.size() != N, a u value that is not
+  // finite or exceeds u_max. Throws std::bad_alloc at most.
   Disposition onIlcInput(const ilc::IlcInput& input);
 
   // TRIAL_RESET k: resets the observer and expects trial k from t = 0. TRIAL_START k: the
@@ -104,7 +112,9 @@ class ControllerCore {
   // nullopt when it will not. Never throws.
   std::optional<std::uint64_t> staleDeadline() const noexcept;
 
-  // The highest iteration an input is held for; -1 when none. Never throws.
+  // The highest iteration an input is held for, and once a trial k is known at most k + 1
+  // (the supervisor reads it as "holds the input of the next trial"); -1 when none. Never
+  // throws.
   std::int32_t readyTrial() const noexcept;
 
   // Once per trial that began without an IlcInput: its number (then nullopt until the next

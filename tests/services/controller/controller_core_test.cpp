@@ -335,6 +335,58 @@ TEST_F(ControllerCoreTest, RejectsMalformedIlcInputsAndKeepsThePreviousOne) {
   EXPECT_EQ(core.readyTrial(), 2);
 }
 
+// A restarted controller receives the trial-control history and the input history on two
+// topics, in no fixed order: U(3) may come while it still knows only trial 1 (seen in the
+// controller fault case: U(3) was then rejected as "beyond the next trial", and trial 3 was
+// never ready again).
+TEST_F(ControllerCoreTest, HoldsAnInputThatComesBeforeTheControlOfItsTrial) {
+  ControllerCore core(cfg_, kPlant);
+  ASSERT_EQ(core.onControl(control(1, ilc::TRIAL_RESET)), Disposition::kUsed);
+  const std::vector<double> u3 = smoothInput();
+  ASSERT_EQ(core.onIlcInput(input(2, std::vector<double>(n_, 0.25))), Disposition::kUsed);
+  ASSERT_EQ(core.onIlcInput(input(3, u3)), Disposition::kUsed);
+  // Held, but not reported as ready before its trial is the next one.
+  EXPECT_EQ(core.readyTrial(), 2);
+  ASSERT_EQ(core.onControl(control(2, ilc::TRIAL_RESET)), Disposition::kUsed);
+  EXPECT_EQ(core.readyTrial(), 3);
+  ASSERT_EQ(core.onControl(control(3, ilc::TRIAL_RESET)), Disposition::kUsed);
+  for (std::uint32_t t = 0; t < 5; ++t) {
+    const std::optional<ilc::ActuatorCommand> cmd = core.onSensor(sample(3, t), t);
+    ASSERT_TRUE(cmd);
+    EXPECT_EQ(cmd->u_ilc(), u3[t]);
+  }
+  // Far ahead is still refused, naming the iteration.
+  const std::int32_t far = 3 + ControllerCore::kInputsAhead + 1;
+  EXPECT_EQ(core.onIlcInput(input(far, u3)), Disposition::kRejected);
+  expectRejected(core, "iteration");
+  EXPECT_EQ(core.lastRejection().value, std::to_string(far));
+  EXPECT_EQ(core.onIlcInput(input(far - 1, u3)), Disposition::kUsed);
+  EXPECT_EQ(core.readyTrial(), 3);
+}
+
+// Before any trial control, every iteration is plausible (a late start gets the last 32
+// inputs of a long experiment), but no more than kInputsAhead + 1 are kept: the newest.
+TEST_F(ControllerCoreTest, HoldsABoundedNumberOfInputsBeforeAnyTrialControl) {
+  ControllerCore core(cfg_, kPlant);
+  const std::int32_t count = 3 * ControllerCore::kInputsAhead;
+  for (std::int32_t k = 0; k < count; ++k)
+    ASSERT_EQ(core.onIlcInput(input(k, std::vector<double>(n_, 0.001 * k))), Disposition::kUsed);
+  EXPECT_EQ(core.readyTrial(), count - 1);
+  ASSERT_EQ(core.onControl(control(count - 1, ilc::TRIAL_RESET)), Disposition::kUsed);
+  const std::optional<ilc::ActuatorCommand> cmd = core.onSensor(sample(count - 1, 0), 0);
+  ASSERT_TRUE(cmd);
+  EXPECT_EQ(cmd->u_ilc(), 0.001 * (count - 1));
+  // The oldest went first: trial count - 1 - kInputsAhead - 1 has no input any more.
+  ControllerCore again(cfg_, kPlant);
+  for (std::int32_t k = 0; k < count; ++k)
+    ASSERT_EQ(again.onIlcInput(input(k, std::vector<double>(n_, 0.001 * k))), Disposition::kUsed);
+  const std::int32_t dropped = count - ControllerCore::kInputsAhead - 2;
+  ASSERT_EQ(again.onControl(control(dropped, ilc::TRIAL_RESET)), Disposition::kUsed);
+  const std::optional<ilc::ActuatorCommand> zero = again.onSensor(sample(dropped, 0), 0);
+  ASSERT_TRUE(zero);
+  EXPECT_EQ(zero->u_ilc(), 0.0);
+}
+
 TEST_F(ControllerCoreTest, RejectsMalformedTrialControl) {
   ControllerCore core(cfg_, kPlant);
   ilc::TrialControl c = control(0, ilc::TRIAL_RESET);
