@@ -25,6 +25,7 @@
 #include <stdexcept>
 #include <string>
 
+#include "dds/duration.hpp"
 #include "dds/participant_id.hpp"
 #include "dds/topics.hpp"
 
@@ -68,18 +69,21 @@ class DiscoveryLog final : public fdds::DomainParticipantListener {
   void on_subscriber_discovery(fdds::DomainParticipant*,
                                eprosima::fastrtps::rtps::ReaderDiscoveryInfo&& info) override {
     using Status = eprosima::fastrtps::rtps::ReaderDiscoveryInfo;
-    if (info.status == Status::CHANGED_QOS_READER) return;
-    spdlog::debug("dds: reader {} on '{}' {}", streamed(info.info.guid()),
-                  info.info.topicName().to_string(),
-                  info.status == Status::DISCOVERED_READER ? "discovered" : "removed");
+    if (info.status != Status::CHANGED_QOS_READER)
+      endpoint("reader", info.info, info.status == Status::DISCOVERED_READER);
   }
   void on_publisher_discovery(fdds::DomainParticipant*,
                               eprosima::fastrtps::rtps::WriterDiscoveryInfo&& info) override {
     using Status = eprosima::fastrtps::rtps::WriterDiscoveryInfo;
-    if (info.status == Status::CHANGED_QOS_WRITER) return;
-    spdlog::debug("dds: writer {} on '{}' {}", streamed(info.info.guid()),
-                  info.info.topicName().to_string(),
-                  info.status == Status::DISCOVERED_WRITER ? "discovered" : "removed");
+    if (info.status != Status::CHANGED_QOS_WRITER)
+      endpoint("writer", info.info, info.status == Status::DISCOVERED_WRITER);
+  }
+
+ private:
+  template <class ProxyData>
+  static void endpoint(const char* kind, const ProxyData& proxy, bool discovered) {
+    spdlog::debug("dds: {} {} on '{}' {}", kind, streamed(proxy.guid()),
+                  proxy.topicName().to_string(), discovered ? "discovered" : "removed");
   }
 };
 
@@ -415,12 +419,8 @@ int DdsParticipant::domain_id() const noexcept {
 }
 
 bool DdsParticipant::wait_for_acknowledgments(std::chrono::milliseconds timeout) const noexcept {
-  const auto ns = std::chrono::duration_cast<std::chrono::nanoseconds>(
-                      std::max(timeout, std::chrono::milliseconds(0)))
-                      .count();
-  const eprosima::fastrtps::Duration_t max_wait(static_cast<std::int32_t>(ns / 1000000000),
-                                                static_cast<std::uint32_t>(ns % 1000000000));
-  return entities_->publisher->wait_for_acknowledgments(max_wait) == ReturnCode_t::RETCODE_OK;
+  return entities_->publisher->wait_for_acknowledgments(detail::to_duration(timeout)) ==
+         ReturnCode_t::RETCODE_OK;
 }
 
 }  // namespace flexarm::dds

@@ -7,6 +7,7 @@
 #include <fastdds/dds/topic/Topic.hpp>
 #include <stdexcept>
 
+#include "dds/duration.hpp"
 #include "dds/match_count.hpp"
 
 namespace flexarm::dds::detail {
@@ -92,10 +93,7 @@ std::size_t WriterEndpoint::matched() const noexcept { return impl_->count.curre
 
 bool WriterEndpoint::wait_for_acknowledgments(std::chrono::milliseconds timeout) noexcept {
   if (impl_->writer == nullptr) return false;
-  const auto ns = std::chrono::duration_cast<std::chrono::nanoseconds>(timeout).count();
-  const eprosima::fastrtps::Duration_t max_wait(static_cast<std::int32_t>(ns / 1000000000),
-                                                static_cast<std::uint32_t>(ns % 1000000000));
-  return impl_->writer->wait_for_acknowledgments(max_wait) == ReturnCode_t::RETCODE_OK;
+  return impl_->writer->wait_for_acknowledgments(to_duration(timeout)) == ReturnCode_t::RETCODE_OK;
 }
 
 std::uint64_t WriterEndpoint::incompatible_qos() const noexcept {
