@@ -1,22 +1,26 @@
 # flexarm_common: the numerics (model, discretisation, Riccati, LQG, reference, estimators,
 # ILC, identification) and the experiment configuration. Plain C++ over Eigen: no DDS, no logging.
+# Layers, bottom to top; a folder includes only its own and lower ones
+# (tests/common/layering_test.py): model/ (plant model, ZOH, rig simulator), control/ (Riccati,
+# LQR/Kalman, LQG and its closed loop), reference/, estimation/, identification/, ilc/, config/
+# (the YAML loader and the experiment's design from it).
 add_library(flexarm_common STATIC
   model/flexible_joint.cpp
   model/discretize.cpp
-  model/closed_loop.cpp
   model/rig_simulator.cpp
   control/dare.cpp
   control/lqr.cpp
   control/lqg.cpp
+  control/closed_loop.cpp
   reference/s_curve.cpp
   estimation/arm_angle_estimator.cpp
   ilc/lifted_ilc.cpp
   ilc/riccati_ilc.cpp
   ilc/trial_channel.cpp
   ilc/matrix_free_analysis.cpp
-  ilc/experiment_design.cpp
   ilc/trial_metrics.cpp
   config/experiment_config.cpp
+  config/experiment_design.cpp
   identification/prbs_signal.cpp
   identification/identification_data.cpp
   identification/grey_box_pem.cpp

@@ -1,6 +1,7 @@
 # Services: one folder per process, plus the libraries they share.
 #   dds/          flexarm_dds: the only code that talks to the Fast DDS API
 #   recorder_db/  flexarm_recorder_db: the recorder's SQLite run database (no DDS)
+#   protocol/     flexarm_protocol: attempts (TrialFollower), Rejection, record checks (no DDS)
 
 if(NOT CMAKE_RUNTIME_OUTPUT_DIRECTORY)
   set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
@@ -8,6 +9,7 @@ endif()
 
 add_subdirectory(dds)
 add_subdirectory(recorder_db)
+add_subdirectory(protocol)
 add_subdirectory(node)
 
 # Service processes, each added once its folder exists.

@@ -8,3 +8,11 @@ add_subdirectory(monitor)
 if(FLEXARM_BUILD_BENCHMARKS)
   add_subdirectory(bench)
 endif()
+
+# flexarm_lab: what `tools/lab run` builds: every service it starts, flexarm-run and
+# flexarm-design (the report's design data). No test is in it; `tools/lab build` and
+# `tools/lab test` build everything, in the same build folder.
+add_custom_target(flexarm_lab)
+add_dependencies(flexarm_lab
+  flexarm-plant flexarm-estimator flexarm-controller flexarm-learner flexarm-recorder
+  flexarm-supervisor flexarm-identifier flexarm-run flexarm-design)

@@ -47,11 +47,86 @@ std::string printable(const std::string& text) {
   throw ConfigError(key, "config: " + key + ": " + what);
 }
 
+/// Every key the loader accepts, by section path: "" is the top level, "ilc.we[]" each
+/// window of the list ilc.we. A Section takes its keys from here: finish() rejects any other
+/// key and checks that the parse function read exactly these (a programmer error otherwise),
+/// and experimentConfigKeys() lists them, so that the checks, the list and
+/// docs/configuration.md (tests/common/config/configuration_reference_test.cpp) cannot drift.
+struct SectionKeys {
+  const char* section;
+  std::vector<std::string> keys;
+};
+
+const std::vector<SectionKeys>& keyTable() {
+  static const std::vector<std::string> model_keys = {"Ja", "k", "b", "f", "ktau", "Jm", "r"};
+  static const std::vector<std::string> window_keys = {"from", "to", "value"};
+  static const std::vector<SectionKeys> table = {
+      {"", {"model", "sample_time", "reference", "lqg", "ilc", "estimator", "simulator",
+            "controller", "identification"}},
+      {"model", model_keys},
+      {"reference", {"final_angle", "rest_before", "accel_time", "duration"}},
+      {"lqg", {"Q", "R", "process_noise", "measurement_noise", "observer_sees_ilc"}},
+      {"lqg.process_noise", {"motor_input", "arm_torque"}},
+      {"ilc", {"lambda", "rho", "iterations", "solver", "we", "wu"}},
+      {"ilc.we[]", window_keys},
+      {"ilc.wu[]", window_keys},
+      {"estimator", {"kind", "R1", "R2", "fa", "Ja", "k"}},
+      {"simulator", {"model", "imperfections", "motor_counts_per_rev", "arm_counts_per_rev",
+                     "accel_noise_std", "accel_bias", "u_max", "coulomb_friction", "seed"}},
+      {"simulator.model", model_keys},
+      {"controller", {"u_max", "stale_timeout", "du_max"}},
+      {"identification", {"duration", "amplitude", "change_probability", "seed", "mode", "kp",
+                          "focus", "initial_guess_scale"}},
+  };
+  return table;
+}
+
+/// A section path with its list indices emptied: "ilc.we[2]" -> "ilc.we[]".
+std::string schemaPath(const std::string& path) {
+  std::string out;
+  for (std::size_t i = 0; i < path.size(); ++i) {
+    out += path[i];
+    if (path[i] == '[') {
+      while (i + 1 < path.size() && path[i + 1] >= '0' && path[i + 1] <= '9') ++i;
+    }
+  }
+  return out;
+}
+
+/// The keys of section `path` (indices allowed, "ilc.we[0]"); nullptr when it has no entry.
+const std::vector<std::string>* findSectionKeys(const std::string& path) {
+  const std::string schema = schemaPath(path);
+  for (const SectionKeys& s : keyTable())
+    if (schema == s.section) return &s.keys;
+  return nullptr;
+}
+
+const std::vector<std::string>& sectionKeys(const std::string& path) {
+  const std::vector<std::string>* keys = findSectionKeys(path);
+  if (keys == nullptr)
+    throw std::logic_error("config: section '" + path + "' has no entry in the key table");
+  return *keys;
+}
+
+/// The leaf keys under `section` as full paths, in table order (see experimentConfigKeys).
+void appendLeafKeys(const std::string& section, std::vector<std::string>& out) {
+  for (const std::string& name : sectionKeys(section)) {
+    const std::string path = section.empty() ? name : section + "." + name;
+    if (findSectionKeys(path) != nullptr)
+      appendLeafKeys(path, out);
+    else if (findSectionKeys(path + "[]") != nullptr)
+      appendLeafKeys(path + "[]", out);
+    else
+      out.push_back(path);
+  }
+}
+
 /// A mapping whose keys are all accounted for: each get marks its key as known, finish()
-/// rejects the rest.
+/// rejects the rest. Its keys are the key table's for its path.
 class Section {
  public:
-  Section(const YAML::Node& node, std::string path) : node_(node), path_(std::move(path)) {
+  Section(const YAML::Node& node, std::string path)
+      : node_(node), path_(std::move(path)), keys_(&sectionKeys(path_)) {
     if (!node_.IsMap()) fail(path_.empty() ? "document" : path_, "expected a mapping, got " +
                                                                      describe(node_));
   }
@@ -59,6 +134,9 @@ class Section {
   std::string key(const std::string& name) const { return path_.empty() ? name : path_ + "." + name; }
 
   bool has(const std::string& name) {
+    if (std::find(keys_->begin(), keys_->end(), name) == keys_->end())
+      throw std::logic_error("config: the loader reads '" + key(name) +
+                             "', which is not in the key table");
     known_.insert(name);
     return node_[name].IsDefined() && !node_[name].IsNull();
   }
@@ -126,6 +204,10 @@ class Section {
   }
 
   void finish() const {
+    for (const std::string& name : *keys_)
+      if (!known_.count(name))
+        throw std::logic_error("config: the key table lists '" + key(name) +
+                               "', which the loader does not read");
     for (const auto& kv : node_) {
       // A key that is itself a list or a map ({[a]: 1}) is no key of ours.
       if (!kv.first.IsScalar())
@@ -139,6 +221,7 @@ class Section {
  private:
   YAML::Node node_;
   std::string path_;
+  const std::vector<std::string>* keys_;  ///< the key table's entry for path_
   std::set<std::string> known_;
 };
 
@@ -239,9 +322,14 @@ IlcSettings parseIlc(const YAML::Node& node, double duration) {
   i.lambda = s.getNumber("lambda", true, 0.0, positive, "> 0");
   i.rho = s.getNumber("rho", true, 0.0, non_negative, ">= 0");
   i.iterations = static_cast<int>(s.getInteger("iterations", true, 0, 0, 100000));
-  i.solver = s.getString("solver", i.solver);
-  if (i.solver != "riccati" && i.solver != "lifted")
-    fail("ilc.solver", "must be riccati or lifted, got '" + i.solver + "'");
+  const std::string solver = s.getString("solver", ilcSolverName(i.solver));
+  if (solver == ilcSolverName(IlcSolver::kRiccati)) {
+    i.solver = IlcSolver::kRiccati;
+  } else if (solver == ilcSolverName(IlcSolver::kLifted)) {
+    i.solver = IlcSolver::kLifted;
+  } else {
+    fail("ilc.solver", "must be riccati or lifted, got '" + solver + "'");
+  }
   if (s.has("we")) i.we = parseWindows(node["we"], "ilc.we", duration);
   if (s.has("wu")) i.wu = parseWindows(node["wu"], "ilc.wu", duration);
   s.finish();
@@ -331,6 +419,16 @@ IdentificationSettings parseIdentification(const YAML::Node& node, double T) {
 
 }  // namespace
 
+const char* ilcSolverName(IlcSolver solver) noexcept {
+  switch (solver) {
+    case IlcSolver::kRiccati:
+      return "riccati";
+    case IlcSolver::kLifted:
+      return "lifted";
+  }
+  return "riccati";  // not reached: every enumerator is handled above
+}
+
 int ExperimentConfig::trialSamples() const {
   return flexarm::trialSamples(reference.duration, sample_time);
 }
@@ -407,6 +505,12 @@ ExperimentConfig loadExperimentConfig(const std::string& path) {
   } catch (const ConfigError& e) {
     throw ConfigError(e.key(), path + ": " + e.what());
   }
+}
+
+std::vector<std::string> experimentConfigKeys() {
+  std::vector<std::string> keys;
+  appendLeafKeys("", keys);
+  return keys;
 }
 
 ArmEstimatorParams estimatorParams(const ExperimentConfig& cfg) {

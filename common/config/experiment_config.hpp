@@ -30,6 +30,7 @@
 #include "control/lqg.hpp"
 #include "estimation/arm_angle_estimator.hpp"
 #include "model/flexible_joint.hpp"
+#include "model/rig_simulator.hpp"
 #include "reference/s_curve.hpp"
 
 namespace flexarm {
@@ -53,11 +54,20 @@ struct WeightWindow {
   double value = 0.0;  ///< >= 0
 };
 
+/// ilc.solver: how U(k+1) is computed; both give the same minimiser.
+enum class IlcSolver {
+  kRiccati,  ///< "riccati": RiccatiIlc, O(N) per update
+  kLifted,   ///< "lifted": LiftedIlc, the N x N matrices of eqs. (19)-(20)
+};
+
+/// The config's spelling of `solver`: "riccati" or "lifted".
+const char* ilcSolverName(IlcSolver solver) noexcept;
+
 struct IlcSettings {
   double lambda = 0.0023713737056616554;
   double rho = 0.00023713737056616554;
   int iterations = 20;
-  std::string solver = "riccati";  ///< riccati (O(N) per update) | lifted (N x N matrices)
+  IlcSolver solver = IlcSolver::kRiccati;
   /// Per-sample weights of eq. (16). Empty: We = I, Wu = rho I. Given: each sample takes the
   /// value of the window that holds its time, 0 outside every window (windows do not overlap).
   /// Error sample e(t) sits at t T, t = 1 .. N; input sample u(t) at t T, t = 0 .. N-1.
@@ -72,18 +82,6 @@ struct EstimatorSettings {
   double fa = -1.0;    ///< arm friction in eq. (7) [N m s / rad]; < 0: the model's b
   double Ja = 0.0;     ///< Ja_hat; 0: the model's
   double k = 0.0;      ///< k_hat; 0: the model's
-};
-
-struct SimulatorSettings {
-  FlexibleJointParams plant;        ///< the true plant; default: the model section
-  bool imperfections = true;        ///< false: ideal sensors and actuator, no friction
-  int motor_counts_per_rev = 4096;  ///< motor encoder resolution
-  int arm_counts_per_rev = 4096;    ///< arm encoder resolution
-  double accel_noise_std = 0.05;    ///< [rad/s^2]
-  double accel_bias = 0.0;          ///< [rad/s^2]
-  double u_max = 10.0;              ///< actuator saturation [V]
-  double coulomb_friction = 0.002;  ///< Coulomb friction torque on the motor [N m]
-  std::uint64_t seed = 1;
 };
 
 struct ControllerSettings {
@@ -143,6 +141,15 @@ ExperimentConfig parseExperimentConfig(const std::string& yaml_text);
 
 /// Reads and parses a file. Throws ConfigError (key "file" when it cannot be read).
 ExperimentConfig loadExperimentConfig(const std::string& path);
+
+/// Every key parseExperimentConfig accepts, as its path from the top of the document:
+/// "sample_time", "model.Ja", "lqg.process_noise.motor_input", "simulator.model.Ja", and
+/// "ilc.we[].from" for the keys of each element of a list. A key whose value is a mapping
+/// (a section, "lqg.process_noise") or a list of mappings ("ilc.we") is listed by the keys
+/// under it, not itself. The loader's unknown-key check uses the same table, and
+/// docs/configuration.md documents exactly these keys (tested). Never throws except
+/// std::bad_alloc.
+std::vector<std::string> experimentConfigKeys();
 
 /// The estimator's nominal parameters from the config (Ja_hat, k_hat default to the model's).
 ArmEstimatorParams estimatorParams(const ExperimentConfig& cfg);

@@ -13,7 +13,7 @@
 
 #include <Eigen/Dense>
 
-#include "model/closed_loop.hpp"
+#include "control/closed_loop.hpp"
 
 namespace flexarm {
 

@@ -43,10 +43,23 @@
 #include <cstdint>
 #include <random>
 
-#include "config/experiment_config.hpp"
 #include "model/flexible_joint.hpp"
 
 namespace flexarm {
+
+/// The rig: the true plant and its sensors and actuator (the `simulator:` section of an
+/// experiment config, config/experiment_config.hpp).
+struct SimulatorSettings {
+  FlexibleJointParams plant;        ///< the true plant; default: the model section
+  bool imperfections = true;        ///< false: ideal sensors and actuator, no friction
+  int motor_counts_per_rev = 4096;  ///< motor encoder resolution
+  int arm_counts_per_rev = 4096;    ///< arm encoder resolution
+  double accel_noise_std = 0.05;    ///< [rad/s^2]
+  double accel_bias = 0.0;          ///< [rad/s^2]
+  double u_max = 10.0;              ///< actuator saturation [V]
+  double coulomb_friction = 0.002;  ///< Coulomb friction torque on the motor [N m]
+  std::uint64_t seed = 1;
+};
 
 /// One sample of the rig's sensors.
 struct RigMeasurement {

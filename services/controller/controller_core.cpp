@@ -2,23 +2,16 @@
 
 #include <algorithm>
 #include <cmath>
-#include <cstdio>
 #include <iterator>
 #include <new>
 #include <utility>
 
+#include "protocol/record_checks.hpp"
 #include "reference/s_curve.hpp"
 
 namespace flexarm::controller {
 namespace {
 
-constexpr double kSampleTimeTolerance = 1e-12;  // [s], IlcInput.sample_time vs the config's
-
-std::string text(double v) {
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%.12g", v);
-  return buf;
-}
 
 template <class Int>
 std::string text(Int v) {
@@ -54,9 +47,11 @@ void ControllerCore::reject(std::string field, std::string value, std::string wh
   rejection_.why = std::move(why);
 }
 
-void ControllerCore::resetFor(std::int32_t trial) noexcept {
+void ControllerCore::resetFor(std::int32_t trial, std::uint32_t attempt) noexcept {
   lqg_.reset();
   trial_ = trial;
+  attempt_ = attempt;
+  follower_.follow({trial, attempt});
   phase_ = Phase::kIdle;
   next_ = 0;
   last_u_ = 0.0;
@@ -70,6 +65,7 @@ void ControllerCore::resetFor(std::int32_t trial) noexcept {
 void ControllerCore::begin() noexcept {
   summary_ = TrialSummary{};
   summary_.trial = trial_;
+  summary_.attempt = attempt_;
   summary_ready_ = false;
   const auto it = inputs_.find(trial_);
   if (it != inputs_.end()) {
@@ -105,6 +101,7 @@ ilc::ActuatorCommand ControllerCore::answer(const ilc::SensorSample& sample) noe
   ilc::ActuatorCommand cmd;
   cmd.plant_id(plant_id_);
   cmd.trial(trial_);
+  cmd.attempt(attempt_);
   cmd.index(t);
   cmd.sensor_stamp_ns(sample.stamp_ns());
   cmd.u_fb(step.u_fb);
@@ -121,28 +118,38 @@ std::optional<ilc::ActuatorCommand> ControllerCore::onSensor(const ilc::SensorSa
     ignore();  // another plant, or a trial outside the experiment (identification)
     return std::nullopt;
   }
-  const std::pair<const char*, double> channels[] = {{"theta_m", sample.theta_m()},
-                                                     {"arm_acc", sample.arm_acc()},
-                                                     {"theta_a_encoder", sample.theta_a_encoder()}};
-  for (const auto& [name, value] : channels) {
-    if (!std::isfinite(value)) {
-      reject(name, text(value), "not finite");
-      return std::nullopt;
-    }
+  if (auto bad = protocol::checkSensorSample(sample, n_)) {
+    reject(std::move(bad->field), std::move(bad->value), std::move(bad->why));
+    return std::nullopt;
   }
   const std::uint32_t t = sample.index();
-  if (t > n_) {
-    reject("index", text(t), "beyond the trial's last sample N = " + text(n_));
-    return std::nullopt;
-  }
   const std::int32_t k = sample.trial();
-  if (k >= 0 && k == trial_ + 1) {
-    resetFor(k);  // the first sample of the next trial resets as RESET k would
-  } else if (k == trial_ && t == 0 && phase_ != Phase::kIdle && sample.stamp_ns() > last_stamp_) {
-    resetFor(k);  // sample 0 taken after every sample seen: a new attempt at this trial
-  } else if (k < 0 || k != trial_) {
-    reject("trial", text(k), "neither the current trial " + text(trial_) + " nor the next one");
-    return std::nullopt;
+  switch (follower_.observe(plant_id_, k, sample.attempt())) {
+    case protocol::Follow::kCurrent:
+      break;
+    case protocol::Follow::kNewer:
+      if (t != 0) {
+        // Its observer has not seen samples 0 .. t-1 of that attempt (a controller started
+        // while it ran): answering would give other commands than an undisturbed run. The
+        // plant times out (lockstep) or misses (realtime) and the supervisor repeats the trial.
+        reject("index", text(t),
+               protocol::toString({k, sample.attempt()}) +
+                   " was not followed from its sample 0: not answered");
+        return std::nullopt;
+      }
+      resetFor(k, sample.attempt());  // its sample 0 begins the attempt, as its RESET would
+      break;
+    case protocol::Follow::kStale:
+      ignore();  // an earlier attempt's sample, late
+      return std::nullopt;
+    case protocol::Follow::kAhead:
+      reject("trial", text(k),
+             "more than one trial ahead of " + protocol::toString(*follower_.current()));
+      return std::nullopt;
+    case protocol::Follow::kOtherPlant:
+    case protocol::Follow::kInvalid:  // (checkSensorSample refuses attempt 0)
+      ignore();
+      return std::nullopt;
   }
   switch (phase_) {
     case Phase::kStopped:
@@ -178,7 +185,6 @@ std::optional<ilc::ActuatorCommand> ControllerCore::onSensor(const ilc::SensorSa
   }
   last_ = Disposition::kUsed;
   last_rx_ns_ = received_ns;
-  last_stamp_ = std::max(last_stamp_, sample.stamp_ns());
   stale_sent_ = false;
   if (t == n_) {
     summary_.lost += n_ - next_;
@@ -195,12 +201,13 @@ Disposition ControllerCore::onIlcInput(const ilc::IlcInput& input) {
     ignore();
     return last_;
   }
-  if (input.iteration() < 0) {
-    reject("iteration", text(input.iteration()), "must be >= 0");
+  if (auto bad = protocol::checkIlcInput(input, n_, sample_time_, u_max_)) {
+    reject(std::move(bad->field), std::move(bad->value), std::move(bad->why));
     return last_;
   }
   if (trial_ >= 0 && input.iteration() < trial_) {
-    reject("iteration", text(input.iteration()), "stale: trial " + text(trial_) + " is current");
+    ignore();  // stale: an earlier trial's input (history replayed after a restart), counted
+    ++stale_inputs_;
     return last_;
   }
   if (trial_ >= 0 && input.iteration() > trial_ + kInputsAhead) {
@@ -209,26 +216,7 @@ Disposition ControllerCore::onIlcInput(const ilc::IlcInput& input) {
                " is current");
     return last_;
   }
-  if (!(std::abs(input.sample_time() - sample_time_) <= kSampleTimeTolerance)) {
-    reject("sample_time", text(input.sample_time()),
-           "differs from the configured sample time " + text(sample_time_));
-    return last_;
-  }
   const std::vector<double>& u = input.u();
-  if (u.size() != n_) {
-    reject("u.size()", text(u.size()), "expected N = " + text(n_));
-    return last_;
-  }
-  for (std::size_t i = 0; i < u.size(); ++i) {
-    if (!std::isfinite(u[i])) {
-      reject("u[" + text(i) + "]", text(u[i]), "not finite");
-      return last_;
-    }
-    if (std::abs(u[i]) > u_max_) {
-      reject("u[" + text(i) + "]", text(u[i]), "exceeds u_max = " + text(u_max_));
-      return last_;
-    }
-  }
   inputs_[input.iteration()] = u;
   // Bounded whatever arrives before the first trial control: the newest inputs are kept.
   while (inputs_.size() > static_cast<std::size_t>(kInputsAhead) + 1)
@@ -247,34 +235,33 @@ Disposition ControllerCore::onControl(const ilc::TrialControl& control) {
     ignore();  // a trial outside the experiment (identification): not the controller's
     return last_;
   }
+  if (auto bad = protocol::checkTrialControl(control, n_)) {
+    reject(std::move(bad->field), std::move(bad->value), std::move(bad->why));
+    return last_;
+  }
+  const protocol::AttemptId id{k, control.attempt()};
   switch (control.command()) {
     case ilc::TRIAL_RESET:
     case ilc::TRIAL_START:
-      if (control.samples() != n_) {
-        reject("samples", text(control.samples()), "expected N = " + text(n_));
-        return last_;
-      }
-      if (k < trial_) {
-        reject("trial", text(k), "stale: trial " + text(trial_) + " is current");
-        return last_;
-      }
-      // A RESET of the trial under way is not acted on: control and sensor samples travel on
-      // different topics, and the RESET that preceded this very run can be taken after its
-      // first samples (resetting then would throw away the observer mid-trial). A repeat of
-      // the trial is recognised by its sample 0 (onSensor).
-      if (control.command() == ilc::TRIAL_RESET && k == trial_ && phase_ == Phase::kRunning) {
-        ignore();
-        return last_;
-      }
-      // START of a trial the core is not set up for (its RESET went missing, or a repeat).
-      if (control.command() == ilc::TRIAL_RESET || k != trial_ ||
-          (phase_ != Phase::kIdle && phase_ != Phase::kRunning)) {
-        resetFor(k);
+      switch (follower_.observe(plant_id_, k, control.attempt())) {
+        case protocol::Follow::kNewer:
+        case protocol::Follow::kAhead:  // the supervisor may move on by more than one trial
+          resetFor(k, control.attempt());
+          break;
+        case protocol::Follow::kCurrent:
+          // The attempt followed now (its RESET before its START, or taken after its sample
+          // 0 began it: control and samples are different topics): nothing to do.
+          break;
+        case protocol::Follow::kStale:
+        case protocol::Follow::kOtherPlant:
+        case protocol::Follow::kInvalid:
+          ignore();  // an earlier attempt's control: history replayed, or late
+          return last_;
       }
       break;
     case ilc::TRIAL_STOP:
     case ilc::TRIAL_ABORT:
-      if (k == trial_) phase_ = Phase::kStopped;
+      if (follower_.current() && *follower_.current() == id) phase_ = Phase::kStopped;
       break;
     case ilc::EXPERIMENT_DONE:
       phase_ = Phase::kStopped;
@@ -302,6 +289,7 @@ std::optional<ilc::ActuatorCommand> ControllerCore::staleCommand(std::uint64_t n
   ilc::ActuatorCommand cmd;
   cmd.plant_id(plant_id_);
   cmd.trial(trial_);
+  cmd.attempt(attempt_);
   cmd.index(next_);
   cmd.sensor_stamp_ns(0);
   cmd.u_fb(0.0);

@@ -10,11 +10,15 @@
 // with ref = sampleSCurve(cfg.reference, T).angle and u_k the IlcInput held for iteration k
 // (zeros when none is held when the trial begins).
 //
-// Samples must come in order: a trial begins with its sample 0 after a RESET k, or with sample
-// 0 of trial current + 1, which resets the observer as RESET does. A trial whose first sample
-// here is not sample 0 is not answered (a controller restarted while it ran: the observer
-// has not seen the trial's start); a lockstep plant sends an unanswered sample 0 again. Within a trial an index below the next expected one (duplicate, out of order) is
-// rejected. An index above it means samples were lost on the way: the observer is advanced
+// Attempts (protocol::TrialFollower): every message names (trial, attempt). RESET or START of
+// a newer attempt resets the observer for it; so does the sample 0 of a newer attempt (of the
+// same trial, or of the next one) when it comes before its RESET (control and samples are
+// different topics): the attempt number decides, not the order of arrival nor any stamp.
+// RESET/START of the attempt followed now change nothing; messages of an earlier attempt are
+// stale (ignored, counted). An attempt whose first sample here is not sample 0 is not answered
+// (a controller restarted while it ran: the observer has not seen its start); a lockstep
+// plant sends an unanswered sample 0 again. Within an attempt an index below the next
+// expected one (duplicate, out of order) is rejected. An index above it means samples were lost on the way: the observer is advanced
 // through the missing samples with its own prediction (zero innovation,
 //   xhat(j+1) = Ad xhat(j) + Bd u_fb(j)  [+ Bd u_k(j) if the observer sees the ILC])
 // and then the sample is answered. Sample N ends the trial and is not answered. The sample
@@ -34,6 +38,8 @@
 #include "config/experiment_config.hpp"
 #include "control/lqg.hpp"
 #include "flexarm_idl/flexarm.h"
+#include "protocol/rejection.hpp"
+#include "protocol/trial_follower.hpp"
 
 namespace flexarm::controller {
 
@@ -44,16 +50,14 @@ enum class Disposition {
   kRejected,  // malformed or inconsistent: see lastRejection()
 };
 
-// Why a message was dropped, in the terms StatusReporter::reject logs: "field = value: why".
-struct Rejection {
-  std::string field;  // e.g. "theta_m", "u[12]", "index"
-  std::string value;  // the offending value as text, e.g. "nan"
-  std::string why;    // e.g. "not finite"
-};
+// Why a message was dropped, in the terms StatusReporter::reject logs: "field = value: why"
+// (topic left empty: the node knows it).
+using Rejection = protocol::Rejection;
 
 // One trial as the controller saw it; available once its sample N arrived.
 struct TrialSummary {
   std::int32_t trial = -1;
+  std::uint32_t attempt = 0;
   std::uint32_t answered = 0;  // commands produced from samples
   std::uint32_t lost = 0;      // samples 0 .. N never received (coasted over or skipped)
   std::uint32_t clamped = 0;   // commands where |u_fb + u_ilc| > u_max
@@ -76,10 +80,11 @@ class ControllerCore {
 
   // A sensor sample received at `received_ns` (CLOCK_MONOTONIC, the node's clock). Returns the
   // command answering it, or nullopt: for t = N (Disposition kUsed), another plant or a trial
-  // < 0 (kIgnored: the identification trial is driven by flexarm-identifier),
-  // or a rejection (kRejected): theta_m, arm_acc or theta_a_encoder not finite (a sample
-  // with any non-finite channel is malformed as a whole), index > N, a trial other than the
-  // current or next one, a trial stopped by the supervisor, an index already passed.
+  // < 0 (kIgnored: the identification trial is driven by flexarm-identifier), an earlier
+  // attempt's sample (kIgnored, stale), or a rejection (kRejected): what
+  // protocol::checkSensorSample refuses (a non-finite channel, index > N, attempt 0), a
+  // newer attempt's sample other than its sample 0, a trial more than one beyond the one
+  // followed, an attempt stopped by the supervisor, an index already passed.
   // Allocates only to describe a rejection; throws std::bad_alloc at most.
   std::optional<ilc::ActuatorCommand> onSensor(const ilc::SensorSample& sample,
                                                std::uint64_t received_ns);
@@ -90,17 +95,20 @@ class ControllerCore {
   // starts late receives both histories (up to 32 records each) in no fixed order. So inputs
   // up to kInputsAhead iterations beyond the known trial are held; at most kInputsAhead + 1
   // inputs are held in all (the lowest iterations go first). Rejected, keeping what was
-  // held: iteration < 0, once a trial k is known an iteration < k (stale) or
-  // > k + kInputsAhead, |sample_time - T| > 1e-12, u.size() != N, a u value that is not
-  // finite or exceeds u_max. Throws std::bad_alloc at most.
+  // held: what protocol::checkIlcInput refuses (iteration < 0, |sample_time - T| > 1e-12,
+  // u.size() != N, a u value that is not finite or exceeds u_max), and once a trial k is
+  // known an iteration > k + kInputsAhead. Once a trial k is known an iteration < k is stale
+  // (kIgnored, counted by staleInputs(): history replayed after a restart). Throws
+  // std::bad_alloc at most.
   Disposition onIlcInput(const ilc::IlcInput& input);
 
-  // TRIAL_RESET k: resets the observer and expects trial k from t = 0. TRIAL_START k: the
-  // same if the core was not already reset for (or running) k. TRIAL_STOP / TRIAL_ABORT k:
-  // trial k ends (its later samples are rejected, no stale command). EXPERIMENT_DONE: as STOP,
-  // and experimentDone() becomes true. Ignored (kIgnored): trial < 0. Rejected: samples != N
-  // (RESET, START), an unknown command, RESET or START of a trial below the current one (stale: trials only
-  // move forward; a repeat is RESET/START of the current trial). Throws std::bad_alloc at most.
+  // TRIAL_RESET / TRIAL_START (k, a) of a newer attempt: resets the observer and expects it
+  // from t = 0; of the attempt followed now: nothing. TRIAL_STOP / TRIAL_ABORT (k, a): that
+  // attempt ends (its later samples are rejected, no stale command). EXPERIMENT_DONE: as STOP,
+  // and experimentDone() becomes true. Ignored (kIgnored): trial < 0, an earlier attempt
+  // (stale: replayed history, a late control). Rejected: what protocol::checkTrialControl
+  // refuses (samples != N for RESET/START, attempt 0, an unknown command). Throws
+  // std::bad_alloc at most.
   Disposition onControl(const ilc::TrialControl& control);
 
   // The 0 V command {u = u_fb = u_ilc = 0, sensor_stamp_ns = 0} for the next index, once per
@@ -130,11 +138,17 @@ class ControllerCore {
   // Meaningful when lastDisposition() is kRejected.
   const Rejection& lastRejection() const noexcept { return rejection_; }
 
-  // Messages for another plant or of a trial < 0 (the identification trial, which another
-  // service drives), counted since construction.
+  // Messages ignored since construction: for another plant, of a trial < 0 (the
+  // identification trial, which another service drives), of an earlier attempt (stale).
   std::uint64_t ignoredCount() const noexcept { return ignored_; }
 
   std::int32_t currentTrial() const noexcept { return trial_; }
+  // The attempt at currentTrial() followed (0 before any).
+  std::uint32_t currentAttempt() const noexcept { return attempt_; }
+  // Inputs of iterations before the current trial received (stale, not an error).
+  std::uint64_t staleInputs() const noexcept { return stale_inputs_; }
+  // Messages per class of attempt (stale: earlier attempts' controls and samples).
+  const protocol::TrialFollower& follower() const noexcept { return follower_; }
   // The sample index the core expects next in the current trial.
   std::uint32_t nextIndex() const noexcept { return next_; }
   std::uint32_t trialSamples() const noexcept { return n_; }
@@ -148,7 +162,7 @@ class ControllerCore {
     kStopped,   // STOP/ABORT/EXPERIMENT_DONE
   };
 
-  void resetFor(std::int32_t trial) noexcept;
+  void resetFor(std::int32_t trial, std::uint32_t attempt) noexcept;
   void begin() noexcept;
   ilc::ActuatorCommand answer(const ilc::SensorSample& sample) noexcept;
   void ignore() noexcept;
@@ -167,13 +181,15 @@ class ControllerCore {
   std::vector<double> active_u_;                        // the running trial's u (N values)
 
   std::int32_t trial_ = -1;
+  std::uint32_t attempt_ = 0;
+  // Samples may move it on by one trial (a newer attempt's sample 0), controls by any.
+  protocol::TrialFollower follower_{plant_id_, 1};
   Phase phase_ = Phase::kIdle;
   std::uint32_t next_ = 0;
   double last_u_ = 0.0;  // the command answered last in this trial (0 before the first)
   std::optional<ilc::SensorSample> last_sample_;      // the sample answered last, this trial
   std::optional<ilc::ActuatorCommand> last_command_;  // and its answer
   std::uint64_t last_rx_ns_ = 0;
-  std::uint64_t last_stamp_ = 0;  // the newest stamp_ns of a sample used, over all trials
   bool stale_sent_ = false;
   bool done_ = false;
 
@@ -184,6 +200,7 @@ class ControllerCore {
   Disposition last_ = Disposition::kUsed;
   Rejection rejection_;
   std::uint64_t ignored_ = 0;
+  std::uint64_t stale_inputs_ = 0;
 };
 
 }  // namespace flexarm::controller

@@ -68,7 +68,7 @@ void ControllerNode::handleControl() {
       const Rejection& r = core_.lastRejection();
       reporter_.reject(kControlTopic, r.field, r.value, r.why);
     } else if (core_.lastDisposition() == Disposition::kUsed) {
-      spdlog::debug("trial control: trial {} command {}", c->trial(),
+      spdlog::debug("trial control: trial {} attempt {} command {}", c->trial(), c->attempt(),
                     static_cast<unsigned>(c->command()));
     }
   }
@@ -80,7 +80,6 @@ void ControllerNode::handleIlcInputs() {
     switch (core_.onIlcInput(*in)) {
       case Disposition::kUsed:
         spdlog::info("holding the input for iteration {}", in->iteration());
-        reporter_.setReadyTrial(core_.readyTrial());
         break;
       case Disposition::kRejected: {
         const Rejection& r = core_.lastRejection();
@@ -111,11 +110,11 @@ void ControllerNode::afterSample() {
     spdlog::error("trial {} started without an IlcInput for it: running with u_ilc = 0", *k);
   }
   if (std::optional<TrialSummary> s = core_.takeFinishedTrial()) {
-    spdlog::info("trial {} done: {} commands, {} samples lost, {} clamped, {} rate-limited, {} "
-                 "answered again{}",
-                 s->trial, s->answered, s->lost, s->clamped, s->rate_limited, s->answered_again,
+    spdlog::info("trial {} attempt {} done: {} commands, {} samples lost, {} clamped, {} "
+                 "rate-limited, {} answered again{}",
+                 s->trial, s->attempt, s->answered, s->lost, s->clamped, s->rate_limited, s->answered_again,
                  s->zero_input ? ", without ILC input" : "");
-    if (std::optional<ilc::CommandTrial> record = log_.take(s->trial)) {
+    if (std::optional<ilc::CommandTrial> record = log_.take(s->trial, s->attempt)) {
       if (command_trial_.write(*record))
         reporter_.countOut();
       else
@@ -134,6 +133,9 @@ int ControllerNode::run() {
     while (std::optional<ilc::SensorSample> s = sensor_->try_pop()) {  // AnswerIn::kLoop
       serveSensor(*s);
     }
+    // Inputs, controls and samples all move what the controller is ready for (an input held
+    // ahead counts only once its trial is next: readyTrial()); the status follows each change.
+    if (core_.readyTrial() != reporter_.readyTrial()) reporter_.setReadyTrial(core_.readyTrial());
     const std::uint64_t now = node::monotonicNs();
     if (std::optional<ilc::ActuatorCommand> stale = core_.staleCommand(now)) {
       publish(*stale);
@@ -158,8 +160,11 @@ int ControllerNode::run() {
   reporter_.publish();
   node::deliverBeforeExit(participant_);
   if (core_.ignoredCount() > 0) {
-    spdlog::debug("{} messages for other plants ignored", core_.ignoredCount());
+    spdlog::debug("{} messages ignored (other plants, the identification trial, earlier "
+                  "attempts)", core_.ignoredCount());
   }
+  spdlog::info("attempts of the messages received: {}; {} inputs of earlier trials (stale)",
+               core_.follower().summary(), core_.staleInputs());
   return 0;
 }
 

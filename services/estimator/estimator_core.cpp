@@ -2,17 +2,12 @@
 
 #include <algorithm>
 #include <cmath>
-#include <cstdio>
 #include <utility>
+
+#include "protocol/record_checks.hpp"
 
 namespace flexarm::estimator {
 namespace {
-
-std::string text(double v) {
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%.12g", v);
-  return buf;
-}
 
 template <class Int>
 std::string text(Int v) {
@@ -41,9 +36,11 @@ void EstimatorCore::reject(std::string field, std::string value, std::string why
   rejection_.why = std::move(why);
 }
 
-void EstimatorCore::resetFor(std::int32_t trial) noexcept {
+void EstimatorCore::resetFor(std::int32_t trial, std::uint32_t attempt) noexcept {
   live_->reset();
   trial_ = trial;
+  attempt_ = attempt;
+  follower_.follow({trial, attempt});
   std::fill(received_.begin(), received_.end(), 0);
   received_count_ = 0;
   last_index_ = -1;
@@ -55,28 +52,27 @@ std::optional<ilc::ArmAngleEstimate> EstimatorCore::onSensor(const ilc::SensorSa
     ignore();  // another plant, or a trial outside the experiment (identification)
     return std::nullopt;
   }
-  const std::pair<const char*, double> channels[] = {{"theta_m", sample.theta_m()},
-                                                     {"arm_acc", sample.arm_acc()},
-                                                     {"theta_a_encoder", sample.theta_a_encoder()}};
-  for (const auto& [name, value] : channels) {
-    if (!std::isfinite(value)) {
-      reject(name, text(value), "not finite");
-      return std::nullopt;
-    }
+  if (auto bad = protocol::checkSensorSample(sample, n_)) {
+    reject(std::move(bad->field), std::move(bad->value), std::move(bad->why));
+    return std::nullopt;
   }
   const std::uint32_t t = sample.index();
-  if (t > n_) {
-    reject("index", text(t), "beyond the trial's last sample N = " + text(n_));
-    return std::nullopt;
-  }
   const std::int32_t k = sample.trial();
-  if (k >= 0 && k == trial_ + 1) {
-    resetFor(k);  // the first sample of the next trial resets as RESET k would
-  } else if (k == trial_ && t == 0 && last_index_ >= 0 && sample.stamp_ns() > last_stamp_) {
-    resetFor(k);  // sample 0 taken after every sample seen: a new attempt at this trial
-  } else if (k != trial_) {
-    reject("trial", text(k), "neither the current trial " + text(trial_) + " nor the next one");
-    return std::nullopt;
+  switch (follower_.observe(plant_id_, k, sample.attempt())) {
+    case protocol::Follow::kCurrent:
+      break;
+    case protocol::Follow::kNewer:
+      resetFor(k, sample.attempt());  // a newer attempt's sample before its RESET: begin it
+      break;
+    case protocol::Follow::kAhead:
+      reject("trial", text(k),
+             "more than one trial ahead of " + protocol::toString(*follower_.current()));
+      return std::nullopt;
+    case protocol::Follow::kStale:
+    case protocol::Follow::kOtherPlant:
+    case protocol::Follow::kInvalid:
+      ignore();  // an earlier attempt's sample, late
+      return std::nullopt;
   }
   if (static_cast<std::int64_t>(t) == last_index_ && last_sample_ && sample == *last_sample_) {
     ignore();  // the same sample again (a lockstep plant that got no command for it)
@@ -89,7 +85,6 @@ std::optional<ilc::ArmAngleEstimate> EstimatorCore::onSensor(const ilc::SensorSa
     return std::nullopt;
   }
   last_ = Disposition::kUsed;
-  last_stamp_ = std::max(last_stamp_, sample.stamp_ns());
   received_[t] = 1;
   ++received_count_;
   last_index_ = t;
@@ -98,28 +93,11 @@ std::optional<ilc::ArmAngleEstimate> EstimatorCore::onSensor(const ilc::SensorSa
   ilc::ArmAngleEstimate estimate;
   estimate.plant_id(plant_id_);
   estimate.trial(k);
+  estimate.attempt(attempt_);
   estimate.index(t);
   estimate.theta_a_hat(
       live_->step(ArmSensorReading{sample.theta_m(), sample.arm_acc(), sample.theta_a_encoder()}));
   return estimate;
-}
-
-bool EstimatorCore::checkRecord(const std::vector<double>& v, const char* name) {
-  // u holds the N applied inputs; every other series the N + 1 samples.
-  const bool input = std::string(name) == "u";
-  const std::size_t expected = input ? n_ : n_ + 1;
-  if (v.size() != expected) {
-    reject(std::string(name) + ".size()", text(v.size()),
-           std::string(input ? "expected N = " : "expected N + 1 = ") + text(expected));
-    return false;
-  }
-  for (std::size_t i = 0; i < v.size(); ++i) {
-    if (!std::isfinite(v[i])) {
-      reject(std::string(name) + "[" + text(i) + "]", text(v[i]), "not finite");
-      return false;
-    }
-  }
-  return true;
 }
 
 std::optional<ilc::EstimateTrial> EstimatorCore::onPlantTrial(const ilc::PlantTrial& record) {
@@ -127,31 +105,32 @@ std::optional<ilc::EstimateTrial> EstimatorCore::onPlantTrial(const ilc::PlantTr
     ignore();  // another plant, or a trial outside the experiment (identification)
     return std::nullopt;
   }
-  if (record.trial() != trial_) {
-    reject("trial", text(record.trial()), "not the current trial " + text(trial_));
+  if (auto bad = protocol::checkPlantTrial(record, n_)) {
+    reject(std::move(bad->field), std::move(bad->value), std::move(bad->why));
+    return std::nullopt;
+  }
+  if (follower_.observe(plant_id_, record.trial(), record.attempt()) !=
+      protocol::Follow::kCurrent) {
+    // Another attempt's record than the one followed: an earlier one (late, or history
+    // replayed after a restart), or one whose samples and controls never came here. Counted.
+    ignore();
     return std::nullopt;
   }
   if (record.outcome() == ilc::TRIAL_ABORTED) {
     last_ = Disposition::kUsed;
     return std::nullopt;
   }
-  if (record.outcome() != ilc::TRIAL_COMPLETED) {
-    reject("outcome", text(static_cast<std::uint32_t>(record.outcome())), "unknown outcome");
-    return std::nullopt;
-  }
   if (answered_) {
-    reject("trial", text(record.trial()), "its EstimateTrial was published already");
-    return std::nullopt;
-  }
-  if (!checkRecord(record.theta_m(), "theta_m") || !checkRecord(record.arm_acc(), "arm_acc") ||
-      !checkRecord(record.theta_a_encoder(), "theta_a_encoder") ||
-      !checkRecord(record.u(), "u")) {
+    reject("trial", text(record.trial()),
+           protocol::toString({record.trial(), record.attempt()}) +
+               ": its EstimateTrial was published already");
     return std::nullopt;
   }
 
   ilc::EstimateTrial out;
   out.plant_id(plant_id_);
   out.trial(record.trial());
+  out.attempt(record.attempt());
   out.estimator(kind_);
   std::vector<double>& hat = out.theta_a_hat();
   hat.resize(n_ + 1);
@@ -180,28 +159,25 @@ Disposition EstimatorCore::onControl(const ilc::TrialControl& control) {
     ignore();  // a trial outside the experiment (identification): not the estimator's
     return last_;
   }
+  if (auto bad = protocol::checkTrialControl(control, n_)) {
+    reject(std::move(bad->field), std::move(bad->value), std::move(bad->why));
+    return last_;
+  }
   switch (control.command()) {
     case ilc::TRIAL_RESET:
     case ilc::TRIAL_START:
-      if (control.samples() != n_) {
-        reject("samples", text(control.samples()), "expected N = " + text(n_));
-        return last_;
-      }
-      if (k < trial_) {
-        reject("trial", text(k), "stale: trial " + text(trial_) + " is current");
-        return last_;
-      }
-      // A late RESET of the trial whose samples are coming in (it preceded this run; control
-      // and samples are different topics) is not acted on; a repeat starts with a new sample 0.
-      if (control.command() == ilc::TRIAL_RESET && k == trial_ && last_index_ >= 0 &&
-          last_index_ < static_cast<std::int64_t>(n_) && !answered_) {
-        ignore();
-        return last_;
-      }
-      // START of a trial the core is not set up for (its RESET went missing, or a repeat).
-      if (control.command() == ilc::TRIAL_RESET || k != trial_ || answered_ ||
-          last_index_ == static_cast<std::int64_t>(n_)) {
-        resetFor(k);
+      switch (follower_.observe(plant_id_, k, control.attempt())) {
+        case protocol::Follow::kNewer:
+        case protocol::Follow::kAhead:  // the supervisor may move on by more than one trial
+          resetFor(k, control.attempt());
+          break;
+        case protocol::Follow::kCurrent:
+          break;  // the attempt followed now (begun by its RESET or by its first sample)
+        case protocol::Follow::kStale:
+        case protocol::Follow::kOtherPlant:
+        case protocol::Follow::kInvalid:
+          ignore();  // an earlier attempt's control: history replayed, or late
+          return last_;
       }
       break;
     case ilc::TRIAL_STOP:

@@ -2,12 +2,14 @@
 // EstimatorCore: the arm-angle estimator of protocol step 6 without DDS. It takes decoded
 // SensorSample / PlantTrial / TrialControl messages and returns what to publish.
 //
-// Live: every sample of the current trial goes through the configured ArmAngleEstimator
-// (makeArmAngleEstimator(cfg.estimator.kind, estimatorParams(cfg))), reset when the trial is
-// reset (RESET k, or the first sample of trial current + 1), and gives an ArmAngleEstimate.
+// Live: every sample of the attempt followed goes through the configured ArmAngleEstimator
+// (makeArmAngleEstimator(cfg.estimator.kind, estimatorParams(cfg))), reset when a newer
+// attempt begins (its RESET or START, or its first sample when that comes first:
+// protocol::TrialFollower, the attempt number decides), and gives an ArmAngleEstimate of the
+// same (trial, attempt).
 // The core records which indices 0 .. N it received.
 //
-// Per trial: on PlantTrial{COMPLETED} for the current trial the whole record is run through a
+// Per attempt: on PlantTrial{COMPLETED} of the attempt followed the whole record is run through a
 // second, freshly reset estimator of the same kind, so the EstimateTrial does not depend on
 // what the best-effort loop lost; `missing` lists the indices never received live. When no
 // sample was lost the live estimates and the recomputed ones are the same numbers (same code
@@ -26,6 +28,8 @@
 #include "config/experiment_config.hpp"
 #include "estimation/arm_angle_estimator.hpp"
 #include "flexarm_idl/flexarm.h"
+#include "protocol/rejection.hpp"
+#include "protocol/trial_follower.hpp"
 
 namespace flexarm::estimator {
 
@@ -37,12 +41,9 @@ enum class Disposition {
   kRejected,  // malformed or inconsistent: see lastRejection()
 };
 
-// Why a message was dropped, in the terms StatusReporter::reject logs: "field = value: why".
-struct Rejection {
-  std::string field;  // e.g. "arm_acc", "theta_m[17]", "theta_m.size()"
-  std::string value;  // the offending value as text
-  std::string why;
-};
+// Why a message was dropped, in the terms StatusReporter::reject logs: "field = value: why"
+// (topic left empty: the node knows it).
+using Rejection = protocol::Rejection;
 
 class EstimatorCore {
  public:
@@ -51,27 +52,24 @@ class EstimatorCore {
   EstimatorCore(const ExperimentConfig& cfg, std::uint32_t plant_id);
 
   // A live sample: its estimate, or nullopt for another plant or a trial < 0 (kIgnored: the
-  // identification trial, kIdentificationTrial, is not the estimator's) or a rejection
-  // (kRejected): theta_m, arm_acc or theta_a_encoder not finite, index > N, a trial other than
-  // the current or next one, an index at or below one already received (duplicate, out of
-  // order). Throws std::bad_alloc at most (only to describe a rejection).
+  // identification trial, kIdentificationTrial, is not the estimator's), an earlier
+  // attempt's sample (kIgnored, stale), or a rejection (kRejected): what
+  // protocol::checkSensorSample refuses, a trial more than one beyond the one followed, an
+  // index at or below one already received in the attempt (duplicate, out of order). Throws std::bad_alloc at most (only to describe a rejection).
   std::optional<ilc::ArmAngleEstimate> onSensor(const ilc::SensorSample& sample);
 
-  // The EstimateTrial for a COMPLETED PlantTrial of the current trial: estimator kind,
-  // theta_a_hat[N+1] recomputed over the record, missing = indices never received live.
-  // nullopt for an ABORTED trial (kUsed), another plant or a trial < 0 (kIgnored), or a
-  // rejection: a trial
-  // other than the current one, a trial already answered since its reset, an unknown outcome,
-  // theta_m / arm_acc / theta_a_encoder not of size N+1, u not of size N, or a value that is
-  // not finite (named with its index). Throws std::bad_alloc at most.
+  // The EstimateTrial (same trial and attempt) for a COMPLETED PlantTrial of the attempt
+  // followed: estimator kind, theta_a_hat[N+1] recomputed over the record, missing = indices
+  // never received live. nullopt for an ABORTED trial (kUsed), another plant, a trial < 0 or
+  // another attempt than the one followed (kIgnored: an earlier one's record is stale), or a
+  // rejection: what protocol::checkPlantTrial refuses, an attempt already answered. Throws std::bad_alloc at most.
   std::optional<ilc::EstimateTrial> onPlantTrial(const ilc::PlantTrial& record);
 
-  // TRIAL_RESET k: resets for trial k (ready_trial = k). TRIAL_START k: the same unless the
-  // core is reset for k and k has not ended (sample N or its EstimateTrial). EXPERIMENT_DONE:
-  // experimentDone() becomes true. TRIAL_STOP and TRIAL_ABORT change nothing (the plant's aborted
-  // PlantTrial follows). Ignored (kIgnored): trial < 0. Rejected: samples != N (RESET, START),
-  // RESET or START of a
-  // trial below the current one (stale: trials only move forward), an unknown command.
+  // TRIAL_RESET / TRIAL_START (k, a) of a newer attempt: resets for it (ready_trial = k); of
+  // the attempt followed: nothing. EXPERIMENT_DONE: experimentDone() becomes true.
+  // TRIAL_STOP and TRIAL_ABORT change nothing (the plant's aborted PlantTrial follows).
+  // Ignored (kIgnored): trial < 0, an earlier attempt (stale). Rejected: what
+  // protocol::checkTrialControl refuses (samples != N, attempt 0, an unknown command).
   // Throws std::bad_alloc at most.
   Disposition onControl(const ilc::TrialControl& control);
 
@@ -88,12 +86,14 @@ class EstimatorCore {
   std::uint32_t receivedCount() const noexcept { return received_count_; }
   std::uint32_t trialSamples() const noexcept { return n_; }
   const std::string& kind() const noexcept { return kind_; }
+  // The attempt followed (0 before any) and the messages per class of attempt.
+  std::uint32_t currentAttempt() const noexcept { return attempt_; }
+  const protocol::TrialFollower& follower() const noexcept { return follower_; }
 
  private:
-  void resetFor(std::int32_t trial) noexcept;
+  void resetFor(std::int32_t trial, std::uint32_t attempt) noexcept;
   void ignore() noexcept;
   void reject(std::string field, std::string value, std::string why);
-  bool checkRecord(const std::vector<double>& v, const char* name);
 
   std::uint32_t plant_id_;
   std::uint32_t n_;
@@ -102,11 +102,13 @@ class EstimatorCore {
   std::string kind_;
 
   std::int32_t trial_ = 0;
+  std::uint32_t attempt_ = 0;
+  // Samples may move it on by one trial (a newer attempt's sample), controls by any.
+  protocol::TrialFollower follower_{plant_id_, 1};
   std::vector<char> received_;  // N + 1 flags for the current trial
   std::uint32_t received_count_ = 0;
   std::int64_t last_index_ = -1;  // highest index received in the current trial
   bool answered_ = false;         // EstimateTrial published since the last reset
-  std::uint64_t last_stamp_ = 0;  // the newest stamp_ns of a sample used, over all trials
   std::optional<ilc::SensorSample> last_sample_;  // the sample used last
   bool done_ = false;
 

@@ -83,9 +83,9 @@ void EstimatorNode::handlePlantTrial(const ilc::PlantTrial& record) {
                  out->theta_a_hat().size());
   } else {
     spdlog::warn(
-        "trial {}: estimate over {} samples published; {} were never received live "
+        "trial {} attempt {}: estimate over {} samples published; {} were never received live "
         "(first missing index {})",
-        out->trial(), out->theta_a_hat().size(), out->missing().size(), out->missing().front());
+        out->trial(), out->attempt(), out->theta_a_hat().size(), out->missing().size(), out->missing().front());
   }
 }
 
@@ -106,8 +106,10 @@ int EstimatorNode::run() {
   reporter_.publish();
   node::deliverBeforeExit(participant_);
   if (core_.ignoredCount() > 0) {
-    spdlog::debug("{} messages for other plants ignored", core_.ignoredCount());
+    spdlog::debug("{} messages ignored (other plants, the identification trial, other "
+                  "attempts)", core_.ignoredCount());
   }
+  spdlog::info("attempts of the messages received: {}", core_.follower().summary());
   return 0;
 }
 

@@ -4,7 +4,7 @@
 add_library(flexarm_identifier_core STATIC identifier_core.cpp identification_report.cpp)
 target_include_directories(flexarm_identifier_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/..)
 target_link_libraries(flexarm_identifier_core
-  PUBLIC flexarm_common flexarm_idl nlohmann_json::nlohmann_json
+  PUBLIC flexarm_common flexarm_idl flexarm_protocol nlohmann_json::nlohmann_json
   PRIVATE yaml-cpp flexarm_warnings)
 
 add_executable(flexarm-identifier main.cpp identifier_node.cpp)

@@ -6,12 +6,10 @@
 #include <stdexcept>
 
 #include "identification/prbs_signal.hpp"
+#include "protocol/record_checks.hpp"
 
 namespace flexarm::identifier {
 namespace {
-
-constexpr const char* kSensorTopic = "flexarm/sensor";
-constexpr const char* kPlantTrialTopic = "flexarm/plant_trial";
 
 std::string printed(double v) {
   std::ostringstream out;
@@ -54,6 +52,7 @@ ilc::TrialControl IdentifierCore::control(ilc::TrialCommandKind kind) const {
   ilc::TrialControl c;
   c.plant_id(settings_.plant_id);
   c.trial(kIdentificationTrial);
+  c.attempt(attempt());
   c.command(kind);
   c.samples(static_cast<std::uint32_t>(n_));
   return c;
@@ -69,7 +68,9 @@ void IdentifierCore::onStatus(const ilc::ServiceStatus& s) {
 }
 
 void IdentifierCore::onTrialState(const ilc::TrialState& s) {
-  if (s.plant_id() == settings_.plant_id && s.trial() == kIdentificationTrial) plant_state_ = s;
+  if (s.plant_id() == settings_.plant_id && s.trial() == kIdentificationTrial &&
+      s.attempt() == attempt())
+    plant_state_ = s;
 }
 
 ilc::ActuatorCommand IdentifierCore::command(std::uint32_t t, double theta_m,
@@ -79,6 +80,7 @@ ilc::ActuatorCommand IdentifierCore::command(std::uint32_t t, double theta_m,
   ilc::ActuatorCommand c;
   c.plant_id(settings_.plant_id);
   c.trial(kIdentificationTrial);
+  c.attempt(attempt());
   c.index(t);
   c.sensor_stamp_ns(stamp_ns);
   c.u_ilc(u_prbs);
@@ -90,26 +92,25 @@ ilc::ActuatorCommand IdentifierCore::command(std::uint32_t t, double theta_m,
 std::optional<ilc::ActuatorCommand> IdentifierCore::onSensor(const ilc::SensorSample& s,
                                                              std::uint64_t now_ns) {
   rejected_ = false;
-  if (s.plant_id() != settings_.plant_id || s.trial() != kIdentificationTrial ||
-      state_ != State::kRunning) {
+  if (s.plant_id() != settings_.plant_id || s.trial() != kIdentificationTrial) {
+    return std::nullopt;  // another plant or trial
+  }
+  // Malformed (attempt 0, index beyond N_id, a value not finite) whenever it comes.
+  if (auto r = protocol::checkSensorSample(s, static_cast<std::uint32_t>(n_))) {
+    rejected_ = true;
+    rejection_ = std::move(*r);
     return std::nullopt;
+  }
+  if (s.attempt() != attempt() || state_ != State::kRunning) {
+    return std::nullopt;  // another attempt (an earlier one's samples), or not running
   }
   const std::uint32_t t = s.index();
-  if (t > static_cast<std::uint32_t>(n_)) {
-    reject(kSensorTopic, "index", std::to_string(t),
-           "beyond the identification trial's last sample N = " + std::to_string(n_));
-    return std::nullopt;
-  }
-  if (!std::isfinite(s.theta_m())) {
-    reject(kSensorTopic, "theta_m", printed(s.theta_m()), "not finite");
-    return std::nullopt;
-  }
   if (t + 1 == next_ && t < static_cast<std::uint32_t>(n_) && last_sample_ && s == *last_sample_) {
     last_rx_ns_ = now_ns;  // the same sample again (a lockstep re-send): the same command
     return command(t, s.theta_m(), s.stamp_ns());
   }
   if (t < next_) {
-    reject(kSensorTopic, "index", std::to_string(t),
+    reject(protocol::topic::kSensor, "index", std::to_string(t),
            "duplicate or out of order: expected " + std::to_string(next_) + " or later");
     return std::nullopt;
   }
@@ -132,26 +133,19 @@ std::optional<ilc::ActuatorCommand> IdentifierCore::staleCommand(std::uint64_t n
 }
 
 std::optional<Rejection> IdentifierCore::onPlantTrial(const ilc::PlantTrial& t) {
-  if (t.plant_id() != settings_.plant_id || t.trial() != kIdentificationTrial ||
-      state_ != State::kRunning) {
+  if (t.plant_id() != settings_.plant_id || t.trial() != kIdentificationTrial) {
+    return std::nullopt;  // another plant or trial
+  }
+  // Malformed whenever it comes: attempt 0, an unknown outcome, a completed record without
+  // N_id + 1 samples and N_id inputs (an aborted one: more), a value that is not finite.
+  if (auto r = protocol::checkPlantTrial(t, static_cast<std::uint32_t>(n_))) return r;
+  if (t.attempt() != attempt() || state_ != State::kRunning) {
+    return std::nullopt;  // another attempt (an earlier one's record), or not running
+  }
+  // A completed record is this attempt's only once it has answered sample N_id - 1 (an
+  // identifier restarted while the plant keeps an earlier run's record of the same number).
+  if (t.outcome() == ilc::TRIAL_COMPLETED && next_ < static_cast<std::uint32_t>(n_))
     return std::nullopt;
-  }
-  if (t.outcome() == ilc::TRIAL_COMPLETED) {
-    if (next_ < static_cast<std::uint32_t>(n_)) return std::nullopt;  // an earlier record
-    const auto n = static_cast<std::size_t>(n_);
-    if (t.theta_m().size() != n + 1 || t.u().size() != n) {
-      return Rejection{kPlantTrialTopic, "theta_m.size", std::to_string(t.theta_m().size()),
-                       "a completed identification trial has N + 1 = " + std::to_string(n + 1) +
-                           " samples and N inputs (u.size " + std::to_string(t.u().size()) +
-                           ")"};
-    }
-    for (std::size_t i = 0; i < n; ++i) {
-      if (!std::isfinite(t.theta_m()[i]) || !std::isfinite(t.u()[i])) {
-        return Rejection{kPlantTrialTopic, "theta_m[" + std::to_string(i) + "]",
-                         printed(t.theta_m()[i]) + ", u = " + printed(t.u()[i]), "not finite"};
-      }
-    }
-  }
   plant_trial_ = t;
   return std::nullopt;
 }

@@ -22,9 +22,9 @@
 // last theta_m (a realtime plant would otherwise hold the previous command; a lockstep plant
 // would time out), as the controller does.
 //
-// A PlantTrial of trial -1 is taken only after START of the current attempt, and a completed
-// one only once this attempt has answered sample N_id - 1: the plant's transient-local history
-// may still hold the record of an earlier identification.
+// Every control carries the attempt (1, then +1 per repeat); a TrialState, SensorSample or
+// PlantTrial of trial -1 is taken only when it carries the attempt under way (and only after
+// its START): the plant's transient-local history may still hold an earlier attempt's record.
 //
 // Not thread-safe; one loop owns it. Never throws after construction except std::bad_alloc.
 #include <cstdint>
@@ -38,6 +38,7 @@
 #include "config/experiment_config.hpp"
 #include "flexarm_idl/flexarm.h"
 #include "identification/identification_data.hpp"
+#include "protocol/rejection.hpp"
 
 namespace flexarm::identifier {
 
@@ -50,12 +51,7 @@ struct IdentifierSettings {
 };
 
 // A dropped message, in StatusReporter::reject's terms.
-struct Rejection {
-  std::string topic;
-  std::string field;
-  std::string value;
-  std::string why;
-};
+using Rejection = protocol::Rejection;
 
 class IdentifierCore {
  public:
@@ -66,11 +62,14 @@ class IdentifierCore {
   void onStatus(const ilc::ServiceStatus& s);
   void onTrialState(const ilc::TrialState& s);
   // The command answering a sample of the running identification trial, or nullopt: another
-  // plant or trial, no trial running, sample N_id (quietly), or a rejection (lastRejection()):
-  // theta_m not finite, an index at or below one already answered, an index beyond N_id.
+  // plant or trial, another attempt, no trial running, sample N_id (quietly), or a rejection
+  // (lastRejection()): a sample of trial -1 that protocol::checkSensorSample refuses (attempt
+  // 0, an index beyond N_id, a value not finite; whenever it comes), or an index at or below
+  // one already answered.
   std::optional<ilc::ActuatorCommand> onSensor(const ilc::SensorSample& s, std::uint64_t now_ns);
-  // nullopt when taken or ignored (another plant or trial, not expected now); a rejection for
-  // a completed record of the wrong size or with a value that is not finite.
+  // nullopt when taken or ignored (another plant, trial or attempt, not expected now); a
+  // rejection for a record of trial -1 that protocol::checkPlantTrial refuses with N = N_id
+  // (attempt 0, an unknown outcome, a series of the wrong size, a value that is not finite).
   std::optional<Rejection> onPlantTrial(const ilc::PlantTrial& t);
   // The command for the next index once the sensor stream has been silent for longer than
   // the stale timeout (once per gap). Never throws.
@@ -95,6 +94,8 @@ class IdentifierCore {
   const Eigen::VectorXd& excitation() const noexcept { return prbs_; }
   int samples() const noexcept { return n_; }
   int attempts() const noexcept { return attempt_ + 1; }
+  /// The attempt at trial -1 under way, as on the wire (1 for the first).
+  std::uint32_t attempt() const noexcept { return static_cast<std::uint32_t>(attempt_) + 1; }
   // The command for sample t with theta_m, as onSensor builds it (for tests and tools).
   ilc::ActuatorCommand command(std::uint32_t t, double theta_m, std::uint64_t stamp_ns) const;
 

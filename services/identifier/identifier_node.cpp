@@ -117,7 +117,7 @@ int IdentifierNode::run() {
   }
   int code = 1;
   if (core_.done()) {
-    if (std::optional<ilc::CommandTrial> record = log_.take(kIdentificationTrial)) {
+    if (std::optional<ilc::CommandTrial> record = log_.take(kIdentificationTrial, core_.attempt())) {
       if (command_trial_.write(*record))
         reporter_.countOut();
       else

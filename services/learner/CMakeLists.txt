@@ -2,7 +2,7 @@
 # flexarm_learner_core (tested in tests/services/learner); the process wires it to DDS.
 add_library(flexarm_learner_core STATIC learner_core.cpp learner_state_store.cpp)
 target_include_directories(flexarm_learner_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/..)
-target_link_libraries(flexarm_learner_core PUBLIC flexarm_common flexarm_idl
+target_link_libraries(flexarm_learner_core PUBLIC flexarm_common flexarm_idl flexarm_protocol
   PRIVATE flexarm_warnings)
 
 add_executable(flexarm-learner main.cpp learner_node.cpp)

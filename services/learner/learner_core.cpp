@@ -6,7 +6,8 @@
 #include <sstream>
 #include <utility>
 
-#include "ilc/experiment_design.hpp"
+#include "config/experiment_design.hpp"
+#include "protocol/record_checks.hpp"
 
 namespace flexarm::learner {
 namespace {
@@ -34,56 +35,8 @@ Outcome malformed(std::string field, std::string value, std::string why) {
   return out;
 }
 
-// Rejects a vector of the wrong length or with a non-finite entry; nullopt when it is fine.
-std::optional<Outcome> checkVector(const std::vector<double>& v, const char* name,
-                                   std::size_t expected, const char* expected_text) {
-  if (v.size() != expected) {
-    return malformed(std::string(name) + ".size", std::to_string(v.size()),
-                     std::string("expected ") + expected_text + " = " + std::to_string(expected));
-  }
-  for (std::size_t i = 0; i < v.size(); ++i) {
-    if (!std::isfinite(v[i])) {
-      return malformed(std::string(name) + "[" + std::to_string(i) + "]", printed(v[i]),
-                       "not finite");
-    }
-  }
-  return std::nullopt;
-}
-
-// EstimateTrial.missing: at most N + 1 indices, each <= N, strictly increasing.
-std::optional<Outcome> checkMissing(const std::vector<std::uint32_t>& missing, std::size_t N) {
-  if (missing.size() > N + 1) {
-    return malformed("missing.size", std::to_string(missing.size()),
-                     "more than N + 1 = " + std::to_string(N + 1) + " indices");
-  }
-  for (std::size_t i = 0; i < missing.size(); ++i) {
-    if (missing[i] > N) {
-      return malformed("missing[" + std::to_string(i) + "]", std::to_string(missing[i]),
-                       "beyond the trial's last sample N = " + std::to_string(N));
-    }
-    if (i > 0 && missing[i] <= missing[i - 1]) {
-      return malformed("missing[" + std::to_string(i) + "]", std::to_string(missing[i]),
-                       "not above the previous index " + std::to_string(missing[i - 1]));
-    }
-  }
-  return std::nullopt;
-}
-
-std::optional<Outcome> checkPlantTrial(const ilc::PlantTrial& t, std::size_t N) {
-  if (t.outcome() != ilc::TRIAL_COMPLETED && t.outcome() != ilc::TRIAL_ABORTED) {
-    return malformed("outcome", std::to_string(static_cast<std::uint32_t>(t.outcome())),
-                     "unknown outcome");
-  }
-  if (t.outcome() != ilc::TRIAL_COMPLETED) {
-    const std::string reason = t.reason().to_string();
-    return refusal("outcome", "TRIAL_ABORTED",
-                   reason.empty() ? std::string("trial aborted") : "trial aborted: " + reason);
-  }
-  if (auto r = checkVector(t.theta_m(), "theta_m", N + 1, "N + 1")) return r;
-  if (auto r = checkVector(t.arm_acc(), "arm_acc", N + 1, "N + 1")) return r;
-  if (auto r = checkVector(t.theta_a_encoder(), "theta_a_encoder", N + 1, "N + 1")) return r;
-  if (auto r = checkVector(t.u(), "u", N, "N")) return r;
-  return std::nullopt;
+Outcome fromRejection(protocol::Rejection r) {
+  return malformed(std::move(r.field), std::move(r.value), std::move(r.why));
 }
 
 }  // namespace
@@ -94,6 +47,7 @@ const char* toString(Disposition d) noexcept {
     case Disposition::kUpdated: return "updated";
     case Disposition::kOtherPlant: return "other plant";
     case Disposition::kIgnored: return "ignored";
+    case Disposition::kStale: return "stale";
     case Disposition::kNotLearning: return "not a learning trial";
     case Disposition::kRefused: return "refused";
     case Disposition::kRejected: return "rejected";
@@ -214,7 +168,7 @@ Eigen::VectorXd LearnerCore::input(std::uint32_t plant) const {
 }
 
 LearnerCore::PlantState* LearnerCore::stateFor(std::uint32_t plant, std::int32_t trial,
-                                               Outcome& out) {
+                                               std::uint32_t attempt, Outcome& out) {
   const auto it = plants_.find(plant);
   if (it == plants_.end()) {
     out.disposition = Disposition::kOtherPlant;
@@ -231,30 +185,57 @@ LearnerCore::PlantState* LearnerCore::stateFor(std::uint32_t plant, std::int32_t
     out.why = "not a learning trial (identification)";
     return nullptr;
   }
-  if (trial != s.iteration) {
+  const bool earlier_trial = trial < s.iteration;
+  if (earlier_trial || (trial == s.iteration && attempt <= s.consumed_attempt) ||
+      (trial == s.iteration && attempt < s.held_attempt)) {
+    out.disposition = Disposition::kStale;
+    out.field = earlier_trial ? "trial" : "attempt";
+    out.value = earlier_trial ? std::to_string(trial) : std::to_string(attempt);
+    out.why = earlier_trial ? "an earlier trial: the current iteration is " +
+                                  std::to_string(s.iteration)
+                            : "an earlier attempt at trial " + std::to_string(trial) +
+                                  " than the one held or learnt from";
+    return nullptr;
+  }
+  if (trial > s.iteration) {
     out.disposition = Disposition::kIgnored;
     out.field = "trial";
     out.value = std::to_string(trial);
-    out.why = std::string(trial < s.iteration ? "stale" : "future") +
-              ": the current iteration is " + std::to_string(s.iteration);
+    out.why = "future: the current iteration is " + std::to_string(s.iteration);
     return nullptr;
   }
   return &s;
 }
 
+void LearnerCore::hold(PlantState& s, std::uint32_t attempt) {
+  if (attempt != s.held_attempt) {
+    // A newer attempt at the trial (a repeat): what was held of the older one goes.
+    s.plant_trial.reset();
+    s.estimate_trial.reset();
+    s.held_attempt = attempt;
+  }
+}
+
 Outcome LearnerCore::onPlantTrial(const ilc::PlantTrial& trial,
                                   std::chrono::steady_clock::time_point received) {
   Outcome out;
-  PlantState* s = stateFor(trial.plant_id(), trial.trial(), out);
-  if (s == nullptr) return out;
-  if (auto refused = checkPlantTrial(trial, static_cast<std::size_t>(N_))) {
-    if (refused->disposition == Disposition::kRefused) {
-      s->plant_trial.reset();
-      s->estimate_trial.reset();
-    }
-    return *refused;
+  if (auto bad = protocol::checkPlantTrial(trial, static_cast<std::uint32_t>(N_))) {
+    // (another plant's, or the identification trial's with its own N, is not checked here)
+    if (serves(trial.plant_id()) && trial.trial() >= 0) return fromRejection(std::move(*bad));
   }
-  s->plant_trial = trial;  // a repeated trial's record replaces the one held
+  PlantState* s = stateFor(trial.plant_id(), trial.trial(), trial.attempt(), out);
+  if (s == nullptr) return out;
+  hold(*s, trial.attempt());
+  if (trial.outcome() != ilc::TRIAL_COMPLETED) {
+    // Well formed, but an aborted attempt teaches nothing: the supervisor repeats the trial.
+    s->plant_trial.reset();
+    s->estimate_trial.reset();
+    s->consumed_attempt = trial.attempt();
+    const std::string reason = trial.reason().to_string();
+    return refusal("outcome", "TRIAL_ABORTED",
+                   reason.empty() ? std::string("trial aborted") : "trial aborted: " + reason);
+  }
+  s->plant_trial = trial;
   if (!s->estimate_trial) return out;  // kHeld
   return tryUpdate(trial.plant_id(), *s, received);
 }
@@ -262,16 +243,17 @@ Outcome LearnerCore::onPlantTrial(const ilc::PlantTrial& trial,
 Outcome LearnerCore::onEstimateTrial(const ilc::EstimateTrial& estimate,
                                      std::chrono::steady_clock::time_point received) {
   Outcome out;
-  PlantState* s = stateFor(estimate.plant_id(), estimate.trial(), out);
-  if (s == nullptr) return out;
-  if (auto rejected =
-          checkVector(estimate.theta_a_hat(), "theta_a_hat", static_cast<std::size_t>(N_) + 1,
-                      "N + 1")) {
-    rejected->missing.assign(estimate.missing().begin(), estimate.missing().end());
-    return *rejected;
+  if (auto bad = protocol::checkEstimateTrial(estimate, static_cast<std::uint32_t>(N_))) {
+    if (serves(estimate.plant_id()) && estimate.trial() >= 0) {
+      Outcome r = fromRejection(std::move(*bad));
+      if (r.field.rfind("theta_a_hat", 0) == 0)
+        r.missing.assign(estimate.missing().begin(), estimate.missing().end());
+      return r;
+    }
   }
-  const std::vector<std::uint32_t> missing(estimate.missing().begin(), estimate.missing().end());
-  if (auto rejected = checkMissing(missing, static_cast<std::size_t>(N_))) return *rejected;
+  PlantState* s = stateFor(estimate.plant_id(), estimate.trial(), estimate.attempt(), out);
+  if (s == nullptr) return out;
+  hold(*s, estimate.attempt());
   s->estimate_trial = estimate;
   if (!s->plant_trial) {
     out.missing.assign(estimate.missing().begin(), estimate.missing().end());
@@ -282,11 +264,14 @@ Outcome LearnerCore::onEstimateTrial(const ilc::EstimateTrial& estimate,
 
 Outcome LearnerCore::tryUpdate(std::uint32_t plant, PlantState& s,
                                std::chrono::steady_clock::time_point received) {
-  // The pair is used up whatever happens next: a refusal means trial k is run again.
+  // The pair is used up whatever happens next: a refusal means trial k is run again (as a
+  // newer attempt; a record of this one again is stale).
   const ilc::EstimateTrial estimate = std::move(*s.estimate_trial);
   const std::uint64_t trial_end_ns = s.plant_trial->end_ns();
   s.plant_trial.reset();
   s.estimate_trial.reset();
+  s.consumed_attempt = s.held_attempt;
+  s.held_attempt = 0;
   const std::vector<double>& hat = estimate.theta_a_hat();
   std::vector<std::uint32_t> missing(estimate.missing().begin(), estimate.missing().end());
 
@@ -316,6 +301,7 @@ Outcome LearnerCore::tryUpdate(std::uint32_t plant, PlantState& s,
 
   s.U = next;
   ++s.iteration;
+  s.consumed_attempt = 0;
   ilc::IlcInput msg;
   msg.plant_id(plant);
   msg.iteration(s.iteration);

@@ -2,14 +2,16 @@
 // LearnerCore: the ILC update of protocol step 7, per plant, without DDS.
 //
 // Per served plant it holds the current iteration k, the input U_k (N values u_k(0..N-1)) and
-// the records of trial k received so far. When it holds both PlantTrial k and EstimateTrial k
-// (in either order) it checks them and computes
+// the records of one attempt at trial k received so far: a record of a newer attempt (a
+// repeat) replaces those of an older one, a record of an older attempt, or of an attempt
+// already learnt from or refused, is stale (counted, not an error), as is any record of a
+// trial < k (history replayed after a restart). When it holds both PlantTrial and
+// EstimateTrial of the same (k, attempt), in either order, it computes
 //   E_k     = [r(1) .. r(N)] - theta_a_hat[1 .. N]
 //   U_{k+1} = Q (U_k + L E_k)        (the IlcUpdater of ilc.solver: RiccatiIlc, O(N) per
 //                                     update, or LiftedIlc)
-// and returns IlcInput{plant, k+1, T, U_{k+1}} to publish. A malformed record (a vector of the
-// wrong length or with a value that is not finite, an unknown outcome, EstimateTrial.missing
-// with more than N + 1 indices, an index > N or not increasing) is rejected: dropped, and
+// and returns IlcInput{plant, k+1, T, U_{k+1}} to publish. A malformed record (what
+// protocol::checkPlantTrial / checkEstimateTrial refuse) is rejected: dropped, and
 // whatever the learner holds stays (a stranger's bad message cannot discard a good record).
 // A well-formed record that cannot be used (an aborted trial), or an update whose input
 // would exceed controller.u_max, is refused: nothing is published, both held records of
@@ -36,7 +38,10 @@ enum class Disposition {
   kHeld,        // valid for the current iteration; waiting for the other record of the trial
   kUpdated,     // both records were there and valid: `input` holds U_{k+1}
   kOtherPlant,  // for a plant this learner does not serve (not an error: plants share domains)
-  kIgnored,     // trial number is not the current iteration (stale, duplicate or future)
+  kIgnored,     // a trial beyond the current iteration (future)
+  kStale,       // an earlier trial, or an earlier attempt at the current one than the one held
+                // or learnt from (late, duplicate, history replayed after a restart):
+                // counted, not an error
   kNotLearning,  // trial < 0: the identification trial (kIdentificationTrial), not an error
   kRefused,     // aborted trial or an input beyond the limits; the trial must be repeated
   kRejected,    // malformed record: dropped, the held records of the trial stay
@@ -119,10 +124,15 @@ class LearnerCore {
     Eigen::VectorXd U;
     std::optional<ilc::PlantTrial> plant_trial;
     std::optional<ilc::EstimateTrial> estimate_trial;
+    std::uint32_t held_attempt = 0;      // the attempt the held records belong to; 0: none
+    std::uint32_t consumed_attempt = 0;  // the attempt at `iteration` learnt from or refused
   };
 
   // Trial number check shared by both records; fills `out` and returns null when ignored.
-  PlantState* stateFor(std::uint32_t plant, std::int32_t trial, Outcome& out);
+  PlantState* stateFor(std::uint32_t plant, std::int32_t trial, std::uint32_t attempt,
+                       Outcome& out);
+  // Records of `attempt` are held from now on (a newer one drops the older one's).
+  static void hold(PlantState& s, std::uint32_t attempt);
   // Both records held: check them, update, or refuse.
   Outcome tryUpdate(std::uint32_t plant, PlantState& s,
                     std::chrono::steady_clock::time_point received);

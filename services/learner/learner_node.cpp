@@ -43,7 +43,7 @@ LearnerNode::LearnerNode(const node::ServiceOptions& options, const PlantSelecti
   }
   spdlog::info("learner: N = {}, T = {} s, solver {} ({} kB), lambda = {}, rho = {}, u_max = {} V, "
                "plants {}{}",
-               core_.samples(), core_.sampleTime(), options.config.ilc.solver,
+               core_.samples(), core_.sampleTime(), ilcSolverName(options.config.ilc.solver),
                core_.updater().memoryBytes() / 1024, options.config.ilc.lambda,
                options.config.ilc.rho, core_.inputLimit(),
                plants.ids.empty() ? std::string("-") : formatIndices(plants.ids, 64),
@@ -190,6 +190,10 @@ void LearnerNode::handle(std::uint32_t plant, const Outcome& out, const char* to
       ++ignored_;
       reporter.reject(topic, out.field, out.value, out.why);
       return;
+    case Disposition::kStale:
+      ++stale_;
+      spdlog::debug("{} plant {} trial {}: stale ({})", topic, plant, trial, out.reason());
+      return;
     case Disposition::kNotLearning:
       spdlog::debug("{} plant {} trial {}: not a learning trial, ignored", topic, plant, trial);
       return;
@@ -277,8 +281,8 @@ int LearnerNode::run() {
                  s.latency_max_ms);
   }
   spdlog::info("learner stops serving {} plants: {} updates, {} refused, {} malformed, {} "
-               "ignored, {} for other plants",
-               served_.size(), updates_, refusals_, rejected_, ignored_, other_plant_);
+               "ignored, {} stale (earlier trials and attempts), {} for other plants",
+               served_.size(), updates_, refusals_, rejected_, ignored_, stale_, other_plant_);
   return 0;
 }
 

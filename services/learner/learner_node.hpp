@@ -106,7 +106,8 @@ class LearnerNode {
   std::optional<dds::Reader<ilc::ServiceStatus>> status_reader_;  // --all-plants only
   std::map<std::uint32_t, Served> served_;
 
-  std::uint64_t updates_ = 0, refusals_ = 0, rejected_ = 0, ignored_ = 0, other_plant_ = 0;
+  std::uint64_t updates_ = 0, refusals_ = 0, rejected_ = 0, ignored_ = 0, stale_ = 0,
+                other_plant_ = 0;
 };
 
 }  // namespace flexarm::learner

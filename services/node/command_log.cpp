@@ -26,15 +26,16 @@ void CommandLog::clear() noexcept {
     std::fill(u_.begin(), u_.end(), 0.0);
   }
   logged_ = 0;
-  latest_stamp_ = 0;
+  attempt_ = 0;
   trial_.reset();
 }
 
 void CommandLog::add(const ilc::ActuatorCommand& c) noexcept {
   if (c.plant_id() != plant_id_ || c.sensor_stamp_ns() == 0 || c.index() >= n_) return;
-  if (trial_ != c.trial() || (c.index() == 0 && c.sensor_stamp_ns() > latest_stamp_)) {
+  if (trial_ != c.trial() || attempt_ != c.attempt()) {
     clear();
     trial_ = c.trial();
+    attempt_ = c.attempt();
   }
   const std::uint32_t t = c.index();
   if (stamp_[t] == 0) ++logged_;
@@ -42,14 +43,14 @@ void CommandLog::add(const ilc::ActuatorCommand& c) noexcept {
   u_fb_[t] = c.u_fb();
   u_ilc_[t] = c.u_ilc();
   u_[t] = c.u();
-  latest_stamp_ = std::max(latest_stamp_, c.sensor_stamp_ns());
 }
 
-std::optional<ilc::CommandTrial> CommandLog::take(std::int32_t trial) {
-  if (trial_ != trial || logged_ == 0) return std::nullopt;
+std::optional<ilc::CommandTrial> CommandLog::take(std::int32_t trial, std::uint32_t attempt) {
+  if (trial_ != trial || attempt_ != attempt || logged_ == 0) return std::nullopt;
   ilc::CommandTrial record;
   record.plant_id(plant_id_);
   record.trial(trial);
+  record.attempt(attempt);
   record.sensor_stamp_ns(stamp_);
   record.u_fb(u_fb_);
   record.u_ilc(u_ilc_);

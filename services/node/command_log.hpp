@@ -3,8 +3,7 @@
 // CommandTrial record when the trial is over (the record that lets the recorder fill the gaps
 // of the live command stream).
 //
-// A command of another trial than the one logged, or a command for index 0 answering a sample
-// stamped after every sample logged (a new attempt at the same trial), starts a new log.
+// A command of another (trial, attempt) than the one logged starts a new log.
 // Holds N slots (t = 0 .. N-1), preallocated at construction: add() never allocates, so it
 // can run on the latency path right after a command is written. Commands with
 // sensor_stamp_ns 0 answer no sample (a stale-timeout 0 V) and are not logged; a second
@@ -28,9 +27,10 @@ class CommandLog {
   // ignored). Never throws, never allocates.
   void add(const ilc::ActuatorCommand& c) noexcept;
 
-  // The record of `trial`: CommandTrial{plant, trial, the N slots}, and the log is cleared.
-  // nullopt when the log holds no command of `trial`. Throws std::bad_alloc at most.
-  std::optional<ilc::CommandTrial> take(std::int32_t trial);
+  // The record of `trial`'s `attempt`: CommandTrial{plant, trial, attempt, the N slots}, and
+  // the log is cleared. nullopt when the log holds no command of that attempt. Throws
+  // std::bad_alloc at most.
+  std::optional<ilc::CommandTrial> take(std::int32_t trial, std::uint32_t attempt);
 
   // Commands logged for the trial logged now.
   std::uint32_t logged() const noexcept { return logged_; }
@@ -42,8 +42,8 @@ class CommandLog {
   std::uint32_t plant_id_;
   std::uint32_t n_;
   std::optional<std::int32_t> trial_;  // the trial the slots hold; none when empty
+  std::uint32_t attempt_ = 0;          // and its attempt
   std::uint32_t logged_ = 0;
-  std::uint64_t latest_stamp_ = 0;  // the latest sensor_stamp_ns logged
   std::vector<std::uint64_t> stamp_;
   std::vector<double> u_fb_, u_ilc_, u_;
 };

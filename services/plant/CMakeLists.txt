@@ -4,7 +4,7 @@ add_library(flexarm_plant_core STATIC command_inbox.cpp loop_timing.cpp plant_co
   plant_driver.cpp)
 target_include_directories(flexarm_plant_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/..)
 target_link_libraries(flexarm_plant_core
-  PUBLIC flexarm_common flexarm_idl
+  PUBLIC flexarm_common flexarm_idl flexarm_protocol
   PRIVATE flexarm_warnings)
 
 add_executable(flexarm-plant main.cpp plant_node.cpp)

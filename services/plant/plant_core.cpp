@@ -1,6 +1,7 @@
 #include "plant/plant_core.hpp"
 
 #include "flexarm_idl/names.hpp"
+#include "protocol/record_checks.hpp"
 
 #include <cmath>
 #include <exception>
@@ -74,6 +75,7 @@ ilc::TrialState PlantCore::state(ilc::TrialPhase phase, std::uint32_t index) con
   ilc::TrialState s;
   s.plant_id(settings_.plant_id);
   s.trial(trial_);
+  s.attempt(attempt_);
   s.phase(phase);
   s.index(index);
   return s;
@@ -82,6 +84,16 @@ ilc::TrialState PlantCore::state(ilc::TrialPhase phase, std::uint32_t index) con
 Rejection PlantCore::reject(const std::string& topic, const std::string& field,
                             const std::string& value, const std::string& why) const {
   return Rejection{topic, field, value, why};
+}
+
+// A control of another attempt than the plant's: field "attempt" when it names the plant's
+// trial, "trial" otherwise; `why` names both.
+Rejection PlantCore::attemptRejection(const ilc::TrialControl& c, const std::string& why) const {
+  const bool same_trial = c.trial() == trial_;
+  return reject(kControlTopic, same_trial ? "attempt" : "trial",
+                same_trial ? std::to_string(c.attempt()) : std::to_string(c.trial()),
+                "trial " + std::to_string(c.trial()) + " attempt " + std::to_string(c.attempt()) +
+                    ": " + why);
 }
 
 ControlResult PlantCore::onControl(const ilc::TrialControl& c, std::uint64_t now_ns) {
@@ -106,18 +118,31 @@ ControlResult PlantCore::onControl(const ilc::TrialControl& c, std::uint64_t now
               : "must be >= 0");
       return result;
     }
-    if (c.samples() != static_cast<std::uint32_t>(n)) {
+    if (auto bad = protocol::checkTrialControl(c, static_cast<std::uint32_t>(n))) {
       result.kind = Kind::kRejected;
-      result.rejection = reject(kControlTopic, "samples", std::to_string(c.samples()),
-                                std::string("the plant runs N = ") + std::to_string(n) +
-                                    (identification ? " for the identification trial" : ""));
+      if (bad->field == "samples")
+        bad->why = std::string("the plant runs N = ") + std::to_string(n) +
+                   (identification ? " for the identification trial" : "");
+      result.rejection = Rejection{kControlTopic, bad->field, bad->value, bad->why};
       return result;
     }
-    if (k < trial_) {
-      result.kind = Kind::kRejected;
-      result.rejection = reject(kControlTopic, "trial", std::to_string(k),
-                                "stale: trial " + std::to_string(trial_) + " is current");
-      return result;
+    switch (follower_.observe(c.plant_id(), k, c.attempt())) {
+      case protocol::Follow::kStale:
+        result.kind = Kind::kRejected;
+        result.rejection = attemptRejection(c, "stale: " + protocol::toString(*follower_.current()) +
+                                                   " is current");
+        return result;
+      case protocol::Follow::kCurrent:
+        // The attempt under way or over: a RESET sent again before the supervisor saw READY
+        // comes late, START again is a duplicate. Neither restarts the attempt (a repeat is
+        // a new attempt).
+        if (started_ && *started_ == protocol::AttemptId{k, c.attempt()}) {
+          result.kind = Kind::kIgnored;
+          return result;
+        }
+        break;
+      default:
+        break;
     }
   }
 
@@ -125,12 +150,15 @@ ControlResult PlantCore::onControl(const ilc::TrialControl& c, std::uint64_t now
     case ilc::TRIAL_RESET: {
       if (running())
         result.out = endTrial(ilc::TRIAL_ABORTED,
-                              std::string(ilc::kAbortedByReset) + std::to_string(k) + " while running",
+                              "reset to trial " + std::to_string(k) + " attempt " +
+                                  std::to_string(c.attempt()) + " while running",
                               now_ns);
       held_.reset();
       awaiting_ = false;
       index_ = 0;
       trial_ = k;
+      attempt_ = c.attempt();
+      follower_.follow({k, c.attempt()});
       n_ = n;
       try {
         driver_.reset(k);
@@ -148,19 +176,16 @@ ControlResult PlantCore::onControl(const ilc::TrialControl& c, std::uint64_t now
       return result;
     }
     case ilc::TRIAL_START: {
-      if (running() && trial_ == k) {
-        result.kind = Kind::kIgnored;
-        return result;
-      }
-      if (phase_ != ilc::PHASE_READY || trial_ != k) {
+      if (phase_ != ilc::PHASE_READY || trial_ != k || attempt_ != c.attempt()) {
         result.kind = Kind::kRejected;
-        std::string why = "the plant is not reset for this trial (";
+        std::string why = "the plant is not reset for this attempt (";
         why += phaseName(phase_);
-        if (trial_ >= 0) why += " trial " + std::to_string(trial_);
+        if (follower_.current()) why += " " + protocol::toString(*follower_.current());
         why += ")";
-        result.rejection = reject(kControlTopic, "trial", std::to_string(k), why);
+        result.rejection = attemptRejection(c, why);
         return result;
       }
+      started_ = protocol::AttemptId{k, c.attempt()};
       phase_ = ilc::PHASE_RUNNING;
       index_ = 0;
       awaiting_ = false;
@@ -171,6 +196,7 @@ ControlResult PlantCore::onControl(const ilc::TrialControl& c, std::uint64_t now
       record_ = ilc::PlantTrial{};
       record_.plant_id(settings_.plant_id);
       record_.trial(k);
+      record_.attempt(attempt_);
       record_.start_ns(now_ns);
       const auto size = static_cast<std::size_t>(n_);
       record_.theta_m().reserve(size + 1);
@@ -183,7 +209,7 @@ ControlResult PlantCore::onControl(const ilc::TrialControl& c, std::uint64_t now
     }
     case ilc::TRIAL_STOP:
     case ilc::TRIAL_ABORT: {
-      if (!running() || trial_ != k) {
+      if (!running() || trial_ != k || attempt_ != c.attempt()) {
         result.kind = Kind::kIgnored;
         return result;
       }
@@ -241,6 +267,7 @@ SampleResult PlantCore::nextSample(std::uint64_t now_ns) {
   ilc::SensorSample s;
   s.plant_id(settings_.plant_id);
   s.trial(trial_);
+  s.attempt(attempt_);
   s.index(index_);
   s.stamp_ns(now_ns);
   sample_stamp_ns_ = now_ns;
@@ -291,6 +318,13 @@ CommandResult PlantCore::onCommand(const ilc::ActuatorCommand& c, std::uint64_t 
   if (c.trial() != trial_) {
     result.rejection = reject(kCommandTopic, "trial", std::to_string(c.trial()),
                               "trial " + std::to_string(trial_) + " is running");
+    return result;
+  }
+  if (c.attempt() != attempt_) {
+    result.rejection =
+        reject(kCommandTopic, "attempt", std::to_string(c.attempt()),
+               "attempt " + std::to_string(attempt_) + " of trial " + std::to_string(trial_) +
+                   " is running");
     return result;
   }
   if (!awaiting_ || c.index() != index_) {

@@ -6,7 +6,11 @@
 //   IDLE --RESET k--> READY k --START k--> RUNNING k --sample N--> COMPLETED k
 //                                              |-- timeout, ABORT/STOP k, RESET, DONE,
 //                                              |   driver failure --> ABORTED k
-//   RESET k is accepted in any phase (a running trial is aborted first).
+//   RESET (k, a) of a newer attempt is accepted in any phase (a running trial is aborted
+//   first). Every message carries the attempt a of TrialControl: TrialState, SensorSample
+//   and PlantTrial are stamped with it, and a command is applied only when it carries it.
+//   RESET or START of the attempt last started is ignored (late or duplicate; a repeat is a
+//   new attempt), of an earlier attempt rejected as stale (TrialFollower).
 //
 // Trials k >= 0 have N = samples; the identification trial (kIdentificationTrial = -1, driven
 // by flexarm-identifier before the experiment) has N = identification_samples, and is refused
@@ -33,6 +37,8 @@
 
 #include "flexarm_idl/flexarm.h"
 #include "plant/plant_driver.hpp"
+#include "protocol/rejection.hpp"
+#include "protocol/trial_follower.hpp"
 
 namespace flexarm::plant {
 
@@ -53,12 +59,7 @@ struct PlantCoreSettings {
 };
 
 /// A dropped message, for StatusReporter::reject(topic, field, value, why).
-struct Rejection {
-  std::string topic;
-  std::string field;
-  std::string value;
-  std::string why;
-};
+using Rejection = protocol::Rejection;
 
 /// What to publish after a call: `trial` on flexarm/plant_trial first, then `states` on
 /// flexarm/trial_state in order.
@@ -107,9 +108,10 @@ class PlantCore {
   PlantCore(const PlantCoreSettings& settings, PlantDriver& driver);
 
   /// TRIAL_RESET, TRIAL_START, TRIAL_STOP, TRIAL_ABORT, EXPERIMENT_DONE (see the file comment).
-  /// RESET/START must carry samples == N and a trial >= 0 and >= the current one (an earlier
-  /// trial is stale: trials only move forward, a repeat is RESET of the current trial), or
-  /// the identification trial with samples == identification_samples.
+  /// RESET/START must carry samples == N, attempt >= 1 and a trial >= 0, or the
+  /// identification trial with samples == identification_samples; (trial, attempt) below the
+  /// current one is stale (rejected). START must name the attempt the plant is READY for;
+  /// STOP/ABORT end the running trial only when they name its attempt.
   ControlResult onControl(const ilc::TrialControl& control, std::uint64_t now_ns);
 
   /// Precondition: wantsSample(). Reads the driver and returns SensorSample{P, k, t, now_ns,
@@ -143,6 +145,8 @@ class PlantCore {
 
   ilc::TrialPhase phase() const noexcept { return phase_; }
   std::int32_t trial() const noexcept { return trial_; }
+  /// The attempt at trial() the plant is reset for or runs (0 before the first RESET).
+  std::uint32_t attempt() const noexcept { return attempt_; }
   /// The sample index the trial is at (the next sample to take, or the command awaited).
   std::uint32_t index() const noexcept { return index_; }
   std::uint32_t missedCommands() const noexcept { return missed_; }
@@ -158,11 +162,16 @@ class PlantCore {
   Rejection reject(const std::string& topic, const std::string& field, const std::string& value,
                    const std::string& why) const;
   std::optional<Publications> write(double u, std::uint64_t now_ns);
+  Rejection attemptRejection(const ilc::TrialControl& c, const std::string& why) const;
 
   PlantCoreSettings settings_;
   PlantDriver& driver_;
   ilc::TrialPhase phase_ = ilc::PHASE_IDLE;
   std::int32_t trial_ = -1;
+  std::uint32_t attempt_ = 0;  ///< of trial_; 0 before the first RESET
+  /// The attempts RESET has moved the plant to; RESET/START of an earlier one is stale.
+  protocol::TrialFollower follower_{settings_.plant_id};
+  std::optional<protocol::AttemptId> started_;  ///< the attempt START began last
   std::uint32_t index_ = 0;
   std::uint64_t sample_stamp_ns_ = 0;  ///< stamp_ns of sample index_ (the one awaiting its command)
   bool awaiting_ = false;

@@ -1,9 +1,11 @@
 # flexarm-recorder: stores a run in SQLite (protocol step 8). The logic is the DDS-free
-# flexarm_recorder_core (tested in tests/services/recorder); the process wires it to DDS.
-add_library(flexarm_recorder_core STATIC recorder_core.cpp)
+# flexarm_recorder_core (tested in tests/services/recorder): recorder_checks (what is
+# refused), attempt_book (attempts, statuses, trial rows), recorder_core (dispatch and the
+# live/record merge); the process wires it to DDS.
+add_library(flexarm_recorder_core STATIC recorder_checks.cpp attempt_book.cpp recorder_core.cpp)
 target_include_directories(flexarm_recorder_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/..)
-target_link_libraries(flexarm_recorder_core PUBLIC flexarm_recorder_db flexarm_common flexarm_idl
-  PRIVATE flexarm_warnings)
+target_link_libraries(flexarm_recorder_core PUBLIC flexarm_recorder_db flexarm_protocol
+  flexarm_common flexarm_idl PRIVATE flexarm_warnings)
 
 add_executable(flexarm-recorder main.cpp recorder_node.cpp)
 target_link_libraries(flexarm-recorder

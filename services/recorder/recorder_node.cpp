@@ -43,10 +43,11 @@ recorder_db::RunDatabase openDatabase(const std::string& path) {
 
 }  // namespace
 
-RecorderNode::RecorderNode(const node::ServiceOptions& options, const std::string& db_path)
+RecorderNode::RecorderNode(const node::ServiceOptions& options, const std::string& db_path,
+                           int iterations)
     : plant_(options.plant_id),
       db_(openDatabase(db_path)),
-      core_(db_, options.config, {options.plant_id}),
+      core_(db_, options.config, {options.plant_id}, iterations),
       notifier_(std::make_shared<dds::Notifier>()),
       participant_(options.ddsOptions()),
       sensor_(participant_, dds::topic::kSensor, dds::profile::kRecorderReader,
@@ -79,11 +80,12 @@ RecorderNode::RecorderNode(const node::ServiceOptions& options, const std::strin
   core_.writeMeta(meta);
   db_.flush();
   last_commit_ = Clock::now();
-  spdlog::info("recording plant {} to {} (N = {}, domain {})", plant_, db_path, core_.samples(),
-               options.domain_id);
+  spdlog::info("recording plant {} to {} (trials -1 .. K = {}, N = {}, domain {})", plant_,
+               db_path, core_.iterations(), core_.samples(), options.domain_id);
   if (core_.counts().resumed_rows > 0) {
     spdlog::warn("{} already holds {} trial rows (up to trial {}): a restarted recorder "
-                 "resumes; trials missed meanwhile are back-filled from the trial records",
+                 "resumes; trials missed meanwhile are back-filled from the trial records, "
+                 "history replayed to it is counted as already stored",
                  db_path, core_.counts().resumed_rows, core_.highestTrialRow(plant_));
     reporter_.setReadyTrial(core_.highestTrialRow(plant_));
   }
@@ -93,35 +95,45 @@ RecorderNode::RecorderNode(const node::ServiceOptions& options, const std::strin
 void RecorderNode::handle(const Received& r, const char* topic) {
   switch (r.verdict) {
     case Verdict::kStored:
+    case Verdict::kAlreadyStored:  // counted by the core (a replay); may still change a status
       break;
     case Verdict::kOtherPlant:
       return;  // counted by the core; several plants may share a domain
     case Verdict::kRepeat:
       return;  // counted by the core; stored once
     case Verdict::kRejected:
-      reporter_.reject(topic, r.field, r.value, r.why);
+      reporter_.reject(r.rejection.topic.empty() ? topic : r.rejection.topic, r.rejection.field,
+                       r.rejection.value, r.rejection.why);
       return;
   }
-  if (!r.note.empty()) spdlog::info("{}", r.note);
+  for (const std::string& note : r.notes) spdlog::info("{}", note);
   if (r.trial_rows.empty()) return;
   commit_now_ = true;
   for (const recorder_db::TrialRow& row : core_.trialRows(plant_)) {
     for (std::int32_t k : r.trial_rows) {
       if (row.iteration != k) continue;
-      spdlog::info("trial {} row: max|e| {:.4e} rad (encoder), {:.4e} rad (estimate); rms "
-                   "{:.4e} / {:.4e}; ratio {}",
-                   k, row.max_error_encoder, row.max_error_estimate, row.rms_error_encoder,
-                   row.rms_error_estimate,
+      spdlog::info("trial {} row (attempt {}): max|e| {:.4e} rad (encoder), {:.4e} rad "
+                   "(estimate); rms {:.4e} / {:.4e}; ratio {}",
+                   k, row.attempt, row.max_error_encoder, row.max_error_estimate,
+                   row.rms_error_encoder, row.rms_error_estimate,
                    std::isnan(row.ratio) ? std::string("unknown (no trial 0 yet)")
                                          : fmt::format("{:.4f}", row.ratio));
     }
   }
 }
 
+void RecorderNode::logAttempts() {
+  for (const recorder_db::AttemptRow& a : db_.attempt_rows(plant_)) {
+    if (a.status == "used") continue;
+    spdlog::info("trial {} attempt {}: {}{} (its rows stay in the database)", a.trial, a.attempt,
+                 a.status, a.reason.empty() ? std::string() : " (" + a.reason + ")");
+  }
+}
+
 std::size_t RecorderNode::drainAll(bool& done) {
   std::size_t n = 0;
-  // Trial-level records first, then control (a START of a repeated trial deletes the earlier
-  // attempt's data), then the loop samples that follow a START.
+  // Trial-level records first, then control, then the loop samples (any order would do: every
+  // message names its attempt).
   for (const auto& m : ilc_input_.drain()) {
     handle(core_.onIlcInput(m), "ilc_input");
     ++n;
@@ -233,12 +245,14 @@ int RecorderNode::run() {
       spdlog::error("trials without a row in {} (lost): {}", db_.path(), list);
   }
   commit();
+  logAttempts();
   const RecorderCounts& c = core_.counts();
-  spdlog::info("recorder for plant {} stops: {} samples stored, {} rejected, {} for other "
-               "plants, {} live samples received again, {} rows offered from trial records, {} "
-               "trial row writes, {} repeated trials; last trial row {}",
-               plant_, c.stored, c.rejected, c.other_plant, c.repeats_live, c.backfilled,
-               c.trial_rows, c.repeats, core_.highestTrialRow(plant_));
+  spdlog::info("recorder for plant {} stops: {} messages stored, {} already stored (replays), "
+               "{} rejected, {} for other plants, {} live samples received again, {} rows "
+               "offered from trial records, {} trial row writes, {} attempt status writes; last "
+               "trial row {}",
+               plant_, c.stored, c.already_stored, c.rejected, c.other_plant, c.repeats_live,
+               c.backfilled, c.trial_rows, c.attempt_rows, core_.highestTrialRow(plant_));
   if (!db_.integrity_ok()) {
     spdlog::error("{}: integrity check failed", db_.path());
     return 1;

@@ -1,5 +1,6 @@
 #pragma once
-// RecorderNode: RecorderCore on DDS for one plant (--plant-id), writing one SQLite file (--db).
+// RecorderNode: RecorderCore on DDS for one plant (--plant-id), writing one SQLite file (--db);
+// the run's trials are -1 .. K (--iterations K, default ilc.iterations of the config).
 //
 //   reads  flexarm/sensor, flexarm/command, flexarm/arm_estimate   (recorder_reader, Queue)
 //          flexarm/ilc_input, flexarm/plant_trial, flexarm/estimate_trial,
@@ -13,11 +14,12 @@
 // transactions (committed when a trial row is written, at least once a second, and at exit).
 // On TrialControl{P, EXPERIMENT_DONE} it keeps draining for kDrainTime for stragglers, and
 // up to kDrainLimit until it holds the learner's last input U(K+1) (the input after the last
-// trial row) and the command record of trial K, then flushes and returns 0; on SIGINT/SIGTERM
-// it flushes and returns 0. Rows of the loop tables that never arrived live (the recorder fell
-// behind the writers' history, or was down) and were filled from the trial records are
-// counted per table, logged and written to the meta row filled_rows
-// ("sensor=S,command=C,estimate=E").
+// trial row) and the command record of trial K's used attempt, then flushes and returns 0; on
+// SIGINT/SIGTERM it flushes and returns 0. Rows of the loop tables that never arrived live
+// (the recorder fell behind the writers' history, or was down) and were filled from the trial
+// records are counted per table, logged and written to the meta row filled_rows
+// ("sensor=S,command=C,estimate=E"). The attempts that were not used (aborted, replaced,
+// incomplete) are logged at the end; they stay in the database, see the attempt table.
 #include <chrono>
 #include <cstdint>
 #include <memory>
@@ -41,7 +43,9 @@ class RecorderNode {
   // Opens (or creates) the database at `db_path`, writes the meta rows and creates the DDS
   // entities. Throws std::runtime_error when the database cannot be opened or the config file
   // cannot be read again for the meta row, and what the DDS layer throws.
-  RecorderNode(const node::ServiceOptions& options, const std::string& db_path);
+  // `iterations` < 0: the config's ilc.iterations.
+  RecorderNode(const node::ServiceOptions& options, const std::string& db_path,
+               int iterations = -1);
 
   RecorderNode(const RecorderNode&) = delete;
   RecorderNode& operator=(const RecorderNode&) = delete;
@@ -53,6 +57,8 @@ class RecorderNode {
   // Drains every reader once; returns the number of samples handled.
   std::size_t drainAll(bool& done);
   void handle(const Received& r, const char* topic);
+  // One line per attempt that is not the used one of its trial.
+  void logAttempts();
   void commit();
   // What a finished experiment still owes the recorder (see the file comment), e.g. "ILC
   // input after trial 20, command record of trial 20"; empty when everything is in.

@@ -1,274 +1,35 @@
 #include "recorder_db/run_database.hpp"
 
-#include <sqlite3.h>
-
-#include <cmath>
-#include <limits>
+#include <array>
 #include <stdexcept>
 #include <utility>
+
+#include "recorder_db/run_schema.hpp"
+#include "recorder_db/sqlite_statement.hpp"
 
 namespace flexarm::recorder_db {
 
 namespace {
 
-constexpr const char* kSchema = R"sql(
-CREATE TABLE IF NOT EXISTS sensor (
-  plant_id INTEGER NOT NULL, trial INTEGER NOT NULL, idx INTEGER NOT NULL,
-  stamp_ns INTEGER NOT NULL, theta_m REAL, arm_acc REAL, theta_a_encoder REAL,
-  PRIMARY KEY (plant_id, trial, idx)) WITHOUT ROWID;
-CREATE TABLE IF NOT EXISTS command (
-  plant_id INTEGER NOT NULL, trial INTEGER NOT NULL, idx INTEGER NOT NULL,
-  sensor_stamp_ns INTEGER NOT NULL, u_fb REAL, u_ilc REAL, u REAL,
-  PRIMARY KEY (plant_id, trial, idx)) WITHOUT ROWID;
-CREATE TABLE IF NOT EXISTS estimate (
-  plant_id INTEGER NOT NULL, trial INTEGER NOT NULL, idx INTEGER NOT NULL,
-  theta_a_hat REAL,
-  PRIMARY KEY (plant_id, trial, idx)) WITHOUT ROWID;
-CREATE TABLE IF NOT EXISTS ilc_input (
-  plant_id INTEGER NOT NULL, iteration INTEGER NOT NULL, idx INTEGER NOT NULL,
-  u REAL,
-  PRIMARY KEY (plant_id, iteration, idx)) WITHOUT ROWID;
-CREATE TABLE IF NOT EXISTS plant_trial (
-  plant_id INTEGER NOT NULL, trial INTEGER NOT NULL, outcome TEXT NOT NULL,
-  start_ns INTEGER NOT NULL, end_ns INTEGER NOT NULL, missed_commands INTEGER NOT NULL,
-  reason TEXT NOT NULL, samples INTEGER NOT NULL,
-  PRIMARY KEY (plant_id, trial));
-CREATE TABLE IF NOT EXISTS trial (
-  plant_id INTEGER NOT NULL, iteration INTEGER NOT NULL,
-  start_ns INTEGER NOT NULL, end_ns INTEGER NOT NULL, samples INTEGER NOT NULL,
-  max_error_encoder REAL, max_error_estimate REAL,
-  rms_error_encoder REAL, rms_error_estimate REAL, ratio REAL,
-  PRIMARY KEY (plant_id, iteration));
-CREATE TABLE IF NOT EXISTS status (
-  stamp_ns INTEGER NOT NULL, role TEXT NOT NULL, plant_id INTEGER NOT NULL,
-  ready_trial INTEGER NOT NULL, messages_in INTEGER NOT NULL,
-  messages_rejected INTEGER NOT NULL, messages_out INTEGER NOT NULL,
-  last_error TEXT NOT NULL);
-CREATE TABLE IF NOT EXISTS meta (key TEXT PRIMARY KEY, value TEXT);
-CREATE TABLE IF NOT EXISTS applied_input (
-  plant_id INTEGER NOT NULL, trial INTEGER NOT NULL, idx INTEGER NOT NULL,
-  u REAL,
-  PRIMARY KEY (plant_id, trial, idx)) WITHOUT ROWID;
-CREATE TABLE IF NOT EXISTS trial_estimate (
-  plant_id INTEGER NOT NULL, trial INTEGER NOT NULL, idx INTEGER NOT NULL,
-  theta_a_hat REAL,
-  PRIMARY KEY (plant_id, trial, idx)) WITHOUT ROWID;
-CREATE TABLE IF NOT EXISTS estimate_trial (
-  plant_id INTEGER NOT NULL, trial INTEGER NOT NULL, estimator TEXT NOT NULL,
-  samples INTEGER NOT NULL, missing INTEGER NOT NULL, missing_indices TEXT NOT NULL,
-  PRIMARY KEY (plant_id, trial));
-CREATE TABLE IF NOT EXISTS control (
-  stamp_ns INTEGER NOT NULL, plant_id INTEGER NOT NULL, trial INTEGER NOT NULL,
-  command TEXT NOT NULL, samples INTEGER NOT NULL);
-CREATE TABLE IF NOT EXISTS trial_state (
-  stamp_ns INTEGER NOT NULL, plant_id INTEGER NOT NULL, trial INTEGER NOT NULL,
-  phase TEXT NOT NULL, idx INTEGER NOT NULL);
-INSERT OR IGNORE INTO meta (key, value) VALUES ('schema_version', '1');
-)sql";
-
-// A row back-filled from the plant's record (stamp_ns 0) takes the stamp of the live sample
-// that arrives after it; otherwise the first row of an index stays.
-constexpr const char* kInsertSensor =
-    "INSERT INTO sensor (plant_id, trial, idx, stamp_ns, theta_m, arm_acc, theta_a_encoder) "
-    "VALUES (?, ?, ?, ?, ?, ?, ?) ON CONFLICT (plant_id, trial, idx) DO UPDATE SET "
-    "stamp_ns = excluded.stamp_ns WHERE sensor.stamp_ns = 0 AND excluded.stamp_ns <> 0";
-constexpr const char* kInsertCommand =
-    "INSERT OR IGNORE INTO command (plant_id, trial, idx, sensor_stamp_ns, u_fb, u_ilc, u) "
-    "VALUES (?, ?, ?, ?, ?, ?, ?)";
-constexpr const char* kInsertEstimate =
-    "INSERT OR IGNORE INTO estimate (plant_id, trial, idx, theta_a_hat) VALUES (?, ?, ?, ?)";
-constexpr const char* kInsertIlcInput =
-    "INSERT OR IGNORE INTO ilc_input (plant_id, iteration, idx, u) VALUES (?, ?, ?, ?)";
-constexpr const char* kInsertPlantTrial =
-    "INSERT OR REPLACE INTO plant_trial (plant_id, trial, outcome, start_ns, end_ns, "
-    "missed_commands, reason, samples) VALUES (?, ?, ?, ?, ?, ?, ?, ?)";
-constexpr const char* kInsertTrial =
-    "INSERT OR REPLACE INTO trial (plant_id, iteration, start_ns, end_ns, samples, "
-    "max_error_encoder, max_error_estimate, rms_error_encoder, rms_error_estimate, ratio) "
-    "VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?)";
-constexpr const char* kInsertStatus =
-    "INSERT INTO status (stamp_ns, role, plant_id, ready_trial, messages_in, "
-    "messages_rejected, messages_out, last_error) VALUES (?, ?, ?, ?, ?, ?, ?, ?)";
-constexpr const char* kInsertMeta = "INSERT OR REPLACE INTO meta (key, value) VALUES (?, ?)";
-constexpr const char* kInsertAppliedInput =
-    "INSERT OR REPLACE INTO applied_input (plant_id, trial, idx, u) VALUES (?, ?, ?, ?)";
-constexpr const char* kInsertTrialEstimate =
-    "INSERT OR REPLACE INTO trial_estimate (plant_id, trial, idx, theta_a_hat) "
-    "VALUES (?, ?, ?, ?)";
-constexpr const char* kInsertEstimateTrial =
-    "INSERT OR REPLACE INTO estimate_trial (plant_id, trial, estimator, samples, missing, "
-    "missing_indices) VALUES (?, ?, ?, ?, ?, ?)";
-constexpr const char* kInsertControl =
-    "INSERT INTO control (stamp_ns, plant_id, trial, command, samples) VALUES (?, ?, ?, ?, ?)";
-constexpr const char* kInsertTrialState =
-    "INSERT INTO trial_state (stamp_ns, plant_id, trial, phase, idx) VALUES (?, ?, ?, ?, ?)";
-// delete_trial: every per-sample table of a trial, and its trial row.
-constexpr const char* kDeleteTrialTables[] = {
-    "DELETE FROM sensor WHERE plant_id = ? AND trial = ?",
-    "DELETE FROM command WHERE plant_id = ? AND trial = ?",
-    "DELETE FROM estimate WHERE plant_id = ? AND trial = ?",
-    "DELETE FROM applied_input WHERE plant_id = ? AND trial = ?",
-    "DELETE FROM trial_estimate WHERE plant_id = ? AND trial = ?",
-    "DELETE FROM trial WHERE plant_id = ? AND iteration = ?",
+// The tables count() knows, and whether their trial column is `iteration`.
+struct CountedTable {
+  std::string_view name;
+  bool per_iteration;
+  bool has_attempt;
 };
+constexpr std::array<CountedTable, 11> kCounted = {{
+    {"sensor", false, true},        {"command", false, true},
+    {"estimate", false, true},      {"ilc_input", true, false},
+    {"plant_trial", false, true},   {"trial", true, true},
+    {"applied_input", false, true}, {"trial_estimate", false, true},
+    {"estimate_trial", false, true}, {"command_trial", false, true},
+    {"attempt", false, true},
+}};
 
-// NaN and +-inf compare equal to themselves; everything else exactly.
-bool same(double a, double b) { return a == b || (std::isnan(a) && std::isnan(b)); }
-
-}  // namespace
-
-bool SensorRow::operator==(const SensorRow& o) const {
-  return plant_id == o.plant_id && trial == o.trial && idx == o.idx && stamp_ns == o.stamp_ns &&
-         same(theta_m, o.theta_m) && same(arm_acc, o.arm_acc) &&
-         same(theta_a_encoder, o.theta_a_encoder);
-}
-
-bool CommandRow::operator==(const CommandRow& o) const {
-  return plant_id == o.plant_id && trial == o.trial && idx == o.idx &&
-         sensor_stamp_ns == o.sensor_stamp_ns && same(u_fb, o.u_fb) && same(u_ilc, o.u_ilc) &&
-         same(u, o.u);
-}
-
-bool EstimateRow::operator==(const EstimateRow& o) const {
-  return plant_id == o.plant_id && trial == o.trial && idx == o.idx &&
-         same(theta_a_hat, o.theta_a_hat);
-}
-
-bool IlcInputRow::operator==(const IlcInputRow& o) const {
-  return plant_id == o.plant_id && iteration == o.iteration && idx == o.idx && same(u, o.u);
-}
-
-bool PlantTrialRow::operator==(const PlantTrialRow& o) const {
-  return plant_id == o.plant_id && trial == o.trial && outcome == o.outcome &&
-         start_ns == o.start_ns && end_ns == o.end_ns && missed_commands == o.missed_commands &&
-         reason == o.reason && samples == o.samples;
-}
-
-bool TrialRow::operator==(const TrialRow& o) const {
-  return plant_id == o.plant_id && iteration == o.iteration && start_ns == o.start_ns &&
-         end_ns == o.end_ns && samples == o.samples &&
-         same(max_error_encoder, o.max_error_encoder) &&
-         same(max_error_estimate, o.max_error_estimate) &&
-         same(rms_error_encoder, o.rms_error_encoder) &&
-         same(rms_error_estimate, o.rms_error_estimate) && same(ratio, o.ratio);
-}
-
-bool StatusRow::operator==(const StatusRow& o) const {
-  return stamp_ns == o.stamp_ns && role == o.role && plant_id == o.plant_id &&
-         ready_trial == o.ready_trial && messages_in == o.messages_in &&
-         messages_rejected == o.messages_rejected && messages_out == o.messages_out &&
-         last_error == o.last_error;
-}
-
-bool AppliedInputRow::operator==(const AppliedInputRow& o) const {
-  return plant_id == o.plant_id && trial == o.trial && idx == o.idx && same(u, o.u);
-}
-
-bool TrialEstimateRow::operator==(const TrialEstimateRow& o) const {
-  return plant_id == o.plant_id && trial == o.trial && idx == o.idx &&
-         same(theta_a_hat, o.theta_a_hat);
-}
-
-bool EstimateTrialRow::operator==(const EstimateTrialRow& o) const {
-  return plant_id == o.plant_id && trial == o.trial && estimator == o.estimator &&
-         samples == o.samples && missing == o.missing && missing_indices == o.missing_indices;
-}
-
-bool ControlRow::operator==(const ControlRow& o) const {
-  return stamp_ns == o.stamp_ns && plant_id == o.plant_id && trial == o.trial &&
-         command == o.command && samples == o.samples;
-}
-
-bool TrialStateRow::operator==(const TrialStateRow& o) const {
-  return stamp_ns == o.stamp_ns && plant_id == o.plant_id && trial == o.trial && phase == o.phase &&
-         idx == o.idx;
-}
-
-namespace {
-
-[[noreturn]] void fail(const std::string& path, const std::string& what, sqlite3* db) {
-  throw std::runtime_error("sqlite '" + path + "': " + what + ": " +
-                           (db != nullptr ? sqlite3_errmsg(db) : "out of memory"));
-}
-
-// A prepared statement: bind by position (1-based), step, read columns, reset.
-class Statement {
- public:
-  Statement(sqlite3* db, const std::string& path, const char* sql)
-      : db_(db), path_(&path), sql_(sql) {
-    if (sqlite3_prepare_v3(db, sql, -1, SQLITE_PREPARE_PERSISTENT, &stmt_, nullptr) != SQLITE_OK) {
-      fail(path, std::string("prepare \"") + sql + "\"", db);
-    }
-  }
-  ~Statement() { sqlite3_finalize(stmt_); }
-  Statement(const Statement&) = delete;
-  Statement& operator=(const Statement&) = delete;
-
-  Statement& bind(int i, std::int64_t v) {
-    check(sqlite3_bind_int64(stmt_, i, v), "bind");
-    return *this;
-  }
-  Statement& bind(int i, double v) {
-    // SQLite turns NaN into NULL anyway; say so explicitly.
-    check(std::isnan(v) ? sqlite3_bind_null(stmt_, i) : sqlite3_bind_double(stmt_, i, v), "bind");
-    return *this;
-  }
-  Statement& bind(int i, std::string_view v) {
-    check(sqlite3_bind_text(stmt_, i, v.data(), static_cast<int>(v.size()), SQLITE_TRANSIENT),
-          "bind");
-    return *this;
-  }
-
-  // Runs a statement that returns no row, then resets it.
-  void run() {
-    const int rc = sqlite3_step(stmt_);
-    sqlite3_reset(stmt_);
-    if (rc != SQLITE_DONE) {
-      fail(*path_, std::string("step \"") + sql_ + "\"", db_);
-    }
-    sqlite3_clear_bindings(stmt_);
-  }
-
-  // Advances to the next row; false at the end (the statement is then reset).
-  bool next() {
-    const int rc = sqlite3_step(stmt_);
-    if (rc == SQLITE_ROW) {
-      return true;
-    }
-    sqlite3_reset(stmt_);
-    sqlite3_clear_bindings(stmt_);
-    if (rc != SQLITE_DONE) {
-      fail(*path_, std::string("step \"") + sql_ + "\"", db_);
-    }
-    return false;
-  }
-
-  std::int64_t int64(int col) const { return sqlite3_column_int64(stmt_, col); }
-  double real(int col) const {
-    return sqlite3_column_type(stmt_, col) == SQLITE_NULL ? std::numeric_limits<double>::quiet_NaN()
-                                                          : sqlite3_column_double(stmt_, col);
-  }
-  std::string text(int col) const {
-    const unsigned char* p = sqlite3_column_text(stmt_, col);
-    return p != nullptr ? std::string(reinterpret_cast<const char*>(p),
-                                      static_cast<std::size_t>(sqlite3_column_bytes(stmt_, col)))
-                        : std::string();
-  }
-
- private:
-  void check(int rc, const char* what) {
-    if (rc != SQLITE_OK) {
-      fail(*path_, std::string(what) + " \"" + sql_ + "\"", db_);
-    }
-  }
-
-  sqlite3* db_;
-  const std::string* path_;
-  const char* sql_;
-  sqlite3_stmt* stmt_ = nullptr;
-};
-
-std::int64_t as_int(std::uint64_t v) { return static_cast<std::int64_t>(v); }
+// Rows of the used attempt: the condition on (plant_id, trial, attempt).
+constexpr const char* kUsed =
+    " AND attempt = (SELECT attempt FROM attempt a WHERE a.plant_id = ? AND a.trial = ? AND "
+    "a.status = 'used')";
 
 }  // namespace
 
@@ -278,32 +39,14 @@ struct RunDatabase::Impl {
   sqlite3* db = nullptr;
   bool in_transaction = false;
   std::size_t pending = 0;
-  std::unique_ptr<Statement> insert_sensor, insert_command, insert_estimate, insert_ilc_input,
-      insert_plant_trial, insert_trial, insert_status, insert_meta;
-  std::unique_ptr<Statement> insert_applied_input, insert_trial_estimate, insert_estimate_trial,
-      insert_control, insert_trial_state;
-  std::vector<std::unique_ptr<Statement>> delete_trial;
+  std::array<std::unique_ptr<Statement>, kInsertCount> insert;
 
   Impl(std::string p, std::size_t rows) : path(std::move(p)), batch_rows(rows) {}
   Impl(const Impl&) = delete;
   Impl& operator=(const Impl&) = delete;
 
   ~Impl() {
-    // Statements must be finalized before the connection is closed.
-    insert_sensor.reset();
-    insert_command.reset();
-    insert_estimate.reset();
-    insert_ilc_input.reset();
-    insert_plant_trial.reset();
-    insert_trial.reset();
-    insert_status.reset();
-    insert_meta.reset();
-    insert_applied_input.reset();
-    insert_trial_estimate.reset();
-    insert_estimate_trial.reset();
-    insert_control.reset();
-    insert_trial_state.reset();
-    delete_trial.clear();
+    for (auto& s : insert) s.reset();  // statements before the connection
     sqlite3_close_v2(db);
   }
 
@@ -316,22 +59,24 @@ struct RunDatabase::Impl {
     }
   }
 
-  std::string pragma_text(const char* sql) {
+  std::string text(const char* sql) {
     Statement s(db, path, sql);
-    return s.next() ? s.text(0) : std::string();
+    std::string v;
+    while (s.next()) v = s.text(0);
+    return v;
   }
 
-  void before_insert() {
+  // Binds the values to insert statement `which`, runs it in the open batch; true when a row
+  // was written.
+  template <typename... Args>
+  bool write(Insert which, const Args&... args) {
     if (!in_transaction) {
       exec("BEGIN", "begin transaction");
       in_transaction = true;
     }
-  }
-
-  void after_insert() {
-    if (++pending >= batch_rows) {
-      commit();
-    }
+    const int changed = insert[which]->bindAll(args...).run();
+    if (++pending >= batch_rows) commit();
+    return changed > 0;
   }
 
   void commit() {
@@ -340,6 +85,30 @@ struct RunDatabase::Impl {
       in_transaction = false;
       pending = 0;
     }
+  }
+
+  // Every row of `sql` with `keys` bound, each made by `make(statement)`.
+  template <typename Row, typename Make, typename... Keys>
+  std::vector<Row> select(const char* sql, Make make, const Keys&... keys) {
+    Statement s(db, path, sql);
+    s.bindAll(keys...);
+    std::vector<Row> rows;
+    while (s.next()) rows.push_back(make(s));
+    return rows;
+  }
+
+  // Rows of a per-sample table (`columns`: "SELECT ... FROM table") of one attempt, or of
+  // the trial's used attempt, by idx.
+  template <typename Row, typename Make>
+  std::vector<Row> perSample(const char* columns, Make make, std::uint32_t plant_id,
+                             std::int32_t trial, std::optional<std::uint32_t> attempt) {
+    std::string sql = std::string(columns) + " WHERE plant_id = ? AND trial = ?";
+    if (attempt) {
+      sql += " AND attempt = ? ORDER BY idx";
+      return select<Row>(sql.c_str(), make, plant_id, trial, *attempt);
+    }
+    sql += std::string(kUsed) + " ORDER BY idx";
+    return select<Row>(sql.c_str(), make, plant_id, trial, plant_id, trial);
   }
 };
 
@@ -350,47 +119,33 @@ RunDatabase::RunDatabase(const std::string& path, std::size_t batch_rows)
   }
   const int rc = sqlite3_open_v2(path.c_str(), &impl_->db,
                                  SQLITE_OPEN_READWRITE | SQLITE_OPEN_CREATE, nullptr);
-  if (rc != SQLITE_OK) {
-    fail(path, "cannot open or create the file", impl_->db);
-  }
+  if (rc != SQLITE_OK) fail(path, "cannot open or create the file", impl_->db);
   sqlite3_extended_result_codes(impl_->db, 1);
   // A tool reading the file while we commit makes us wait briefly instead of failing.
   sqlite3_busy_timeout(impl_->db, 5000);
-  const std::string mode = impl_->pragma_text("PRAGMA journal_mode=WAL");
+  const std::string mode = impl_->text("PRAGMA journal_mode=WAL");
   if (mode != "wal") {
     throw std::runtime_error("sqlite '" + path + "': cannot enable WAL (journal_mode is '" + mode +
                              "')");
   }
   impl_->exec("PRAGMA synchronous=NORMAL", "PRAGMA synchronous=NORMAL");
-  impl_->exec(kSchema, "create schema");
-
-  impl_->insert_sensor = std::make_unique<Statement>(impl_->db, impl_->path, kInsertSensor);
-  impl_->insert_command = std::make_unique<Statement>(impl_->db, impl_->path, kInsertCommand);
-  impl_->insert_estimate = std::make_unique<Statement>(impl_->db, impl_->path, kInsertEstimate);
-  impl_->insert_ilc_input = std::make_unique<Statement>(impl_->db, impl_->path, kInsertIlcInput);
-  impl_->insert_plant_trial =
-      std::make_unique<Statement>(impl_->db, impl_->path, kInsertPlantTrial);
-  impl_->insert_trial = std::make_unique<Statement>(impl_->db, impl_->path, kInsertTrial);
-  impl_->insert_status = std::make_unique<Statement>(impl_->db, impl_->path, kInsertStatus);
-  impl_->insert_meta = std::make_unique<Statement>(impl_->db, impl_->path, kInsertMeta);
-  impl_->insert_applied_input =
-      std::make_unique<Statement>(impl_->db, impl_->path, kInsertAppliedInput);
-  impl_->insert_trial_estimate =
-      std::make_unique<Statement>(impl_->db, impl_->path, kInsertTrialEstimate);
-  impl_->insert_estimate_trial =
-      std::make_unique<Statement>(impl_->db, impl_->path, kInsertEstimateTrial);
-  impl_->insert_control = std::make_unique<Statement>(impl_->db, impl_->path, kInsertControl);
-  impl_->insert_trial_state =
-      std::make_unique<Statement>(impl_->db, impl_->path, kInsertTrialState);
-  for (const char* sql : kDeleteTrialTables) {
-    impl_->delete_trial.push_back(std::make_unique<Statement>(impl_->db, impl_->path, sql));
+  if (!impl_->text("SELECT name FROM sqlite_master WHERE type = 'table' AND name = 'meta'")
+           .empty()) {
+    const std::string version =
+        impl_->text("SELECT value FROM meta WHERE key = 'schema_version'");
+    if (!version.empty() && version != kSchemaVersion) {
+      throw std::runtime_error("sqlite '" + path + "': schema_version " + version +
+                               ", this recorder writes schema_version " + kSchemaVersion +
+                               " (rows keyed by attempt): record into a new file");
+    }
   }
+  impl_->exec(kSchemaSql, "create schema");
+  for (std::size_t i = 0; i < kInsertCount; ++i)
+    impl_->insert[i] = std::make_unique<Statement>(impl_->db, impl_->path, kInsertSql[i]);
 }
 
 RunDatabase::~RunDatabase() {
-  if (impl_ == nullptr) {
-    return;
-  }
+  if (impl_ == nullptr) return;
   try {
     impl_->commit();
   } catch (const std::exception&) {
@@ -413,381 +168,283 @@ RunDatabase& RunDatabase::operator=(RunDatabase&& other) noexcept {
   return *this;
 }
 
-void RunDatabase::insert(const SensorRow& r) {
-  impl_->before_insert();
-  impl_->insert_sensor->bind(1, std::int64_t{r.plant_id})
-      .bind(2, std::int64_t{r.trial})
-      .bind(3, std::int64_t{r.idx})
-      .bind(4, as_int(r.stamp_ns))
-      .bind(5, r.theta_m)
-      .bind(6, r.arm_acc)
-      .bind(7, r.theta_a_encoder)
-      .run();
-  impl_->after_insert();
+bool RunDatabase::insert(const SensorRow& r) {
+  return impl_->write(kSensor, r.plant_id, r.trial, r.attempt, r.idx, r.stamp_ns, r.theta_m,
+                      r.arm_acc, r.theta_a_encoder);
 }
-
-void RunDatabase::insert(const CommandRow& r) {
-  impl_->before_insert();
-  impl_->insert_command->bind(1, std::int64_t{r.plant_id})
-      .bind(2, std::int64_t{r.trial})
-      .bind(3, std::int64_t{r.idx})
-      .bind(4, as_int(r.sensor_stamp_ns))
-      .bind(5, r.u_fb)
-      .bind(6, r.u_ilc)
-      .bind(7, r.u)
-      .run();
-  impl_->after_insert();
+bool RunDatabase::insert(const CommandRow& r) {
+  return impl_->write(kCommand, r.plant_id, r.trial, r.attempt, r.idx, r.sensor_stamp_ns, r.u_fb,
+                      r.u_ilc, r.u);
 }
-
-void RunDatabase::insert(const EstimateRow& r) {
-  impl_->before_insert();
-  impl_->insert_estimate->bind(1, std::int64_t{r.plant_id})
-      .bind(2, std::int64_t{r.trial})
-      .bind(3, std::int64_t{r.idx})
-      .bind(4, r.theta_a_hat)
-      .run();
-  impl_->after_insert();
+bool RunDatabase::insert(const EstimateRow& r) {
+  return impl_->write(kEstimate, r.plant_id, r.trial, r.attempt, r.idx, r.theta_a_hat);
 }
-
-void RunDatabase::insert(const IlcInputRow& r) {
-  impl_->before_insert();
-  impl_->insert_ilc_input->bind(1, std::int64_t{r.plant_id})
-      .bind(2, std::int64_t{r.iteration})
-      .bind(3, std::int64_t{r.idx})
-      .bind(4, r.u)
-      .run();
-  impl_->after_insert();
+bool RunDatabase::insert(const IlcInputRow& r) {
+  return impl_->write(kIlcInput, r.plant_id, r.iteration, r.idx, r.u);
 }
-
-void RunDatabase::insert(const PlantTrialRow& r) {
-  impl_->before_insert();
-  impl_->insert_plant_trial->bind(1, std::int64_t{r.plant_id})
-      .bind(2, std::int64_t{r.trial})
-      .bind(3, std::string_view(r.outcome))
-      .bind(4, as_int(r.start_ns))
-      .bind(5, as_int(r.end_ns))
-      .bind(6, std::int64_t{r.missed_commands})
-      .bind(7, std::string_view(r.reason))
-      .bind(8, std::int64_t{r.samples})
-      .run();
-  impl_->after_insert();
+bool RunDatabase::insert(const PlantTrialRow& r) {
+  return impl_->write(kPlantTrial, r.plant_id, r.trial, r.attempt, r.outcome, r.start_ns,
+                      r.end_ns, r.missed_commands, r.reason, r.samples);
 }
-
-void RunDatabase::insert(const TrialRow& r) {
-  impl_->before_insert();
-  impl_->insert_trial->bind(1, std::int64_t{r.plant_id})
-      .bind(2, std::int64_t{r.iteration})
-      .bind(3, as_int(r.start_ns))
-      .bind(4, as_int(r.end_ns))
-      .bind(5, std::int64_t{r.samples})
-      .bind(6, r.max_error_encoder)
-      .bind(7, r.max_error_estimate)
-      .bind(8, r.rms_error_encoder)
-      .bind(9, r.rms_error_estimate)
-      .bind(10, r.ratio)
-      .run();
-  impl_->after_insert();
+bool RunDatabase::insert(const EstimateTrialRow& r) {
+  return impl_->write(kEstimateTrial, r.plant_id, r.trial, r.attempt, r.estimator, r.samples,
+                      r.missing, r.missing_indices);
 }
-
-void RunDatabase::insert(const StatusRow& r) {
-  impl_->before_insert();
-  impl_->insert_status->bind(1, as_int(r.stamp_ns))
-      .bind(2, std::string_view(r.role))
-      .bind(3, std::int64_t{r.plant_id})
-      .bind(4, std::int64_t{r.ready_trial})
-      .bind(5, as_int(r.messages_in))
-      .bind(6, as_int(r.messages_rejected))
-      .bind(7, as_int(r.messages_out))
-      .bind(8, std::string_view(r.last_error))
-      .run();
-  impl_->after_insert();
+bool RunDatabase::insert(const CommandTrialRow& r) {
+  return impl_->write(kCommandTrial, r.plant_id, r.trial, r.attempt, r.samples, r.answered);
 }
-
-void RunDatabase::insert(const AppliedInputRow& r) {
-  impl_->before_insert();
-  impl_->insert_applied_input->bind(1, std::int64_t{r.plant_id})
-      .bind(2, std::int64_t{r.trial})
-      .bind(3, std::int64_t{r.idx})
-      .bind(4, r.u)
-      .run();
-  impl_->after_insert();
+bool RunDatabase::insert(const AttemptRow& r) {
+  return impl_->write(kAttempt, r.plant_id, r.trial, r.attempt, r.status, r.reason);
 }
-
-void RunDatabase::insert(const TrialEstimateRow& r) {
-  impl_->before_insert();
-  impl_->insert_trial_estimate->bind(1, std::int64_t{r.plant_id})
-      .bind(2, std::int64_t{r.trial})
-      .bind(3, std::int64_t{r.idx})
-      .bind(4, r.theta_a_hat)
-      .run();
-  impl_->after_insert();
+bool RunDatabase::insert(const TrialRow& r) {
+  return impl_->write(kTrial, r.plant_id, r.iteration, r.attempt, r.start_ns, r.end_ns, r.samples,
+                      r.max_error_encoder, r.max_error_estimate, r.rms_error_encoder,
+                      r.rms_error_estimate, r.ratio);
 }
-
-void RunDatabase::insert(const EstimateTrialRow& r) {
-  impl_->before_insert();
-  impl_->insert_estimate_trial->bind(1, std::int64_t{r.plant_id})
-      .bind(2, std::int64_t{r.trial})
-      .bind(3, std::string_view(r.estimator))
-      .bind(4, std::int64_t{r.samples})
-      .bind(5, std::int64_t{r.missing})
-      .bind(6, std::string_view(r.missing_indices))
-      .run();
-  impl_->after_insert();
+bool RunDatabase::insert(const StatusRow& r) {
+  return impl_->write(kStatus, r.stamp_ns, r.role, r.plant_id, r.ready_trial, r.messages_in,
+                      r.messages_rejected, r.messages_out, r.last_error);
 }
-
-void RunDatabase::insert(const ControlRow& r) {
-  impl_->before_insert();
-  impl_->insert_control->bind(1, as_int(r.stamp_ns))
-      .bind(2, std::int64_t{r.plant_id})
-      .bind(3, std::int64_t{r.trial})
-      .bind(4, std::string_view(r.command))
-      .bind(5, std::int64_t{r.samples})
-      .run();
-  impl_->after_insert();
+bool RunDatabase::insert(const AppliedInputRow& r) {
+  return impl_->write(kAppliedInput, r.plant_id, r.trial, r.attempt, r.idx, r.u);
 }
-
-void RunDatabase::insert(const TrialStateRow& r) {
-  impl_->before_insert();
-  impl_->insert_trial_state->bind(1, as_int(r.stamp_ns))
-      .bind(2, std::int64_t{r.plant_id})
-      .bind(3, std::int64_t{r.trial})
-      .bind(4, std::string_view(r.phase))
-      .bind(5, std::int64_t{r.idx})
-      .run();
-  impl_->after_insert();
+bool RunDatabase::insert(const TrialEstimateRow& r) {
+  return impl_->write(kTrialEstimate, r.plant_id, r.trial, r.attempt, r.idx, r.theta_a_hat);
 }
-
-void RunDatabase::delete_trial(std::uint32_t plant_id, std::int32_t trial) {
-  impl_->before_insert();
-  for (const auto& statement : impl_->delete_trial) {
-    statement->bind(1, std::int64_t{plant_id}).bind(2, std::int64_t{trial}).run();
-  }
-  impl_->after_insert();
+bool RunDatabase::insert(const ControlRow& r) {
+  return impl_->write(kControl, r.stamp_ns, r.plant_id, r.trial, r.attempt, r.command, r.samples);
 }
-
+bool RunDatabase::insert(const TrialStateRow& r) {
+  return impl_->write(kTrialState, r.stamp_ns, r.plant_id, r.trial, r.attempt, r.phase, r.idx);
+}
 void RunDatabase::set_meta(std::string_view key, std::string_view value) {
-  impl_->before_insert();
-  impl_->insert_meta->bind(1, key).bind(2, value).run();
-  impl_->after_insert();
+  impl_->write(kMeta, key, value);
 }
 
 void RunDatabase::flush() { impl_->commit(); }
 
 std::size_t RunDatabase::pending() const noexcept { return impl_->pending; }
 
+namespace {
+
+const CountedTable& countedTable(std::string_view table) {
+  for (const CountedTable& t : kCounted)
+    if (t.name == table) return t;
+  throw std::invalid_argument("RunDatabase::count: no per-trial table '" + std::string(table) +
+                              "'");
+}
+
+}  // namespace
+
 std::int64_t RunDatabase::count(std::string_view table, std::uint32_t plant_id,
                                 std::int32_t trial) {
-  const char* sql = nullptr;
-  if (table == "sensor") {
-    sql = "SELECT COUNT(*) FROM sensor WHERE plant_id = ? AND trial = ?";
-  } else if (table == "command") {
-    sql = "SELECT COUNT(*) FROM command WHERE plant_id = ? AND trial = ?";
-  } else if (table == "estimate") {
-    sql = "SELECT COUNT(*) FROM estimate WHERE plant_id = ? AND trial = ?";
-  } else if (table == "ilc_input") {
-    sql = "SELECT COUNT(*) FROM ilc_input WHERE plant_id = ? AND iteration = ?";
-  } else if (table == "plant_trial") {
-    sql = "SELECT COUNT(*) FROM plant_trial WHERE plant_id = ? AND trial = ?";
-  } else if (table == "trial") {
-    sql = "SELECT COUNT(*) FROM trial WHERE plant_id = ? AND iteration = ?";
-  } else if (table == "applied_input") {
-    sql = "SELECT COUNT(*) FROM applied_input WHERE plant_id = ? AND trial = ?";
-  } else if (table == "trial_estimate") {
-    sql = "SELECT COUNT(*) FROM trial_estimate WHERE plant_id = ? AND trial = ?";
-  } else if (table == "estimate_trial") {
-    sql = "SELECT COUNT(*) FROM estimate_trial WHERE plant_id = ? AND trial = ?";
-  } else {
-    throw std::invalid_argument("RunDatabase::count: no per-trial table '" + std::string(table) +
-                                "'");
-  }
-  Statement s(impl_->db, impl_->path, sql);
-  s.bind(1, std::int64_t{plant_id}).bind(2, std::int64_t{trial});
-  std::int64_t n = 0;
-  while (s.next()) {
-    n = s.int64(0);
-  }
-  return n;
+  const CountedTable& t = countedTable(table);
+  const std::string sql = "SELECT COUNT(*) FROM " + std::string(t.name) + " WHERE plant_id = ? AND " +
+                          (t.per_iteration ? "iteration" : "trial") + " = ?";
+  const auto n = impl_->select<std::int64_t>(
+      sql.c_str(), [](const Statement& s) { return s.int64(0); }, plant_id, trial);
+  return n.empty() ? 0 : n.front();
 }
 
+std::int64_t RunDatabase::count(std::string_view table, std::uint32_t plant_id,
+                                std::int32_t trial, std::uint32_t attempt) {
+  const CountedTable& t = countedTable(table);
+  if (!t.has_attempt) {
+    throw std::invalid_argument("RunDatabase::count: table '" + std::string(table) +
+                                "' has no attempt column");
+  }
+  const std::string sql = "SELECT COUNT(*) FROM " + std::string(t.name) + " WHERE plant_id = ? AND " +
+                          (t.per_iteration ? "iteration" : "trial") + " = ? AND attempt = ?";
+  const auto n = impl_->select<std::int64_t>(
+      sql.c_str(), [](const Statement& s) { return s.int64(0); }, plant_id, trial, attempt);
+  return n.empty() ? 0 : n.front();
+}
+
+std::optional<std::uint32_t> RunDatabase::used_attempt(std::uint32_t plant_id,
+                                                       std::int32_t trial) {
+  const auto a = impl_->select<std::uint32_t>(
+      "SELECT attempt FROM attempt WHERE plant_id = ? AND trial = ? AND status = 'used'",
+      [](const Statement& s) { return s.u32(0); }, plant_id, trial);
+  if (a.empty()) return std::nullopt;
+  return a.front();
+}
+
+namespace {
+const auto makeSensor = [](const Statement& s) {
+  return SensorRow{s.u32(0), s.i32(1), s.u32(2), s.u32(3),
+                   s.u64(4), s.real(5), s.real(6), s.real(7)};
+};
+const auto makeCommand = [](const Statement& s) {
+  return CommandRow{s.u32(0), s.i32(1), s.u32(2), s.u32(3),
+                    s.u64(4), s.real(5), s.real(6), s.real(7)};
+};
+const auto makeEstimate = [](const Statement& s) {
+  return EstimateRow{s.u32(0), s.i32(1), s.u32(2), s.u32(3), s.real(4)};
+};
+const auto makeApplied = [](const Statement& s) {
+  return AppliedInputRow{s.u32(0), s.i32(1), s.u32(2), s.u32(3), s.real(4)};
+};
+const auto makeTrialEstimate = [](const Statement& s) {
+  return TrialEstimateRow{s.u32(0), s.i32(1), s.u32(2), s.u32(3), s.real(4)};
+};
+constexpr const char* kSensorColumns =
+    "SELECT plant_id, trial, attempt, idx, stamp_ns, theta_m, arm_acc, theta_a_encoder "
+    "FROM sensor";
+constexpr const char* kCommandColumns =
+    "SELECT plant_id, trial, attempt, idx, sensor_stamp_ns, u_fb, u_ilc, u FROM command";
+constexpr const char* kEstimateColumns =
+    "SELECT plant_id, trial, attempt, idx, theta_a_hat FROM estimate";
+constexpr const char* kAppliedColumns =
+    "SELECT plant_id, trial, attempt, idx, u FROM applied_input";
+constexpr const char* kTrialEstimateColumns =
+    "SELECT plant_id, trial, attempt, idx, theta_a_hat FROM trial_estimate";
+}  // namespace
+
+std::vector<SensorRow> RunDatabase::sensor_rows(std::uint32_t plant_id, std::int32_t trial,
+                                                std::uint32_t attempt) {
+  return impl_->perSample<SensorRow>(kSensorColumns, makeSensor, plant_id, trial, attempt);
+}
 std::vector<SensorRow> RunDatabase::sensor_rows(std::uint32_t plant_id, std::int32_t trial) {
-  Statement s(impl_->db, impl_->path,
-              "SELECT plant_id, trial, idx, stamp_ns, theta_m, arm_acc, theta_a_encoder "
-              "FROM sensor WHERE plant_id = ? AND trial = ? ORDER BY idx");
-  s.bind(1, std::int64_t{plant_id}).bind(2, std::int64_t{trial});
-  std::vector<SensorRow> rows;
-  while (s.next()) {
-    rows.push_back({static_cast<std::uint32_t>(s.int64(0)), static_cast<std::int32_t>(s.int64(1)),
-                    static_cast<std::uint32_t>(s.int64(2)), static_cast<std::uint64_t>(s.int64(3)),
-                    s.real(4), s.real(5), s.real(6)});
-  }
-  return rows;
+  return impl_->perSample<SensorRow>(kSensorColumns, makeSensor, plant_id, trial, std::nullopt);
 }
-
+std::vector<CommandRow> RunDatabase::command_rows(std::uint32_t plant_id, std::int32_t trial,
+                                                  std::uint32_t attempt) {
+  return impl_->perSample<CommandRow>(kCommandColumns, makeCommand, plant_id, trial, attempt);
+}
 std::vector<CommandRow> RunDatabase::command_rows(std::uint32_t plant_id, std::int32_t trial) {
-  Statement s(impl_->db, impl_->path,
-              "SELECT plant_id, trial, idx, sensor_stamp_ns, u_fb, u_ilc, u "
-              "FROM command WHERE plant_id = ? AND trial = ? ORDER BY idx");
-  s.bind(1, std::int64_t{plant_id}).bind(2, std::int64_t{trial});
-  std::vector<CommandRow> rows;
-  while (s.next()) {
-    rows.push_back({static_cast<std::uint32_t>(s.int64(0)), static_cast<std::int32_t>(s.int64(1)),
-                    static_cast<std::uint32_t>(s.int64(2)), static_cast<std::uint64_t>(s.int64(3)),
-                    s.real(4), s.real(5), s.real(6)});
-  }
-  return rows;
+  return impl_->perSample<CommandRow>(kCommandColumns, makeCommand, plant_id, trial,
+                                      std::nullopt);
 }
-
+std::vector<EstimateRow> RunDatabase::estimate_rows(std::uint32_t plant_id, std::int32_t trial,
+                                                    std::uint32_t attempt) {
+  return impl_->perSample<EstimateRow>(kEstimateColumns, makeEstimate, plant_id, trial, attempt);
+}
 std::vector<EstimateRow> RunDatabase::estimate_rows(std::uint32_t plant_id, std::int32_t trial) {
-  Statement s(impl_->db, impl_->path,
-              "SELECT plant_id, trial, idx, theta_a_hat "
-              "FROM estimate WHERE plant_id = ? AND trial = ? ORDER BY idx");
-  s.bind(1, std::int64_t{plant_id}).bind(2, std::int64_t{trial});
-  std::vector<EstimateRow> rows;
-  while (s.next()) {
-    rows.push_back({static_cast<std::uint32_t>(s.int64(0)), static_cast<std::int32_t>(s.int64(1)),
-                    static_cast<std::uint32_t>(s.int64(2)), s.real(3)});
-  }
-  return rows;
+  return impl_->perSample<EstimateRow>(kEstimateColumns, makeEstimate, plant_id, trial,
+                                       std::nullopt);
+}
+std::vector<AppliedInputRow> RunDatabase::applied_input_rows(std::uint32_t plant_id,
+                                                             std::int32_t trial,
+                                                             std::uint32_t attempt) {
+  return impl_->perSample<AppliedInputRow>(kAppliedColumns, makeApplied, plant_id, trial,
+                                           attempt);
+}
+std::vector<AppliedInputRow> RunDatabase::applied_input_rows(std::uint32_t plant_id,
+                                                             std::int32_t trial) {
+  return impl_->perSample<AppliedInputRow>(kAppliedColumns, makeApplied, plant_id, trial,
+                                           std::nullopt);
+}
+std::vector<TrialEstimateRow> RunDatabase::trial_estimate_rows(std::uint32_t plant_id,
+                                                               std::int32_t trial,
+                                                               std::uint32_t attempt) {
+  return impl_->perSample<TrialEstimateRow>(kTrialEstimateColumns, makeTrialEstimate, plant_id,
+                                            trial, attempt);
+}
+std::vector<TrialEstimateRow> RunDatabase::trial_estimate_rows(std::uint32_t plant_id,
+                                                               std::int32_t trial) {
+  return impl_->perSample<TrialEstimateRow>(kTrialEstimateColumns, makeTrialEstimate, plant_id,
+                                            trial, std::nullopt);
 }
 
 std::vector<IlcInputRow> RunDatabase::ilc_input_rows(std::uint32_t plant_id,
                                                      std::int32_t iteration) {
-  Statement s(impl_->db, impl_->path,
-              "SELECT plant_id, iteration, idx, u "
-              "FROM ilc_input WHERE plant_id = ? AND iteration = ? ORDER BY idx");
-  s.bind(1, std::int64_t{plant_id}).bind(2, std::int64_t{iteration});
-  std::vector<IlcInputRow> rows;
-  while (s.next()) {
-    rows.push_back({static_cast<std::uint32_t>(s.int64(0)), static_cast<std::int32_t>(s.int64(1)),
-                    static_cast<std::uint32_t>(s.int64(2)), s.real(3)});
-  }
-  return rows;
+  return impl_->select<IlcInputRow>(
+      "SELECT plant_id, iteration, idx, u FROM ilc_input WHERE plant_id = ? AND iteration = ? "
+      "ORDER BY idx",
+      [](const Statement& s) { return IlcInputRow{s.u32(0), s.i32(1), s.u32(2), s.real(3)}; },
+      plant_id, iteration);
 }
 
 std::vector<PlantTrialRow> RunDatabase::plant_trial_rows(std::uint32_t plant_id) {
-  Statement s(impl_->db, impl_->path,
-              "SELECT plant_id, trial, outcome, start_ns, end_ns, missed_commands, reason, "
-              "samples FROM plant_trial WHERE plant_id = ? ORDER BY trial");
-  s.bind(1, std::int64_t{plant_id});
-  std::vector<PlantTrialRow> rows;
-  while (s.next()) {
-    rows.push_back({static_cast<std::uint32_t>(s.int64(0)), static_cast<std::int32_t>(s.int64(1)),
-                    s.text(2), static_cast<std::uint64_t>(s.int64(3)),
-                    static_cast<std::uint64_t>(s.int64(4)), static_cast<std::uint32_t>(s.int64(5)),
-                    s.text(6), static_cast<std::uint32_t>(s.int64(7))});
-  }
-  return rows;
-}
-
-std::vector<TrialRow> RunDatabase::trial_rows(std::uint32_t plant_id) {
-  Statement s(impl_->db, impl_->path,
-              "SELECT plant_id, iteration, start_ns, end_ns, samples, max_error_encoder, "
-              "max_error_estimate, rms_error_encoder, rms_error_estimate, ratio "
-              "FROM trial WHERE plant_id = ? ORDER BY iteration");
-  s.bind(1, std::int64_t{plant_id});
-  std::vector<TrialRow> rows;
-  while (s.next()) {
-    rows.push_back({static_cast<std::uint32_t>(s.int64(0)), static_cast<std::int32_t>(s.int64(1)),
-                    static_cast<std::uint64_t>(s.int64(2)), static_cast<std::uint64_t>(s.int64(3)),
-                    static_cast<std::uint32_t>(s.int64(4)), s.real(5), s.real(6), s.real(7),
-                    s.real(8), s.real(9)});
-  }
-  return rows;
-}
-
-std::vector<StatusRow> RunDatabase::status_rows() {
-  Statement s(impl_->db, impl_->path,
-              "SELECT stamp_ns, role, plant_id, ready_trial, messages_in, messages_rejected, "
-              "messages_out, last_error FROM status ORDER BY rowid");
-  std::vector<StatusRow> rows;
-  while (s.next()) {
-    rows.push_back({static_cast<std::uint64_t>(s.int64(0)), s.text(1),
-                    static_cast<std::uint32_t>(s.int64(2)), static_cast<std::int32_t>(s.int64(3)),
-                    static_cast<std::uint64_t>(s.int64(4)), static_cast<std::uint64_t>(s.int64(5)),
-                    static_cast<std::uint64_t>(s.int64(6)), s.text(7)});
-  }
-  return rows;
-}
-
-std::vector<AppliedInputRow> RunDatabase::applied_input_rows(std::uint32_t plant_id,
-                                                             std::int32_t trial) {
-  Statement s(impl_->db, impl_->path,
-              "SELECT plant_id, trial, idx, u "
-              "FROM applied_input WHERE plant_id = ? AND trial = ? ORDER BY idx");
-  s.bind(1, std::int64_t{plant_id}).bind(2, std::int64_t{trial});
-  std::vector<AppliedInputRow> rows;
-  while (s.next()) {
-    rows.push_back({static_cast<std::uint32_t>(s.int64(0)), static_cast<std::int32_t>(s.int64(1)),
-                    static_cast<std::uint32_t>(s.int64(2)), s.real(3)});
-  }
-  return rows;
-}
-
-std::vector<TrialEstimateRow> RunDatabase::trial_estimate_rows(std::uint32_t plant_id,
-                                                               std::int32_t trial) {
-  Statement s(impl_->db, impl_->path,
-              "SELECT plant_id, trial, idx, theta_a_hat "
-              "FROM trial_estimate WHERE plant_id = ? AND trial = ? ORDER BY idx");
-  s.bind(1, std::int64_t{plant_id}).bind(2, std::int64_t{trial});
-  std::vector<TrialEstimateRow> rows;
-  while (s.next()) {
-    rows.push_back({static_cast<std::uint32_t>(s.int64(0)), static_cast<std::int32_t>(s.int64(1)),
-                    static_cast<std::uint32_t>(s.int64(2)), s.real(3)});
-  }
-  return rows;
+  return impl_->select<PlantTrialRow>(
+      "SELECT plant_id, trial, attempt, outcome, start_ns, end_ns, missed_commands, reason, "
+      "samples FROM plant_trial WHERE plant_id = ? ORDER BY trial, attempt",
+      [](const Statement& s) {
+        return PlantTrialRow{s.u32(0), s.i32(1), s.u32(2),  s.text(3), s.u64(4),
+                             s.u64(5), s.u32(6), s.text(7), s.u32(8)};
+      },
+      plant_id);
 }
 
 std::vector<EstimateTrialRow> RunDatabase::estimate_trial_rows(std::uint32_t plant_id) {
-  Statement s(impl_->db, impl_->path,
-              "SELECT plant_id, trial, estimator, samples, missing, missing_indices "
-              "FROM estimate_trial WHERE plant_id = ? ORDER BY trial");
-  s.bind(1, std::int64_t{plant_id});
-  std::vector<EstimateTrialRow> rows;
-  while (s.next()) {
-    rows.push_back({static_cast<std::uint32_t>(s.int64(0)), static_cast<std::int32_t>(s.int64(1)),
-                    s.text(2), static_cast<std::uint32_t>(s.int64(3)),
-                    static_cast<std::uint32_t>(s.int64(4)), s.text(5)});
-  }
-  return rows;
+  return impl_->select<EstimateTrialRow>(
+      "SELECT plant_id, trial, attempt, estimator, samples, missing, missing_indices "
+      "FROM estimate_trial WHERE plant_id = ? ORDER BY trial, attempt",
+      [](const Statement& s) {
+        return EstimateTrialRow{s.u32(0), s.i32(1), s.u32(2), s.text(3),
+                                s.u32(4), s.u32(5), s.text(6)};
+      },
+      plant_id);
+}
+
+std::vector<CommandTrialRow> RunDatabase::command_trial_rows(std::uint32_t plant_id) {
+  return impl_->select<CommandTrialRow>(
+      "SELECT plant_id, trial, attempt, samples, answered FROM command_trial "
+      "WHERE plant_id = ? ORDER BY trial, attempt",
+      [](const Statement& s) {
+        return CommandTrialRow{s.u32(0), s.i32(1), s.u32(2), s.u32(3), s.u32(4)};
+      },
+      plant_id);
+}
+
+std::vector<AttemptRow> RunDatabase::attempt_rows(std::uint32_t plant_id) {
+  return impl_->select<AttemptRow>(
+      "SELECT plant_id, trial, attempt, status, reason FROM attempt WHERE plant_id = ? "
+      "ORDER BY trial, attempt",
+      [](const Statement& s) {
+        return AttemptRow{s.u32(0), s.i32(1), s.u32(2), s.text(3), s.text(4)};
+      },
+      plant_id);
+}
+
+std::vector<TrialRow> RunDatabase::trial_rows(std::uint32_t plant_id) {
+  return impl_->select<TrialRow>(
+      "SELECT plant_id, iteration, attempt, start_ns, end_ns, samples, max_error_encoder, "
+      "max_error_estimate, rms_error_encoder, rms_error_estimate, ratio "
+      "FROM trial WHERE plant_id = ? ORDER BY iteration",
+      [](const Statement& s) {
+        return TrialRow{s.u32(0),  s.i32(1),  s.u32(2),  s.u64(3),  s.u64(4), s.u32(5),
+                        s.real(6), s.real(7), s.real(8), s.real(9), s.real(10)};
+      },
+      plant_id);
+}
+
+std::vector<StatusRow> RunDatabase::status_rows() {
+  return impl_->select<StatusRow>(
+      "SELECT stamp_ns, role, plant_id, ready_trial, messages_in, messages_rejected, "
+      "messages_out, last_error FROM status ORDER BY rowid",
+      [](const Statement& s) {
+        return StatusRow{s.u64(0), s.text(1), s.u32(2), s.i32(3),
+                         s.u64(4), s.u64(5),  s.u64(6), s.text(7)};
+      });
 }
 
 std::vector<ControlRow> RunDatabase::control_rows() {
-  Statement s(impl_->db, impl_->path,
-              "SELECT stamp_ns, plant_id, trial, command, samples FROM control ORDER BY rowid");
-  std::vector<ControlRow> rows;
-  while (s.next()) {
-    rows.push_back({static_cast<std::uint64_t>(s.int64(0)), static_cast<std::uint32_t>(s.int64(1)),
-                    static_cast<std::int32_t>(s.int64(2)), s.text(3),
-                    static_cast<std::uint32_t>(s.int64(4))});
-  }
-  return rows;
+  return impl_->select<ControlRow>(
+      "SELECT stamp_ns, plant_id, trial, attempt, command, samples FROM control ORDER BY rowid",
+      [](const Statement& s) {
+        return ControlRow{s.u64(0), s.u32(1), s.i32(2), s.u32(3), s.text(4), s.u32(5)};
+      });
 }
 
 std::vector<TrialStateRow> RunDatabase::trial_state_rows() {
-  Statement s(impl_->db, impl_->path,
-              "SELECT stamp_ns, plant_id, trial, phase, idx FROM trial_state ORDER BY rowid");
-  std::vector<TrialStateRow> rows;
-  while (s.next()) {
-    rows.push_back({static_cast<std::uint64_t>(s.int64(0)), static_cast<std::uint32_t>(s.int64(1)),
-                    static_cast<std::int32_t>(s.int64(2)), s.text(3),
-                    static_cast<std::uint32_t>(s.int64(4))});
-  }
-  return rows;
+  return impl_->select<TrialStateRow>(
+      "SELECT stamp_ns, plant_id, trial, attempt, phase, idx FROM trial_state ORDER BY rowid",
+      [](const Statement& s) {
+        return TrialStateRow{s.u64(0), s.u32(1), s.i32(2), s.u32(3), s.text(4), s.u32(5)};
+      });
 }
 
 std::optional<std::string> RunDatabase::meta(std::string_view key) {
-  Statement s(impl_->db, impl_->path, "SELECT value FROM meta WHERE key = ?");
-  s.bind(1, key);
-  std::optional<std::string> value;
-  while (s.next()) {
-    value = s.text(0);
-  }
-  return value;
+  const auto v = impl_->select<std::string>(
+      "SELECT value FROM meta WHERE key = ?", [](const Statement& s) { return s.text(0); }, key);
+  if (v.empty()) return std::nullopt;
+  return v.front();
 }
 
-bool RunDatabase::integrity_ok() { return impl_->pragma_text("PRAGMA integrity_check") == "ok"; }
+bool RunDatabase::integrity_ok() { return impl_->text("PRAGMA integrity_check") == "ok"; }
 
-std::string RunDatabase::journal_mode() { return impl_->pragma_text("PRAGMA journal_mode"); }
+std::string RunDatabase::journal_mode() { return impl_->text("PRAGMA journal_mode"); }
 
 const std::string& RunDatabase::path() const noexcept { return impl_->path; }
 

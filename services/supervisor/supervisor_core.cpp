@@ -7,6 +7,7 @@
 
 #include "flexarm_idl/names.hpp"
 #include "ilc/trial_metrics.hpp"
+#include "protocol/record_checks.hpp"
 
 namespace flexarm::supervisor {
 namespace {
@@ -29,23 +30,6 @@ std::string printed(double v) {
   out.precision(17);
   out << v;
   return out.str();
-}
-
-// A series that must be N + 1 finite values (`exact`) or at most that many.
-std::optional<Rejection> checkSeries(const char* topic, const char* name,
-                                     const std::vector<double>& v, std::size_t n_plus_1,
-                                     bool exact) {
-  if (v.size() > n_plus_1 || (exact && v.size() != n_plus_1)) {
-    return rejection(topic, std::string(name) + ".size", std::to_string(v.size()),
-                     "expected N + 1 = " + std::to_string(n_plus_1));
-  }
-  for (std::size_t t = 0; t < v.size(); ++t) {
-    if (!std::isfinite(v[t])) {
-      return rejection(topic, std::string(name) + "[" + std::to_string(t) + "]", printed(v[t]),
-                       "not finite");
-    }
-  }
-  return std::nullopt;
 }
 
 constexpr const char* kStatusTopic = "flexarm/status";
@@ -71,11 +55,24 @@ SupervisorCore::SupervisorCore(const SupervisorSettings& settings, Eigen::Vector
                                 printed(settings_.start_delay));
 }
 
-std::optional<Rejection> SupervisorCore::currentTrial(const char* topic, std::int32_t trial) const {
-  if (trial == trial_) return std::nullopt;
-  return rejection(topic, "trial", std::to_string(trial),
-                   std::string(trial < trial_ ? "stale" : "future") + ": trial " +
-                       std::to_string(trial_) + " is current");
+std::optional<Rejection> SupervisorCore::currentAttempt(const char* topic, std::int32_t trial,
+                                                        std::uint32_t attempt,
+                                                        bool& stale) {
+  stale = false;
+  const protocol::AttemptId id{trial, attempt};
+  const protocol::AttemptId current{trial_, wireAttempt()};
+  if (id == current) return std::nullopt;
+  if (id < current) {
+    // An earlier attempt's message (a late record or state, e.g. of the attempt its own RESET
+    // aborted; the transient-local history of an earlier trial): counted, not an error.
+    stale = true;
+    ++stale_;
+    return std::nullopt;
+  }
+  return rejection(topic, trial == trial_ ? "attempt" : "trial",
+                   std::to_string(trial == trial_ ? static_cast<std::int64_t>(attempt) : trial),
+                   "ahead of the attempt under way, " + protocol::toString(current) +
+                       " (attempts are numbered by this supervisor)");
 }
 
 std::optional<Rejection> SupervisorCore::onStatus(const ilc::ServiceStatus& s, double now) {
@@ -109,69 +106,31 @@ std::optional<Rejection> SupervisorCore::onStatus(const ilc::ServiceStatus& s, d
 
 std::optional<Rejection> SupervisorCore::onTrialState(const ilc::TrialState& s) {
   if (s.plant_id() != settings_.plant_id || s.trial() < 0) return std::nullopt;
-  if (!known(ilc::name(s.phase()))) {
-    return rejection(kStateTopic, "phase", std::to_string(static_cast<std::uint32_t>(s.phase())),
-                     "unknown phase");
-  }
-  if (s.index() > static_cast<std::uint32_t>(settings_.samples)) {
-    return rejection(kStateTopic, "index", std::to_string(s.index()),
-                     "beyond the trial's last sample N = " + std::to_string(settings_.samples));
-  }
-  if (auto r = currentTrial(kStateTopic, s.trial())) return r;
-  plant_state_ = s;
+  if (auto r = protocol::checkTrialState(s, static_cast<std::uint32_t>(settings_.samples)))
+    return r;
+  bool stale = false;
+  if (auto r = currentAttempt(kStateTopic, s.trial(), s.attempt(), stale)) return r;
+  if (!stale) plant_state_ = s;
   return std::nullopt;
 }
 
 std::optional<Rejection> SupervisorCore::onPlantTrial(const ilc::PlantTrial& t) {
   if (t.plant_id() != settings_.plant_id || t.trial() < 0) return std::nullopt;
-  if (!known(ilc::name(t.outcome()))) {
-    return rejection(kPlantTrialTopic, "outcome",
-                     std::to_string(static_cast<std::uint32_t>(t.outcome())), "unknown outcome");
-  }
-  // A completed trial has every sample; an aborted one has those it got to.
-  const bool completed = t.outcome() == ilc::TRIAL_COMPLETED;
-  const auto n_plus_1 = static_cast<std::size_t>(settings_.samples) + 1;
-  const std::pair<const char*, const std::vector<double>*> series[] = {
-      {"theta_m", &t.theta_m()}, {"arm_acc", &t.arm_acc()},
-      {"theta_a_encoder", &t.theta_a_encoder()}};
-  for (const auto& [name, v] : series) {
-    if (auto r = checkSeries(kPlantTrialTopic, name, *v, n_plus_1, completed)) return r;
-  }
-  if (t.u().size() > n_plus_1 - 1 || (completed && t.u().size() != n_plus_1 - 1)) {
-    return rejection(kPlantTrialTopic, "u.size", std::to_string(t.u().size()),
-                     "expected N = " + std::to_string(n_plus_1 - 1));
-  }
-  if (auto r = checkSeries(kPlantTrialTopic, "u", t.u(), n_plus_1 - 1, false)) return r;
-  if (auto r = currentTrial(kPlantTrialTopic, t.trial())) return r;
-  // The record of an attempt this supervisor abandoned (its RESET aborted it) may arrive
-  // after the next attempt has started: it is not that attempt's outcome.
-  if (t.outcome() == ilc::TRIAL_ABORTED && t.reason().to_string().rfind(ilc::kAbortedByReset, 0) == 0)
-    return std::nullopt;
-  plant_trial_ = t;
+  if (auto r = protocol::checkPlantTrial(t, static_cast<std::uint32_t>(settings_.samples)))
+    return r;
+  bool stale = false;
+  if (auto r = currentAttempt(kPlantTrialTopic, t.trial(), t.attempt(), stale)) return r;
+  if (!stale) plant_trial_ = t;
   return std::nullopt;
 }
 
 std::optional<Rejection> SupervisorCore::onEstimateTrial(const ilc::EstimateTrial& t) {
   if (t.plant_id() != settings_.plant_id || t.trial() < 0) return std::nullopt;
-  const auto n_plus_1 = static_cast<std::size_t>(settings_.samples) + 1;
-  if (auto r = checkSeries(kEstimateTrialTopic, "theta_a_hat", t.theta_a_hat(), n_plus_1, true)) {
+  if (auto r = protocol::checkEstimateTrial(t, static_cast<std::uint32_t>(settings_.samples)))
     return r;
-  }
-  const auto& missing = t.missing();
-  if (missing.size() > n_plus_1) {
-    return rejection(kEstimateTrialTopic, "missing.size", std::to_string(missing.size()),
-                     "more than N + 1 = " + std::to_string(n_plus_1) + " indices");
-  }
-  for (std::size_t i = 0; i < missing.size(); ++i) {
-    if (missing[i] >= n_plus_1 || (i > 0 && missing[i] <= missing[i - 1])) {
-      return rejection(kEstimateTrialTopic, "missing[" + std::to_string(i) + "]",
-                       std::to_string(missing[i]),
-                       "indices are 0 .. N = " + std::to_string(settings_.samples) +
-                           ", increasing");
-    }
-  }
-  if (auto r = currentTrial(kEstimateTrialTopic, t.trial())) return r;
-  estimate_trial_ = t;
+  bool stale = false;
+  if (auto r = currentAttempt(kEstimateTrialTopic, t.trial(), t.attempt(), stale)) return r;
+  if (!stale) estimate_trial_ = t;
   return std::nullopt;
 }
 
@@ -184,6 +143,7 @@ ilc::TrialControl SupervisorCore::control(ilc::TrialCommandKind kind) const {
   ilc::TrialControl c;
   c.plant_id(settings_.plant_id);
   c.trial(trial_);
+  c.attempt(wireAttempt());
   c.command(kind);
   c.samples(static_cast<std::uint32_t>(settings_.samples));
   return c;
@@ -206,7 +166,7 @@ void SupervisorCore::repeatOrFail(Action& a, double now, const std::string& why)
   ++attempt_;
   ++repeats_total_;
   a.log.push_back("trial " + std::to_string(trial_) + ": " + why + "; repeating (attempt " +
-                  std::to_string(attempt_ + 1) + ")");
+                  std::to_string(wireAttempt()) + ")");
   plant_trial_.reset();
   estimate_trial_.reset();
   plant_state_.reset();  // READY must come from the plant after this RESET
@@ -308,7 +268,7 @@ SupervisorCore::Action SupervisorCore::step(double now) {
       if (estimate_trial_) {
         TrialProgress p;
         p.trial = trial_;
-        p.attempt = attempt_;
+        p.attempt = static_cast<int>(wireAttempt());
         const Eigen::VectorXd enc = asVector(plant_trial_->theta_a_encoder());
         const Eigen::VectorXd est = asVector(estimate_trial_->theta_a_hat());
         p.max_error_encoder = trialErrors(reference_, enc).max_abs;

@@ -23,6 +23,8 @@
 #include <Eigen/Dense>
 
 #include "flexarm_idl/flexarm.h"
+#include "protocol/rejection.hpp"
+#include "protocol/trial_follower.hpp"
 
 namespace flexarm::supervisor {
 
@@ -46,16 +48,11 @@ struct SupervisorSettings {
 };
 
 /// A dropped message, for StatusReporter::reject(topic, field, value, why).
-struct Rejection {
-  std::string topic;
-  std::string field;
-  std::string value;
-  std::string why;
-};
+using Rejection = protocol::Rejection;
 
 struct TrialProgress {
   int trial = 0;
-  int attempt = 0;
+  int attempt = 1;  ///< the attempt whose records gave these numbers (1: the first)
   double max_error_encoder = 0.0;
   double max_error_estimate = 0.0;
   double ratio = 0.0;  ///< max_error_encoder / trial 0's
@@ -68,13 +65,13 @@ class SupervisorCore {
 
   /// Each takes a message of its topic; another plant's is ignored (nullopt), and so are
   /// TrialState, PlantTrial and EstimateTrial of a trial < 0 (the identification trial,
-  /// kIdentificationTrial, which flexarm-identifier drives before the experiment). A malformed one
-  /// is dropped and described (nothing the core holds changes): ServiceStatus with an unknown
-  /// role or ready_trial outside -1 .. K + 1; TrialState with an unknown phase, index > N or a
-  /// trial other than the current one; PlantTrial with an unknown outcome, theta_m, arm_acc or
-  /// theta_a_encoder not N + 1 finite values and u not N (completed; aborted: at most that), or
-  /// a trial other than the current one; EstimateTrial with theta_a_hat not N + 1 finite values, `missing` not increasing
-  /// indices 0 .. N, or a trial other than the current one.
+  /// kIdentificationTrial, which flexarm-identifier drives before the experiment). A malformed
+  /// one is dropped and described (nothing the core holds changes): ServiceStatus with an
+  /// unknown role or ready_trial outside -1 .. K + 1; TrialState, PlantTrial, EstimateTrial
+  /// as protocol::checkTrialState / checkPlantTrial / checkEstimateTrial refuse them. Of the
+  /// well-formed ones only those of the attempt under way (trial, wire attempt) count; those of
+  /// an earlier attempt are stale (ignored, counted by staleCount()), those of a later one are
+  /// rejected (no plant runs an attempt this supervisor has not numbered).
   /// A service's status received at `now` (the clock of step(); < 0: not tracked, as in
   /// tests that do not exercise liveness). A plant or controller whose ready_trial goes back
   /// (a restarted process reports -1) marks the current trial for a repeat.
@@ -96,6 +93,8 @@ class SupervisorCore {
   const std::string& failure() const noexcept { return failure_; }
   const std::vector<TrialProgress>& trials() const noexcept { return finished_; }
   int repeats() const noexcept { return repeats_total_; }
+  /// Trial states and records of earlier attempts received (late, or replayed history).
+  std::uint64_t staleCount() const noexcept { return stale_; }
 
  private:
   enum class State { kWaitServices, kResetting, kRunning, kFinishing, kWaitInput, kWaitRecorder,
@@ -104,7 +103,12 @@ class SupervisorCore {
   void enter(State s, double now);
   void repeatOrFail(Action& a, double now, const std::string& why);
   std::int32_t ready(ilc::ServiceRole role) const;
-  std::optional<Rejection> currentTrial(const char* topic, std::int32_t trial) const;
+  /// The attempt on the wire: 1 for the first of a trial, + 1 per repeat.
+  std::uint32_t wireAttempt() const noexcept { return static_cast<std::uint32_t>(attempt_) + 1; }
+  /// nullopt when (trial, attempt) is the attempt under way, or an earlier one (`stale` set,
+  /// counted); a rejection when it is ahead of it (attempts are this supervisor's to number).
+  std::optional<Rejection> currentAttempt(const char* topic, std::int32_t trial,
+                                          std::uint32_t attempt, bool& stale);
 
   SupervisorSettings settings_;
   Eigen::VectorXd reference_;
@@ -119,7 +123,8 @@ class SupervisorCore {
   /// (a controller that stopped answering may be gone; its last ready_trial is no proof).
   std::optional<double> controller_status_after_;
   int trial_ = 0;
-  int attempt_ = 0;
+  int attempt_ = 0;  ///< repeats of the current trial so far (its wire attempt is + 1)
+  std::uint64_t stale_ = 0;
   int repeats_total_ = 0;
   std::string failure_;
   std::map<int, std::int32_t> ready_;  // role -> ready_trial

@@ -85,6 +85,9 @@ int SupervisorNode::run() {
     reporter_.tick();
     notifier_->wait_for_change(seen, std::chrono::milliseconds(50));
   }
+  if (core_.staleCount() > 0)
+    spdlog::info("{} trial states and records of earlier attempts received (late, or history)",
+                 core_.staleCount());
   if (!core_.done()) {
     // Failed or interrupted: tell every service to finish so that nothing is left running.
     ilc::TrialControl c;

@@ -50,8 +50,9 @@ add_dependencies(secure_e2e_tests flexarm-run flexarm-plant flexarm-controller
   flexarm-estimator flexarm-learner flexarm-recorder flexarm-supervisor)
 
 # Faults: a service killed with SIGKILL mid-experiment (learner, controller, recorder, plant),
-# restarted by flexarm-run, the learner and the recorder killed together, and the recorder
-# stopped (SIGSTOP) mid-trial, each against an undisturbed run (domains 201-206 and 211-216);
+# restarted by flexarm-run, the learner and the recorder, the plant and the controller, the
+# plant and the recorder killed together, and the recorder stopped (SIGSTOP) mid-trial,
+# each against an undisturbed run (domains 201-206, 208, 209 and 211-216, 218, 219);
 # and the controller killed under the realtime clock (domain 207).
 # Writes
 # faults_report.json beside the test binary (tools/lab faults prints it).
@@ -62,4 +63,14 @@ flexarm_add_test(NAME faults_e2e_tests
 target_compile_definitions(faults_e2e_tests PRIVATE
   FLEXARM_FAULTS_REPORT="${CMAKE_BINARY_DIR}/faults_report.json")
 add_dependencies(faults_e2e_tests flexarm-run flexarm-plant flexarm-controller
+  flexarm-estimator flexarm-learner flexarm-recorder flexarm-supervisor)
+
+# A run that cannot go on ends (flexarm-run stops it, names the service and its last error,
+# exits 3): a service refusing its command line, failing at every start, killed without
+# restarts, and the supervisor giving up. Domains 221-224.
+flexarm_add_test(NAME run_failure_e2e_tests
+  SOURCES run_failure_e2e_test.cpp
+  LIBS flexarm_e2e_support
+  LABELS faults)
+add_dependencies(run_failure_e2e_tests flexarm-run flexarm-plant flexarm-controller
   flexarm-estimator flexarm-learner flexarm-recorder flexarm-supervisor)

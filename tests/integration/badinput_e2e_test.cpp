@@ -164,13 +164,16 @@ TEST(BadInputE2E, MalformedMessagesOnEveryTopicChangeNothing) {
   db.scalar("ATTACH DATABASE '" + (clean.out / "run.db").string() + "' AS ref");
   for (int k = 0; k <= kIterations; ++k) {
     SCOPED_TRACE("trial " + std::to_string(k));
-    const std::string w = " WHERE plant_id = 0 AND trial = " + std::to_string(k);
+    const std::string w = " WHERE plant_id = 0 AND trial = " + std::to_string(k) + " AND " +
+                          flexarm::e2e::usedAttempt();
     EXPECT_EQ(db.scalar("SELECT COUNT(*) FROM sensor" + w), 376);
     EXPECT_EQ(db.scalar("SELECT COUNT(*) FROM estimate" + w), 376);
     EXPECT_EQ(db.scalar("SELECT COUNT(*) FROM applied_input" + w), 375);
     EXPECT_EQ(db.scalar("SELECT COUNT(*) FROM command" + w), 375);
   }
-  const std::string key = " USING (plant_id, trial, idx) WHERE a.plant_id = 0 AND a.trial >= 0 AND (";
+  const std::string key = " USING (plant_id, trial, idx) WHERE a.plant_id = 0 AND a.trial >= 0 AND " +
+                          flexarm::e2e::usedAttempt("a") + " AND " +
+                          flexarm::e2e::usedAttempt("b", "ref") + " AND (";
   EXPECT_EQ(db.scalar("SELECT COUNT(*) FROM main.sensor a JOIN ref.sensor b" + key +
                       "a.theta_m <> b.theta_m OR a.arm_acc <> b.arm_acc OR "
                       "a.theta_a_encoder <> b.theta_a_encoder)"),

@@ -15,8 +15,8 @@
 #include <string>
 
 #include "config/experiment_config.hpp"
+#include "config/experiment_design.hpp"
 #include "e2e_support.hpp"
-#include "ilc/experiment_design.hpp"
 
 namespace fs = std::filesystem;
 
@@ -52,7 +52,8 @@ TEST(ExperimentE2E, ShortRunStoresEveryTrialCompletely) {
   Db db(r.out / "run.db");
   for (int k = 0; k <= 3; ++k) {
     SCOPED_TRACE("trial " + std::to_string(k));
-    const std::string w = " WHERE plant_id = 0 AND trial = " + std::to_string(k);
+    const std::string w = " WHERE plant_id = 0 AND trial = " + std::to_string(k) + " AND " +
+                          flexarm::e2e::usedAttempt();
     // N + 1 = 376 sensor rows, indices 0..375 without gaps; 375 commands; 376 estimates.
     EXPECT_EQ(db.scalar("SELECT COUNT(*) FROM sensor" + w), 376);
     EXPECT_EQ(db.scalar("SELECT COUNT(DISTINCT idx) FROM sensor" + w), 376);
@@ -154,12 +155,14 @@ TEST(ExperimentE2E, IdentifyThenDesignThenLearn) {
   // The identification trial is in the database like any trial (6250 samples), without a
   // trial row; the learning trials are complete.
   Db db(r.out / "run.db");
-  const std::string w = " WHERE plant_id = 0 AND trial = -1";
+  const std::string w = " WHERE plant_id = 0 AND trial = -1 AND " + flexarm::e2e::usedAttempt();
   EXPECT_EQ(db.scalar("SELECT COUNT(*) FROM sensor" + w), 6251);
   EXPECT_EQ(db.scalar("SELECT COUNT(*) FROM command" + w), 6250);
   EXPECT_EQ(db.scalar("SELECT COUNT(*) FROM applied_input" + w), 6250);
   EXPECT_EQ(db.scalar("SELECT COUNT(*) FROM trial WHERE iteration < 0"), 0);
-  EXPECT_EQ(db.scalar("SELECT COUNT(*) FROM sensor WHERE plant_id = 0 AND trial = 20"), 376);
+  EXPECT_EQ(db.scalar("SELECT COUNT(*) FROM sensor WHERE plant_id = 0 AND trial = 20 AND " +
+                      flexarm::e2e::usedAttempt()),
+            376);
   std::printf("pipeline: %.1f s, Ja %+.2f %%, k %+.2f %%, b %+.2f %%, f %+.2f %%, ktau %+.2f %%, "
               "fit %.2f %%, ratio(5) = %.4f, ratio(20) = %.4f\n",
               r.seconds, 100 * (id["Ja"].get<double>() / truth.Ja - 1),

@@ -11,7 +11,10 @@
 //   recorder    the writers' history moves on without it; the trial records (plant, estimate,
 //               command) fill every row it did not get live
 // and the learner and the recorder are killed together (the learner's host going down).
-// Domains 201-206 (with the fault) and 211-216 (the undisturbed run of each case). Under the
+// The plant and the controller are killed together (the loop's host going down), and the
+// plant with the recorder (a repeat while the recorder is away: attempts kept apart).
+// Domains 201-206, 208, 209 (with the fault) and 211-216, 218, 219 (the undisturbed run of
+// each case). Under the
 // realtime clock (domain 207) the controller is killed and the plant applies 0 V within two
 // samples. Each case
 // is written to the faults report (FLEXARM_FAULTS_REPORT, JSON): what was killed and when,
@@ -54,6 +57,7 @@ struct Fault {
   std::string config;   ///< empty: the paper experiment
   int iterations = kIterations;
   int samples = kN;
+  int expect_repeat = -1;  ///< >= 0: this trial must have been repeated (attempts kept apart)
 };
 
 // A SIGKILL case of the paper experiment.
@@ -212,7 +216,8 @@ void runWithFault(const Fault& f) {
   const int n = f.samples;
   for (int k = 0; k <= f.iterations; ++k) {
     SCOPED_TRACE("trial " + std::to_string(k));
-    const std::string w = " WHERE plant_id = 0 AND trial = " + std::to_string(k);
+    const std::string w = " WHERE plant_id = 0 AND trial = " + std::to_string(k) + " AND " +
+                          flexarm::e2e::usedAttempt();
     const double sensor = db.scalar("SELECT COUNT(*) FROM main.sensor" + w);
     const double command = db.scalar("SELECT COUNT(*) FROM main.command" + w);
     const double estimate = db.scalar("SELECT COUNT(*) FROM main.estimate" + w);
@@ -224,17 +229,30 @@ void runWithFault(const Fault& f) {
     lost_rows += static_cast<int>((n + 1 - sensor) + (n - command) + (n + 1 - estimate) +
                                   (n - applied));
   }
-  const std::string key = " USING (plant_id, trial, idx) WHERE a.plant_id = 0 AND a.trial >= 0 AND (";
-  const double sensor_diff =
-      db.scalar("SELECT COUNT(*) FROM main.sensor a JOIN ref.sensor b" + key +
-                "a.theta_m <> b.theta_m OR a.arm_acc <> b.arm_acc OR "
-                "a.theta_a_encoder <> b.theta_a_encoder)");
-  const double applied_diff = db.scalar("SELECT COUNT(*) FROM main.applied_input a JOIN "
-                                        "ref.applied_input b" + key + "a.u <> b.u)");
-  // The commands too (their sensor stamps are clock times, different in every run).
-  const double command_diff = db.scalar(
-      "SELECT COUNT(*) FROM main.command a JOIN ref.command b" + key +
-      "a.u <> b.u OR a.u_fb <> b.u_fb OR a.u_ilc <> b.u_ilc OR a.sensor_stamp_ns = 0)");
+  // Row by row against the undisturbed run, trial by trial between the two used attempts (a
+  // repeated trial's used attempt is a later one here than there); each side is looked up by
+  // its full key (plant_id, trial, attempt, idx).
+  double sensor_diff = 0.0, applied_diff = 0.0, command_diff = 0.0;
+  for (int k = 0; k <= f.iterations; ++k) {
+    const std::string t = std::to_string(k);
+    const auto used = [&](const std::string& schema) {
+      return std::to_string(static_cast<long>(db.scalar(
+          "SELECT attempt FROM " + schema + ".attempt WHERE plant_id = 0 AND trial = " + t +
+          " AND status = 'used'")));
+    };
+    const std::string on = " ON b.plant_id = a.plant_id AND b.trial = a.trial AND b.idx = a.idx"
+                           " AND b.attempt = " + used("ref") + " WHERE a.plant_id = 0 AND "
+                           "a.trial = " + t + " AND a.attempt = " + used("main") + " AND (";
+    sensor_diff += db.scalar("SELECT COUNT(*) FROM main.sensor a JOIN ref.sensor b" + on +
+                             "a.theta_m <> b.theta_m OR a.arm_acc <> b.arm_acc OR "
+                             "a.theta_a_encoder <> b.theta_a_encoder)");
+    applied_diff += db.scalar("SELECT COUNT(*) FROM main.applied_input a JOIN "
+                              "ref.applied_input b" + on + "a.u <> b.u)");
+    // The commands too (their sensor stamps are clock times, different in every run).
+    command_diff += db.scalar(
+        "SELECT COUNT(*) FROM main.command a JOIN ref.command b" + on +
+        "a.u <> b.u OR a.u_fb <> b.u_fb OR a.u_ilc <> b.u_ilc OR a.sensor_stamp_ns = 0)");
+  }
   EXPECT_EQ(sensor_diff, 0);
   EXPECT_EQ(applied_diff, 0);
   EXPECT_EQ(command_diff, 0);
@@ -246,7 +264,8 @@ void runWithFault(const Fault& f) {
   EXPECT_EQ(input_diff, 0);
   // One row per trial and record: nothing stored twice, no trial missing.
   EXPECT_EQ(db.scalar("SELECT COUNT(*) FROM trial WHERE plant_id = 0"), f.iterations + 1);
-  EXPECT_EQ(db.scalar("SELECT COUNT(*) FROM plant_trial WHERE plant_id = 0 AND trial >= 0"),
+  EXPECT_EQ(db.scalar("SELECT COUNT(*) FROM plant_trial WHERE plant_id = 0 AND trial >= 0 AND " +
+                      flexarm::e2e::usedAttempt()),
             f.iterations + 1);
   // What did not come live and came from the records ("sensor=S,command=C,estimate=E").
   const std::string filled = db.text("SELECT value FROM meta WHERE key = 'filled_rows'");
@@ -258,6 +277,24 @@ void runWithFault(const Fault& f) {
   // nothing may be missing. The report says which.)
   const std::string missing = db.text("SELECT value FROM meta WHERE key = 'missing_trials'");
   EXPECT_EQ(missing, "");
+
+  if (f.expect_repeat >= 0) {
+    // The repeated trial: its used attempt is a later one, and every earlier attempt is kept
+    // and marked (aborted, or incomplete when no record of its end came), none of it used.
+    const std::string k = std::to_string(f.expect_repeat);
+    EXPECT_GE(db.scalar("SELECT attempt FROM attempt WHERE plant_id = 0 AND trial = " + k +
+                        " AND status = 'used'"),
+              2);
+    EXPECT_GE(db.scalar("SELECT COUNT(*) FROM attempt WHERE plant_id = 0 AND trial = " + k +
+                        " AND status IN ('aborted', 'incomplete')"),
+              1);
+    EXPECT_EQ(db.scalar("SELECT COUNT(*) FROM attempt WHERE plant_id = 0 AND trial = " + k +
+                        " AND status = 'used'"),
+              1);
+    EXPECT_EQ(db.scalar("SELECT attempt FROM trial WHERE plant_id = 0 AND iteration = " + k),
+              db.scalar("SELECT attempt FROM attempt WHERE plant_id = 0 AND trial = " + k +
+                        " AND status = 'used'"));
+  }
 
   if (::testing::Test::HasFailure()) showLogs(run.out / "logs", services);
 
@@ -303,10 +340,30 @@ TEST(FaultsE2E, PlantKilledMidTrialTheOthersHoldAndContinue) {
   runWithFault(killed("plant", 4, 15, 204));
 }
 
-// The learner's host goes down in a two-host set-up (README, Containers): the learner and the
+// The learner's host goes down in a two-host set-up (docs/deployment.md): the learner and the
 // recorder are killed together, and both resume.
 TEST(FaultsE2E, LearnerAndRecorderKilledTogetherBothResume) {
   runWithFault(killed("learner+recorder", 3, 0, 206));
+}
+
+// The loop's host goes down: the plant and the controller are killed together in the middle
+// of trial 3. Both restart; the supervisor repeats the trial as attempt 2, and the run ends as
+// the undisturbed one does.
+TEST(FaultsE2E, PlantAndControllerKilledTogetherTheTrialIsRepeated) {
+  runWithFault(killed("plant+controller", 3, 15, 208));
+}
+
+// The recorder is away while a trial is repeated: it is killed together with the plant in the
+// middle of trial 4 (the plant's restart makes the supervisor repeat the trial it lost, as
+// attempt 2, while the recorder restarts). The restarted recorder gets attempt 1's samples
+// and controls from before and attempt 2's live and from the records; the two stay apart
+// (nothing of attempt 1 among the trial's rows), and attempt 1 stays in the database marked
+// as not used. (The plant rather than the controller: a controller killed between two trials
+// only delays the next START, and no trial is repeated.)
+TEST(FaultsE2E, RecorderRestartedAcrossARepeatKeepsTheAttemptsApart) {
+  Fault f = killed("plant+recorder", 3, 15, 209);
+  f.expect_repeat = 4;
+  runWithFault(f);
 }
 
 // A one-minute trial at 1 kHz (N = 60000) with the recorder stopped for 2 s, 1.5 s into it:
@@ -361,7 +418,8 @@ TEST(FaultsE2E, ControllerKilledRealtimeZeroVoltWithinTwoSamplesAndTheTrialIsRep
   int missing_rows = 0;
   for (int k = 0; k <= 2; ++k) {
     SCOPED_TRACE("trial " + std::to_string(k));
-    const std::string w = " WHERE plant_id = 0 AND trial = " + std::to_string(k);
+    const std::string w = " WHERE plant_id = 0 AND trial = " + std::to_string(k) + " AND " +
+                          flexarm::e2e::usedAttempt();
     const double sensor = db.scalar("SELECT COUNT(*) FROM sensor" + w);
     const double command = db.scalar("SELECT COUNT(*) FROM command" + w);
     const double applied = db.scalar("SELECT COUNT(*) FROM applied_input" + w);
@@ -374,7 +432,7 @@ TEST(FaultsE2E, ControllerKilledRealtimeZeroVoltWithinTwoSamplesAndTheTrialIsRep
   const std::string missing = db.text("SELECT value FROM meta WHERE key = 'missing_trials'");
   EXPECT_EQ(missing, "");
   // At least the repeat of trial 0 (this VM can stall the loop for two periods now and then,
-  // which aborts a realtime trial too, README "Real time").
+  // which aborts a realtime trial too, docs/real-time.md).
   EXPECT_GE(db.scalar("SELECT COUNT(*) FROM control WHERE plant_id = 0 AND trial = 0 AND "
                       "command = 'start'"),
             2);

@@ -142,7 +142,7 @@ TEST(IdentificationE2E, OpenLoopThroughTheDdsPlant) {
   // The recorder stored the trial: 6251 samples, 6250 commands (u = u_ilc = the PRBS in open
   // loop), the applied input, a completed plant_trial row and no trial row.
   const fs::path db = o.out / "run.db";
-  const std::string w = " WHERE plant_id = 0 AND trial = -1";
+  const std::string w = " WHERE plant_id = 0 AND trial = -1 AND " + flexarm::e2e::usedAttempt();
   EXPECT_EQ(scalar(db, "SELECT COUNT(*) FROM sensor" + w), 6251);
   EXPECT_EQ(scalar(db, "SELECT COUNT(*) FROM command" + w), 6250);
   EXPECT_EQ(scalar(db, "SELECT MAX(ABS(u - u_ilc)) FROM command" + w), 0.0);
@@ -186,8 +186,9 @@ TEST(IdentificationE2E, ClosedLoopThroughTheDdsPlant) {
   const fs::path db = o.out / "run.db";
   EXPECT_LT(scalar(db,
                    "SELECT MAX(ABS(c.u_fb + s.theta_m)) FROM command c JOIN sensor s "
-                   "ON c.plant_id = s.plant_id AND c.trial = s.trial AND c.idx = s.idx "
-                   "WHERE c.trial = -1"),
+                   "ON c.plant_id = s.plant_id AND c.trial = s.trial AND "
+                   "c.attempt = s.attempt AND c.idx = s.idx WHERE c.trial = -1 AND " +
+                       flexarm::e2e::usedAttempt("c")),
             1e-12);
   EXPECT_LT(scalar(db, "SELECT MAX(ABS(u - u_ilc - u_fb)) FROM command WHERE trial = -1"), 1e-12);
 }

@@ -36,7 +36,8 @@ TEST(LongTrialE2E, SixtySecondsAtOneKilohertzRunsThroughTheServices) {
   Db db(out / "run.db");
   for (int k = 0; k <= 2; ++k) {
     SCOPED_TRACE("trial " + std::to_string(k));
-    const std::string w = " WHERE plant_id = 0 AND trial = " + std::to_string(k);
+    const std::string w = " WHERE plant_id = 0 AND trial = " + std::to_string(k) + " AND " +
+                          flexarm::e2e::usedAttempt();
     // N + 1 = 60001 samples t = 0 .. 60000, 60000 commands, 60001 estimates.
     EXPECT_EQ(db.scalar("SELECT COUNT(DISTINCT idx) FROM sensor" + w), 60001);
     EXPECT_EQ(db.scalar("SELECT MAX(idx) FROM sensor" + w), 60000);

@@ -119,11 +119,14 @@ normalize() {
 
 # What Cyclone received against what the recorder stored.
 DB="$WORK/run.db"
-N1=$(sqlite3 "$DB" "SELECT samples FROM plant_trial WHERE plant_id = 0 AND trial = 0")
+# (The rows of the attempt of each trial that the trial table and the learner used:
+# attempt.status = 'used'.)
+USED="(plant_id, trial, attempt) IN (SELECT plant_id, trial, attempt FROM attempt WHERE status = 'used')"
+N1=$(sqlite3 "$DB" "SELECT samples FROM plant_trial WHERE plant_id = 0 AND trial = 0 AND $USED")
 [ -n "$N1" ] && [ "$N1" -gt 1 ] || fail "run.db holds no PlantTrial 0"
 
 grep '^T ' "$WORK/cyclone.txt" | normalize | sort -k2,2n -k3,3n -u >"$WORK/cyclone_trials.txt"
-sqlite3 -separator ' ' "$DB" "SELECT 'T', s.trial, s.idx, printf('%!.17g', s.theta_m), printf('%!.17g', s.arm_acc), printf('%!.17g', s.theta_a_encoder), CASE WHEN a.u IS NULL THEN '-' ELSE printf('%!.17g', a.u) END FROM sensor s LEFT JOIN applied_input a ON a.plant_id = s.plant_id AND a.trial = s.trial AND a.idx = s.idx WHERE s.plant_id = 0 AND s.trial BETWEEN 0 AND $ITERATIONS ORDER BY s.trial, s.idx" \
+sqlite3 -separator ' ' "$DB" "SELECT 'T', s.trial, s.idx, printf('%!.17g', s.theta_m), printf('%!.17g', s.arm_acc), printf('%!.17g', s.theta_a_encoder), CASE WHEN a.u IS NULL THEN '-' ELSE printf('%!.17g', a.u) END FROM sensor s LEFT JOIN applied_input a ON a.plant_id = s.plant_id AND a.trial = s.trial AND a.attempt = s.attempt AND a.idx = s.idx WHERE s.plant_id = 0 AND s.trial BETWEEN 0 AND $ITERATIONS AND (s.plant_id, s.trial, s.attempt) IN (SELECT plant_id, trial, attempt FROM attempt WHERE status = 'used') ORDER BY s.trial, s.idx" \
   | normalize >"$WORK/db_trials.txt"
 EXPECT=$(((ITERATIONS + 1) * N1))
 [ "$(wc -l <"$WORK/cyclone_trials.txt")" -eq "$EXPECT" ] ||
@@ -133,7 +136,7 @@ cmp -s "$WORK/cyclone_trials.txt" "$WORK/db_trials.txt" ||
 say "PlantTrial: $EXPECT samples (4 trials x $N1), identical to run.db"
 
 grep '^E ' "$WORK/cyclone.txt" | normalize | sort -k2,2n -k3,3n -u >"$WORK/cyclone_estimates.txt"
-sqlite3 -separator ' ' "$DB" "SELECT 'E', trial, idx, printf('%!.17g', theta_a_hat) FROM trial_estimate WHERE plant_id = 0 AND trial BETWEEN 0 AND $ITERATIONS ORDER BY trial, idx" \
+sqlite3 -separator ' ' "$DB" "SELECT 'E', trial, idx, printf('%!.17g', theta_a_hat) FROM trial_estimate WHERE plant_id = 0 AND trial BETWEEN 0 AND $ITERATIONS AND $USED ORDER BY trial, idx" \
   | normalize >"$WORK/db_estimates.txt"
 cmp -s "$WORK/cyclone_estimates.txt" "$WORK/db_estimates.txt" ||
   fail "EstimateTrial as read by Cyclone differs from run.db: $(diff "$WORK/cyclone_estimates.txt" "$WORK/db_estimates.txt" | head -4 | tr '\n' ' ')"

@@ -65,8 +65,10 @@ flexarm_service_test(run_database_test DOMAIN 103 LABELS unit
   SOURCES recorder_db/run_database_test.cpp
   LIBS flexarm_recorder_db GTest::gtest_main)
 
-# Unit tests of the services' DDS-free cores, each folder with its own CMakeLists.txt.
-foreach(core_tests node plant estimator controller learner recorder supervisor identifier)
+# Unit tests of the services' DDS-free cores and libraries, each folder with its own
+# CMakeLists.txt.
+foreach(core_tests node protocol plant estimator controller learner recorder supervisor
+    identifier)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${core_tests}/CMakeLists.txt)
     add_subdirectory(${core_tests})
   endif()

@@ -85,6 +85,13 @@ std::string Db::text(const std::string& sql) {
   return v;
 }
 
+std::string usedAttempt(const std::string& alias, const std::string& schema) {
+  const std::string a = alias.empty() ? "" : alias + ".";
+  const std::string from = schema.empty() ? "attempt" : schema + ".attempt";
+  return "(" + a + "plant_id, " + a + "trial, " + a + "attempt) IN (SELECT plant_id, trial, " +
+         "attempt FROM " + from + " WHERE status = 'used')";
+}
+
 std::string readFile(const fs::path& p) {
   std::ifstream in(p);
   std::stringstream ss;

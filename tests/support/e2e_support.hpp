@@ -53,6 +53,15 @@ class Db {
   sqlite3* db_ = nullptr;
 };
 
+/// SQL condition on a row of a table with plant_id, trial, attempt columns (sensor, command,
+/// estimate, applied_input, trial_estimate, plant_trial, estimate_trial, command_trial): the
+/// row belongs to the trial's used attempt (the one its trial row and the learner used; see
+/// services/recorder_db/run_database.hpp). `alias` qualifies the columns, e.g. "a" gives
+/// "(a.plant_id, a.trial, a.attempt) IN (...)"; `schema` names the database whose attempt
+/// table decides (e.g. "ref" for an ATTACHed one; "" the main one). Prefix " AND " or
+/// " WHERE " yourself.
+std::string usedAttempt(const std::string& alias = "", const std::string& schema = "");
+
 /// The file's contents ("" when it cannot be read).
 std::string readFile(const std::filesystem::path& p);
 

@@ -21,3 +21,20 @@ flexarm_add_test(NAME bench_loop_stats_tests
   SOURCES latency_stats_test.cpp
   LIBS flexarm_bench_loop_lib
   LABELS unit)
+
+# tools/lab's documents on stdout (--json, export --csv) hold nothing else: the commands run
+# through tools/lab on this build folder (FLEXARM_BUILD_DIR), a short run on DDS domain 171,
+# the monitor on the empty domain 172.
+add_test(NAME lab_stdout
+  COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/lab_stdout_test.py)
+set_tests_properties(lab_stdout PROPERTIES
+  LABELS e2e
+  TIMEOUT 600
+  ENVIRONMENT "FLEXARM_SOURCE_DIR=${PROJECT_SOURCE_DIR};FLEXARM_BUILD_DIR=${CMAKE_BINARY_DIR};FLEXARM_TEST_DOMAIN=171;FLEXARM_MONITOR_DOMAIN=172;FLEXARM_BENCHMARKS=$<BOOL:${FLEXARM_BUILD_BENCHMARKS}>")
+
+# flexarm-run's parts: process exits and stopping, the last error line of a service's log,
+# --service-args, the relay of the supervisor's log to stdout.
+flexarm_add_test(NAME run_launcher_tests
+  SOURCES run/process_group_test.cpp run/service_failure_test.cpp run/log_relay_test.cpp
+  LIBS flexarm_run_lib
+  LABELS unit)

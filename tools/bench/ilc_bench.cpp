@@ -20,11 +20,11 @@
 #include <vector>
 
 #include "config/experiment_config.hpp"
-#include "ilc/experiment_design.hpp"
+#include "config/experiment_design.hpp"
+#include "control/closed_loop.hpp"
 #include "ilc/lifted_ilc.hpp"
 #include "ilc/riccati_ilc.hpp"
 #include "learner/learner_core.hpp"
-#include "model/closed_loop.hpp"
 
 namespace {
 
@@ -154,6 +154,7 @@ void BM_LearnerUpdate(benchmark::State& state) {
     core.initialInput(p);
     ilc::PlantTrial& t = trials[p];
     t.plant_id(p);
+    t.attempt(1);
     t.outcome(ilc::TRIAL_COMPLETED);
     t.theta_m(std::vector<double>(angle.size(), 0.0));
     t.arm_acc(std::vector<double>(angle.size(), 0.0));
@@ -161,6 +162,7 @@ void BM_LearnerUpdate(benchmark::State& state) {
     t.u(std::vector<double>(static_cast<std::size_t>(N), 0.0));
     ilc::EstimateTrial& e = estimates[p];
     e.plant_id(p);
+    e.attempt(1);
     e.estimator("accelerometer");
     e.theta_a_hat(angle);
   }

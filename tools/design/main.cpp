@@ -6,8 +6,8 @@
 #include <nlohmann/json.hpp>
 
 #include "config/experiment_config.hpp"
+#include "config/experiment_design.hpp"
 #include "identification/model_validation.hpp"
-#include "ilc/experiment_design.hpp"
 
 namespace {
 
@@ -52,7 +52,7 @@ void addReportKeys(json& j, const flexarm::ExperimentConfig& cfg, const flexarm:
                {"model", bode(flexarm::bodeData(cfg.model, T, w))},
                {"true_plant", bode(flexarm::bodeData(cfg.simulator.plant, T, w))}};
   j["ilc"] = {{"lambda", cfg.ilc.lambda}, {"rho", cfg.ilc.rho}, {"iterations", cfg.ilc.iterations},
-              {"solver", cfg.ilc.solver}, {"we_windows", cfg.ilc.we.size()},
+              {"solver", flexarm::ilcSolverName(cfg.ilc.solver)}, {"we_windows", cfg.ilc.we.size()},
               {"wu_windows", cfg.ilc.wu.size()}};
   const flexarm::ArmEstimatorParams ep = flexarm::estimatorParams(cfg);
   j["estimator"] = {{"kind", cfg.estimator.kind}, {"Ja", ep.Ja}, {"k", ep.k}, {"fa", ep.fa},

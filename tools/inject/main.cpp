@@ -21,7 +21,19 @@
 //   - duplicated and out-of-order indices (exact copies of real samples of trial k);
 //   - unknown plant ids, unknown enum values (outcome, command, phase, role);
 //   - EstimateTrial.missing lists that are too long, beyond N or not increasing;
-//   - CommandTrial stamps that do not increase, or that belong to no attempt the plant ran.
+//   - CommandTrial stamps that do not increase, or that belong to no attempt the plant ran;
+//   - attempt 0 (attempts start at 1), on copies of real messages that are also duplicates
+//     or of an earlier trial, so that they are refused whether or not a service looks at
+//     the attempt.
+// A message it changes keeps the attempt of the live message it copies; one it builds from
+// scratch carries the attempt under way (the latest sensor sample's; 1 before any).
+// Every case meant to be malformed is first put to the protocol's record checks
+// (services/protocol/record_checks.hpp), the ones the services apply: the first time a case
+// goes out, the rejection they give is logged ("must be refused as field = value: why") and
+// written to the report (`expected_rejections`); a case they accept is an error of the
+// injector, logged and counted (`not_malformed`), and the injector then exits with status 1.
+// The other cases (stale, unknown trial or plant, duplicates) are refused by where they stand
+// in the experiment, not by their form.
 // It never publishes a message that a service could take for a real one (a well-formed sample
 // for an index still to come, a RESET or START of a trial the supervisor has not reached),
 // which only access control can keep out (tools/lab secure-init). Trial numbers beyond the
@@ -29,7 +41,8 @@
 // joiner's input U(k) is indistinguishable from one).
 //
 // It exits on EXPERIMENT_DONE for its plant (or on SIGINT/SIGTERM, or after --timeout s) and
-// writes a JSON report: messages published per topic and case.
+// writes a JSON report: messages published per topic and case, and the rejection each
+// malformed case must meet.
 #include <spdlog/spdlog.h>
 
 #include <algorithm>
@@ -38,7 +51,6 @@
 #include <cstdio>
 #include <deque>
 #include <fstream>
-#include <initializer_list>
 #include <limits>
 #include <map>
 #include <nlohmann/json.hpp>
@@ -53,6 +65,8 @@
 #include "dds/writer.hpp"
 #include "flexarm_idl/flexarm.h"
 #include "node/service_options.hpp"
+#include "protocol/record_checks.hpp"
+#include "protocol/trial_follower.hpp"
 
 namespace flexarm {
 namespace {
@@ -81,6 +95,7 @@ class Injector {
         plant_(o.plant_id),
         n_(static_cast<std::uint32_t>(o.config.trialSamples())),
         T_(o.config.sample_time),
+        u_max_(o.config.controller.u_max),
         period_(period),
         notifier_(std::make_shared<dds::Notifier>()),
         participant_(o.ddsOptions()),
@@ -137,9 +152,15 @@ class Injector {
       }
     }
     report["published_total"] = total;
+    report["expected_rejections"] = expected_;
+    report["not_malformed"] = not_malformed_;
     spdlog::info("{} rounds, {} malformed messages published, {} refused by the writer", rounds_,
                  total, refused_);
     if (!report_path.empty()) std::ofstream(report_path) << report.dump(2) << "\n";
+    if (not_malformed_ > 0) {
+      spdlog::error("{} messages sent as malformed passed the protocol checks", not_malformed_);
+      return 1;
+    }
     return 0;
   }
 
@@ -150,61 +171,81 @@ class Injector {
     return t >= 5 && t <= n_ / 2;
   }
 
-  static bool finite(std::initializer_list<double> values) {
-    return std::all_of(values.begin(), values.end(), [](double v) { return std::isfinite(v); });
-  }
-  static bool finite(const std::vector<double>& v) {
-    return std::all_of(v.begin(), v.end(), [](double x) { return std::isfinite(x); });
-  }
-
   // The injector reads its own messages too: only what a real service could have published
   // counts (its bad messages all fail one of these checks; its copies are copies).
   bool realSensor(const ilc::SensorSample& s) const {
-    if (s.plant_id() != plant_ || s.index() > n_) return false;
-    if (!finite({s.theta_m(), s.arm_acc(), s.theta_a_encoder()})) return false;
+    if (s.plant_id() != plant_ || check(s)) return false;
     return trial_ < 0 ? s.trial() == 0 : (s.trial() == trial_ || s.trial() == trial_ + 1);
   }
   bool realRecord(const ilc::PlantTrial& t) const {
     return t.plant_id() == plant_ && t.outcome() == ilc::TRIAL_COMPLETED && t.trial() >= 0 &&
-           t.trial() <= trial_ && t.theta_m().size() == n_ + 1 && t.arm_acc().size() == n_ + 1 &&
-           t.theta_a_encoder().size() == n_ + 1 && t.u().size() == n_ && finite(t.theta_m()) &&
-           finite(t.arm_acc()) && finite(t.theta_a_encoder()) && finite(t.u());
+           t.trial() <= trial_ && !check(t);
   }
   bool realEstimate(const ilc::EstimateTrial& e) const {
-    if (e.plant_id() != plant_ || e.trial() < 0 || e.trial() > trial_) return false;
-    if (e.theta_a_hat().size() != n_ + 1 || !finite(e.theta_a_hat())) return false;
-    const auto& m = e.missing();
-    for (std::size_t i = 0; i < m.size(); ++i) {
-      if (m[i] > n_ || (i > 0 && m[i] <= m[i - 1])) return false;
-    }
-    return m.size() <= n_ + 1;
+    return e.plant_id() == plant_ && e.trial() >= 0 && e.trial() <= trial_ && !check(e);
+  }
+  // Of the attempt the sensor stream is at.
+  template <class T>
+  bool live(const T& m) const {
+    return live_ && m.plant_id() == plant_ && m.trial() == live_->trial &&
+           m.attempt() == live_->attempt;
+  }
+  // The attempt under way: the latest sensor sample's (1 before any).
+  std::uint32_t liveAttempt() const { return live_ ? live_->attempt : 1; }
+
+  // The protocol's checks, for N = the trial's N (every round is of a trial >= 0).
+  std::optional<protocol::Rejection> check(const ilc::SensorSample& m) const {
+    return protocol::checkSensorSample(m, n_);
+  }
+  std::optional<protocol::Rejection> check(const ilc::ActuatorCommand& m) const {
+    return protocol::checkActuatorCommand(m, n_);
+  }
+  std::optional<protocol::Rejection> check(const ilc::ArmAngleEstimate& m) const {
+    return protocol::checkArmAngleEstimate(m, n_);
+  }
+  std::optional<protocol::Rejection> check(const ilc::IlcInput& m) const {
+    return protocol::checkIlcInput(m, n_, T_, u_max_);
+  }
+  std::optional<protocol::Rejection> check(const ilc::PlantTrial& m) const {
+    return protocol::checkPlantTrial(m, n_);
+  }
+  std::optional<protocol::Rejection> check(const ilc::EstimateTrial& m) const {
+    return protocol::checkEstimateTrial(m, n_);
+  }
+  std::optional<protocol::Rejection> check(const ilc::CommandTrial& m) const {
+    return protocol::checkCommandTrial(m, n_);
+  }
+  std::optional<protocol::Rejection> check(const ilc::TrialControl& m) const {
+    return protocol::checkTrialControl(m, n_);
+  }
+  std::optional<protocol::Rejection> check(const ilc::TrialState& m) const {
+    return protocol::checkTrialState(m, n_);
   }
 
   // Takes what the real services published; true on EXPERIMENT_DONE for this plant.
   bool follow() {
     for (ilc::SensorSample& s : sensor_r_->drain()) {
       if (!realSensor(s)) continue;
-      if (s.trial() > trial_ || (s.index() == 0 && !sensors_.empty())) {
+      const protocol::AttemptId id{s.trial(), s.attempt()};
+      if (live_ && id < *live_) continue;  // a late sample of an earlier attempt
+      if (!live_ || id > *live_) {
         sensors_.clear();  // a new trial, or a repeat of this one
         commands_.clear();
         estimate_.reset();
         rounds_in_trial_ = 0;
+        live_ = id;
         trial_ = s.trial();
       }
       if (sensors_.empty() || s.index() > sensors_.back().index()) sensors_.push_back(s);
       if (sensors_.size() > 8) sensors_.pop_front();
     }
     for (ilc::ActuatorCommand& c : command_r_->drain()) {
-      if (c.plant_id() != plant_ || c.trial() != trial_ || c.index() >= n_) continue;
-      if (!finite({c.u(), c.u_fb(), c.u_ilc()})) continue;
+      if (!live(c) || check(c)) continue;
       if (commands_.empty() || c.index() > commands_.back().index()) commands_.push_back(c);
       if (commands_.size() > 8) commands_.pop_front();
     }
     for (ilc::ArmAngleEstimate& e : estimate_r_->drain()) {
-      if (e.plant_id() == plant_ && e.trial() == trial_ && e.index() <= n_ &&
-          std::isfinite(e.theta_a_hat())) {
-        estimate_ = e;
-      }
+      if (live(e) && !check(e)) estimate_ = e;
     }
     for (ilc::PlantTrial& t : plant_trial_r_->drain()) {
       if (realRecord(t)) plant_trial_ = t;
@@ -219,13 +260,35 @@ class Injector {
     return done;
   }
 
+  // What a case is refused for: its form (the protocol checks), or where it stands (stale,
+  // an unknown trial or plant, a duplicate).
+  enum class Refused { kMalformed, kInContext };
+
   // Sends, as case `name`, a copy of `base` that `change(T&)` made wrong.
   template <class T, class F>
   void sendChanged(dds::Writer<T>& w, const char* topic, const char* name, const T& base,
-                   F change) {
+                   F change, Refused refused) {
     T bad = base;
     change(bad);
-    send(w, topic, name, bad);
+    if (refused == Refused::kMalformed)
+      sendMalformed(w, topic, name, bad);
+    else
+      send(w, topic, name, bad);
+  }
+
+  // Sends case `name`, which the protocol checks must refuse: the first time, the rejection
+  // they give is logged and kept for the report; if they accept it, that is counted.
+  template <class T>
+  void sendMalformed(dds::Writer<T>& w, const char* topic, const char* name, const T& m) {
+    const std::optional<protocol::Rejection> r = check(m);
+    if (!r || r->topic != topic) {
+      if (++not_malformed_ <= 10)
+        spdlog::error("{} {}: sent as malformed, but the protocol checks {}", topic, name,
+                      r ? "name the topic " + r->topic : std::string("accept it"));
+    } else if (expected_[topic].emplace(name, r->text()).second) {
+      spdlog::info("{} {}: must be refused as {}", topic, name, r->text());
+    }
+    send(w, topic, name, m);
   }
 
   template <class T>
@@ -266,7 +329,7 @@ class Injector {
     }
     m = base;
     m.index(beyond_n);
-    send(w, topic, "index_beyond_N", m);
+    sendMalformed(w, topic, "index_beyond_N", m);
     m = base;
     m.plant_id(kStranger);
     send(w, topic, "unknown_plant", m);
@@ -277,6 +340,7 @@ class Injector {
     ilc::SensorSample base;
     base.plant_id(plant_);
     base.trial(k);
+    base.attempt(liveAttempt());
     if (!sensors_.empty()) base = sensors_.back();
     const std::uint32_t ahead = std::min(base.index() + 1, n_);
     const std::pair<const char*, int> channels[] = {{"theta_m_nan", 0}, {"arm_acc_inf", 1},
@@ -287,11 +351,14 @@ class Injector {
       if (which == 0) s.theta_m(kNaN);
       if (which == 1) s.arm_acc(kInf);
       if (which == 2) s.theta_a_encoder(-kInf);
-      send(sensor_w_, kS, name, s);
+      sendMalformed(sensor_w_, kS, name, s);
     }
     if (!sensors_.empty()) {
       send(sensor_w_, kS, "duplicate", sensors_.back());
       if (sensors_.size() >= 4) send(sensor_w_, kS, "out_of_order", sensors_[sensors_.size() - 4]);
+      ilc::SensorSample zero = sensors_.back();  // also a duplicate
+      zero.attempt(0);
+      sendMalformed(sensor_w_, kS, "attempt_zero", zero);
     }
     ilc::SensorSample s = base;
     s.trial(-7);
@@ -302,23 +369,27 @@ class Injector {
     ilc::ActuatorCommand c;
     c.plant_id(plant_);
     c.trial(k);
+    c.attempt(base.attempt());
     c.index(base.index());
     c.u(0.0);
     c.u_fb(0.0);
     c.u_ilc(0.0);
     ilc::ActuatorCommand bad = c;
     bad.u(kNaN);
-    send(command_w_, kC, "u_nan", bad);
+    sendMalformed(command_w_, kC, "u_nan", bad);
     bad = c;
     bad.u_fb(kInf);
-    send(command_w_, kC, "u_fb_inf", bad);
+    sendMalformed(command_w_, kC, "u_fb_inf", bad);
     bad = c;
     bad.u_ilc(-kInf);
-    send(command_w_, kC, "u_ilc_-inf", bad);
+    sendMalformed(command_w_, kC, "u_ilc_-inf", bad);
     if (!commands_.empty()) {
       send(command_w_, kC, "duplicate", commands_.back());
       if (commands_.size() >= 4)
         send(command_w_, kC, "out_of_order", commands_[commands_.size() - 4]);
+      ilc::ActuatorCommand zero = commands_.back();  // also a duplicate
+      zero.attempt(0);
+      sendMalformed(command_w_, kC, "attempt_zero", zero);
     }
     wrongNumbers(command_w_, kC, c, k, started, n_ + 3);
 
@@ -326,13 +397,19 @@ class Injector {
     ilc::ArmAngleEstimate e;
     e.plant_id(plant_);
     e.trial(k);
+    e.attempt(base.attempt());
     e.index(ahead);
     e.theta_a_hat(kNaN);
-    send(estimate_w_, kE, "theta_a_hat_nan", e);
-    if (estimate_) send(estimate_w_, kE, "duplicate", *estimate_);
+    sendMalformed(estimate_w_, kE, "theta_a_hat_nan", e);
+    if (estimate_) {
+      send(estimate_w_, kE, "duplicate", *estimate_);
+      ilc::ArmAngleEstimate zero = *estimate_;  // also a duplicate
+      zero.attempt(0);
+      sendMalformed(estimate_w_, kE, "attempt_zero", zero);
+    }
     e.theta_a_hat(0.0);
     e.index(n_ + 1);
-    send(estimate_w_, kE, "index_beyond_N", e);
+    sendMalformed(estimate_w_, kE, "index_beyond_N", e);
     e.index(0);
     e.trial(-3);
     send(estimate_w_, kE, "negative_trial", e);
@@ -350,25 +427,25 @@ class Injector {
     std::vector<double> u(n_, 0.0);
     u[5] = kNaN;
     in.u(u);
-    send(input_w_, kI, "u_nan", in);
+    sendMalformed(input_w_, kI, "u_nan", in);
     u.assign(n_, 0.0);
     u[3] = 50.0;  // far beyond any u_max
     in.u(u);
-    send(input_w_, kI, "u_beyond_u_max", in);
+    sendMalformed(input_w_, kI, "u_beyond_u_max", in);
     in.u(std::vector<double>(n_ - 1, 0.0));
-    send(input_w_, kI, "short", in);
+    sendMalformed(input_w_, kI, "short", in);
     if (oversized) {
       in.u(std::vector<double>(ilc::kMaxTrialSamples, 0.0));
-      send(input_w_, kI, "oversized", in);
+      sendMalformed(input_w_, kI, "oversized", in);
       in.u(std::vector<double>(ilc::kMaxTrialSamples + 1, 0.0));
-      send(input_w_, kI, "beyond_the_idl_bound", in);
+      sendMalformed(input_w_, kI, "beyond_the_idl_bound", in);
     }
     in.u(std::vector<double>(n_, 0.0));
     in.sample_time(T_ * 31.0);
-    send(input_w_, kI, "wrong_sample_time", in);
+    sendMalformed(input_w_, kI, "wrong_sample_time", in);
     in.sample_time(T_);
     in.iteration(-2);
-    send(input_w_, kI, "negative_iteration", in);
+    sendMalformed(input_w_, kI, "negative_iteration", in);
     if (k >= 2) {
       in.iteration(k - 2);
       send(input_w_, kI, "stale_iteration", in);
@@ -389,6 +466,7 @@ class Injector {
       t = *plant_trial_;
     } else {
       t.plant_id(plant_);
+      t.attempt(liveAttempt());
       t.outcome(ilc::TRIAL_COMPLETED);
       t.theta_m(std::vector<double>(n_ + 1, 0.0));
       t.arm_acc(std::vector<double>(n_ + 1, 0.0));
@@ -396,11 +474,17 @@ class Injector {
       t.u(std::vector<double>(n_, 0.0));
     }
     const std::int32_t real = t.trial();
-    if (plant_trial_ && real < k) send(plant_trial_w_, kP, "stale_trial_copy", t);
-    t.trial(k);
     using PT = ilc::PlantTrial;
-    auto plant = [&](const char* name, auto change) {
-      sendChanged(plant_trial_w_, kP, name, t, change);
+    constexpr Refused kForm = Refused::kMalformed;
+    constexpr Refused kContext = Refused::kInContext;
+    if (plant_trial_ && real < k) {
+      send(plant_trial_w_, kP, "stale_trial_copy", t);
+      sendChanged(plant_trial_w_, kP, "attempt_zero", t, [](PT& b) { b.attempt(0); }, kForm);
+    }
+    t.trial(k);
+    t.attempt(liveAttempt());  // posing as the record of the attempt under way
+    auto plant = [&](const char* name, auto change, Refused refused = Refused::kMalformed) {
+      sendChanged(plant_trial_w_, kP, name, t, change, refused);
     };
     plant("theta_a_encoder_nan", [](PT& b) { b.theta_a_encoder()[7] = kNaN; });
     plant("arm_acc_-inf", [](PT& b) { b.arm_acc()[11] = -kInf; });
@@ -409,9 +493,9 @@ class Injector {
     plant("unknown_outcome", [](PT& b) { b.outcome(static_cast<ilc::TrialOutcome>(7)); });
     if (oversized)
       plant("oversized", [](PT& b) { b.theta_m().resize(ilc::kMaxTrialSamples, 0.0); });
-    if (started) plant("unknown_trial", [&](PT& b) { b.trial(k + 1000); });
-    plant("negative_trial", [](PT& b) { b.trial(-5); });
-    plant("unknown_plant", [](PT& b) { b.plant_id(kStranger); });
+    if (started) plant("unknown_trial", [&](PT& b) { b.trial(k + 1000); }, kContext);
+    plant("negative_trial", [](PT& b) { b.trial(-5); }, kContext);
+    plant("unknown_plant", [](PT& b) { b.plant_id(kStranger); }, kContext);
 
     const char* kT = "flexarm/estimate_trial";
     ilc::EstimateTrial e;
@@ -419,14 +503,19 @@ class Injector {
       e = *estimate_trial_;
     } else {
       e.plant_id(plant_);
+      e.attempt(liveAttempt());
       e.estimator("accelerometer");
       e.theta_a_hat(std::vector<double>(n_ + 1, 0.0));
     }
-    if (estimate_trial_ && e.trial() < k) send(estimate_trial_w_, kT, "stale_trial_copy", e);
-    e.trial(k);
     using ET = ilc::EstimateTrial;
-    auto estimate = [&](const char* name, auto change) {
-      sendChanged(estimate_trial_w_, kT, name, e, change);
+    if (estimate_trial_ && e.trial() < k) {
+      send(estimate_trial_w_, kT, "stale_trial_copy", e);
+      sendChanged(estimate_trial_w_, kT, "attempt_zero", e, [](ET& b) { b.attempt(0); }, kForm);
+    }
+    e.trial(k);
+    e.attempt(liveAttempt());
+    auto estimate = [&](const char* name, auto change, Refused refused = Refused::kMalformed) {
+      sendChanged(estimate_trial_w_, kT, name, e, change, refused);
     };
     estimate("theta_a_hat_nan", [](ET& b) { b.theta_a_hat()[3] = kNaN; });
     estimate("short", [&](ET& b) { b.theta_a_hat().resize(n_); });
@@ -439,8 +528,8 @@ class Injector {
         b.missing(std::vector<std::uint32_t>(ilc::kMaxTrialSamples, 0));
       });
     }
-    if (started) estimate("unknown_trial", [&](ET& b) { b.trial(k + 1000); });
-    estimate("unknown_plant", [](ET& b) { b.plant_id(kStranger); });
+    if (started) estimate("unknown_trial", [&](ET& b) { b.trial(k + 1000); }, kContext);
+    estimate("unknown_plant", [](ET& b) { b.plant_id(kStranger); }, kContext);
 
     // Command records: well-formed but of no attempt the plant ran (stamps 1 .. N, long
     // before any trial started), and broken ones.
@@ -448,6 +537,7 @@ class Injector {
     ilc::CommandTrial m;
     m.plant_id(plant_);
     m.trial(k);
+    m.attempt(liveAttempt());
     std::vector<std::uint64_t> stamps(n_);
     for (std::uint32_t t = 0; t < n_; ++t) stamps[t] = t + 1;
     m.sensor_stamp_ns(stamps);
@@ -456,18 +546,19 @@ class Injector {
     m.u(std::vector<double>(n_, 0.0));
     send(command_trial_w_, kM, "no_such_attempt", m);
     using CT = ilc::CommandTrial;
-    auto command = [&](const char* name, auto change) {
-      sendChanged(command_trial_w_, kM, name, m, change);
+    auto command = [&](const char* name, auto change, Refused refused = Refused::kMalformed) {
+      sendChanged(command_trial_w_, kM, name, m, change, refused);
     };
+    command("attempt_zero", [](CT& b) { b.attempt(0); });  // and of no attempt
     command("u_nan", [](CT& b) { b.u()[4] = kNaN; });
     command("u_fb_inf", [](CT& b) { b.u_fb()[9] = kInf; });
     command("short", [&](CT& b) { b.u_ilc().resize(n_ - 3); });
     command("stamps_not_increasing",
             [](CT& b) { b.sensor_stamp_ns()[6] = b.sensor_stamp_ns()[5]; });
-    if (k >= 2) command("stale_trial", [&](CT& b) { b.trial(k - 2); });
+    if (k >= 2) command("stale_trial", [&](CT& b) { b.trial(k - 2); }, kContext);
     if (oversized) command("oversized", [](CT& b) { b.u().resize(ilc::kMaxTrialSamples, 0.0); });
-    if (started) command("unknown_trial", [&](CT& b) { b.trial(k + 1000); });
-    command("unknown_plant", [](CT& b) { b.plant_id(kStranger); });
+    if (started) command("unknown_trial", [&](CT& b) { b.trial(k + 1000); }, kContext);
+    command("unknown_plant", [](CT& b) { b.plant_id(kStranger); }, kContext);
   }
 
   void controlStateStatus(std::int32_t k, bool started) {
@@ -475,24 +566,31 @@ class Injector {
     ilc::TrialControl c;
     c.plant_id(plant_);
     c.trial(k);
+    c.attempt(liveAttempt());
     c.command(ilc::TRIAL_RESET);
     c.samples(n_ + 1);
-    send(control_w_, kK, "wrong_samples", c);
+    sendMalformed(control_w_, kK, "wrong_samples", c);
     c.samples(n_);
     c.command(ilc::TRIAL_START);
     c.trial(-3);
+    c.attempt(1);
     send(control_w_, kK, "negative_trial", c);
     c.trial(k);
+    c.attempt(liveAttempt());
     c.command(static_cast<ilc::TrialCommandKind>(99));
-    send(control_w_, kK, "unknown_command", c);
+    sendMalformed(control_w_, kK, "unknown_command", c);
     if (started && k >= 2) {
       c.command(ilc::TRIAL_START);
       c.trial(k - 2);
+      c.attempt(1);
       send(control_w_, kK, "stale_start", c);
       c.command(ilc::TRIAL_RESET);
       send(control_w_, kK, "stale_reset", c);
+      c.attempt(0);  // and of an earlier trial
+      sendMalformed(control_w_, kK, "attempt_zero", c);
     }
     c.trial(k);
+    c.attempt(liveAttempt());
     c.command(ilc::EXPERIMENT_DONE);
     c.plant_id(kStranger);
     send(control_w_, kK, "unknown_plant_done", c);
@@ -501,22 +599,27 @@ class Injector {
     ilc::TrialState s;
     s.plant_id(plant_);
     s.trial(k);
+    s.attempt(liveAttempt());
     s.phase(static_cast<ilc::TrialPhase>(42));
     s.index(0);
-    send(state_w_, kZ, "unknown_phase", s);
+    sendMalformed(state_w_, kZ, "unknown_phase", s);
     s.phase(ilc::PHASE_RUNNING);
     s.index(n_ + 4);
-    send(state_w_, kZ, "index_beyond_N", s);
+    sendMalformed(state_w_, kZ, "index_beyond_N", s);
     s.index(0);
     if (started) {
       s.phase(ilc::PHASE_READY);
       s.trial(k + 1000);
+      s.attempt(1);
       send(state_w_, kZ, "unknown_trial", s);
       if (k >= 2) {
         s.trial(k - 2);
         send(state_w_, kZ, "stale_trial", s);
+        s.attempt(0);  // and of an earlier trial
+        sendMalformed(state_w_, kZ, "attempt_zero", s);
       }
     }
+    s.attempt(liveAttempt());
     s.trial(k);
     s.plant_id(kStranger);
     send(state_w_, kZ, "unknown_plant", s);
@@ -541,6 +644,7 @@ class Injector {
   std::uint32_t plant_;
   std::uint32_t n_;
   double T_;
+  double u_max_;
   std::chrono::milliseconds period_;
   std::shared_ptr<dds::Notifier> notifier_;
   dds::DdsParticipant participant_;
@@ -562,6 +666,7 @@ class Injector {
   std::unique_ptr<dds::Reader<ilc::TrialControl>> control_r_;
 
   std::int32_t trial_ = -1;  // the latest trial seen in the sensor stream
+  std::optional<protocol::AttemptId> live_;  // and its attempt
   std::deque<ilc::SensorSample> sensors_;
   std::deque<ilc::ActuatorCommand> commands_;
   std::optional<ilc::ArmAngleEstimate> estimate_;
@@ -570,6 +675,8 @@ class Injector {
   std::uint64_t rounds_ = 0;
   std::uint64_t refused_ = 0;
   std::map<std::string, std::map<std::string, std::uint64_t>> sent_;
+  std::map<std::string, std::map<std::string, std::string>> expected_;  // topic, case: text
+  std::uint64_t not_malformed_ = 0;
 };
 
 }  // namespace

@@ -17,6 +17,8 @@ writes DIR/figures/:
   fig8_final_error.png  e(t) = r(t) - theta_a(t) after the last iteration
   fig_ilc_input.png     the ILC input u_k(t) of every trial that ran, and the motor voltage
                         the actuator applied
+Every trial's data is that of its used attempt (runio.USED): an aborted or replaced attempt of a
+repeated trial is not drawn.
 """
 
 import argparse

@@ -5,7 +5,8 @@
 report.html embeds every figure (base64 PNG) and holds the configuration, the identified
 parameters against the truth, the LQG gains and closed-loop poles, the ILC weights and its
 convergence certificate, the run against the report's headline, the per-trial table, the loop
-timing and the run's provenance. Exit status: 0 when the report and every figure the run's data
+timing, the attempts that were not used (an aborted or repeated trial) and the run's
+provenance. Exit status: 0 when the report and every figure the run's data
 allows were written, 1 when something could not be drawn (the report says what), 2 for a
 folder that is not a run.
 """
@@ -24,7 +25,7 @@ import sys
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 import figures  # noqa: E402
-from runio import ROOT, Run, RunError, iterations_to_converge  # noqa: E402
+from runio import ROOT, USED, Run, RunError, iterations_to_converge  # noqa: E402
 
 # The report's headline (Gunnarsson et al. 2003, §6 and Fig. 7).
 REPORT_ITERATIONS_TO_CONVERGE = 5
@@ -272,13 +273,32 @@ def section_trials(run, trials):
     rows = []
     for t in trials:
         p = pts.get(t["iteration"], {})
-        rows.append([str(t["iteration"]), num(t["max_error_encoder"]),
+        rows.append([str(t["iteration"]), esc(t["attempt"]), num(t["max_error_encoder"]),
                      num(t["max_error_estimate"]), num(t["rms_error_encoder"]),
                      num(t["rms_error_estimate"]), pct(t["ratio"]), esc(p.get("outcome", "?")),
                      esc(p.get("missed_commands", "?"))])
     return ("<h2>Trials</h2>\n"
-            + table(["k", "max|e| encoder [rad]", "max|e| estimate [rad]", "rms encoder [rad]",
-                     "rms estimate [rad]", "ratio", "outcome", "missed commands"], rows))
+            + table(["k", "attempt", "max|e| encoder [rad]", "max|e| estimate [rad]",
+                     "rms encoder [rad]", "rms estimate [rad]", "ratio", "outcome",
+                     "missed commands"], rows)
+            + '<p class="note">Each trial\'s numbers come from its used attempt: the newest '
+              'completed attempt with both its plant and estimate records, the one the learner '
+              'used (see Attempts).</p>')
+
+
+def section_attempts(run):
+    """The attempts that were not used: aborted, replaced by a later attempt, incomplete."""
+    others = run.attempts(used=False)
+    head = "<h2>Attempts</h2>\n"
+    if not others:
+        return (head + "<p>No trial was repeated: every trial ran once, and its data is that "
+                "attempt's.</p>")
+    rows = [[str(a["trial"]), str(a["attempt"]), esc(a["status"]),
+             esc(a["reason"]) if a["reason"] else "&ndash;"] for a in others]
+    return (head + f"<p>{len(others)} attempt{'s' if len(others) != 1 else ''} not used (their "
+            "rows stay in run.db, marked in its attempt table; the figures and the trial table "
+            "use each trial's used attempt):</p>\n"
+            + table(["trial", "attempt", "status", "reason"], rows, 4))
 
 
 def stats_ms(values):
@@ -293,10 +313,10 @@ def stats_ms(values):
 def section_timing(run, summary):
     periods = []
     backfilled = 0
-    for (tr,) in run.query("SELECT DISTINCT trial FROM sensor WHERE plant_id = ? AND trial >= 0",
-                           (run.plant_id,)):
+    for (tr,) in run.query("SELECT DISTINCT trial FROM sensor WHERE plant_id = ? AND trial >= 0 "
+                           f"AND {USED}", (run.plant_id,)):
         rows = run.query("SELECT idx, stamp_ns FROM sensor WHERE plant_id = ? AND trial = ? "
-                         "ORDER BY idx", (run.plant_id, tr))
+                         f"AND {USED} ORDER BY idx", (run.plant_id, tr))
         # A row back-filled from PlantTrial (never received live) has no stamp (0).
         backfilled += sum(1 for _, st in rows if st == 0)
         periods += [b[1] - a[1] for a, b in zip(rows, rows[1:])
@@ -306,7 +326,7 @@ def section_timing(run, summary):
     gaps = [b["start_ns"] - a["end_ns"] for a, b in zip(pts, pts[1:])]
     missed = sum(p["missed_commands"] for p in run.plant_trials())  # ILC trials
     lost = run.query("SELECT COALESCE(SUM(missing), 0) FROM estimate_trial WHERE plant_id = ? "
-                     "AND trial >= 0", (run.plant_id,))[0][0]
+                     f"AND trial >= 0 AND {USED}", (run.plant_id,))[0][0]
     rows = [["sample period (sensor stamps)"] + stats_ms(periods),
             ["trial, first to last sample"] + stats_ms(durations),
             ["between trials (reset, learning, start)"] + stats_ms(gaps)]
@@ -387,6 +407,7 @@ def write_report(run):
     parts.append(section_headline(run, design, trials))
     parts.append(section_figures(results))
     parts.append(section_trials(run, trials))
+    parts.append(section_attempts(run))
     parts.append(section_parameters(run, design))
     parts.append(section_lqg(design))
     parts.append(section_ilc(design))

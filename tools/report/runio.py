@@ -6,6 +6,11 @@ the run identified the model, identified_model.yaml, identification.json, identi
 (the identification record) and config_identified.yaml (the config the services ran with).
 The design comes from `flexarm-design --json` of the config the services ran with; it is
 cached in DIR/design.json.
+
+Every trial-scoped row of run.db carries the attempt it belongs to; the attempt table says what
+became of each ('used', 'completed', 'aborted', 'incomplete'). The figures, the report and the
+trial table read the used attempts (USED below): the attempt whose records the trial row, every
+metric and the learner used.
 """
 
 import hashlib
@@ -16,6 +21,17 @@ import sqlite3
 import subprocess
 
 ROOT = os.path.abspath(os.path.join(os.path.dirname(__file__), "..", ".."))
+
+# The schema_version of run.db this code reads (services/recorder_db/run_database.hpp).
+SCHEMA_VERSION = "2"
+
+# SQL condition on a row with plant_id, trial, attempt columns: of the trial's used attempt.
+USED = ("(plant_id, trial, attempt) IN (SELECT plant_id, trial, attempt FROM attempt "
+        "WHERE status = 'used')")
+
+# The per-sample and per-record tables whose rows belong to an attempt.
+ATTEMPT_TABLES = ("sensor", "command", "estimate", "applied_input", "trial_estimate",
+                  "plant_trial", "estimate_trial", "command_trial")
 
 
 class RunError(Exception):
@@ -49,7 +65,14 @@ class Run:
         if not os.path.isdir(self.folder):
             raise RunError(f"{self.folder}: not a directory")
         self.db = connect(self.db_path)
-        self.meta = dict(self.db.execute("SELECT key, value FROM meta"))
+        try:
+            self.meta = dict(self.db.execute("SELECT key, value FROM meta"))
+        except sqlite3.DatabaseError as e:
+            raise RunError(f"{self.db_path}: not a run database ({e})")
+        version = self.meta.get("schema_version")
+        if version != SCHEMA_VERSION:
+            raise RunError(f"{self.db_path}: schema_version {version}, this report reads "
+                           f"schema_version {SCHEMA_VERSION} (rows keyed by attempt)")
         try:
             self.T = float(self.meta["sample_time"])
             self.N = int(self.meta["samples"])
@@ -165,17 +188,25 @@ class Run:
         return self.db.execute(sql, args).fetchall()
 
     def trials(self):
-        """Rows of the trial table, by iteration, as dicts."""
-        cols = ["iteration", "start_ns", "end_ns", "samples", "max_error_encoder",
+        """Rows of the trial table, by iteration, as dicts (attempt: the used attempt)."""
+        cols = ["iteration", "attempt", "start_ns", "end_ns", "samples", "max_error_encoder",
                 "max_error_estimate", "rms_error_encoder", "rms_error_estimate", "ratio"]
         rows = self.query(f"SELECT {', '.join(cols)} FROM trial WHERE plant_id = ? "
                           "AND iteration >= 0 ORDER BY iteration", (self.plant_id,))
         return [dict(zip(cols, map(nan_if_none, r))) for r in rows]
 
-    def series(self, table, column, trial, key="trial"):
-        """(idx list, values list) of one column of a per-sample table for one trial."""
-        rows = self.query(f"SELECT idx, {column} FROM {table} WHERE plant_id = ? AND {key} = ? "
-                          "ORDER BY idx", (self.plant_id, trial))
+    def series(self, table, column, trial, key="trial", attempt=None):
+        """(idx list, values list) of one column of a per-sample table for one trial: of
+        `attempt`, or of the trial's used attempt (tables without attempts: ilc_input)."""
+        sql = f"SELECT idx, {column} FROM {table} WHERE plant_id = ? AND {key} = ?"
+        args = [self.plant_id, trial]
+        if table in ATTEMPT_TABLES:
+            if attempt is None:
+                sql += " AND " + USED
+            else:
+                sql += " AND attempt = ?"
+                args.append(attempt)
+        rows = self.query(sql + " ORDER BY idx", args)
         return [r[0] for r in rows], [nan_if_none(r[1]) for r in rows]
 
     def estimate_series(self, trial):
@@ -191,11 +222,24 @@ class Run:
             (self.plant_id,))]
 
     def plant_trials(self):
-        """The ILC trials' records (trial >= 0; the identification trial, -1, is left out)."""
-        cols = ["trial", "outcome", "start_ns", "end_ns", "missed_commands", "reason", "samples"]
+        """The ILC trials' records of their used attempts (trial >= 0; the identification
+        trial, -1, is left out)."""
+        cols = ["trial", "attempt", "outcome", "start_ns", "end_ns", "missed_commands", "reason",
+                "samples"]
         rows = self.query(f"SELECT {', '.join(cols)} FROM plant_trial WHERE plant_id = ? "
-                          "AND trial >= 0 ORDER BY trial", (self.plant_id,))
+                          f"AND trial >= 0 AND {USED} ORDER BY trial", (self.plant_id,))
         return [dict(zip(cols, r)) for r in rows]
+
+    def attempts(self, used=None):
+        """Rows of the attempt table (trial, attempt, status, reason), by trial and attempt;
+        used=False: only those that are not the used attempt of their trial."""
+        sql = "SELECT trial, attempt, status, reason FROM attempt WHERE plant_id = ?"
+        if used is False:
+            sql += " AND status <> 'used'"
+        elif used is True:
+            sql += " AND status = 'used'"
+        rows = self.query(sql + " ORDER BY trial, attempt", (self.plant_id,))
+        return [dict(zip(["trial", "attempt", "status", "reason"], r)) for r in rows]
 
 
 def iterations_to_converge(max_errors, tolerance=0.10):

@@ -3,6 +3,7 @@
 //   flexarm-run --bin-dir DIR --root DIR [--config FILE] [--realtime] [--iterations K]
 //               [--out DIR] [--domain ID] [--timeout S] [--skip-identify] [--start-delay S]
 //               [--max-restarts N] [--secure [--security-dir DIR]]
+//               [--service-args SERVICE=ARGS ...]
 //
 // Starts recorder and plant, then the identification (report §3): flexarm-identifier runs the
 // identification trial (trial -1, a PRBS) on the plant, estimates Ja, k, b, f, ktau and writes
@@ -12,15 +13,28 @@
 // controller and supervisor start on that config, so the LQG and the ILC are designed on the
 // identified model while the simulated rig stays what it was. --skip-identify designs on the
 // config's model as given (no identification trial).
-// The supervisor's progress goes to stdout, every other service logs to OUT/logs/<name>.log.
+// Every service logs to OUT/logs/<name>.log; the supervisor's log (its progress) is also copied
+// to stdout as it comes.
 // A service that dies (a failure status or a signal) before the experiment is done is started
 // again with the same arguments, at most --max-restarts times each (compose's restart policy):
 // the learner resumes from OUT/learner_state, the others from the topics' durable state.
 // summary.json counts them in `restarts` and lists them in `restart_log`.
+// A run that cannot go on ends: when a service has used up its restarts, exits with status 2
+// (a bad command line or config: it would fail the same way again, so it is not restarted),
+// the identification fails, or the supervisor exits with a failure (it gave up a trial), the
+// experiment is stopped at once: SIGTERM to every service but the recorder, SIGKILL to those
+// left after 5 s, then the recorder (SIGTERM: it commits and checks run.db; SIGKILL only after
+// 10 s). stderr gets one line naming the service, how it ended and the last error line of its
+// log; summary.json its `failure` {service, exit, signal, reason, last_error, log} (null when
+// none).
 // When the supervisor finishes, the others are stopped, the trial table is printed and
 // OUT/summary.json written (with an `identification` object: null when skipped).
+// --service-args SERVICE=ARGS (repeatable) appends ARGS, split at blanks, to that service's
+// command line, e.g. --service-args 'learner=--log-level debug' (diagnosis, tests).
 // Exit status: 0 when the identification (unless skipped) and every trial completed and were
-// recorded, 1 otherwise, 2 for a bad config, 130 when interrupted.
+// recorded; 3 when the run was stopped because a service could not go on (above); 2 for a bad
+// config or command line; 130 when interrupted; 1 otherwise (--timeout ran out, the
+// identification's results were not usable, trials missing from run.db).
 #include <CLI/CLI.hpp>
 #include <sys/wait.h>
 #include <csignal>
@@ -28,24 +42,39 @@
 
 #include <atomic>
 #include <chrono>
+#include <cstdint>
 #include <cstdio>
 #include <cstdlib>
+#include <cstring>
 #include <ctime>
 #include <filesystem>
 #include <fstream>
 #include <iostream>
 #include <map>
 #include <nlohmann/json.hpp>
+#include <optional>
 #include <thread>
 
 #include "config/experiment_config.hpp"
 #include "identifier/identification_report.hpp"
+#include "run/log_relay.hpp"
 #include "run/process_group.hpp"
 #include "run/run_summary.hpp"
+#include "run/service_failure.hpp"
 
 namespace fs = std::filesystem;
 
 namespace {
+
+// Exit status of a run stopped because a service could not go on.
+constexpr int kServiceFailed = 3;
+// The services' status for a bad command line or config (node::runService): not restarted.
+constexpr int kBadConfigStatus = 2;
+// The services flexarm-run starts (names of --service-args and of OUT/logs/<name>.log).
+const std::vector<std::string> kServices = {"recorder", "plant",      "identifier", "learner",
+                                            "estimator", "controller", "supervisor"};
+// How the supervisor says it failed (supervisor_core.cpp prints these, not at an spdlog level).
+const std::vector<std::string> kSupervisorFailures = {"giving up: ", "services not up after "};
 
 std::atomic<bool> g_interrupted{false};
 extern "C" void onSignal(int) { g_interrupted.store(true); }
@@ -154,7 +183,28 @@ int main(int argc, char** argv) {
                  "log level of every service (default: the services' own, info); debug also "
                  "logs DDS discovery")
       ->check(CLI::IsMember({"trace", "debug", "info", "warn", "error", "critical", "off"}));
+  std::vector<std::string> service_args_text;
+  app.add_option("--service-args", service_args_text,
+                 "SERVICE=ARGS: append ARGS (split at blanks) to that service's command line, "
+                 "e.g. 'learner=--log-level debug' (repeatable; for diagnosis and tests)")
+      ->allow_extra_args(false);
+  app.footer(
+      "Exit status: 0 every trial completed and was recorded; 3 stopped because a service could "
+      "not go on (restarts used up, status 2, the identification failed, the supervisor gave "
+      "up); 2 bad config or command line; 130 interrupted; 1 otherwise (timeout, trials "
+      "missing).");
   CLI11_PARSE(app, argc, argv);
+  std::map<std::string, std::vector<std::string>> service_args;
+  for (const std::string& text : service_args_text) {
+    try {
+      const flexarm::run::ServiceArgs a = flexarm::run::parseServiceArgs(text, kServices);
+      auto& list = service_args[a.service];
+      list.insert(list.end(), a.args.begin(), a.args.end());
+    } catch (const std::invalid_argument& e) {
+      std::fprintf(stderr, "flexarm-run: %s\n", e.what());
+      return 2;
+    }
+  }
   if (secure) {
     // secure-init creates the directory when it is missing and refuses (status 3) one made
     // for fewer topics than this version has; the default one is then made anew.
@@ -216,15 +266,18 @@ int main(int argc, char** argv) {
     if (!log_level.empty()) args.insert(args.end(), {"--log-level", log_level});
     return args;
   };
+  const auto logOf = [&](const std::string& name) { return out / "logs" / (name + ".log"); };
   auto spec = [&](const std::string& name, const fs::path& cfg_file,
-                  std::vector<std::string> extra, bool to_stdout) {
+                  std::vector<std::string> extra) {
     flexarm::run::ProcessSpec s;
     s.name = name;
     s.argv = {bin_dir + "/flexarm-" + name};
     const std::vector<std::string> common = commonFor(cfg_file);
     s.argv.insert(s.argv.end(), common.begin(), common.end());
     s.argv.insert(s.argv.end(), extra.begin(), extra.end());
-    if (!to_stdout) s.log_file = (out / "logs" / (name + ".log")).string();
+    if (const auto it = service_args.find(name); it != service_args.end())
+      s.argv.insert(s.argv.end(), it->second.begin(), it->second.end());
+    s.log_file = logOf(name).string();
     return s;
   };
 
@@ -238,30 +291,72 @@ int main(int argc, char** argv) {
   };
   flexarm::run::ProcessGroup group;
   int supervisor_code = -1;
-  std::vector<std::string> died;
   // Restarts, as compose's restart policy would do them: a service (not the supervisor, not
   // the identifier) that exits with a failure or a signal is started again with the same
   // arguments, at most max_restarts times each; each restart is logged and counted.
   std::map<std::string, flexarm::run::ProcessSpec> specs;
   std::map<std::string, int> restarts_of;
+  // Where this run's part of each log begins (a reused --out appends to the old logs).
+  std::map<std::string, std::uintmax_t> log_start;
   nlohmann::json restart_log = nlohmann::json::array();
   int restarts = 0;
   const std::vector<std::string> env = {"FASTRTPS_DEFAULT_PROFILES_FILE=" +
                                         fs::absolute(profile).string()};
   auto launch = [&](const flexarm::run::ProcessSpec& s) {
     specs[s.name] = s;
+    std::error_code ec;
+    const std::uintmax_t size = fs::file_size(logOf(s.name), ec);
+    log_start.emplace(s.name, ec ? 0 : size);
     group.start(s, env);
   };
-  // Handles an exit of a service other than the supervisor; false when it cannot go on.
+  const auto secondsSinceStart = [&] {
+    return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  };
+  // The first service that could not go on; the experiment is then stopped.
+  struct Failure {
+    flexarm::run::Exit exit;
+    std::string reason;
+    std::string last_error;
+    double at_s = 0.0;
+  };
+  std::optional<Failure> failure;
+  auto fail = [&](const flexarm::run::Exit& e, const std::string& reason) {
+    if (failure) return;
+    const std::vector<std::string> prefixes =
+        e.name == "supervisor" ? kSupervisorFailures : std::vector<std::string>{};
+    failure = Failure{e, reason,
+                      flexarm::run::lastErrorLine(logOf(e.name), prefixes, log_start[e.name]),
+                      secondsSinceStart()};
+    std::fprintf(stderr,
+                 "flexarm-run: %s cannot go on (%s; %s) at %.2f s; its last error: %s [log %s]; "
+                 "stopping the experiment\n",
+                 e.name.c_str(), flexarm::run::describeExit(e).c_str(), reason.c_str(),
+                 failure->at_s,
+                 failure->last_error.empty() ? "(its log is empty)" : failure->last_error.c_str(),
+                 logOf(e.name).c_str());
+    std::fflush(stderr);
+  };
+  // Handles an exit of a service other than the supervisor and the identifier; false when it
+  // cannot go on (then `failure` says why).
   auto onExit = [&](const flexarm::run::Exit& e) {
-    const double at =
-        std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    if (e.code == 0) return true;  // finished (EXPERIMENT_DONE)
+    const double at = secondsSinceStart();
+    if (e.code == 0 && e.signal == 0) return true;  // finished (EXPERIMENT_DONE)
     std::fprintf(stderr, "flexarm-run: %s exited with status %d at %.2f s (see %s)\n",
-                 e.name.c_str(), e.code, at, (out / "logs" / (e.name + ".log")).c_str());
+                 e.name.c_str(), e.code, at, logOf(e.name).c_str());
+    if (failure) return false;  // the experiment is being stopped: nothing is restarted
     const auto spec_it = specs.find(e.name);
-    if (e.name == "identifier" || spec_it == specs.end() || restarts_of[e.name] >= max_restarts) {
-      died.push_back(e.name);
+    if (spec_it == specs.end()) {
+      fail(e, "not started by this run");
+      return false;
+    }
+    if (e.signal == 0 && e.code == kBadConfigStatus) {
+      fail(e, "a bad command line or config: not restarted, it would fail again");
+      return false;
+    }
+    if (restarts_of[e.name] >= max_restarts) {
+      fail(e, max_restarts == 0 ? std::string("no restarts (--max-restarts 0)")
+                                : "restarts used up (" + std::to_string(restarts_of[e.name]) +
+                                      " of " + std::to_string(max_restarts) + ")");
       return false;
     }
     std::this_thread::sleep_for(std::chrono::milliseconds(200));
@@ -276,8 +371,7 @@ int main(int argc, char** argv) {
     try {
       group.start(again, env);
     } catch (const std::exception& ex) {
-      std::fprintf(stderr, "flexarm-run: restarting %s failed: %s\n", e.name.c_str(), ex.what());
-      died.push_back(e.name);
+      fail(e, std::string("restarting it failed: ") + ex.what());
       return false;
     }
     ++restarts;
@@ -293,8 +387,9 @@ int main(int argc, char** argv) {
   nlohmann::json identification;  // null when skipped
   bool identified = skip_identify;
   try {
-    launch(spec("recorder", config_path, {"--db", db.string()}, false));
-    launch(spec("plant", config_path, {"--clock", realtime ? "realtime" : "lockstep"}, false));
+    // K bounds the trials the recorder stores (-1 .. K).
+    launch(spec("recorder", config_path, {"--db", db.string(), "--iterations", std::to_string(K)}));
+    launch(spec("plant", config_path, {"--clock", realtime ? "realtime" : "lockstep"}));
   } catch (const std::exception& e) {
     std::fprintf(stderr, "flexarm-run: %s\n", e.what());
     return 1;
@@ -303,34 +398,30 @@ int main(int argc, char** argv) {
   if (!skip_identify) {
     const fs::path model_file = out / "identified_model.yaml";
     const fs::path json_file = out / "identification.json";
-    int identifier_code = -1;
+    std::optional<flexarm::run::Exit> identifier_exit;
     try {
       launch(spec("identifier", config_path,
                   {"--model-out", model_file.string(), "--json-out", json_file.string(),
-                   "--csv-out", (out / "identification.csv").string()},
-                  false));
+                   "--csv-out", (out / "identification.csv").string()}));
     } catch (const std::exception& e) {
       std::fprintf(stderr, "flexarm-run: %s\n", e.what());
       return 1;
     }
-    while (identifier_code < 0 && !g_interrupted.load() && !timedOut()) {
+    while (!identifier_exit && !failure && !g_interrupted.load() && !timedOut()) {
       for (const auto& e : group.poll()) {
+        if (g_interrupted.load()) break;
         if (e.name == "identifier") {
-          identifier_code = e.code;
-        } else if (e.code == 0) {
-          died.push_back(e.name);  // a service that ends before the learning trials
-          std::fprintf(stderr, "flexarm-run: %s ended before the learning trials\n",
-                       e.name.c_str());
+          identifier_exit = e;
+        } else if (e.code == 0 && e.signal == 0) {
+          fail(e, "it ended before the learning trials");
         } else {
           onExit(e);
         }
       }
-      if (!died.empty()) break;
       std::this_thread::sleep_for(std::chrono::milliseconds(20));
     }
-    const double wall =
-        std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    if (identifier_code == 0) {
+    const double wall = secondsSinceStart();
+    if (identifier_exit && identifier_exit->code == 0 && identifier_exit->signal == 0) {
       try {
         identification = nlohmann::json::parse(readText(json_file));
         const flexarm::FlexibleJointParams estimate = estimateOf(identification, cfg.model);
@@ -348,38 +439,46 @@ int main(int argc, char** argv) {
         std::fprintf(stderr, "flexarm-run: the identification's results are not usable: %s\n",
                      e.what());
       }
-    } else if (!g_interrupted.load()) {
-      std::fprintf(stderr, "flexarm-run: the identification failed (status %d; see %s)\n",
-                   identifier_code, (out / "logs" / "identifier.log").c_str());
+    } else if (identifier_exit && !g_interrupted.load()) {
+      fail(*identifier_exit, "the identification failed (it is not repeated)");
+    } else if (!failure && !g_interrupted.load()) {
+      std::fprintf(stderr, "flexarm-run: no identification after %.0f s, stopping\n", timeout_s);
     }
     if (!identified) supervisor_code = 1;  // nothing to learn on: stop below
   }
 
-  if (identified && !g_interrupted.load()) {
+  // The supervisor's output goes to its log, and from there to our stdout as it comes.
+  std::optional<flexarm::run::LogRelay> supervisor_output;
+  if (identified && !failure && !g_interrupted.load()) {
     try {
       // The learner keeps (k, U_k) in OUT/learner_state: restarted, it resumes from there.
-      launch(spec("learner", design_config, {"--state-dir", (out / "learner_state").string()},
-                  false));
-      launch(spec("estimator", design_config, {}, false));
+      launch(spec("learner", design_config, {"--state-dir", (out / "learner_state").string()}));
+      launch(spec("estimator", design_config, {}));
       // Realtime: the loop's two processes run SCHED_FIFO (the plant by default, the
       // controller when asked); refused, they warn and go on.
       launch(spec("controller", design_config,
                   realtime ? std::vector<std::string>{"--rt-priority", "80"}
-                           : std::vector<std::string>{},
-                  false));
+                           : std::vector<std::string>{}));
+      supervisor_output.emplace(logOf("supervisor"), stdout);
       launch(spec("supervisor", design_config,
-                  {"--iterations", std::to_string(K), "--start-delay", std::to_string(start_delay)},
-                  true));
+                  {"--iterations", std::to_string(K), "--start-delay",
+                   std::to_string(start_delay)}));
     } catch (const std::exception& e) {
       std::fprintf(stderr, "flexarm-run: %s\n", e.what());
       return 1;
     }
   }
 
-  while (supervisor_code < 0 && !g_interrupted.load()) {
+  while (supervisor_code < 0 && !failure && !g_interrupted.load()) {
     for (const auto& e : group.poll()) {
+      if (g_interrupted.load()) break;
       if (e.name == "supervisor") {
         supervisor_code = e.code;
+        if (e.code != 0 || e.signal != 0) {
+          if (supervisor_output) supervisor_output->stop();  // its last lines first
+          fail(e, e.signal == 0 && e.code == 1 ? "the experiment failed: it gave up"
+                                               : "it ended before the experiment was done");
+        }
       } else {
         onExit(e);
       }
@@ -391,19 +490,25 @@ int main(int argc, char** argv) {
     std::this_thread::sleep_for(std::chrono::milliseconds(50));
   }
   // The services finish by themselves on EXPERIMENT_DONE; the recorder flushes first. (After
-  // a failed identification nobody sends it: stop them at once.)
+  // a failure or a failed identification: stop them at once.)
+  const bool finished = identified && supervisor_code == 0 && !failure;
   const auto wait_until =
-      std::chrono::steady_clock::now() + std::chrono::seconds(identified ? 10 : 0);
+      std::chrono::steady_clock::now() + std::chrono::seconds(finished ? 10 : 0);
   while (group.runningCount() > 0 && std::chrono::steady_clock::now() < wait_until &&
          !g_interrupted.load()) {
-    for (const auto& e : group.poll())
-      if (e.code != 0) died.push_back(e.name);
+    (void)group.poll();
     std::this_thread::sleep_for(std::chrono::milliseconds(50));
   }
-  for (const auto& e : group.stopAll(std::chrono::milliseconds(3000)))
-    std::fprintf(stderr, "flexarm-run: stopped %s (status %d)\n", e.name.c_str(), e.code);
-  const double elapsed =
-      std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  // Every service but the recorder first (each waits up to 3 s for its readers to acknowledge
+  // what it wrote), then the recorder, which commits what it holds and checks run.db.
+  const auto stopped = [](const std::vector<flexarm::run::Exit>& exits) {
+    for (const auto& e : exits)
+      std::fprintf(stderr, "flexarm-run: stopped %s (status %d)\n", e.name.c_str(), e.code);
+  };
+  stopped(group.stopAll(std::chrono::milliseconds(5000), {"recorder"}));
+  stopped(group.stopAll(std::chrono::milliseconds(10000)));
+  if (supervisor_output) supervisor_output->stop();
+  const double elapsed = secondsSinceStart();
   if (g_interrupted.load()) {
     std::fprintf(stderr, "flexarm-run: interrupted; partial results in %s\n", out.c_str());
   }
@@ -420,7 +525,7 @@ int main(int argc, char** argv) {
   summary.restarts = restarts;
   summary.elapsed_s = elapsed;
   summary.config = fs::absolute(config_path).string();
-  summary.completed = identified && supervisor_code == 0 && !g_interrupted.load() &&
+  summary.completed = identified && supervisor_code == 0 && !failure && !g_interrupted.load() &&
                       static_cast<int>(summary.trials.size()) == K + 1;
   std::printf("\n%s", flexarm::run::formatTrialTable(summary).c_str());
   nlohmann::json summary_json = flexarm::run::toJson(summary);
@@ -430,10 +535,29 @@ int main(int argc, char** argv) {
   }
   summary_json["identification"] = identification;
   summary_json["restart_log"] = restart_log;
+  summary_json["failure"] = nullptr;
+  if (failure) {
+    const int sig = failure->exit.signal;
+    const char* abbrev = sig > 0 ? sigabbrev_np(sig) : nullptr;
+    summary_json["failure"] = {
+        {"service", failure->exit.name},
+        {"exit", failure->exit.code},
+        {"signal", abbrev ? nlohmann::json("SIG" + std::string(abbrev)) : nlohmann::json()},
+        {"reason", failure->reason},
+        {"last_error", failure->last_error},
+        {"log", logOf(failure->exit.name).string()},
+        {"at_s", failure->at_s}};
+  }
   std::ofstream(out / "summary.json") << summary_json.dump(2) << "\n";
-  std::printf("\n%s in %.1f s; database %s, summary %s\n",
-              summary.completed ? "completed" : "NOT completed", elapsed, db.c_str(),
-              (out / "summary.json").c_str());
+  std::fflush(stderr);
+  std::printf("\n%s in %.1f s%s; database %s, summary %s\n",
+              summary.completed ? "completed" : "NOT completed", elapsed,
+              failure ? (" (stopped: " + failure->exit.name + " could not go on, " +
+                         flexarm::run::describeExit(failure->exit) + ")")
+                            .c_str()
+                      : "",
+              db.c_str(), (out / "summary.json").c_str());
   if (g_interrupted.load()) return 130;
+  if (failure) return kServiceFailed;
   return summary.completed ? 0 : 1;
 }

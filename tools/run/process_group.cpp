@@ -16,10 +16,10 @@ extern char** environ;
 namespace flexarm::run {
 namespace {
 
-int exitCode(int status) {
-  if (WIFEXITED(status)) return WEXITSTATUS(status);
-  if (WIFSIGNALED(status)) return 128 + WTERMSIG(status);
-  return -1;
+Exit exitOf(const std::string& name, int status) {
+  if (WIFEXITED(status)) return {name, WEXITSTATUS(status), 0};
+  if (WIFSIGNALED(status)) return {name, 128 + WTERMSIG(status), WTERMSIG(status)};
+  return {name, -1, 0};
 }
 
 }  // namespace
@@ -60,7 +60,7 @@ std::vector<Exit> ProcessGroup::poll() {
     int status = 0;
     const pid_t r = waitpid(it->first, &status, WNOHANG);
     if (r == it->first) {
-      out.push_back({it->second, exitCode(status)});
+      out.push_back(exitOf(it->second, status));
       it = pids_.erase(it);
     } else {
       ++it;
@@ -75,16 +75,24 @@ bool ProcessGroup::running(const std::string& name) const {
   return false;
 }
 
-std::vector<Exit> ProcessGroup::stopAll(std::chrono::milliseconds grace) {
+std::vector<Exit> ProcessGroup::stopAll(std::chrono::milliseconds grace,
+                                        const std::set<std::string>& spare) {
   std::vector<Exit> out = poll();
-  for (const auto& [pid, name] : pids_) kill(pid, SIGTERM);
+  const auto stopping = [&] {
+    for (const auto& [pid, name] : pids_)
+      if (spare.count(name) == 0) return true;
+    return false;
+  };
+  for (const auto& [pid, name] : pids_)
+    if (spare.count(name) == 0) kill(pid, SIGTERM);
   const auto deadline = std::chrono::steady_clock::now() + grace;
-  while (!pids_.empty() && std::chrono::steady_clock::now() < deadline) {
+  while (stopping() && std::chrono::steady_clock::now() < deadline) {
     for (auto& e : poll()) out.push_back(e);
     std::this_thread::sleep_for(std::chrono::milliseconds(20));
   }
-  for (const auto& [pid, name] : pids_) kill(pid, SIGKILL);
-  while (!pids_.empty()) {
+  for (const auto& [pid, name] : pids_)
+    if (spare.count(name) == 0) kill(pid, SIGKILL);
+  while (stopping()) {
     for (auto& e : poll()) out.push_back(e);
     std::this_thread::sleep_for(std::chrono::milliseconds(5));
   }

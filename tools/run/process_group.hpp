@@ -6,6 +6,7 @@
 #include <chrono>
 #include <map>
 #include <optional>
+#include <set>
 #include <string>
 #include <vector>
 
@@ -19,7 +20,8 @@ struct ProcessSpec {
 
 struct Exit {
   std::string name;
-  int code = 0;  ///< exit status, or 128 + signal number
+  int code = 0;    ///< exit status, or 128 + signal number
+  int signal = 0;  ///< the signal that ended it; 0 when it exited (code is then its status)
 };
 
 class ProcessGroup {
@@ -40,8 +42,10 @@ class ProcessGroup {
   bool running(const std::string& name) const;
   std::size_t runningCount() const { return pids_.size(); }
 
-  /// SIGTERM to every running process, SIGKILL to those still alive after `grace`.
-  std::vector<Exit> stopAll(std::chrono::milliseconds grace);
+  /// SIGTERM to every running process not named in `spare`, SIGKILL to those still alive
+  /// after `grace`; returns their exits (and those of any other child that exited meanwhile).
+  std::vector<Exit> stopAll(std::chrono::milliseconds grace,
+                            const std::set<std::string>& spare = {});
 
  private:
   std::map<pid_t, std::string> pids_;

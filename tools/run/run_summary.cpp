@@ -19,30 +19,48 @@ RunSummary readRunSummary(const std::string& db_path, unsigned plant_id) {
     throw std::runtime_error(db_path + ": " + msg);
   }
   std::unique_ptr<sqlite3, decltype(&sqlite3_close)> db(raw, &sqlite3_close);
-  const char* sql =
-      "SELECT iteration, max_error_encoder, max_error_estimate, rms_error_encoder, "
-      "rms_error_estimate, ratio FROM trial WHERE plant_id = ? ORDER BY iteration";
-  sqlite3_stmt* st = nullptr;
-  if (sqlite3_prepare_v2(db.get(), sql, -1, &st, nullptr) != SQLITE_OK)
-    throw std::runtime_error(db_path + ": " + sqlite3_errmsg(db.get()));
-  std::unique_ptr<sqlite3_stmt, decltype(&sqlite3_finalize)> stmt(st, &sqlite3_finalize);
-  sqlite3_bind_int64(st, 1, plant_id);
-  auto real = [st](int col) {
+  auto query = [&](const char* sql, const auto& row) {
+    sqlite3_stmt* st = nullptr;
+    if (sqlite3_prepare_v2(db.get(), sql, -1, &st, nullptr) != SQLITE_OK)
+      throw std::runtime_error(db_path + ": " + sqlite3_errmsg(db.get()));
+    std::unique_ptr<sqlite3_stmt, decltype(&sqlite3_finalize)> stmt(st, &sqlite3_finalize);
+    sqlite3_bind_int64(st, 1, plant_id);
+    int rc = 0;
+    while ((rc = sqlite3_step(st)) == SQLITE_ROW) row(st);
+    if (rc != SQLITE_DONE) throw std::runtime_error(db_path + ": " + sqlite3_errmsg(db.get()));
+  };
+  auto real = [](sqlite3_stmt* st, int col) {
     return sqlite3_column_type(st, col) == SQLITE_NULL ? std::nan("")
                                                        : sqlite3_column_double(st, col);
   };
-  int rc = 0;
-  while ((rc = sqlite3_step(st)) == SQLITE_ROW) {
-    TrialSummary t;
-    t.iteration = sqlite3_column_int(st, 0);
-    t.max_error_encoder = real(1);
-    t.max_error_estimate = real(2);
-    t.rms_error_encoder = real(3);
-    t.rms_error_estimate = real(4);
-    t.ratio = real(5);
-    s.trials.push_back(t);
-  }
-  if (rc != SQLITE_DONE) throw std::runtime_error(db_path + ": " + sqlite3_errmsg(db.get()));
+  auto text = [](sqlite3_stmt* st, int col) {
+    const unsigned char* p = sqlite3_column_text(st, col);
+    return p != nullptr ? std::string(reinterpret_cast<const char*>(p)) : std::string();
+  };
+  query("SELECT iteration, attempt, max_error_encoder, max_error_estimate, rms_error_encoder, "
+        "rms_error_estimate, ratio FROM trial WHERE plant_id = ? ORDER BY iteration",
+        [&](sqlite3_stmt* st) {
+          TrialSummary t;
+          t.iteration = sqlite3_column_int(st, 0);
+          t.attempt = static_cast<unsigned>(sqlite3_column_int64(st, 1));
+          t.max_error_encoder = real(st, 2);
+          t.max_error_estimate = real(st, 3);
+          t.rms_error_encoder = real(st, 4);
+          t.rms_error_estimate = real(st, 5);
+          t.ratio = real(st, 6);
+          s.trials.push_back(t);
+        });
+  query("SELECT plant_id, trial, attempt, status, reason FROM attempt WHERE plant_id = ? AND "
+        "status <> 'used' ORDER BY trial, attempt",
+        [&](sqlite3_stmt* st) {
+          AttemptSummary a;
+          a.plant_id = static_cast<unsigned>(sqlite3_column_int64(st, 0));
+          a.trial = sqlite3_column_int(st, 1);
+          a.attempt = static_cast<unsigned>(sqlite3_column_int64(st, 2));
+          a.status = text(st, 3);
+          a.reason = text(st, 4);
+          s.attempts.push_back(a);
+        });
   return s;
 }
 
@@ -57,6 +75,11 @@ std::string formatTrialTable(const RunSummary& s) {
                   t.max_error_encoder, t.max_error_estimate, t.rms_error_encoder,
                   100.0 * t.ratio);
     out += line;
+  }
+  for (const AttemptSummary& a : s.attempts) {
+    out += "trial " + std::to_string(a.trial) + " attempt " + std::to_string(a.attempt) +
+           ": " + a.status + (a.reason.empty() ? "" : " (" + a.reason + ")") +
+           ", not used (its rows stay in the database)\n";
   }
   return out;
 }
@@ -76,11 +99,20 @@ nlohmann::json toJson(const RunSummary& s) {
   j["trials"] = nlohmann::json::array();
   for (const TrialSummary& t : s.trials) {
     j["trials"].push_back({{"iteration", t.iteration},
+                           {"attempt", t.attempt},
                            {"max_error_encoder", num(t.max_error_encoder)},
                            {"max_error_estimate", num(t.max_error_estimate)},
                            {"rms_error_encoder", num(t.rms_error_encoder)},
                            {"rms_error_estimate", num(t.rms_error_estimate)},
                            {"ratio", num(t.ratio)}});
+  }
+  j["attempts"] = nlohmann::json::array();
+  for (const AttemptSummary& a : s.attempts) {
+    j["attempts"].push_back({{"plant_id", a.plant_id},
+                             {"trial", a.trial},
+                             {"attempt", a.attempt},
+                             {"status", a.status},
+                             {"reason", a.reason}});
   }
   return j;
 }

@@ -3,8 +3,12 @@
 // printed as a table and written as summary.json.
 //
 // summary.json: {"completed", "iterations", "clock", "domain_id", "elapsed_s", "config",
-//   "database", "restarts", "final_ratio", "trials": [{"iteration", "max_error_encoder",
-//   "max_error_estimate", "rms_error_encoder", "rms_error_estimate", "ratio"}, ...]}
+//   "database", "restarts", "final_ratio", "trials": [{"iteration", "attempt",
+//   "max_error_encoder", "max_error_estimate", "rms_error_encoder", "rms_error_estimate",
+//   "ratio"}, ...], "attempts": [{"plant_id", "trial", "attempt", "status", "reason"}, ...]}
+// A trial's numbers come from its used attempt (`attempt`); `attempts` lists the attempts
+// that were not used (aborted, replaced by a later one, incomplete), [] when every trial ran
+// once.
 #include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
@@ -13,11 +17,21 @@ namespace flexarm::run {
 
 struct TrialSummary {
   int iteration = 0;
+  unsigned attempt = 1;  ///< the used attempt the numbers come from
   double max_error_encoder = 0.0;
   double max_error_estimate = 0.0;
   double rms_error_encoder = 0.0;
   double rms_error_estimate = 0.0;
   double ratio = 0.0;
+};
+
+/// A row of the attempt table whose status is not 'used'.
+struct AttemptSummary {
+  unsigned plant_id = 0;
+  int trial = 0;
+  unsigned attempt = 1;
+  std::string status;  ///< "completed", "aborted" or "incomplete"
+  std::string reason;
 };
 
 struct RunSummary {
@@ -29,14 +43,17 @@ struct RunSummary {
   std::string config;
   std::string database;
   int restarts = 0;
-  std::vector<TrialSummary> trials;  ///< by iteration
+  std::vector<TrialSummary> trials;      ///< by iteration
+  std::vector<AttemptSummary> attempts;  ///< not used, by trial and attempt
 };
 
-/// Reads the `trial` table of a run database (read-only). Throws std::runtime_error naming
-/// the file and SQLite's message when it cannot be opened or queried.
+/// Reads the `trial` table and the attempts that were not used from a run database
+/// (read-only). Throws std::runtime_error naming the file and SQLite's message when it cannot
+/// be opened or queried.
 RunSummary readRunSummary(const std::string& db_path, unsigned plant_id);
 
-/// iteration · max|e| (arm encoder) · max|e| (estimate) · rms · ratio to trial 0.
+/// iteration · max|e| (arm encoder) · max|e| (estimate) · rms · ratio to trial 0; then one
+/// line per attempt that was not used.
 std::string formatTrialTable(const RunSummary& s);
 
 nlohmann::json toJson(const RunSummary& s);

@@ -6,11 +6,11 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "control/closed_loop.hpp"
 #include "control/lqg.hpp"
 #include "estimation/arm_angle_estimator.hpp"
 #include "ilc/matrix_free_analysis.hpp"
 #include "ilc/trial_channel.hpp"
-#include "model/closed_loop.hpp"
 #include "model/rig_simulator.hpp"
 
 namespace flexarm::study {

@@ -27,7 +27,7 @@
 #include <vector>
 
 #include "config/experiment_config.hpp"
-#include "ilc/experiment_design.hpp"
+#include "config/experiment_design.hpp"
 
 namespace flexarm::study {
 

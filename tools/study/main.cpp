@@ -14,7 +14,7 @@
 #include <nlohmann/json.hpp>
 
 #include "config/experiment_config.hpp"
-#include "ilc/experiment_design.hpp"
+#include "config/experiment_design.hpp"
 #include "study/estimator_study.hpp"
 
 namespace {

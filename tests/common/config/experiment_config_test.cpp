@@ -104,9 +104,12 @@ TEST(ExperimentConfig, IlcSolverAndWeightWindows) {
   const auto with = [](const std::string& extra) {
     return edit("iterations: 20\\}", "iterations: 20" + extra + "}");
   };
-  EXPECT_EQ(parseExperimentConfig(paperYaml()).ilc.solver, "riccati");
+  EXPECT_EQ(parseExperimentConfig(paperYaml()).ilc.solver, IlcSolver::kRiccati);
   EXPECT_TRUE(parseExperimentConfig(paperYaml()).ilc.we.empty());
-  EXPECT_EQ(parseExperimentConfig(with(", solver: lifted")).ilc.solver, "lifted");
+  EXPECT_EQ(parseExperimentConfig(with(", solver: lifted")).ilc.solver, IlcSolver::kLifted);
+  EXPECT_EQ(parseExperimentConfig(with(", solver: riccati")).ilc.solver, IlcSolver::kRiccati);
+  EXPECT_STREQ(ilcSolverName(IlcSolver::kRiccati), "riccati");
+  EXPECT_STREQ(ilcSolverName(IlcSolver::kLifted), "lifted");
   const ExperimentConfig c = parseExperimentConfig(
       with(", we: [{from: 0.0, to: 2.5, value: 1.0}, {from: 4.0, to: 6.0, value: 0.5}],"
            " wu: [{from: 5.0, to: 6.0, value: 0.01}]"));

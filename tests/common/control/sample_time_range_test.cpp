@@ -12,8 +12,8 @@
 
 #include "config/experiment_config.hpp"
 #include "control/lqg.hpp"
-#include "ilc/experiment_design.hpp"
-#include "model/closed_loop.hpp"
+#include "config/experiment_design.hpp"
+#include "control/closed_loop.hpp"
 #include "model/rig_simulator.hpp"
 #include "reference/s_curve.hpp"
 

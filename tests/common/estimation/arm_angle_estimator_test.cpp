@@ -2,8 +2,8 @@
 
 #include <gtest/gtest.h>
 
+#include "control/closed_loop.hpp"
 #include "control/lqg.hpp"
-#include "model/closed_loop.hpp"
 #include "reference/s_curve.hpp"
 
 namespace flexarm {

@@ -3,8 +3,8 @@
 #include <gtest/gtest.h>
 
 #include "config/experiment_config.hpp"
-#include "ilc/experiment_design.hpp"
-#include "model/closed_loop.hpp"
+#include "config/experiment_design.hpp"
+#include "control/closed_loop.hpp"
 #include "reference_data.hpp"
 
 namespace flexarm {

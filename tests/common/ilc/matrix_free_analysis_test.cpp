@@ -5,7 +5,7 @@
 #include <random>
 
 #include "config/experiment_config.hpp"
-#include "ilc/experiment_design.hpp"
+#include "config/experiment_design.hpp"
 #include "reference_data.hpp"
 
 namespace flexarm {

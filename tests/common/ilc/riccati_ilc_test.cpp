@@ -6,10 +6,10 @@
 #include <string>
 
 #include "config/experiment_config.hpp"
+#include "config/experiment_design.hpp"
+#include "control/closed_loop.hpp"
 #include "control/dare.hpp"
-#include "ilc/experiment_design.hpp"
 #include "ilc/lifted_ilc.hpp"
-#include "model/closed_loop.hpp"
 
 namespace flexarm {
 namespace {

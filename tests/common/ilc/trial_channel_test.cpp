@@ -5,8 +5,8 @@
 #include <random>
 
 #include "config/experiment_config.hpp"
+#include "control/closed_loop.hpp"
 #include "control/lqg.hpp"
-#include "model/closed_loop.hpp"
 
 namespace flexarm {
 namespace {

@@ -49,10 +49,12 @@ class ControllerCoreTest : public ::testing::Test {
     return cfg_.model.r * ref_(t) * 0.97 + 2e-3 * std::sin(0.37 * t);
   }
 
+  // Sample t of attempt 1 of `trial`, stamped 1 ms * t + 17 ns (ofAttempt() for another).
   ilc::SensorSample sample(std::int32_t trial, std::uint32_t t, double theta_m) const {
     ilc::SensorSample s;
     s.plant_id(kPlant);
     s.trial(trial);
+    s.attempt(1);
     s.index(t);
     s.stamp_ns(1'000'000ull * t + 17);
     s.theta_m(theta_m);
@@ -65,10 +67,18 @@ class ControllerCoreTest : public ::testing::Test {
     return sample(trial, t, thetaM(t));
   }
 
-  ilc::TrialControl control(std::int32_t trial, ilc::TrialCommandKind kind) const {
+  // The same sample of another attempt (same stamp: the attempt number decides, not a stamp).
+  static ilc::SensorSample ofAttempt(std::uint32_t a, ilc::SensorSample s) {
+    s.attempt(a);
+    return s;
+  }
+
+  ilc::TrialControl control(std::int32_t trial, ilc::TrialCommandKind kind,
+                            std::uint32_t attempt = 1) const {
     ilc::TrialControl c;
     c.plant_id(kPlant);
     c.trial(trial);
+    c.attempt(attempt);
     c.command(kind);
     c.samples(n_);
     return c;
@@ -81,6 +91,20 @@ class ControllerCoreTest : public ::testing::Test {
   void expectRejected(const ControllerCore& core, const std::string& field) const {
     EXPECT_EQ(core.lastDisposition(), Disposition::kRejected);
     EXPECT_EQ(core.lastRejection().field, field) << core.lastRejection().why;
+  }
+
+  // Takes the finished trial's summary and checks it is of `trial` and `attempt`, with every
+  // sample 0 .. N-1 answered and none lost.
+  TrialSummary takeCompleteTrial(ControllerCore& core, std::int32_t trial,
+                                 std::uint32_t attempt) const {
+    const std::optional<TrialSummary> summary = core.takeFinishedTrial();
+    EXPECT_TRUE(summary) << "no finished trial";
+    if (!summary) return TrialSummary{};
+    EXPECT_EQ(summary->trial, trial);
+    EXPECT_EQ(summary->attempt, attempt);
+    EXPECT_EQ(summary->answered, n_);
+    EXPECT_EQ(summary->lost, 0u);
+    return *summary;
   }
 
   ExperimentConfig cfg_;
@@ -104,6 +128,7 @@ TEST_F(ControllerCoreTest, CommandsOfATrialEqualADirectLqgRun) {
     ASSERT_TRUE(want.ok);
     EXPECT_EQ(cmd->plant_id(), kPlant);
     EXPECT_EQ(cmd->trial(), 0);
+    EXPECT_EQ(cmd->attempt(), 1u);
     EXPECT_EQ(cmd->index(), t);
     EXPECT_EQ(cmd->sensor_stamp_ns(), 1'000'000ull * t + 17);
     EXPECT_EQ(cmd->u_fb(), want.u_fb) << "t = " << t;
@@ -114,12 +139,7 @@ TEST_F(ControllerCoreTest, CommandsOfATrialEqualADirectLqgRun) {
   // Sample N ends the trial and is not answered.
   EXPECT_FALSE(core.onSensor(sample(0, n_), 9'000));
   EXPECT_EQ(core.lastDisposition(), Disposition::kUsed);
-  const std::optional<TrialSummary> summary = core.takeFinishedTrial();
-  ASSERT_TRUE(summary);
-  EXPECT_EQ(summary->trial, 0);
-  EXPECT_EQ(summary->answered, n_);
-  EXPECT_EQ(summary->lost, 0u);
-  EXPECT_FALSE(summary->zero_input);
+  EXPECT_FALSE(takeCompleteTrial(core, 0, 1).zero_input);
   EXPECT_FALSE(core.takeTrialWithoutInput());
 }
 
@@ -190,19 +210,33 @@ TEST_F(ControllerCoreTest, IgnoresOtherPlantsWithoutRejecting) {
   EXPECT_EQ(core.ignoredCount(), 3u);
 }
 
+// Following trial 4: samples of earlier trials are stale (ignored, counted), a sample more
+// than one trial ahead is rejected (the controller can follow a sample 0 of the next trial
+// only), and once trial 5 began with its sample 0, trial 4's samples are stale in turn.
 TEST_F(ControllerCoreTest, RejectsTrialsOtherThanTheCurrentOrNext) {
   ControllerCore core(cfg_, kPlant);
   ASSERT_EQ(core.onControl(control(4, ilc::TRIAL_RESET)), Disposition::kUsed);
-  for (const std::int32_t k : {2, 3, 6}) {
+  for (const std::int32_t k : {2, 3}) {
+    EXPECT_FALSE(core.onSensor(sample(k, 0), 0));
+    EXPECT_EQ(core.lastDisposition(), Disposition::kIgnored) << "trial " << k;
+  }
+  EXPECT_EQ(core.follower().count(protocol::Follow::kStale), 2u);
+  for (const std::int32_t k : {6, 7}) {
     EXPECT_FALSE(core.onSensor(sample(k, 0), 0));
     expectRejected(core, "trial");
     EXPECT_EQ(core.lastRejection().value, std::to_string(k));
+    EXPECT_EQ(core.lastRejection().why, "more than one trial ahead of trial 4 attempt 1");
   }
+  EXPECT_EQ(core.follower().count(protocol::Follow::kAhead), 2u);
+  EXPECT_EQ(core.currentTrial(), 4);
   EXPECT_TRUE(core.onSensor(sample(4, 0), 0));
   EXPECT_TRUE(core.onSensor(sample(5, 0), 0)) << "the next trial starts with its sample 0";
   EXPECT_EQ(core.currentTrial(), 5);
+  EXPECT_EQ(core.currentAttempt(), 1u);
   EXPECT_FALSE(core.onSensor(sample(4, 1), 0));
-  expectRejected(core, "trial");
+  EXPECT_EQ(core.lastDisposition(), Disposition::kIgnored);
+  EXPECT_EQ(core.follower().count(protocol::Follow::kStale), 3u);
+  EXPECT_TRUE(core.onSensor(sample(5, 1), 0)) << "trial 5 went on";
 }
 
 TEST_F(ControllerCoreTest, RejectsDuplicateOutOfOrderAndOutOfRangeIndices) {
@@ -237,12 +271,16 @@ TEST_F(ControllerCoreTest, ATrialJoinedAfterItsSampleZeroIsNotAnswered) {
   EXPECT_FALSE(core.onSensor(sample(1, 33), 1));
   expectRejected(core, "index");
   EXPECT_EQ(core.lastRejection().value, "33");
+  EXPECT_EQ(core.lastRejection().why,
+            "trial 1 was not followed from its sample 0: not answered");
   EXPECT_FALSE(core.onSensor(sample(1, 34), 2));
   expectRejected(core, "index");
-  // The repeat of trial 1, from its sample 0 (stamped later than any seen), is answered.
-  ilc::SensorSample zero = sample(1, 0);
-  zero.stamp_ns(sample(1, 35).stamp_ns());
-  EXPECT_TRUE(core.onSensor(zero, 3));
+  // The repeat of trial 1 (attempt 2), from its sample 0, is answered, with its attempt.
+  const std::optional<ilc::ActuatorCommand> cmd = core.onSensor(ofAttempt(2, sample(1, 0)), 3);
+  ASSERT_TRUE(cmd) << core.lastRejection().text();
+  EXPECT_EQ(cmd->trial(), 1);
+  EXPECT_EQ(cmd->attempt(), 2u);
+  EXPECT_EQ(core.currentAttempt(), 2u);
   EXPECT_EQ(core.nextIndex(), 1u);
 }
 
@@ -279,12 +317,20 @@ TEST_F(ControllerCoreTest, TheSampleAnsweredLastComingAgainGetsTheSameCommand) {
   EXPECT_EQ(summary->answered, 6u);
 }
 
+// ABORT or STOP of another attempt than the one followed stops nothing; of that attempt, its
+// later samples are rejected and no stale command is sent.
 TEST_F(ControllerCoreTest, RejectsSamplesOfAStoppedTrial) {
   ControllerCore core(cfg_, kPlant);
   ASSERT_TRUE(core.onSensor(sample(0, 0), 0));
+  for (const ilc::TrialCommandKind kind : {ilc::TRIAL_ABORT, ilc::TRIAL_STOP}) {
+    for (const std::uint32_t a : {0u, 2u}) ASSERT_NE(core.onControl(control(0, kind, a)),
+                                                     Disposition::kRejected);
+  }
+  ASSERT_TRUE(core.onSensor(sample(0, 1), 1)) << "attempt 1 was not stopped";
   ASSERT_EQ(core.onControl(control(0, ilc::TRIAL_ABORT)), Disposition::kUsed);
-  EXPECT_FALSE(core.onSensor(sample(0, 1), 1));
+  EXPECT_FALSE(core.onSensor(sample(0, 2), 2));
   expectRejected(core, "trial");
+  EXPECT_EQ(core.lastRejection().why, "the trial was stopped");
   EXPECT_FALSE(core.staleCommand(1'000'000'000'000ull));
 }
 
@@ -303,10 +349,11 @@ TEST_F(ControllerCoreTest, RejectsMalformedIlcInputsAndKeepsThePreviousOne) {
   expectRejected(core, "sample_time");
 
   EXPECT_EQ(core.onIlcInput(input(1, std::vector<double>(n_ - 1, 0.5))), Disposition::kRejected);
-  expectRejected(core, "u.size()");
+  expectRejected(core, "u.size");
   EXPECT_EQ(core.lastRejection().value, std::to_string(n_ - 1));
+  EXPECT_EQ(core.lastRejection().why, "expected N = " + std::to_string(n_));
   EXPECT_EQ(core.onIlcInput(input(1, std::vector<double>(n_ + 1, 0.5))), Disposition::kRejected);
-  expectRejected(core, "u.size()");
+  expectRejected(core, "u.size");
 
   std::vector<double> nan_u(n_, 0.5);
   nan_u[5] = std::numeric_limits<double>::quiet_NaN();
@@ -317,7 +364,9 @@ TEST_F(ControllerCoreTest, RejectsMalformedIlcInputsAndKeepsThePreviousOne) {
   big_u[7] = -(cfg_.controller.u_max + 0.5);
   EXPECT_EQ(core.onIlcInput(input(2, big_u)), Disposition::kRejected);
   expectRejected(core, "u[7]");
-  EXPECT_EQ(core.lastRejection().value, "-10.5");
+  EXPECT_EQ(core.lastRejection().value, "-10.5");  // 17 digits: exactly -10.5
+  EXPECT_EQ(core.lastRejection().why.rfind("exceeds controller.u_max = ", 0), 0u)
+      << core.lastRejection().why;
 
   EXPECT_EQ(core.readyTrial(), 1) << "rejected inputs do not count";
   // Trial 1 runs with the input accepted first, not with any of the rejected ones.
@@ -364,6 +413,58 @@ TEST_F(ControllerCoreTest, HoldsAnInputThatComesBeforeTheControlOfItsTrial) {
   EXPECT_EQ(core.readyTrial(), 3);
 }
 
+// The fault seen in CI: a restarted controller gets the histories of trial_control (START
+// trial 1, then RESET trial 3 attempt 2) and of ilc_input (U(1), U(2), U(3)) in any order.
+// Whatever the order, afterwards it holds U(3) for trial 3: readyTrial() is 3, and sample 0
+// of trial 3 attempt 2 is answered with U(3). Every interleaving of the two histories (each in
+// its own order) is tried: inputs first, controls first, and the 8 mixed ones.
+TEST_F(ControllerCoreTest, ARestartedControllerIsReadyForTrialThreeWhateverTheOrder) {
+  std::vector<std::vector<double>> u(4);
+  for (std::int32_t k = 1; k <= 3; ++k) {
+    u[k] = smoothInput();
+    for (double& v : u[k]) v *= 0.5 * k;
+  }
+  const ilc::TrialControl controls[] = {control(1, ilc::TRIAL_START, 1),
+                                        control(3, ilc::TRIAL_RESET, 2)};
+  int orders = 0;
+  for (int first = 0; first < 5; ++first) {
+    for (int second = first + 1; second < 5; ++second) {  // positions of the two controls
+      ++orders;
+      std::string order;
+      ControllerCore core(cfg_, kPlant);
+      int next_control = 0;
+      std::int32_t next_input = 1;
+      for (int pos = 0; pos < 5; ++pos) {
+        if (pos == first || pos == second) {
+          const ilc::TrialControl& c = controls[next_control++];
+          order += "C" + std::to_string(c.trial()) + " ";
+          EXPECT_EQ(core.onControl(c), Disposition::kUsed);
+        } else {
+          order += "U" + std::to_string(next_input) + " ";
+          const Disposition d = core.onIlcInput(input(next_input, u[next_input]));
+          // U(1) and U(2) are stale once trial 3 is known; U(3) is never refused.
+          if (next_input == 3) {
+            EXPECT_EQ(d, Disposition::kUsed) << order;
+          }
+          ++next_input;
+        }
+      }
+      SCOPED_TRACE(order);
+      EXPECT_EQ(core.readyTrial(), 3);
+      EXPECT_EQ(core.currentTrial(), 3);
+      EXPECT_EQ(core.currentAttempt(), 2u);
+      EXPECT_EQ(core.onControl(control(3, ilc::TRIAL_START, 2)), Disposition::kUsed);
+      const std::optional<ilc::ActuatorCommand> cmd =
+          core.onSensor(ofAttempt(2, sample(3, 0)), 0);
+      ASSERT_TRUE(cmd) << core.lastRejection().text();
+      EXPECT_EQ(cmd->attempt(), 2u);
+      EXPECT_EQ(cmd->u_ilc(), u[3][0]);
+      EXPECT_FALSE(core.takeTrialWithoutInput());
+    }
+  }
+  EXPECT_EQ(orders, 10);
+}
+
 // Before any trial control, every iteration is plausible (a late start gets the last 32
 // inputs of a long experiment), but no more than kInputsAhead + 1 are kept: the newest.
 TEST_F(ControllerCoreTest, HoldsABoundedNumberOfInputsBeforeAnyTrialControl) {
@@ -393,7 +494,13 @@ TEST_F(ControllerCoreTest, RejectsMalformedTrialControl) {
   c.samples(n_ + 1);
   EXPECT_EQ(core.onControl(c), Disposition::kRejected);
   expectRejected(core, "samples");
-  EXPECT_EQ(core.onControl(control(0, ilc::EXPERIMENT_DONE)), Disposition::kUsed);
+  for (const ilc::TrialCommandKind kind : {ilc::TRIAL_RESET, ilc::TRIAL_START}) {
+    EXPECT_EQ(core.onControl(control(0, kind, 0)), Disposition::kRejected);
+    EXPECT_EQ(core.lastRejection().text(), "attempt = 0: attempts start at 1");
+  }
+  EXPECT_FALSE(core.follower().current()) << "no attempt followed";
+  // Commands that are not of an attempt may carry 0.
+  EXPECT_EQ(core.onControl(control(0, ilc::EXPERIMENT_DONE, 0)), Disposition::kUsed);
   EXPECT_TRUE(core.experimentDone());
 }
 
@@ -438,6 +545,7 @@ TEST_F(ControllerCoreTest, StaleStreamGivesOneZeroVoltCommandForTheNextIndex) {
   ASSERT_TRUE(stale);
   EXPECT_EQ(stale->plant_id(), kPlant);
   EXPECT_EQ(stale->trial(), 0);
+  EXPECT_EQ(stale->attempt(), 1u);
   EXPECT_EQ(stale->index(), 10u);
   EXPECT_EQ(stale->sensor_stamp_ns(), 0u);
   EXPECT_EQ(stale->u(), 0.0);
@@ -491,28 +599,32 @@ TEST_F(ControllerCoreTest, ANewTrialResetsTheObserver) {
   }
 }
 
-// A repeated trial (RESET k again after an abort) starts over from sample 0 with a fresh
-// observer and the same input.
+// A repeated trial (RESET of attempt 2 after attempt 1 was aborted) starts over from sample 0
+// with a fresh observer and the same input.
 TEST_F(ControllerCoreTest, ResetRepeatsTheSameTrial) {
   ControllerCore core(cfg_, kPlant);
   const std::vector<double> u = smoothInput();
   ASSERT_EQ(core.onIlcInput(input(0, u)), Disposition::kUsed);
   for (std::uint32_t t = 0; t < 30; ++t) ASSERT_TRUE(core.onSensor(sample(0, t), t));
   ASSERT_EQ(core.onControl(control(0, ilc::TRIAL_ABORT)), Disposition::kUsed);
-  ASSERT_EQ(core.onControl(control(0, ilc::TRIAL_RESET)), Disposition::kUsed);
+  ASSERT_EQ(core.onControl(control(0, ilc::TRIAL_RESET, 2)), Disposition::kUsed);
+  EXPECT_EQ(core.currentAttempt(), 2u);
   LqgController fresh = directLqg();
   for (std::uint32_t t = 0; t < 5; ++t) {
-    const std::optional<ilc::ActuatorCommand> cmd = core.onSensor(sample(0, t), 100 + t);
+    const std::optional<ilc::ActuatorCommand> cmd =
+        core.onSensor(ofAttempt(2, sample(0, t)), 100 + t);
     ASSERT_TRUE(cmd);
+    EXPECT_EQ(cmd->attempt(), 2u);
     EXPECT_EQ(cmd->u_ilc(), u[t]);
     EXPECT_EQ(cmd->u_fb(), fresh.step(thetaM(t), ref_(t), u[t]).u_fb);
   }
 }
 
-// The RESET that preceded a run can be taken after the run's first samples (another topic):
-// it must not reset the observer mid-trial. A new attempt is recognised by a sample 0 stamped
-// after every sample seen; a copy of the old sample 0 is a duplicate.
-TEST_F(ControllerCoreTest, ALateResetOfTheRunningTrialIsIgnoredANewSampleZeroResets) {
+// The RESET and START that preceded a run can be taken after the run's first samples (another
+// topic): of the attempt followed, they change nothing (the observer is not reset mid-attempt).
+// A copy of the old sample 0 is a duplicate; sample 0 of attempt 2, even with the very same
+// stamp, begins the repeat with a fresh observer: the attempt number decides.
+TEST_F(ControllerCoreTest, ALateResetOfTheAttemptFollowedChangesNothing) {
   ControllerCore core(cfg_, kPlant);
   const std::vector<double> u = smoothInput();
   ASSERT_EQ(core.onIlcInput(input(0, u)), Disposition::kUsed);
@@ -521,7 +633,12 @@ TEST_F(ControllerCoreTest, ALateResetOfTheRunningTrialIsIgnoredANewSampleZeroRes
     ASSERT_TRUE(core.onSensor(sample(0, t), t));
     direct.step(thetaM(t), ref_(t), u[t]);
   }
-  EXPECT_EQ(core.onControl(control(0, ilc::TRIAL_RESET)), Disposition::kIgnored);
+  for (const ilc::TrialCommandKind kind : {ilc::TRIAL_RESET, ilc::TRIAL_START}) {
+    EXPECT_EQ(core.onControl(control(0, kind)), Disposition::kUsed);
+    EXPECT_EQ(core.nextIndex(), 10u);
+  }
+  // Current: samples 1 .. 9 (sample 0 began the attempt: newer) and the two controls.
+  EXPECT_EQ(core.follower().count(protocol::Follow::kCurrent), 11u);
   const std::optional<ilc::ActuatorCommand> next = core.onSensor(sample(0, 10), 10);
   ASSERT_TRUE(next);
   EXPECT_EQ(next->u_fb(), direct.step(thetaM(10), ref_(10), u[10]).u_fb) << "observer kept";
@@ -529,11 +646,168 @@ TEST_F(ControllerCoreTest, ALateResetOfTheRunningTrialIsIgnoredANewSampleZeroRes
   EXPECT_FALSE(core.onSensor(sample(0, 0), 11)) << "a copy of sample 0";
   expectRejected(core, "index");
 
-  ilc::SensorSample again = sample(0, 0);
-  again.stamp_ns(50'000'000'000ull);  // a new attempt of trial 0
-  const std::optional<ilc::ActuatorCommand> first = core.onSensor(again, 12);
+  const std::optional<ilc::ActuatorCommand> first = core.onSensor(ofAttempt(2, sample(0, 0)), 12);
   ASSERT_TRUE(first);
+  EXPECT_EQ(first->attempt(), 2u);
   EXPECT_EQ(first->u_fb(), directLqg().step(thetaM(0), ref_(0), u[0]).u_fb) << "fresh observer";
+}
+
+// Sample 0 of attempt 2 comes before the RESET and START of attempt 2 (control and samples are
+// different topics), while attempt 1 runs, after it was aborted, or after it ended: the
+// controller begins attempt 2 at that sample, and its late RESET and START change nothing.
+// Every command equals, bit for bit, that of an undisturbed run that got RESET and START of
+// attempt 2 first, and carries attempt 2; so does the TrialSummary.
+TEST_F(ControllerCoreTest, ARepeatsSampleZeroBeforeItsResetBeginsTheRepeat) {
+  const std::vector<double> u = smoothInput();
+  std::vector<ilc::ActuatorCommand> want;
+  {
+    ControllerCore undisturbed(cfg_, kPlant);
+    ASSERT_EQ(undisturbed.onIlcInput(input(0, u)), Disposition::kUsed);
+    ASSERT_EQ(undisturbed.onControl(control(0, ilc::TRIAL_RESET, 2)), Disposition::kUsed);
+    ASSERT_EQ(undisturbed.onControl(control(0, ilc::TRIAL_START, 2)), Disposition::kUsed);
+    for (std::uint32_t t = 0; t < n_; ++t) {
+      const std::optional<ilc::ActuatorCommand> cmd =
+          undisturbed.onSensor(ofAttempt(2, sample(0, t)), 1000 + t);
+      ASSERT_TRUE(cmd) << "t = " << t;
+      want.push_back(*cmd);
+    }
+  }
+  enum class Before { kRunning, kAborted, kEnded };
+  for (const Before before : {Before::kRunning, Before::kAborted, Before::kEnded}) {
+    SCOPED_TRACE(static_cast<int>(before));
+    ControllerCore core(cfg_, kPlant);
+    ASSERT_EQ(core.onIlcInput(input(0, u)), Disposition::kUsed);
+    ASSERT_EQ(core.onControl(control(0, ilc::TRIAL_RESET, 1)), Disposition::kUsed);
+    ASSERT_EQ(core.onControl(control(0, ilc::TRIAL_START, 1)), Disposition::kUsed);
+    const std::uint32_t run = before == Before::kEnded ? n_ : 40;
+    for (std::uint32_t t = 0; t < run; ++t) ASSERT_TRUE(core.onSensor(sample(0, t), t));
+    if (before == Before::kAborted) {
+      ASSERT_EQ(core.onControl(control(0, ilc::TRIAL_ABORT, 1)), Disposition::kUsed);
+    }
+    if (before == Before::kEnded) {
+      ASSERT_FALSE(core.onSensor(sample(0, n_), n_));
+      ASSERT_EQ(core.lastDisposition(), Disposition::kUsed);
+      const std::optional<TrialSummary> first = core.takeFinishedTrial();
+      ASSERT_TRUE(first);
+      EXPECT_EQ(first->attempt, 1u);
+    }
+    ASSERT_GT(core.lqg().stateEstimate().norm(), 1e-3);
+
+    for (std::uint32_t t = 0; t < n_; ++t) {
+      if (t == 1) {
+        EXPECT_EQ(core.onControl(control(0, ilc::TRIAL_RESET, 2)), Disposition::kUsed);
+      }
+      if (t == 3) {
+        EXPECT_EQ(core.onControl(control(0, ilc::TRIAL_START, 2)), Disposition::kUsed);
+      }
+      const std::optional<ilc::ActuatorCommand> cmd =
+          core.onSensor(ofAttempt(2, sample(0, t)), 1000 + t);
+      ASSERT_TRUE(cmd) << "t = " << t << ": " << core.lastRejection().text();
+      EXPECT_EQ(cmd->trial(), 0);
+      EXPECT_EQ(cmd->attempt(), 2u);
+      EXPECT_EQ(cmd->index(), t);
+      EXPECT_EQ(cmd->sensor_stamp_ns(), want[t].sensor_stamp_ns());
+      EXPECT_EQ(cmd->u_fb(), want[t].u_fb()) << "t = " << t;
+      EXPECT_EQ(cmd->u_ilc(), want[t].u_ilc()) << "t = " << t;
+      EXPECT_EQ(cmd->u(), want[t].u()) << "t = " << t;
+    }
+    EXPECT_EQ(core.currentAttempt(), 2u);
+    ASSERT_FALSE(core.onSensor(ofAttempt(2, sample(0, n_)), 2000));
+    takeCompleteTrial(core, 0, 2);
+    // Attempt 1 is over for good: its samples are stale now.
+    EXPECT_FALSE(core.onSensor(sample(0, run), 3000));
+    EXPECT_EQ(core.lastDisposition(), Disposition::kIgnored);
+  }
+}
+
+// A restarted controller gets the history (replayed) of earlier attempts after it follows a
+// later one: their controls and samples are stale, ignored and counted, not rejected, and the
+// attempt followed goes on as if they had not come.
+TEST_F(ControllerCoreTest, ControlsAndSamplesOfAnEarlierAttemptAreStale) {
+  ControllerCore core(cfg_, kPlant);
+  ControllerCore reference(cfg_, kPlant);
+  for (ControllerCore* c : {&core, &reference}) {
+    ASSERT_EQ(c->onControl(control(2, ilc::TRIAL_RESET, 2)), Disposition::kUsed);
+    for (std::uint32_t t = 0; t < 5; ++t) ASSERT_TRUE(c->onSensor(ofAttempt(2, sample(2, t)), t));
+  }
+  const std::uint64_t ignored = core.ignoredCount();
+  const ilc::TrialControl history[] = {
+      control(1, ilc::TRIAL_RESET, 1), control(1, ilc::TRIAL_START, 1),
+      control(2, ilc::TRIAL_RESET, 1), control(2, ilc::TRIAL_START, 1),
+      control(1, ilc::TRIAL_RESET, 3)};
+  for (const ilc::TrialControl& c : history) {
+    EXPECT_EQ(core.onControl(c), Disposition::kIgnored)
+        << "trial " << c.trial() << " attempt " << c.attempt();
+  }
+  const ilc::SensorSample old_samples[] = {sample(2, 0), sample(2, 5), sample(1, 0),
+                                           ofAttempt(3, sample(1, 7))};
+  for (const ilc::SensorSample& s : old_samples) {
+    EXPECT_FALSE(core.onSensor(s, 6));
+    EXPECT_EQ(core.lastDisposition(), Disposition::kIgnored) << core.lastRejection().text();
+  }
+  EXPECT_EQ(core.follower().count(protocol::Follow::kStale), 9u);
+  EXPECT_EQ(core.ignoredCount(), ignored + 9);
+  EXPECT_EQ(core.currentTrial(), 2);
+  EXPECT_EQ(core.currentAttempt(), 2u);
+  EXPECT_EQ(core.nextIndex(), 5u);
+  for (std::uint32_t t = 5; t < 10; ++t) {
+    const std::optional<ilc::ActuatorCommand> cmd = core.onSensor(ofAttempt(2, sample(2, t)), t);
+    const std::optional<ilc::ActuatorCommand> ref = reference.onSensor(ofAttempt(2, sample(2, t)), t);
+    ASSERT_TRUE(cmd);
+    ASSERT_TRUE(ref);
+    EXPECT_EQ(cmd->u(), ref->u()) << "t = " << t;
+    EXPECT_EQ(cmd->attempt(), 2u);
+  }
+}
+
+// Attempt numbers may jump (the controller missed attempt 2, or the supervisor's repeat of
+// it): attempt 3 is followed from its RESET, or from its sample 0 when that comes first, and
+// attempt 2 is stale afterwards.
+TEST_F(ControllerCoreTest, FollowsAnAttemptNumberThatJumps) {
+  for (const bool by_reset : {true, false}) {
+    SCOPED_TRACE(by_reset ? "by RESET" : "by sample 0");
+    ControllerCore core(cfg_, kPlant);
+    for (std::uint32_t t = 0; t < 20; ++t) ASSERT_TRUE(core.onSensor(sample(1, t), t));
+    if (by_reset) {
+      ASSERT_EQ(core.onControl(control(1, ilc::TRIAL_RESET, 3)), Disposition::kUsed);
+      EXPECT_EQ(core.currentAttempt(), 3u);
+      EXPECT_EQ(core.lqg().stateEstimate().norm(), 0.0);
+    }
+    const std::optional<ilc::ActuatorCommand> cmd = core.onSensor(ofAttempt(3, sample(1, 0)), 50);
+    ASSERT_TRUE(cmd);
+    EXPECT_EQ(cmd->attempt(), 3u);
+    EXPECT_EQ(cmd->u_fb(), directLqg().step(thetaM(0), ref_(0), 0.0).u_fb);
+    EXPECT_EQ(core.currentAttempt(), 3u);
+    EXPECT_FALSE(core.onSensor(ofAttempt(2, sample(1, 0)), 51));
+    EXPECT_EQ(core.lastDisposition(), Disposition::kIgnored);
+    EXPECT_EQ(core.onControl(control(1, ilc::TRIAL_RESET, 2)), Disposition::kIgnored);
+    EXPECT_EQ(core.nextIndex(), 1u);
+  }
+}
+
+// A newer attempt seen first at a sample other than its sample 0 (its RESET and sample 0 not
+// received: a controller restarted while it ran) is not answered: the observer has not seen its
+// start. The attempt followed is unchanged, and the newer attempt is followed from its sample 0.
+TEST_F(ControllerCoreTest, ANewerAttemptIsNotAnsweredFromASampleOtherThanZero) {
+  ControllerCore core(cfg_, kPlant);
+  for (std::uint32_t t = 0; t < 8; ++t) ASSERT_TRUE(core.onSensor(sample(0, t), t));
+  EXPECT_FALSE(core.onSensor(ofAttempt(2, sample(0, 5)), 9));
+  expectRejected(core, "index");
+  EXPECT_EQ(core.lastRejection().value, "5");
+  EXPECT_EQ(core.lastRejection().why,
+            "trial 0 attempt 2 was not followed from its sample 0: not answered");
+  EXPECT_FALSE(core.onSensor(sample(1, 3), 10));  // the next trial, not from its sample 0
+  expectRejected(core, "index");
+  EXPECT_EQ(core.lastRejection().why,
+            "trial 1 attempt 1 was not followed from its sample 0: not answered");
+  EXPECT_EQ(core.currentTrial(), 0);
+  EXPECT_EQ(core.currentAttempt(), 1u);
+  EXPECT_EQ(core.nextIndex(), 8u);
+  // kNewer: the first sample (nothing followed yet) and the two refused.
+  EXPECT_EQ(core.follower().count(protocol::Follow::kNewer), 3u);
+  const std::optional<ilc::ActuatorCommand> cmd = core.onSensor(ofAttempt(2, sample(0, 0)), 11);
+  ASSERT_TRUE(cmd);
+  EXPECT_EQ(cmd->attempt(), 2u);
 }
 
 // Samples 5 and 6 lost on the way: the observer predicts through them with zero innovation
@@ -645,38 +919,36 @@ TEST_F(ControllerCoreTest, RejectsSamplesWithAnyNonFiniteChannel) {
   EXPECT_TRUE(core.onSensor(sample(0, 1), 1));
 }
 
-// Trials only move forward: RESET or START of an earlier trial is stale and changes nothing;
-// a repeat (RESET/START of the current trial) is accepted.
-TEST_F(ControllerCoreTest, RejectsControlForAnEarlierTrial) {
+// Trials only move forward: RESET or START of an earlier trial is stale: ignored (replayed
+// history, or late), counted, and changes nothing; RESET of the attempt followed changes
+// nothing either (it may be the one that preceded this run, taken late).
+TEST_F(ControllerCoreTest, IgnoresControlForAnEarlierTrial) {
   ControllerCore core(cfg_, kPlant);
   ASSERT_EQ(core.onControl(control(3, ilc::TRIAL_RESET)), Disposition::kUsed);
   ASSERT_TRUE(core.onSensor(sample(3, 0), 0));
   ASSERT_TRUE(core.onSensor(sample(3, 1), 1));
   for (const ilc::TrialCommandKind kind : {ilc::TRIAL_RESET, ilc::TRIAL_START}) {
-    EXPECT_EQ(core.onControl(control(2, kind)), Disposition::kRejected);
-    expectRejected(core, "trial");
-    EXPECT_EQ(core.lastRejection().value, "2");
-    EXPECT_NE(core.lastRejection().why.find("stale"), std::string::npos)
-        << core.lastRejection().why;
+    EXPECT_EQ(core.onControl(control(2, kind)), Disposition::kIgnored);
   }
+  EXPECT_EQ(core.follower().count(protocol::Follow::kStale), 2u);
   EXPECT_EQ(core.currentTrial(), 3);
   EXPECT_EQ(core.nextIndex(), 2u) << "the running trial went on untouched";
   EXPECT_TRUE(core.onSensor(sample(3, 2), 2));
-  // A RESET of the running trial is not acted on (it may be the one that preceded this run,
-  // taken late); a repeat shows itself by a new sample 0 (see the test above).
-  EXPECT_EQ(core.onControl(control(3, ilc::TRIAL_RESET)), Disposition::kIgnored);
+  EXPECT_EQ(core.onControl(control(3, ilc::TRIAL_RESET)), Disposition::kUsed);
   EXPECT_EQ(core.nextIndex(), 3u);
+  EXPECT_TRUE(core.onSensor(sample(3, 3), 3));
 }
 
-// Once trial k is known, only inputs for k and k + 1 can be real: the learner publishes
-// U(k+1) after trial k. Before any trial, any iteration >= 0 is accepted (a late joiner).
-TEST_F(ControllerCoreTest, RejectsStaleAndFarFutureIlcInputs) {
+// Once trial k is known, an input for an earlier iteration is stale (history replayed after
+// a restart: ignored and counted, not an error), one far beyond k is rejected. Before any
+// trial, any iteration >= 0 is accepted (a late joiner).
+TEST_F(ControllerCoreTest, IgnoresStaleAndRejectsFarFutureIlcInputs) {
   ControllerCore core(cfg_, kPlant);
   ASSERT_EQ(core.onIlcInput(input(7, smoothInput())), Disposition::kUsed);
   ASSERT_EQ(core.onControl(control(4, ilc::TRIAL_RESET)), Disposition::kUsed);
-  EXPECT_EQ(core.onIlcInput(input(3, smoothInput())), Disposition::kRejected);
-  expectRejected(core, "iteration");
-  EXPECT_EQ(core.lastRejection().value, "3");
+  EXPECT_EQ(core.staleInputs(), 0u);
+  EXPECT_EQ(core.onIlcInput(input(3, smoothInput())), Disposition::kIgnored);
+  EXPECT_EQ(core.staleInputs(), 1u);
   EXPECT_EQ(core.onIlcInput(input(1004, smoothInput())), Disposition::kRejected);
   expectRejected(core, "iteration");
   EXPECT_EQ(core.lastRejection().value, "1004");

@@ -168,9 +168,10 @@ TEST(IdlTypes, TypeObjectsAreRegistered) {
   const auto* complete = factory->get_type_object("ilc::SensorSample", true);
   ASSERT_NE(complete, nullptr);
   ASSERT_EQ(complete->_d(), eprosima::fastrtps::types::EK_COMPLETE);
-  // plant_id, trial, index, stamp_ns, theta_m, arm_acc, theta_a_encoder
-  EXPECT_EQ(complete->complete().struct_type().member_seq().size(), 7u);
-  EXPECT_EQ(complete->complete().struct_type().member_seq()[4].detail().name(), "theta_m");
+  // plant_id, trial, attempt, index, stamp_ns, theta_m, arm_acc, theta_a_encoder
+  EXPECT_EQ(complete->complete().struct_type().member_seq().size(), 8u);
+  EXPECT_EQ(complete->complete().struct_type().member_seq()[2].detail().name(), "attempt");
+  EXPECT_EQ(complete->complete().struct_type().member_seq()[5].detail().name(), "theta_m");
 
   EXPECT_NE(factory->get_type_object("ilc::SensorSample", false), nullptr);
   EXPECT_NE(factory->get_type_identifier("ilc::SensorSample", true), nullptr);

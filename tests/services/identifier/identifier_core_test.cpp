@@ -41,19 +41,22 @@ ilc::ServiceStatus status(ilc::ServiceRole role) {
   return s;
 }
 
-ilc::TrialState state(ilc::TrialPhase phase, std::int32_t trial = kIdentificationTrial) {
+ilc::TrialState state(ilc::TrialPhase phase, std::int32_t trial = kIdentificationTrial,
+                      std::uint32_t attempt = 1) {
   ilc::TrialState s;
   s.plant_id(kPlant);
   s.trial(trial);
+  s.attempt(attempt);
   s.phase(phase);
   return s;
 }
 
 ilc::SensorSample sample(std::uint32_t t, double theta_m,
-                         std::int32_t trial = kIdentificationTrial) {
+                         std::int32_t trial = kIdentificationTrial, std::uint32_t attempt = 1) {
   ilc::SensorSample s;
   s.plant_id(kPlant);
   s.trial(trial);
+  s.attempt(attempt);
   s.index(t);
   s.stamp_ns(100 + t);
   s.theta_m(theta_m);
@@ -63,10 +66,12 @@ ilc::SensorSample sample(std::uint32_t t, double theta_m,
 // theta_m(t) of the fake plant and the record it reports for the commands it got.
 double thetaAt(std::uint32_t t) { return 0.01 * t - 0.5; }
 
-ilc::PlantTrial record(const std::vector<double>& u, bool completed = true) {
+ilc::PlantTrial record(const std::vector<double>& u, bool completed = true,
+                       std::uint32_t attempt = 1) {
   ilc::PlantTrial p;
   p.plant_id(kPlant);
   p.trial(kIdentificationTrial);
+  p.attempt(attempt);
   p.outcome(completed ? ilc::TRIAL_COMPLETED : ilc::TRIAL_ABORTED);
   std::vector<double> theta(u.size() + 1);
   for (std::size_t t = 0; t < theta.size(); ++t) theta[t] = thetaAt(static_cast<std::uint32_t>(t));
@@ -183,15 +188,26 @@ TEST(IdentifierCore, AnAbortedTrialIsRepeatedThenGivenUp) {
   IdentifierCore::Action a = core.step(now += 0.1);
   ASSERT_TRUE(a.control);
   EXPECT_EQ(a.control->command(), ilc::TRIAL_RESET);
+  EXPECT_EQ(a.control->attempt(), 2u);  // the repeat is attempt 2 on the wire
   ASSERT_FALSE(a.log.empty());
   EXPECT_NE(a.log[0].find("no command for t = 3"), std::string::npos) << a.log[0];
-  core.onTrialState(state(ilc::PHASE_READY));
+  // Attempt 1's READY (late) does not start the repeat; attempt 2's does.
+  core.onTrialState(state(ilc::PHASE_READY, kIdentificationTrial, 1));
+  EXPECT_FALSE(core.step(now += 0.1).control);
+  core.onTrialState(state(ilc::PHASE_READY, kIdentificationTrial, 2));
   a = core.step(now += 0.1);
   ASSERT_TRUE(a.control);
   EXPECT_EQ(a.control->command(), ilc::TRIAL_START);
-  // The repeat answers from index 0 again.
-  EXPECT_TRUE(core.onSensor(sample(0, 0.0), 2));
-  core.onPlantTrial(record({0.1}, false));
+  EXPECT_EQ(a.control->attempt(), 2u);
+  // Attempt 1's samples are not answered any more; the repeat answers from index 0 again.
+  EXPECT_FALSE(core.onSensor(sample(1, 0.0, kIdentificationTrial, 1), 2));
+  const auto c = core.onSensor(sample(0, 0.0, kIdentificationTrial, 2), 2);
+  ASSERT_TRUE(c);
+  EXPECT_EQ(c->attempt(), 2u);
+  core.onPlantTrial(record({0.1}, false, 1));  // attempt 1's record again: not this outcome
+  EXPECT_FALSE(core.step(now += 0.1).control);
+  EXPECT_FALSE(core.failed());
+  core.onPlantTrial(record({0.1}, false, 2));
   core.step(now += 0.1);
   EXPECT_TRUE(core.failed());
   EXPECT_NE(core.failure().find("after 1 repeats"), std::string::npos) << core.failure();

@@ -8,7 +8,7 @@
 #include <limits>
 #include <vector>
 
-#include "ilc/experiment_design.hpp"
+#include "config/experiment_design.hpp"
 
 namespace flexarm::learner {
 namespace {
@@ -46,12 +46,15 @@ Eigen::VectorXd simulatedArmAngle(const Eigen::VectorXd& U) {
   return theta;
 }
 
-ilc::PlantTrial plantTrial(std::uint32_t plant, std::int32_t trial, const Eigen::VectorXd& U) {
+// The records of attempt `attempt` at `trial` (1: the first attempt).
+ilc::PlantTrial plantTrial(std::uint32_t plant, std::int32_t trial, const Eigen::VectorXd& U,
+                           std::uint32_t attempt = 1) {
   const int N = design().N;
   const Eigen::VectorXd theta = simulatedArmAngle(U);
   ilc::PlantTrial t;
   t.plant_id(plant);
   t.trial(trial);
+  t.attempt(attempt);
   t.outcome(ilc::TRIAL_COMPLETED);
   t.start_ns(1000);
   t.end_ns(2000);
@@ -63,10 +66,11 @@ ilc::PlantTrial plantTrial(std::uint32_t plant, std::int32_t trial, const Eigen:
 }
 
 ilc::EstimateTrial estimateTrial(std::uint32_t plant, std::int32_t trial,
-                                 const Eigen::VectorXd& U) {
+                                 const Eigen::VectorXd& U, std::uint32_t attempt = 1) {
   ilc::EstimateTrial e;
   e.plant_id(plant);
   e.trial(trial);
+  e.attempt(attempt);
   e.estimator("encoder");
   e.theta_a_hat(toStd(simulatedArmAngle(U)));
   return e;
@@ -84,11 +88,47 @@ Eigen::VectorXd inputOf(const Outcome& out) {
   return Eigen::Map<const Eigen::VectorXd>(u.data(), static_cast<Eigen::Index>(u.size()));
 }
 
+// Whether `out` is the update of U: Disposition::kUpdated, and its input within 1e-12
+// (absolute; inputs are O(1) V) of LiftedIlc::update(U, E) applied directly, E from the
+// simulated trial run with U.
+::testing::AssertionResult isUpdateOf(const Outcome& out, const Eigen::VectorXd& U) {
+  if (out.disposition != Disposition::kUpdated || !out.input) {
+    return ::testing::AssertionFailure()
+           << "not updated: " << toString(out.disposition) << " " << out.reason();
+  }
+  const double err = (inputOf(out) - expectedNext(U)).cwiseAbs().maxCoeff();
+  if (!(err < 1e-12)) {
+    return ::testing::AssertionFailure() << "max |u - update(U, E)| = " << err << " >= 1e-12";
+  }
+  return ::testing::AssertionSuccess();
+}
+
+// `out` is `d` for the message's field `field` with the value `value`.
+void expectOutcome(const Outcome& out, Disposition d, const std::string& field,
+                   const std::string& value) {
+  EXPECT_EQ(out.disposition, d) << out.reason();
+  EXPECT_EQ(out.field, field) << out.reason();
+  EXPECT_EQ(out.value, value) << out.reason();
+}
+
 class LearnerCoreTest : public ::testing::Test {
  protected:
   LearnerCoreTest() : core(shortConfig()) {}
   int N() const { return design().N; }
   Eigen::VectorXd zeros() const { return Eigen::VectorXd::Zero(N()); }
+  // What the core makes of plant 0's records of trial 0 (run with zeros) of `attempt`.
+  Disposition plantRecord0(std::uint32_t attempt) {
+    return core.onPlantTrial(plantTrial(0, 0, zeros(), attempt)).disposition;
+  }
+  Disposition estimateRecord0(std::uint32_t attempt) {
+    return core.onEstimateTrial(estimateTrial(0, 0, zeros(), attempt)).disposition;
+  }
+  // Runs trial 0 (input zeros) through the core from the initial input: returns U_1.
+  Eigen::VectorXd learnTrialZero() {
+    core.initialInput(0);
+    core.onPlantTrial(plantTrial(0, 0, zeros()));
+    return inputOf(core.onEstimateTrial(estimateTrial(0, 0, zeros())));
+  }
   LearnerCore core;
 };
 
@@ -141,22 +181,17 @@ TEST_F(LearnerCoreTest, RecordsInEitherOrderGiveTheSameInput) {
 
 // Two iterations: U_2 = update(U_1, E_1) with E_1 from the trial run with U_1 (1e-12).
 TEST_F(LearnerCoreTest, SecondIterationUsesTheHeldInput) {
-  core.initialInput(0);
-  core.onPlantTrial(plantTrial(0, 0, zeros()));
-  const Eigen::VectorXd U1 = inputOf(core.onEstimateTrial(estimateTrial(0, 0, zeros())));
+  const Eigen::VectorXd U1 = learnTrialZero();
   core.onEstimateTrial(estimateTrial(0, 1, U1));
   const Outcome out = core.onPlantTrial(plantTrial(0, 1, U1));
-  ASSERT_EQ(out.disposition, Disposition::kUpdated) << out.reason();
+  ASSERT_TRUE(isUpdateOf(out, U1));
   EXPECT_EQ(out.input->iteration(), 2);
-  EXPECT_LT((inputOf(out) - expectedNext(U1)).cwiseAbs().maxCoeff(), 1e-12);
 }
 
 // A learner resumed at iteration 1 with U_1 (a restart) computes from trial 1's records the
 // same U_2 as the learner that never stopped, bit for bit.
 TEST_F(LearnerCoreTest, ResumedLearnerContinuesExactly) {
-  core.initialInput(0);
-  core.onPlantTrial(plantTrial(0, 0, zeros()));
-  const Eigen::VectorXd U1 = inputOf(core.onEstimateTrial(estimateTrial(0, 0, zeros())));
+  const Eigen::VectorXd U1 = learnTrialZero();
   core.onEstimateTrial(estimateTrial(0, 1, U1));
   const Outcome undisturbed = core.onPlantTrial(plantTrial(0, 1, U1));
   ASSERT_EQ(undisturbed.disposition, Disposition::kUpdated);
@@ -166,9 +201,10 @@ TEST_F(LearnerCoreTest, ResumedLearnerContinuesExactly) {
   EXPECT_EQ(again.iteration(), 1);
   EXPECT_EQ(again.u(), std::vector<double>(U1.data(), U1.data() + U1.size()));
   EXPECT_EQ(restarted.iteration(0), 1);
-  // trial 0's records, delivered again by durability, are not the current iteration.
-  EXPECT_EQ(restarted.onPlantTrial(plantTrial(0, 0, zeros())).disposition,
-            Disposition::kIgnored);
+  // trial 0's records, delivered again by durability, are stale (history, not an error).
+  EXPECT_EQ(restarted.onPlantTrial(plantTrial(0, 0, zeros())).disposition, Disposition::kStale);
+  EXPECT_EQ(restarted.onEstimateTrial(estimateTrial(0, 0, zeros())).disposition,
+            Disposition::kStale);
   restarted.onEstimateTrial(estimateTrial(0, 1, U1));
   const Outcome resumed = restarted.onPlantTrial(plantTrial(0, 1, U1));
   ASSERT_EQ(resumed.disposition, Disposition::kUpdated) << resumed.reason();
@@ -183,24 +219,36 @@ TEST_F(LearnerCoreTest, ResumedLearnerContinuesExactly) {
   EXPECT_THROW(restarted.resume(0, 1, bad), std::invalid_argument);
 }
 
-TEST_F(LearnerCoreTest, TrialOtherThanTheCurrentIsIgnored) {
+// A later trial is ignored ("future"); an earlier one is stale (a late duplicate or history):
+// neither changes anything.
+TEST_F(LearnerCoreTest, LaterTrialIsIgnoredEarlierTrialIsStale) {
   core.initialInput(0);
   const Outcome future = core.onPlantTrial(plantTrial(0, 1, zeros()));
-  EXPECT_EQ(future.disposition, Disposition::kIgnored);
-  EXPECT_EQ(future.field, "trial");
-  EXPECT_EQ(future.value, "1");
+  expectOutcome(future, Disposition::kIgnored, "trial", "1");
   EXPECT_NE(future.why.find("future"), std::string::npos) << future.why;
   EXPECT_FALSE(future.input);
 
   core.onPlantTrial(plantTrial(0, 0, zeros()));
   ASSERT_EQ(core.onEstimateTrial(estimateTrial(0, 0, zeros())).disposition,
             Disposition::kUpdated);
+  const Eigen::VectorXd U1 = core.input(0);
   // A duplicate of trial 0 after the update is stale and changes nothing.
   const Outcome stale = core.onEstimateTrial(estimateTrial(0, 0, zeros()));
-  EXPECT_EQ(stale.disposition, Disposition::kIgnored);
-  EXPECT_NE(stale.why.find("stale"), std::string::npos) << stale.why;
-  EXPECT_EQ(core.onPlantTrial(plantTrial(0, 0, zeros())).disposition, Disposition::kIgnored);
+  EXPECT_EQ(stale.disposition, Disposition::kStale);
+  EXPECT_STREQ(toString(stale.disposition), "stale");
+  EXPECT_EQ(stale.field, "trial");
+  EXPECT_EQ(stale.value, "0");
+  EXPECT_NE(stale.why.find("an earlier trial: the current iteration is 1"), std::string::npos)
+      << stale.why;
+  EXPECT_FALSE(stale.input);
+  EXPECT_EQ(core.onPlantTrial(plantTrial(0, 0, zeros())).disposition, Disposition::kStale);
+  // A later attempt at trial 0 is stale too: trial 0 is over.
+  EXPECT_EQ(plantRecord0(2), Disposition::kStale);
   EXPECT_EQ(core.iteration(0), 1);
+  EXPECT_EQ(core.input(0), U1);
+  // Trial 1's pair, with U_1, still updates.
+  EXPECT_EQ(core.onPlantTrial(plantTrial(0, 1, U1)).disposition, Disposition::kHeld);
+  EXPECT_EQ(core.onEstimateTrial(estimateTrial(0, 1, U1)).disposition, Disposition::kUpdated);
 }
 
 // The identification trial (kIdentificationTrial = -1) precedes the learning trials on the
@@ -231,8 +279,11 @@ TEST_F(LearnerCoreTest, AbortedTrialIsRefused) {
   EXPECT_EQ(out.field, "outcome");
   EXPECT_NE(out.why.find("command timeout at t = 17"), std::string::npos) << out.why;
   EXPECT_FALSE(out.input);
-  // Nothing is held: the estimate alone does not complete a pair.
-  EXPECT_EQ(core.onEstimateTrial(estimateTrial(0, 0, zeros())).disposition, Disposition::kHeld);
+  // Attempt 1 is refused: its estimate is stale, and attempt 2's estimate alone does not
+  // complete a pair.
+  const Outcome late = core.onEstimateTrial(estimateTrial(0, 0, zeros(), 1));
+  expectOutcome(late, Disposition::kStale, "attempt", "1");
+  EXPECT_EQ(estimateRecord0(2), Disposition::kHeld);
   EXPECT_EQ(core.iteration(0), 0);
 }
 
@@ -242,9 +293,7 @@ TEST_F(LearnerCoreTest, WrongEstimateLengthIsRejectedNamingTheLength) {
   ilc::EstimateTrial e = estimateTrial(0, 0, zeros());
   e.theta_a_hat().resize(60);
   const Outcome out = core.onEstimateTrial(e);
-  EXPECT_EQ(out.disposition, Disposition::kRejected);
-  EXPECT_EQ(out.field, "theta_a_hat.size");
-  EXPECT_EQ(out.value, "60");
+  expectOutcome(out, Disposition::kRejected, "theta_a_hat.size", "60");
   EXPECT_NE(out.why.find("101"), std::string::npos) << out.why;
   EXPECT_EQ(core.iteration(0), 0);
 }
@@ -267,29 +316,141 @@ TEST_F(LearnerCoreTest, BadPlantRecordIsRejectedNamingTheField) {
   ilc::PlantTrial shortened = plantTrial(0, 0, zeros());
   shortened.u().resize(99);
   Outcome out = core.onPlantTrial(shortened);
-  EXPECT_EQ(out.disposition, Disposition::kRejected);
-  EXPECT_EQ(out.field, "u.size");
-  EXPECT_EQ(out.value, "99");
+  expectOutcome(out, Disposition::kRejected, "u.size", "99");
 
   ilc::PlantTrial infinite = plantTrial(0, 0, zeros());
   infinite.theta_m()[4] = std::numeric_limits<double>::infinity();
   out = core.onPlantTrial(infinite);
-  EXPECT_EQ(out.disposition, Disposition::kRejected);
-  EXPECT_EQ(out.field, "theta_m[4]");
-  EXPECT_EQ(out.value, "inf");
+  expectOutcome(out, Disposition::kRejected, "theta_m[4]", "inf");
 }
 
+// Attempt 1 aborted: refused, its held estimate dropped, its records from then on stale (a
+// duplicate cannot pair with the repeat's); attempt 2, the repeat, updates.
 TEST_F(LearnerCoreTest, RefusalDropsThePairAndTheRepeatedTrialUpdates) {
   core.initialInput(0);
-  core.onEstimateTrial(estimateTrial(0, 0, zeros()));
-  ilc::PlantTrial aborted = plantTrial(0, 0, zeros());
+  ASSERT_EQ(estimateRecord0(1), Disposition::kHeld);
+  ilc::PlantTrial aborted = plantTrial(0, 0, zeros(), 1);
   aborted.outcome(ilc::TRIAL_ABORTED);
   ASSERT_EQ(core.onPlantTrial(aborted).disposition, Disposition::kRefused);
+  EXPECT_EQ(core.onPlantTrial(aborted).disposition, Disposition::kStale) << "no second refusal";
+  EXPECT_EQ(estimateRecord0(1), Disposition::kStale);
+  EXPECT_EQ(plantRecord0(1), Disposition::kStale);
   // Trial 0 again: the first record of the repeat is held, not paired with the refused one.
-  EXPECT_EQ(core.onEstimateTrial(estimateTrial(0, 0, zeros())).disposition, Disposition::kHeld);
-  const Outcome out = core.onPlantTrial(plantTrial(0, 0, zeros()));
-  ASSERT_EQ(out.disposition, Disposition::kUpdated);
-  EXPECT_LT((inputOf(out) - expectedNext(zeros())).cwiseAbs().maxCoeff(), 1e-12);
+  EXPECT_EQ(estimateRecord0(2), Disposition::kHeld);
+  const Outcome out = core.onPlantTrial(plantTrial(0, 0, zeros(), 2));
+  ASSERT_TRUE(isUpdateOf(out, zeros()));
+  EXPECT_EQ(out.input->iteration(), 1);
+}
+
+// Records pair only within one (trial, attempt). The plant's record of attempt 1 is held; the
+// estimate of attempt 2 (the repeat) arrives: attempt 1's record is dropped, nothing is learnt
+// until attempt 2's own plant record arrives, and then the update equals that of a clean
+// attempt-2 pair (bit for bit, the same trial end). The same the other way round, where the
+// dropped estimate (of a different measured trial) would change U_1 if it were used.
+TEST_F(LearnerCoreTest, PairsRecordsOfTheSameAttemptOnly) {
+  const Eigen::VectorXd other = Eigen::VectorXd::Constant(N(), 0.05);  // attempt 1's input
+  ilc::PlantTrial plant1 = plantTrial(0, 0, other, 1);
+  plant1.end_ns(1111);
+  ilc::EstimateTrial estimate1 = estimateTrial(0, 0, other, 1);
+  ilc::PlantTrial plant2 = plantTrial(0, 0, zeros(), 2);
+  plant2.end_ns(2222);
+  const ilc::EstimateTrial estimate2 = estimateTrial(0, 0, zeros(), 2);
+
+  LearnerCore clean(shortConfig());
+  clean.initialInput(0);
+  ASSERT_EQ(clean.onPlantTrial(plant2).disposition, Disposition::kHeld);
+  const Outcome want = clean.onEstimateTrial(estimate2);
+  ASSERT_TRUE(isUpdateOf(want, zeros()));
+
+  core.initialInput(0);
+  ASSERT_EQ(core.onPlantTrial(plant1).disposition, Disposition::kHeld);
+  const Outcome newer = core.onEstimateTrial(estimate2);
+  EXPECT_EQ(newer.disposition, Disposition::kHeld) << "paired with attempt 1's record";
+  EXPECT_FALSE(newer.input);
+  EXPECT_EQ(core.iteration(0), 0);
+  // Attempt 1 is older than the attempt held: its records are stale now.
+  const Outcome older = core.onPlantTrial(plant1);
+  expectOutcome(older, Disposition::kStale, "attempt", "1");
+  EXPECT_EQ(core.onEstimateTrial(estimate1).disposition, Disposition::kStale);
+  EXPECT_EQ(core.iteration(0), 0);
+  const Outcome got = core.onPlantTrial(plant2);
+  ASSERT_EQ(got.disposition, Disposition::kUpdated) << got.reason();
+  EXPECT_EQ(got.input->iteration(), 1);
+  EXPECT_EQ(got.input->u(), want.input->u());
+  EXPECT_EQ(got.trial_end_ns, 2222u);
+
+  // Estimate of attempt 1 held, then attempt 2's plant record and estimate.
+  LearnerCore reversed(shortConfig());
+  reversed.initialInput(0);
+  ASSERT_EQ(reversed.onEstimateTrial(estimate1).disposition, Disposition::kHeld);
+  EXPECT_EQ(reversed.onPlantTrial(plant2).disposition, Disposition::kHeld);
+  EXPECT_EQ(reversed.onEstimateTrial(estimate1).disposition, Disposition::kStale);
+  const Outcome rev = reversed.onEstimateTrial(estimate2);
+  ASSERT_EQ(rev.disposition, Disposition::kUpdated) << rev.reason();
+  EXPECT_EQ(rev.input->u(), want.input->u());
+  EXPECT_EQ(rev.trial_end_ns, 2222u);
+  // Had attempt 1's estimate been used, U_1 would differ (its measured trial is another).
+  const Eigen::VectorXd from_attempt1 =
+      design().ilc->update(zeros(), design().ref_out - simulatedArmAngle(other).tail(N()));
+  EXPECT_GT((from_attempt1 - inputOf(want)).cwiseAbs().maxCoeff(), 1e-6);
+}
+
+// An attempt may jump (the learner missed the records of a repeat): attempt 3's record drops
+// attempt 1's held one, and attempt 3's pair updates.
+TEST_F(LearnerCoreTest, ANewerAttemptMayJumpOverMissedRepeats) {
+  core.initialInput(0);
+  ASSERT_EQ(estimateRecord0(1), Disposition::kHeld);
+  EXPECT_EQ(plantRecord0(3), Disposition::kHeld);
+  EXPECT_EQ(estimateRecord0(2), Disposition::kStale);
+  const Outcome out = core.onEstimateTrial(estimateTrial(0, 0, zeros(), 3));
+  ASSERT_TRUE(isUpdateOf(out, zeros()));
+}
+
+// A learner restarted from its persisted state (resume at iteration k = 3) receives the
+// transient-local history of trials 0 .. 2, every attempt of them: each record is stale (not
+// rejected, not ignored as future), nothing changes, and trial 3's pair then updates U_3.
+TEST_F(LearnerCoreTest, ResumedLearnerTakesReplayedHistoryAsStale) {
+  const Eigen::VectorXd U3 = Eigen::VectorXd::LinSpaced(N(), 0.0, 0.1);
+  core.resume(0, 3, U3);
+  for (std::int32_t trial = 0; trial < 3; ++trial) {
+    for (std::uint32_t attempt = 1; attempt <= 2; ++attempt) {
+      SCOPED_TRACE("trial " + std::to_string(trial) + " attempt " + std::to_string(attempt));
+      const Outcome p = core.onPlantTrial(plantTrial(0, trial, zeros(), attempt));
+      expectOutcome(p, Disposition::kStale, "trial", std::to_string(trial));
+      EXPECT_NE(p.why.find("earlier trial"), std::string::npos) << p.why;
+      const Outcome e = core.onEstimateTrial(estimateTrial(0, trial, zeros(), attempt));
+      EXPECT_EQ(e.disposition, Disposition::kStale) << e.reason();
+      EXPECT_FALSE(e.input);
+      // An aborted record of those trials is history too: stale, not refused.
+      ilc::PlantTrial aborted = plantTrial(0, trial, zeros(), attempt);
+      aborted.outcome(ilc::TRIAL_ABORTED);
+      EXPECT_EQ(core.onPlantTrial(aborted).disposition, Disposition::kStale);
+    }
+  }
+  EXPECT_EQ(core.iteration(0), 3);
+  EXPECT_EQ(core.input(0), U3);
+  EXPECT_EQ(core.onEstimateTrial(estimateTrial(0, 3, U3)).disposition, Disposition::kHeld);
+  const Outcome out = core.onPlantTrial(plantTrial(0, 3, U3));
+  ASSERT_TRUE(isUpdateOf(out, U3));
+  EXPECT_EQ(out.input->iteration(), 4);
+}
+
+// Attempts start at 1 (protocol::checkPlantTrial / checkEstimateTrial): a record of attempt 0
+// is malformed, rejected with the field and value, and what is held stays.
+TEST_F(LearnerCoreTest, AttemptZeroIsRejected) {
+  core.initialInput(0);
+  ASSERT_EQ(plantRecord0(1), Disposition::kHeld);
+  const Outcome e = core.onEstimateTrial(estimateTrial(0, 0, zeros(), 0));
+  expectOutcome(e, Disposition::kRejected, "attempt", "0");
+  EXPECT_EQ(e.reason(), "attempt = 0: attempts start at 1");
+  const Outcome p = core.onPlantTrial(plantTrial(0, 0, zeros(), 0));
+  EXPECT_EQ(p.disposition, Disposition::kRejected);
+  EXPECT_EQ(p.reason(), "attempt = 0: attempts start at 1");
+  // Of a trial in the past or the future too: malformed before anything else.
+  EXPECT_EQ(core.onPlantTrial(plantTrial(0, 5, zeros(), 0)).disposition, Disposition::kRejected);
+  const Outcome out = core.onEstimateTrial(estimateTrial(0, 0, zeros(), 1));
+  ASSERT_TRUE(isUpdateOf(out, zeros()));
+  EXPECT_EQ(plantRecord0(0), Disposition::kRejected);
 }
 
 // A malformed record does not discard the good one held: a stranger's bad message cannot make
@@ -303,12 +464,10 @@ TEST_F(LearnerCoreTest, MalformedRecordKeepsTheHeldRecords) {
   ilc::EstimateTrial bad_estimate = estimateTrial(0, 0, zeros());
   bad_estimate.theta_a_hat().resize(ilc::kMaxTrialSamples);  // as long as the IDL allows
   const Outcome oversized = core.onEstimateTrial(bad_estimate);
-  EXPECT_EQ(oversized.disposition, Disposition::kRejected);
-  EXPECT_EQ(oversized.field, "theta_a_hat.size");
-  EXPECT_EQ(oversized.value, std::to_string(ilc::kMaxTrialSamples));
+  expectOutcome(oversized, Disposition::kRejected, "theta_a_hat.size",
+                std::to_string(ilc::kMaxTrialSamples));
   const Outcome out = core.onEstimateTrial(estimateTrial(0, 0, zeros()));
-  ASSERT_EQ(out.disposition, Disposition::kUpdated) << out.reason();
-  EXPECT_LT((inputOf(out) - expectedNext(zeros())).cwiseAbs().maxCoeff(), 1e-12);
+  ASSERT_TRUE(isUpdateOf(out, zeros()));
 }
 
 TEST_F(LearnerCoreTest, UnknownOutcomeIsRejectedNotRefused) {
@@ -367,14 +526,37 @@ TEST(LearnerCoreLimits, InputBeyondUMaxIsRefused) {
   EXPECT_FALSE(out.input);
   EXPECT_EQ(core.iteration(0), 0);
   EXPECT_EQ(core.input(0), Eigen::VectorXd::Zero(100));
+
+  // The refused attempt 1 is used up: its records, delivered again, are stale (not refused
+  // again, not paired with attempt 2's).
+  const Eigen::VectorXd zeros = Eigen::VectorXd::Zero(100);
+  EXPECT_EQ(core.onPlantTrial(plantTrial(0, 0, zeros, 1)).disposition, Disposition::kStale);
+  EXPECT_EQ(core.onEstimateTrial(estimateTrial(0, 0, zeros, 1)).disposition,
+            Disposition::kStale);
+  // Attempt 2 measures an error s E_0 with s small enough that U_1 = s Q L E_0 (U_0 = 0, the
+  // update is linear) stays within u_max: s = 0.5e-3 / max|U_1 of attempt 1|.
+  const ExperimentDesign& d = design();
+  const Eigen::VectorXd E0 = d.ref_out - simulatedArmAngle(zeros).tail(d.N);
+  const double s = 0.5e-3 / d.ilc->update(zeros, E0).cwiseAbs().maxCoeff();
+  ilc::EstimateTrial small = estimateTrial(0, 0, zeros, 2);
+  Eigen::VectorXd hat(d.N + 1);
+  hat(0) = 0.0;
+  hat.tail(d.N) = d.ref_out - s * E0;
+  small.theta_a_hat(toStd(hat));
+  EXPECT_EQ(core.onEstimateTrial(small).disposition, Disposition::kHeld);
+  const Outcome repeat = core.onPlantTrial(plantTrial(0, 0, zeros, 2));
+  ASSERT_EQ(repeat.disposition, Disposition::kUpdated) << repeat.reason();
+  // Reference: LiftedIlc's update of the same E (1e-12 absolute, |u| <= 0.5e-3 V).
+  const Eigen::VectorXd want = d.ilc->update(zeros, d.ref_out - hat.tail(d.N));
+  EXPECT_NEAR(want.cwiseAbs().maxCoeff(), 0.5e-3, 1e-12);
+  EXPECT_LT((inputOf(repeat) - want).cwiseAbs().maxCoeff(), 1e-12);
+  EXPECT_EQ(core.iteration(0), 1);
 }
 
 TEST_F(LearnerCoreTest, UnservedPlantIsReportedAsOtherPlant) {
   core.initialInput(0);
   const Outcome out = core.onPlantTrial(plantTrial(7, 0, zeros()));
-  EXPECT_EQ(out.disposition, Disposition::kOtherPlant);
-  EXPECT_EQ(out.field, "plant_id");
-  EXPECT_EQ(out.value, "7");
+  expectOutcome(out, Disposition::kOtherPlant, "plant_id", "7");
 }
 
 TEST_F(LearnerCoreTest, PlantsKeepSeparateState) {
@@ -438,7 +620,7 @@ TEST_F(LearnerCoreTest, ThirtyTwoPlantsAreServedAtOnce) {
 TEST(LearnerCoreSolver, LiftedAndRiccatiLearnersPublishTheSameInput) {
   ExperimentConfig cfg = shortConfig();
   LearnerCore riccati(cfg);
-  cfg.ilc.solver = "lifted";
+  cfg.ilc.solver = IlcSolver::kLifted;
   LearnerCore lifted(cfg);
   const Eigen::VectorXd zeros = Eigen::VectorXd::Zero(riccati.samples());
   Outcome a, b;

@@ -117,11 +117,14 @@ struct Lab {
                       dds::ReaderMode::Queue) {}
 
   // Takes every input received so far into `inputs[plant][iteration]`, learner statuses into
-  // `ready[plant]`.
+  // `ready[plant]` and `learner_status[plant]` (the newest).
   void poll() {
     for (ilc::IlcInput& in : input_reader.drain()) inputs[in.plant_id()][in.iteration()] = in;
-    for (const ilc::ServiceStatus& s : status_reader.drain())
-      if (s.role() == ilc::ROLE_LEARNER) ready[s.plant_id()] = s.ready_trial();
+    for (const ilc::ServiceStatus& s : status_reader.drain()) {
+      if (s.role() != ilc::ROLE_LEARNER) continue;
+      ready[s.plant_id()] = s.ready_trial();
+      learner_status[s.plant_id()] = s;
+    }
   }
   bool hasInput(std::uint32_t plant, std::int32_t iteration) const {
     const auto it = inputs.find(plant);
@@ -137,6 +140,7 @@ struct Lab {
   dds::Reader<ilc::ServiceStatus> status_reader;
   std::map<std::uint32_t, std::map<std::int32_t, ilc::IlcInput>> inputs;
   std::map<std::uint32_t, std::int32_t> ready;
+  std::map<std::uint32_t, ilc::ServiceStatus> learner_status;
 };
 
 // Trial 0 of plant p as measured: the arm at (0.9 + p / 100) times the reference, so every
@@ -149,6 +153,7 @@ std::pair<ilc::PlantTrial, ilc::EstimateTrial> trialZero(std::uint32_t p) {
   ilc::PlantTrial t;
   t.plant_id(p);
   t.trial(0);
+  t.attempt(1);
   t.outcome(ilc::TRIAL_COMPLETED);
   t.start_ns(1);
   t.end_ns(2);
@@ -159,6 +164,7 @@ std::pair<ilc::PlantTrial, ilc::EstimateTrial> trialZero(std::uint32_t p) {
   ilc::EstimateTrial e;
   e.plant_id(p);
   e.trial(0);
+  e.attempt(1);
   e.estimator("accelerometer");
   e.theta_a_hat(theta);
   return {t, e};
@@ -168,6 +174,7 @@ ilc::TrialControl done(std::uint32_t p) {
   ilc::TrialControl c;
   c.plant_id(p);
   c.trial(1);
+  c.attempt(1);
   c.command(ilc::EXPERIMENT_DONE);
   c.samples(375);
   return c;
@@ -176,7 +183,9 @@ ilc::TrialControl done(std::uint32_t p) {
 // 32 plants in one learner process (--plant-ids 0-31): U(0) = 0 for every plant, then each
 // plant's trial-0 records give its own U(1), equal to LearnerCore's in this process (same
 // arithmetic: 1e-12 absolute); each plant's learner status reaches ready_trial 1; the update
-// latency is logged per update; EXPERIMENT_DONE for all 32 ends it with status 0.
+// latency is logged per update; records of trial 0 delivered again are stale (counted, not
+// rejected) while a record of attempt 0 is rejected; EXPERIMENT_DONE for all 32 ends it with
+// status 0.
 TEST(LearnerNode, ServesThirtyTwoPlantsInOneProcess) {
   constexpr std::uint32_t kPlants = 32;
   const int domain = dds::testing::test_domain();
@@ -224,9 +233,49 @@ TEST(LearnerNode, ServesThirtyTwoPlantsInOneProcess) {
     for (std::size_t i = 0; i < got.size(); ++i) EXPECT_NEAR(got[i], want[p].u()[i], 1e-12);
   }
   EXPECT_NE(lab.inputs[0][1].u(), lab.inputs[31][1].u());
+  // Now at iteration 1: plant 0 gets trial 0's PlantTrial again and plant 1 an EstimateTrial
+  // of trial 0 attempt 2 (history: stale, no rejection), plant 2 an EstimateTrial of trial 1
+  // with attempt 0 (malformed: rejected). One record per plant: the topics keep the last
+  // sample per plant. Each of the three has then had 3 records.
+  {
+    ASSERT_TRUE(lab.plant_writer.write(trialZero(0).first));
+    ilc::EstimateTrial late = trialZero(1).second;
+    late.attempt(2);
+    ASSERT_TRUE(lab.estimate_writer.write(late));
+    ilc::EstimateTrial bad = trialZero(2).second;
+    bad.trial(1);
+    bad.attempt(0);
+    ASSERT_TRUE(lab.estimate_writer.write(bad));
+  }
+  ASSERT_TRUE(eventually(
+      [&] {
+        lab.poll();
+        for (std::uint32_t p = 0; p < 3; ++p) {
+          const auto it = lab.learner_status.find(p);
+          if (it == lab.learner_status.end() || it->second.messages_in() < 3) return false;
+        }
+        return true;
+      },
+      30s))
+      << learner.log();
+  for (std::uint32_t p = 0; p < 3; ++p) {
+    SCOPED_TRACE("plant " + std::to_string(p));
+    const ilc::ServiceStatus& st = lab.learner_status[p];
+    EXPECT_EQ(st.messages_in(), 3u);
+    EXPECT_EQ(st.messages_rejected(), p == 2 ? 1u : 0u) << st.last_error().to_string();
+    EXPECT_EQ(st.ready_trial(), 1);
+  }
+  EXPECT_EQ(lab.learner_status[2].last_error().to_string(),
+            "estimate_trial: attempt = 0: attempts start at 1");
+  lab.poll();
+  for (std::uint32_t p = 0; p < 3; ++p)
+    EXPECT_FALSE(lab.hasInput(p, 2)) << "plant " << p << " learnt from a stale record";
   for (std::uint32_t p = 0; p < kPlants; ++p) ASSERT_TRUE(lab.control_writer.write(done(p)));
   EXPECT_EQ(learner.wait(20s), 0) << learner.log();
   const std::string log = learner.log();
+  EXPECT_NE(log.find("32 updates, 0 refused, 1 malformed, 0 ignored, 2 stale"),
+            std::string::npos)
+      << log;
   std::size_t lines = 0;
   for (std::size_t at = log.find("after receipt of the second record"); at != std::string::npos;
        at = log.find("after receipt of the second record", at + 1))

@@ -34,6 +34,7 @@ ilc::TrialControl control(ilc::TrialCommandKind kind, std::int32_t trial, std::u
   ilc::TrialControl c;
   c.plant_id(0);
   c.trial(trial);
+  c.attempt(1);
   c.command(kind);
   c.samples(samples);
   return c;
@@ -66,6 +67,7 @@ TEST(LoopPath, ARealtimeTrialAllocatesNothingPerSample) {
     ilc::ActuatorCommand c;
     c.plant_id(0);
     c.trial(0);
+    c.attempt(1);
     c.index(static_cast<std::uint32_t>(t));
     c.u(0.1);
     c.sensor_stamp_ns(r.sample->stamp_ns());

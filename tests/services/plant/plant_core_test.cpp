@@ -12,6 +12,7 @@
 
 #include "config/experiment_config.hpp"
 #include "control/lqg.hpp"
+#include "flexarm_idl/names.hpp"
 #include "model/rig_simulator.hpp"
 #include "plant/plant_driver.hpp"
 #include "reference/s_curve.hpp"
@@ -55,21 +56,24 @@ class FakeDriver final : public PlantDriver {
   int fail_read_at = -1;
 };
 
+// A trial control of attempt `attempt` (the supervisor numbers them 1, 2, ... per trial).
 ilc::TrialControl control(ilc::TrialCommandKind kind, std::int32_t trial, std::uint32_t samples,
-                          std::uint32_t plant = kPlant) {
+                          std::uint32_t attempt = 1, std::uint32_t plant = kPlant) {
   ilc::TrialControl c;
   c.plant_id(plant);
   c.trial(trial);
+  c.attempt(attempt);
   c.command(kind);
   c.samples(samples);
   return c;
 }
 
 ilc::ActuatorCommand command(std::int32_t trial, std::uint32_t index, double u,
-                             std::uint32_t plant = kPlant) {
+                             std::uint32_t attempt = 1, std::uint32_t plant = kPlant) {
   ilc::ActuatorCommand c;
   c.plant_id(plant);
   c.trial(trial);
+  c.attempt(attempt);
   c.index(index);
   c.u(u);
   c.u_fb(u);
@@ -84,22 +88,50 @@ CommandResult answer(PlantCore& core, ilc::ActuatorCommand c, std::uint64_t now_
   return core.onCommand(c, now_ns);
 }
 
+// Control `c` at `now_ns` changes nothing: ignored, with no rejection and nothing published.
+void expectIgnored(PlantCore& core, const ilc::TrialControl& c, std::uint64_t now_ns) {
+  const ControlResult r = core.onControl(c, now_ns);
+  EXPECT_EQ(r.kind, ControlResult::Kind::kIgnored)
+      << ilc::name(c.command()) << " trial " << c.trial() << " attempt " << c.attempt();
+  EXPECT_FALSE(r.rejection) << r.rejection->text();
+  EXPECT_TRUE(r.out.empty());
+}
+
+// Control `c` at `now_ns` is rejected for its trial and attempt (field "trial", `value`), for
+// the reason `why`, and publishes nothing.
+void expectTrialRejected(PlantCore& core, const ilc::TrialControl& c, std::uint64_t now_ns,
+                         const std::string& field, const std::string& value,
+                         const std::string& why) {
+  const ControlResult r = core.onControl(c, now_ns);
+  EXPECT_EQ(r.kind, ControlResult::Kind::kRejected) << ilc::name(c.command());
+  ASSERT_TRUE(r.rejection) << ilc::name(c.command());
+  EXPECT_EQ(r.rejection->topic, "flexarm/trial_control");
+  EXPECT_EQ(r.rejection->field, field);
+  EXPECT_EQ(r.rejection->value, value);
+  EXPECT_EQ(r.rejection->why, why);
+  EXPECT_TRUE(r.out.empty());
+}
+
 PlantCoreSettings settings(int samples, ClockMode clock = ClockMode::Lockstep) {
   return PlantCoreSettings{kPlant, samples, clock};
 }
 
-// RESET k then START k; checks the published states.
-void startTrial(PlantCore& core, std::int32_t k, std::uint64_t now = 1000) {
+// RESET (k, a) then START (k, a); checks the published states.
+void startTrial(PlantCore& core, std::int32_t k, std::uint64_t now = 1000, std::uint32_t a = 1) {
   const int n = core.settings().samples;
-  const ControlResult reset = core.onControl(control(ilc::TRIAL_RESET, k, n), now);
+  const ControlResult reset = core.onControl(control(ilc::TRIAL_RESET, k, n, a), now);
   ASSERT_EQ(reset.kind, ControlResult::Kind::kReset);
   ASSERT_EQ(reset.out.states.size(), 1u);
   EXPECT_EQ(reset.out.states[0].phase(), ilc::PHASE_READY);
   EXPECT_EQ(reset.out.states[0].trial(), k);
-  const ControlResult start = core.onControl(control(ilc::TRIAL_START, k, n), now);
+  EXPECT_EQ(reset.out.states[0].attempt(), a);
+  const ControlResult start = core.onControl(control(ilc::TRIAL_START, k, n, a), now);
   ASSERT_EQ(start.kind, ControlResult::Kind::kStarted);
   ASSERT_EQ(start.out.states.size(), 1u);
   EXPECT_EQ(start.out.states[0].phase(), ilc::PHASE_RUNNING);
+  EXPECT_EQ(start.out.states[0].attempt(), a);
+  EXPECT_EQ(core.trial(), k);
+  EXPECT_EQ(core.attempt(), a);
   ASSERT_TRUE(core.wantsSample());
 }
 
@@ -130,6 +162,7 @@ TEST(PlantCore, LockstepTrialWithLqgControllerCompletes) {
     ASSERT_TRUE(s.sample) << "t = " << t;
     EXPECT_EQ(s.sample->plant_id(), kPlant);
     EXPECT_EQ(s.sample->trial(), 0);
+    EXPECT_EQ(s.sample->attempt(), 1u);
     EXPECT_EQ(s.sample->index(), static_cast<std::uint32_t>(t));
     EXPECT_EQ(s.sample->stamp_ns(), 6000u + t);
     samples.push_back(*s.sample);
@@ -155,6 +188,7 @@ TEST(PlantCore, LockstepTrialWithLqgControllerCompletes) {
   const ilc::PlantTrial& rec = *end->trial;
   EXPECT_EQ(rec.plant_id(), kPlant);
   EXPECT_EQ(rec.trial(), 0);
+  EXPECT_EQ(rec.attempt(), 1u);
   EXPECT_EQ(rec.outcome(), ilc::TRIAL_COMPLETED);
   EXPECT_EQ(rec.reason().to_string(), "");
   EXPECT_EQ(rec.missed_commands(), 0u);
@@ -166,6 +200,7 @@ TEST(PlantCore, LockstepTrialWithLqgControllerCompletes) {
   ASSERT_EQ(rec.u().size(), static_cast<std::size_t>(n));
   ASSERT_EQ(end->states.size(), 1u);
   EXPECT_EQ(end->states[0].phase(), ilc::PHASE_COMPLETED);
+  EXPECT_EQ(end->states[0].attempt(), 1u);
   EXPECT_EQ(end->states[0].index(), static_cast<std::uint32_t>(n));
 
   RigSimulator replay(cfg.simulator, cfg.sample_time);
@@ -206,6 +241,8 @@ TEST_F(LockstepCore, WrongCommandsAreRejectedAndDoNotAdvance) {
       {command(2, 1, 0.5), "index"},  // ahead of the index it waits for
       {command(1, 0, 0.5), "trial"},  // another trial
       {command(3, 0, 0.5), "trial"},
+      {command(2, 0, 0.5, 2), "attempt"},  // another attempt at the trial
+      {command(2, 0, 0.5, 0), "attempt"},
       {command(2, 0, kNaN), "u"},
       {command(2, 0, std::numeric_limits<double>::infinity()), "u"},
   };
@@ -221,7 +258,7 @@ TEST_F(LockstepCore, WrongCommandsAreRejectedAndDoNotAdvance) {
     EXPECT_EQ(core.index(), 0u);
   }
   // Another plant's command: ignored, not an error.
-  EXPECT_EQ(answer(core, command(2, 0, 0.5, kPlant + 1), 2).kind,
+  EXPECT_EQ(answer(core, command(2, 0, 0.5, 1, kPlant + 1), 2).kind,
             CommandResult::Kind::kOtherPlant);
   EXPECT_TRUE(driver.writes.empty()) << "no rejected command reached the actuator";
   EXPECT_EQ(driver.reads, 1);
@@ -275,10 +312,12 @@ TEST_F(LockstepCore, MissingCommandAbortsTheTrial) {
   ASSERT_EQ(out.states.size(), 1u);
   EXPECT_EQ(out.states[0].phase(), ilc::PHASE_ABORTED);
   EXPECT_EQ(out.states[0].index(), 3u);
+  EXPECT_EQ(rec.attempt(), 1u);
+  EXPECT_EQ(out.states[0].attempt(), 1u);
   // A late command for the aborted trial is refused.
   EXPECT_EQ(answer(core, command(1, 3, 0.0), 9001).kind, CommandResult::Kind::kRejected);
-  // The trial can be repeated after a new RESET.
-  startTrial(core, 1, 10000);
+  // The trial is repeated as a new attempt: RESET (1, 2).
+  startTrial(core, 1, 10000, 2);
   EXPECT_EQ(driver.resets, (std::vector<int>{1, 1}));
 }
 
@@ -303,7 +342,8 @@ TEST_F(LockstepCore, AppliedInputIsWhatTheDriverApplied) {
 TEST_F(LockstepCore, ControlMessagesAreValidated) {
   using Kind = ControlResult::Kind;
   // Another plant: ignored.
-  EXPECT_EQ(core.onControl(control(ilc::TRIAL_RESET, 0, 5, kPlant + 1), 0).kind, Kind::kOtherPlant);
+  EXPECT_EQ(core.onControl(control(ilc::TRIAL_RESET, 0, 5, 1, kPlant + 1), 0).kind,
+            Kind::kOtherPlant);
   EXPECT_TRUE(driver.resets.empty());
   // START before RESET, wrong N, negative trial.
   ControlResult r = core.onControl(control(ilc::TRIAL_START, 0, 5), 0);
@@ -317,12 +357,34 @@ TEST_F(LockstepCore, ControlMessagesAreValidated) {
   EXPECT_EQ(r.rejection->value, "7");
   r = core.onControl(control(ilc::TRIAL_RESET, -1, 5), 0);
   EXPECT_EQ(r.kind, Kind::kRejected);
+  // Attempt 0: attempts start at 1 (RESET and START must carry one).
+  for (const ilc::TrialCommandKind kind : {ilc::TRIAL_RESET, ilc::TRIAL_START}) {
+    r = core.onControl(control(kind, 0, 5, 0), 0);
+    EXPECT_EQ(r.kind, Kind::kRejected);
+    ASSERT_TRUE(r.rejection);
+    EXPECT_EQ(r.rejection->topic, "flexarm/trial_control");
+    EXPECT_EQ(r.rejection->text(), "attempt = 0: attempts start at 1");
+    EXPECT_TRUE(r.out.empty());
+  }
   EXPECT_TRUE(driver.resets.empty());
-  // RESET 0, then START 1: not reset for trial 1.
+  EXPECT_EQ(core.phase(), ilc::PHASE_IDLE);
+  // RESET 0, then START 1: not reset for trial 1; START (0, 2): not reset for attempt 2.
   ASSERT_EQ(core.onControl(control(ilc::TRIAL_RESET, 0, 5), 0).kind, Kind::kReset);
   r = core.onControl(control(ilc::TRIAL_START, 1, 5), 0);
   EXPECT_EQ(r.kind, Kind::kRejected);
+  ASSERT_TRUE(r.rejection);
+  EXPECT_EQ(r.rejection->field, "trial");
+  EXPECT_EQ(r.rejection->value, "1");
   EXPECT_EQ(core.phase(), ilc::PHASE_READY);
+  r = core.onControl(control(ilc::TRIAL_START, 0, 5, 2), 0);
+  EXPECT_EQ(r.kind, Kind::kRejected);
+  ASSERT_TRUE(r.rejection);
+  EXPECT_EQ(r.rejection->field, "attempt");
+  EXPECT_EQ(r.rejection->value, "2");
+  EXPECT_NE(r.rejection->why.find("READY trial 0 attempt 1"), std::string::npos)
+      << r.rejection->why;
+  EXPECT_EQ(core.phase(), ilc::PHASE_READY);
+  EXPECT_EQ(core.attempt(), 1u);
   // START 0, and a duplicate START 0 while it runs: ignored.
   ASSERT_EQ(core.onControl(control(ilc::TRIAL_START, 0, 5), 0).kind, Kind::kStarted);
   r = core.onControl(control(ilc::TRIAL_START, 0, 5), 0);
@@ -363,26 +425,24 @@ TEST_F(LockstepCore, CommandsWithANonFiniteComponentAreRejected) {
 }
 
 // Trials only move forward: RESET or START of an earlier trial is stale and leaves the running
-// trial alone; RESET of the current trial (a repeat) is accepted.
+// trial alone; RESET of the running attempt again (late, or a duplicate) changes nothing.
 TEST_F(LockstepCore, ControlForAnEarlierTrialIsStale) {
-  using Kind = ControlResult::Kind;
   startTrial(core, 3);
   ASSERT_TRUE(core.nextSample(1).sample);
   for (const ilc::TrialCommandKind kind : {ilc::TRIAL_RESET, ilc::TRIAL_START}) {
-    const ControlResult r = core.onControl(control(kind, 2, 5), 2);
-    EXPECT_EQ(r.kind, Kind::kRejected);
-    ASSERT_TRUE(r.rejection);
-    EXPECT_EQ(r.rejection->field, "trial");
-    EXPECT_EQ(r.rejection->value, "2");
-    EXPECT_NE(r.rejection->why.find("stale"), std::string::npos) << r.rejection->why;
-    EXPECT_TRUE(r.out.empty());
+    expectTrialRejected(core, control(kind, 2, 5), 2, "trial", "2",
+                        "trial 2 attempt 1: stale: trial 3 attempt 1 is current");
   }
   EXPECT_TRUE(core.running());
   EXPECT_EQ(core.trial(), 3);
   EXPECT_EQ(driver.resets, std::vector<int>{3});
-  EXPECT_EQ(core.onControl(control(ilc::TRIAL_RESET, 3, 5), 3).kind, Kind::kReset);
+  expectIgnored(core, control(ilc::TRIAL_RESET, 3, 5), 3);
+  EXPECT_TRUE(core.awaitingCommand());
+  EXPECT_EQ(driver.resets, std::vector<int>{3}) << "the running attempt was not reset";
 }
 
+// A RESET of the next trial while a trial runs aborts it first: its record and ABORTED state
+// carry its own trial and attempt, READY those of the RESET.
 TEST_F(LockstepCore, ResetDuringATrialAbortsItFirst) {
   startTrial(core, 0);
   ASSERT_TRUE(core.nextSample(0).sample);
@@ -390,19 +450,200 @@ TEST_F(LockstepCore, ResetDuringATrialAbortsItFirst) {
   EXPECT_EQ(r.kind, ControlResult::Kind::kReset);
   ASSERT_TRUE(r.out.trial);
   EXPECT_EQ(r.out.trial->trial(), 0);
+  EXPECT_EQ(r.out.trial->attempt(), 1u);
   EXPECT_EQ(r.out.trial->outcome(), ilc::TRIAL_ABORTED);
+  EXPECT_FALSE(r.out.trial->reason().to_string().empty()) << "a reason for the log";
   ASSERT_EQ(r.out.states.size(), 2u);
   EXPECT_EQ(r.out.states[0].trial(), 0);
+  EXPECT_EQ(r.out.states[0].attempt(), 1u);
   EXPECT_EQ(r.out.states[0].phase(), ilc::PHASE_ABORTED);
   EXPECT_EQ(r.out.states[1].trial(), 1);
+  EXPECT_EQ(r.out.states[1].attempt(), 1u);
   EXPECT_EQ(r.out.states[1].phase(), ilc::PHASE_READY);
   EXPECT_EQ(core.trial(), 1);
+}
+
+// Every message of an attempt carries its number: here attempt 3 of trial 2 (the numbers may
+// jump when the plant missed a repeat). TrialState READY, RUNNING and COMPLETED, each
+// SensorSample and the PlantTrial say (2, 3), and the plant applies only commands of attempt 3.
+TEST_F(LockstepCore, EveryMessageOfAnAttemptCarriesItsNumber) {
+  startTrial(core, 2, 100, 3);
+  Publications end;
+  std::vector<double> applied;
+  for (std::uint32_t t = 0;; ++t) {
+    SampleResult s = core.nextSample(200 + t);
+    ASSERT_TRUE(s.sample) << "t = " << t;
+    EXPECT_EQ(s.sample->trial(), 2);
+    EXPECT_EQ(s.sample->attempt(), 3u) << "t = " << t;
+    if (!s.out.empty()) {
+      end = s.out;
+      break;
+    }
+    const CommandResult other = answer(core, command(2, t, 9.0, 1), 300 + t);
+    EXPECT_EQ(other.kind, CommandResult::Kind::kRejected) << "t = " << t;
+    ASSERT_TRUE(other.rejection);
+    EXPECT_EQ(other.rejection->field, "attempt");
+    EXPECT_EQ(other.rejection->value, "1");
+    EXPECT_EQ(other.rejection->why, "attempt 3 of trial 2 is running");
+    applied.push_back(0.5 * t);
+    ASSERT_EQ(answer(core, command(2, t, 0.5 * t, 3), 300 + t).kind,
+              CommandResult::Kind::kAccepted);
+  }
+  ASSERT_TRUE(end.trial);
+  EXPECT_EQ(end.trial->trial(), 2);
+  EXPECT_EQ(end.trial->attempt(), 3u);
+  EXPECT_EQ(end.trial->outcome(), ilc::TRIAL_COMPLETED);
+  EXPECT_EQ(end.trial->u(), applied);
+  EXPECT_EQ(driver.writes, applied) << "no command of attempt 1 reached the actuator";
+  ASSERT_EQ(end.states.size(), 1u);
+  EXPECT_EQ(end.states[0].phase(), ilc::PHASE_COMPLETED);
+  EXPECT_EQ(end.states[0].trial(), 2);
+  EXPECT_EQ(end.states[0].attempt(), 3u);
+}
+
+// START must name the attempt the plant is READY for: of an earlier attempt it is stale, of a
+// later one (whose RESET the plant has not seen) it is refused; neither starts anything.
+TEST_F(LockstepCore, StartMustNameTheAttemptThePlantIsReadyFor) {
+  using Kind = ControlResult::Kind;
+  ASSERT_EQ(core.onControl(control(ilc::TRIAL_RESET, 1, 5, 2), 0).kind, Kind::kReset);
+  expectTrialRejected(core, control(ilc::TRIAL_START, 1, 5, 1), 1, "attempt", "1",
+                      "trial 1 attempt 1: stale: trial 1 attempt 2 is current");
+  expectTrialRejected(core, control(ilc::TRIAL_START, 1, 5, 3), 2, "attempt", "3",
+                      "trial 1 attempt 3: the plant is not reset for this attempt (READY trial 1 "
+                      "attempt 2)");
+  EXPECT_EQ(core.phase(), ilc::PHASE_READY);
+  EXPECT_EQ(core.attempt(), 2u);
+  EXPECT_FALSE(core.wantsSample());
+  const ControlResult r = core.onControl(control(ilc::TRIAL_START, 1, 5, 2), 3);
+  ASSERT_EQ(r.kind, Kind::kStarted);
+  ASSERT_EQ(r.out.states.size(), 1u);
+  EXPECT_EQ(r.out.states[0].attempt(), 2u);
+  const SampleResult s = core.nextSample(4);
+  ASSERT_TRUE(s.sample);
+  EXPECT_EQ(s.sample->attempt(), 2u);
+}
+
+// RESET or START of the attempt last started, while it runs or after it ended, is late or a
+// duplicate: ignored (a repeat is a new attempt, with its own RESET).
+TEST_F(LockstepCore, ResetOrStartOfTheAttemptLastStartedIsIgnored) {
+  startTrial(core, 4);
+  ASSERT_TRUE(core.nextSample(10).sample);
+  for (const ilc::TrialCommandKind kind : {ilc::TRIAL_RESET, ilc::TRIAL_START}) {
+    expectIgnored(core, control(kind, 4, 5), 11);
+    EXPECT_TRUE(core.awaitingCommand());
+    EXPECT_EQ(core.index(), 0u);
+  }
+  Publications end;
+  for (std::uint32_t t = 0; t < 5; ++t) {
+    ASSERT_EQ(answer(core, command(4, t, 1.0), 20 + t).kind, CommandResult::Kind::kAccepted);
+    SampleResult s = core.nextSample(30 + t);
+    ASSERT_TRUE(s.sample);
+    if (t == 4) end = s.out;
+  }
+  ASSERT_TRUE(end.trial);
+  EXPECT_EQ(end.trial->outcome(), ilc::TRIAL_COMPLETED);
+  EXPECT_EQ(end.trial->theta_m().size(), 6u) << "the late RESET and START restarted nothing";
+  for (const ilc::TrialCommandKind kind : {ilc::TRIAL_RESET, ilc::TRIAL_START}) {
+    expectIgnored(core, control(kind, 4, 5), 40);
+    EXPECT_EQ(core.phase(), ilc::PHASE_COMPLETED);
+  }
+  EXPECT_EQ(driver.resets, std::vector<int>{4});
+  // The repeat: attempt 2.
+  startTrial(core, 4, 50, 2);
+  EXPECT_EQ(driver.resets, (std::vector<int>{4, 4}));
+}
+
+// RESET of a newer attempt at the running trial (the supervisor repeats it) aborts the running
+// attempt, whose record and ABORTED state carry the old attempt, and readies the new one; the
+// old attempt's commands are refused from then on.
+TEST_F(LockstepCore, ResetOfANewerAttemptAbortsTheRunningOneAndReadiesIt) {
+  startTrial(core, 1, 100);
+  for (std::uint32_t t = 0; t < 2; ++t) {
+    ASSERT_TRUE(core.nextSample(200 + t).sample);
+    ASSERT_EQ(answer(core, command(1, t, 1.0), 300 + t).kind, CommandResult::Kind::kAccepted);
+  }
+  ASSERT_TRUE(core.nextSample(202).sample);
+  const int stops = driver.stops;
+  const ControlResult r = core.onControl(control(ilc::TRIAL_RESET, 1, 5, 2), 400);
+  EXPECT_EQ(r.kind, ControlResult::Kind::kReset);
+  EXPECT_FALSE(r.rejection);
+  EXPECT_EQ(driver.stops, stops + 1);
+  ASSERT_TRUE(r.out.trial);
+  EXPECT_EQ(r.out.trial->trial(), 1);
+  EXPECT_EQ(r.out.trial->attempt(), 1u);
+  EXPECT_EQ(r.out.trial->outcome(), ilc::TRIAL_ABORTED);
+  EXPECT_EQ(r.out.trial->theta_m().size(), 3u);
+  EXPECT_EQ(r.out.trial->u(), (std::vector<double>{1.0, 1.0}));
+  EXPECT_EQ(r.out.trial->end_ns(), 400u);
+  ASSERT_EQ(r.out.states.size(), 2u);
+  EXPECT_EQ(r.out.states[0].phase(), ilc::PHASE_ABORTED);
+  EXPECT_EQ(r.out.states[0].trial(), 1);
+  EXPECT_EQ(r.out.states[0].attempt(), 1u);
+  EXPECT_EQ(r.out.states[0].index(), 2u);
+  EXPECT_EQ(r.out.states[1].phase(), ilc::PHASE_READY);
+  EXPECT_EQ(r.out.states[1].trial(), 1);
+  EXPECT_EQ(r.out.states[1].attempt(), 2u);
+  EXPECT_EQ(r.out.states[1].index(), 0u);
+  EXPECT_EQ(core.phase(), ilc::PHASE_READY);
+  EXPECT_EQ(core.attempt(), 2u);
+  EXPECT_EQ(driver.resets, (std::vector<int>{1, 1}));
+
+  ASSERT_EQ(core.onControl(control(ilc::TRIAL_START, 1, 5, 2), 500).kind,
+            ControlResult::Kind::kStarted);
+  const SampleResult s = core.nextSample(600);
+  ASSERT_TRUE(s.sample);
+  EXPECT_EQ(s.sample->attempt(), 2u);
+  EXPECT_EQ(s.sample->index(), 0u);
+  const CommandResult old = answer(core, command(1, 0, 1.0, 1), 601);
+  EXPECT_EQ(old.kind, CommandResult::Kind::kRejected);
+  ASSERT_TRUE(old.rejection);
+  EXPECT_EQ(old.rejection->field, "attempt");
+  EXPECT_EQ(old.rejection->value, "1");
+  EXPECT_EQ(answer(core, command(1, 0, -1.0, 2), 602).kind, CommandResult::Kind::kAccepted);
+  EXPECT_EQ(driver.writes, (std::vector<double>{1.0, 1.0, -1.0}));
+}
+
+// While attempt 2 of trial 1 runs: RESET of attempt 1 is stale (rejected, nothing changes);
+// STOP and ABORT of another attempt change nothing; ABORT of attempt 2 ends it.
+TEST_F(LockstepCore, ControlOfAnEarlierOrAnotherAttemptChangesNothing) {
+  using Kind = ControlResult::Kind;
+  startTrial(core, 1, 100, 2);
+  ASSERT_TRUE(core.nextSample(101).sample);
+  const int stops = driver.stops;
+  expectTrialRejected(core, control(ilc::TRIAL_RESET, 1, 5, 1), 102, "attempt", "1",
+                      "trial 1 attempt 1: stale: trial 1 attempt 2 is current");
+  for (const ilc::TrialCommandKind kind : {ilc::TRIAL_STOP, ilc::TRIAL_ABORT}) {
+    for (const std::uint32_t attempt : {0u, 1u, 3u}) {
+      expectIgnored(core, control(kind, 1, 5, attempt), 103);
+    }
+  }
+  EXPECT_TRUE(core.awaitingCommand());
+  EXPECT_EQ(core.attempt(), 2u);
+  EXPECT_EQ(driver.stops, stops);
+  EXPECT_EQ(driver.resets, std::vector<int>{1});
+  ASSERT_EQ(answer(core, command(1, 0, 0.25, 2), 104).kind, CommandResult::Kind::kAccepted);
+
+  const ControlResult r = core.onControl(control(ilc::TRIAL_ABORT, 1, 5, 2), 105);
+  EXPECT_EQ(r.kind, Kind::kEnded);
+  ASSERT_TRUE(r.out.trial);
+  EXPECT_EQ(r.out.trial->attempt(), 2u);
+  EXPECT_EQ(r.out.trial->reason().to_string(), "aborted by the supervisor");
+  ASSERT_EQ(r.out.states.size(), 1u);
+  EXPECT_EQ(r.out.states[0].attempt(), 2u);
+  EXPECT_EQ(r.out.states[0].phase(), ilc::PHASE_ABORTED);
+  // Afterwards: attempt 1 is still stale, attempt 2 (the one last started) is over, and
+  // attempt 3 is the repeat.
+  EXPECT_EQ(core.onControl(control(ilc::TRIAL_RESET, 1, 5, 1), 106).kind, Kind::kRejected);
+  EXPECT_EQ(core.onControl(control(ilc::TRIAL_RESET, 1, 5, 2), 107).kind, Kind::kIgnored);
+  EXPECT_EQ(core.phase(), ilc::PHASE_ABORTED);
+  startTrial(core, 1, 108, 3);
 }
 
 TEST_F(LockstepCore, ExperimentDoneEndsARunningTrial) {
   startTrial(core, 0);
   ASSERT_TRUE(core.nextSample(0).sample);
-  const ControlResult r = core.onControl(control(ilc::EXPERIMENT_DONE, 20, 5), 10);
+  // EXPERIMENT_DONE is not of an attempt: attempt 0 is well formed.
+  const ControlResult r = core.onControl(control(ilc::EXPERIMENT_DONE, 20, 5, 0), 10);
   EXPECT_EQ(r.kind, ControlResult::Kind::kExperimentDone);
   EXPECT_TRUE(core.experimentDone());
   ASSERT_TRUE(r.out.trial);
@@ -420,23 +661,26 @@ TEST_F(LockstepCore, DriverFailuresAbortWithTheirMessage) {
   EXPECT_EQ(r.out.states[0].phase(), ilc::PHASE_IDLE);
   driver.fail_reset = false;
 
+  // The attempt never started: its RESET again homes the plant.
   startTrial(core, 0);
   ASSERT_TRUE(core.nextSample(0).sample);
   driver.fail_write = true;
   CommandResult c = answer(core, command(0, 0, 1.0), 1);
   ASSERT_TRUE(c.out.trial);
   EXPECT_NE(c.out.trial->reason().to_string().find("amplifier fault"), std::string::npos);
+  EXPECT_EQ(c.out.trial->attempt(), 1u);
   EXPECT_FALSE(core.running());
   driver.fail_write = false;
 
   driver.fail_read_at = 1;
-  startTrial(core, 0);
+  startTrial(core, 0, 1000, 2);
   ASSERT_TRUE(core.nextSample(0).sample);
-  ASSERT_EQ(answer(core, command(0, 0, 1.0), 1).kind, CommandResult::Kind::kAccepted);
+  ASSERT_EQ(answer(core, command(0, 0, 1.0, 2), 1).kind, CommandResult::Kind::kAccepted);
   const SampleResult s = core.nextSample(2);
   EXPECT_FALSE(s.sample);
   ASSERT_TRUE(s.out.trial);
   EXPECT_NE(s.out.trial->reason().to_string().find("encoder timeout"), std::string::npos);
+  EXPECT_EQ(s.out.trial->attempt(), 2u);
   EXPECT_EQ(s.out.trial->theta_m().size(), 1u);
 }
 

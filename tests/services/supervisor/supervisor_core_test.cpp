@@ -32,20 +32,24 @@ ilc::ServiceStatus status(ilc::ServiceRole role, int ready) {
   return s;
 }
 
-ilc::TrialState state(int trial, ilc::TrialPhase phase) {
+// Every trial-scoped message carries its attempt (1: the first attempt at the trial).
+ilc::TrialState state(int trial, ilc::TrialPhase phase, std::uint32_t attempt = 1) {
   ilc::TrialState s;
   s.plant_id(0);
   s.trial(trial);
+  s.attempt(attempt);
   s.phase(phase);
   return s;
 }
 
 // A plant record whose arm encoder lags the reference by `lag` everywhere after t = 0, so
 // max|e| = lag exactly.
-ilc::PlantTrial plantTrial(int trial, double lag, bool completed = true) {
+ilc::PlantTrial plantTrial(int trial, double lag, bool completed = true,
+                           std::uint32_t attempt = 1) {
   ilc::PlantTrial t;
   t.plant_id(0);
   t.trial(trial);
+  t.attempt(attempt);
   t.outcome(completed ? ilc::TRIAL_COMPLETED : ilc::TRIAL_ABORTED);
   std::vector<double> enc(kN + 1);
   const Eigen::VectorXd r = reference();
@@ -58,14 +62,29 @@ ilc::PlantTrial plantTrial(int trial, double lag, bool completed = true) {
   return t;
 }
 
-ilc::EstimateTrial estimateTrial(int trial) {
+ilc::EstimateTrial estimateTrial(int trial, std::uint32_t attempt = 1) {
   ilc::EstimateTrial t;
   t.plant_id(0);
   t.trial(trial);
+  t.attempt(attempt);
   const Eigen::VectorXd r = reference();
   std::vector<double> v(r.data(), r.data() + kN + 1);
   t.theta_a_hat(v);
   return t;
+}
+
+// Whether step `a` sent the TrialControl `kind` for attempt `attempt` of trial `trial`.
+::testing::AssertionResult sent(const SupervisorCore::Action& a, ilc::TrialCommandKind kind,
+                                int trial, std::uint32_t attempt) {
+  if (!a.control) return ::testing::AssertionFailure() << "no TrialControl sent";
+  if (a.control->command() != kind || a.control->trial() != trial ||
+      a.control->attempt() != attempt) {
+    return ::testing::AssertionFailure()
+           << "sent command " << static_cast<int>(a.control->command()) << " trial "
+           << a.control->trial() << " attempt " << a.control->attempt() << ", expected command "
+           << static_cast<int>(kind) << " trial " << trial << " attempt " << attempt;
+  }
+  return ::testing::AssertionSuccess();
 }
 
 void allUp(SupervisorCore& c, int ready) {
@@ -74,18 +93,18 @@ void allUp(SupervisorCore& c, int ready) {
     c.onStatus(status(r, ready));
 }
 
-// Drives one trial from RESET to its progress line; returns the commands seen.
-void runTrial(SupervisorCore& c, int k, double lag, double& now) {
-  c.onTrialState(state(k, ilc::PHASE_READY));
+// Drives attempt `attempt` of trial k from READY to its progress line (the RESET was sent).
+void runTrial(SupervisorCore& c, int k, double lag, double& now, std::uint32_t attempt = 1) {
+  EXPECT_FALSE(c.onTrialState(state(k, ilc::PHASE_READY, attempt)));
   auto a = c.step(now += 0.1);
-  ASSERT_TRUE(a.control);
-  EXPECT_EQ(a.control->command(), ilc::TRIAL_START);
-  EXPECT_EQ(a.control->trial(), k);
+  ASSERT_TRUE(sent(a, ilc::TRIAL_START, k, attempt));
   EXPECT_EQ(a.control->samples(), static_cast<unsigned>(kN));
-  c.onPlantTrial(plantTrial(k, lag));
-  c.onEstimateTrial(estimateTrial(k));
+  EXPECT_FALSE(c.onPlantTrial(plantTrial(k, lag, true, attempt)));
+  EXPECT_FALSE(c.onEstimateTrial(estimateTrial(k, attempt)));
   a = c.step(now += 0.1);
   ASSERT_TRUE(a.progress);
+  EXPECT_EQ(a.progress->trial, k);
+  EXPECT_EQ(a.progress->attempt, static_cast<int>(attempt));
   EXPECT_NEAR(a.progress->max_error_encoder, lag, 1e-15);
   EXPECT_DOUBLE_EQ(a.progress->max_error_estimate, 0.0);
 }
@@ -96,18 +115,17 @@ TEST(SupervisorCore, SequencesTrialsAndFinishes) {
   EXPECT_FALSE(c.step(now).control);  // nobody is up yet
   allUp(c, 0);
   auto a = c.step(now += 0.1);
-  ASSERT_TRUE(a.control);
-  EXPECT_EQ(a.control->command(), ilc::TRIAL_RESET);
-  EXPECT_EQ(a.control->trial(), 0);
+  ASSERT_TRUE(sent(a, ilc::TRIAL_RESET, 0, 1));
   runTrial(c, 0, 0.2, now);
   // Trial 1 waits for the controller to hold U(1).
   EXPECT_FALSE(c.step(now += 0.1).control);
   c.onStatus(status(ilc::ROLE_CONTROLLER, 1));
   c.onStatus(status(ilc::ROLE_ESTIMATOR, 1));
   a = c.step(now += 0.1);
-  ASSERT_TRUE(a.control);
-  EXPECT_EQ(a.control->command(), ilc::TRIAL_RESET);
-  EXPECT_EQ(a.control->trial(), 1);
+  ASSERT_TRUE(sent(a, ilc::TRIAL_RESET, 1, 1));
+  // Trial 0's records delivered again (a late duplicate) are stale: no rejection.
+  EXPECT_FALSE(c.onEstimateTrial(estimateTrial(0)));
+  EXPECT_EQ(c.staleCount(), 1u);
   runTrial(c, 1, 0.02, now);
   c.onStatus(status(ilc::ROLE_CONTROLLER, 2));
   c.onStatus(status(ilc::ROLE_ESTIMATOR, 2));
@@ -122,7 +140,9 @@ TEST(SupervisorCore, SequencesTrialsAndFinishes) {
   EXPECT_TRUE(c.done());
   ASSERT_EQ(c.trials().size(), 3u);
   EXPECT_NEAR(c.trials()[1].ratio, 0.1, 1e-14);  // 0.02 / 0.2
+  for (const TrialProgress& p : c.trials()) EXPECT_EQ(p.attempt, 1) << "trial " << p.trial;
   EXPECT_EQ(c.repeats(), 0);
+  EXPECT_EQ(c.staleCount(), 1u);
 }
 
 TEST(SupervisorCore, RepeatsAnAbortedTrialThenGivesUp) {
@@ -130,10 +150,11 @@ TEST(SupervisorCore, RepeatsAnAbortedTrialThenGivesUp) {
   double now = 0.0;
   allUp(c, 0);
   c.step(now);
-  for (int attempt = 0; attempt <= 2; ++attempt) {
-    c.onTrialState(state(0, ilc::PHASE_READY));
+  for (std::uint32_t attempt = 1; attempt <= 3; ++attempt) {
+    SCOPED_TRACE("attempt " + std::to_string(attempt));
+    c.onTrialState(state(0, ilc::PHASE_READY, attempt));
     auto a = c.step(now += 0.1);
-    if (attempt > 0) {
+    if (attempt > 1) {
       // The plant aborted for want of commands: the controller may be gone, and its last
       // ready_trial proves nothing. START waits for a status it sends after the abort.
       EXPECT_FALSE(a.control) << "started again without news from the controller";
@@ -142,18 +163,24 @@ TEST(SupervisorCore, RepeatsAnAbortedTrialThenGivesUp) {
     }
     ASSERT_TRUE(a.control);
     EXPECT_EQ(a.control->command(), ilc::TRIAL_START);
-    c.onTrialState(state(0, ilc::PHASE_ABORTED));
-    c.onPlantTrial(plantTrial(0, 0.1, false));
+    EXPECT_EQ(a.control->attempt(), attempt);
+    EXPECT_FALSE(c.onTrialState(state(0, ilc::PHASE_ABORTED, attempt)));
+    EXPECT_FALSE(c.onPlantTrial(plantTrial(0, 0.1, false, attempt)));
     a = c.step(now += 0.1);
     ASSERT_FALSE(a.log.empty());
-    if (attempt < 2) {
-      ASSERT_TRUE(a.control);
-      EXPECT_EQ(a.control->command(), ilc::TRIAL_RESET);
+    if (attempt < 3) {
+      // The repeat is the next attempt: RESET carries its number, and so does the log line.
+      ASSERT_TRUE(sent(a, ilc::TRIAL_RESET, 0, attempt + 1));
       EXPECT_NE(a.log.front().find("no command for sample 2"), std::string::npos) << a.log.front();
+      EXPECT_NE(a.log.front().find("(attempt " + std::to_string(attempt + 1) + ")"),
+                std::string::npos)
+          << a.log.front();
     }
   }
   EXPECT_TRUE(c.failed());
   EXPECT_NE(c.failure().find("trial 0"), std::string::npos) << c.failure();
+  EXPECT_EQ(c.repeats(), 2);
+  EXPECT_EQ(c.staleCount(), 0u);
 }
 
 // A controller restarted before START has lost nothing: no repeat, START waits until it
@@ -183,13 +210,19 @@ TEST(SupervisorCore, RepeatsATrialTheLearnerRefused) {
   allUp(c, 0);
   c.step(now);
   runTrial(c, 0, 0.2, now);
-  // No U(1) within record_timeout: trial 0 is run again.
+  // No U(1) within record_timeout: trial 0 is run again, as attempt 2.
   auto a = c.step(now += 6.0);
-  ASSERT_TRUE(a.control);
-  EXPECT_EQ(a.control->command(), ilc::TRIAL_RESET);
-  EXPECT_EQ(a.control->trial(), 0);
+  ASSERT_TRUE(sent(a, ilc::TRIAL_RESET, 0, 2));
   EXPECT_EQ(c.repeats(), 1);
   EXPECT_TRUE(c.trials().empty());
+  // Attempt 1's records, delivered again, are stale: they neither finish attempt 2 nor are
+  // rejected.
+  EXPECT_FALSE(c.onPlantTrial(plantTrial(0, 0.2)));
+  EXPECT_FALSE(c.onEstimateTrial(estimateTrial(0)));
+  EXPECT_EQ(c.staleCount(), 2u);
+  runTrial(c, 0, 0.15, now, 2);
+  ASSERT_EQ(c.trials().size(), 1u);
+  EXPECT_EQ(c.trials()[0].attempt, 2);
 }
 
 TEST(SupervisorCore, StartDelayHoldsTrialZeroAfterTheServicesAreUp) {
@@ -245,35 +278,171 @@ TEST(SupervisorCore, HoldsWhileAServiceIsAwayAndRepeatsTheTrialARestartedPlantLo
   EXPECT_FALSE(c.step(now += 0.1).control);
   c.onStatus(status(ilc::ROLE_PLANT, -1), now);
   a = c.step(now += 0.1);
-  ASSERT_TRUE(a.control);
-  EXPECT_EQ(a.control->command(), ilc::TRIAL_RESET);
-  EXPECT_EQ(a.control->trial(), 0);
+  ASSERT_TRUE(sent(a, ilc::TRIAL_RESET, 0, 2));
   EXPECT_EQ(c.repeats(), 1);
-  // Without READY the RESET goes out again every second.
+  // Without READY the RESET goes out again every second, for the same attempt.
   EXPECT_FALSE(c.step(now += 0.5).control);
   a = c.step(now += 0.6);
   ASSERT_TRUE(a.control);
   EXPECT_EQ(a.control->command(), ilc::TRIAL_RESET);
+  EXPECT_EQ(a.control->attempt(), 2u);
   EXPECT_EQ(c.repeats(), 1) << "a resent RESET is not a repeat";
 }
 
-// The record of an attempt the supervisor gave up (its RESET aborted it) is not the outcome of
-// the attempt under way.
-TEST(SupervisorCore, IgnoresTheRecordOfAnAttemptItsResetAborted) {
+// Attempts are numbered per trial: 1 for the first, + 1 per repeat, 1 again at the next
+// trial; every TrialControl of an attempt (RESET, a resent RESET, START) carries its number
+// and TrialProgress.attempt is that wire attempt.
+TEST(SupervisorCore, NumbersTheAttemptsOfEachTrial) {
+  SupervisorCore c(settings(1), reference());
+  double now = 0.0;
+  allUp(c, 0);
+  auto a = c.step(now += 0.1);
+  ASSERT_TRUE(sent(a, ilc::TRIAL_RESET, 0, 1));
+  // No READY for reset_resend (1 s): RESET again, still attempt 1 (no new attempt).
+  a = c.step(now += 1.5);
+  ASSERT_TRUE(a.control);
+  EXPECT_EQ(a.control->command(), ilc::TRIAL_RESET);
+  EXPECT_EQ(a.control->attempt(), 1u);
+  c.onTrialState(state(0, ilc::PHASE_READY, 1));
+  a = c.step(now += 0.1);
+  ASSERT_TRUE(a.control);
+  EXPECT_EQ(a.control->command(), ilc::TRIAL_START);
+  EXPECT_EQ(a.control->attempt(), 1u);
+  // No record within trial_timeout (5 s): the first repeat, attempt 2.
+  a = c.step(now += 6.0);
+  ASSERT_TRUE(sent(a, ilc::TRIAL_RESET, 0, 2));
+  runTrial(c, 0, 0.2, now, 2);
+  ASSERT_EQ(c.trials().size(), 1u);
+  EXPECT_EQ(c.trials()[0].attempt, 2);
+  // The next trial starts again at attempt 1.
+  c.onStatus(status(ilc::ROLE_CONTROLLER, 1));
+  c.onStatus(status(ilc::ROLE_ESTIMATOR, 1));
+  a = c.step(now += 0.1);
+  ASSERT_TRUE(sent(a, ilc::TRIAL_RESET, 1, 1));
+  runTrial(c, 1, 0.02, now, 1);
+  ASSERT_EQ(c.trials().size(), 2u);
+  EXPECT_EQ(c.trials()[1].attempt, 1);
+  EXPECT_EQ(c.repeats(), 1);
+  c.onStatus(status(ilc::ROLE_RECORDER, 1));
+  a = c.step(now += 0.1);
+  ASSERT_TRUE(a.control);
+  EXPECT_EQ(a.control->command(), ilc::EXPERIMENT_DONE);
+}
+
+// The supervisor gives attempt 1 up (no record within trial_timeout) and resets the trial as
+// attempt 2; the plant, still running attempt 1, aborts it on that RESET and its record
+// arrives after attempt 2 has started. It is stale (not attempt 2's outcome): no repeat, no
+// rejection, and attempt 2 ends with its own records.
+TEST(SupervisorCore, ALateRecordOfTheAttemptItsResetAbortedIsStale) {
   SupervisorCore c(settings(1), reference());
   double now = 0.0;
   allUp(c, 0);
   c.step(now += 0.1);
-  c.onTrialState(state(0, ilc::PHASE_READY));
+  c.onTrialState(state(0, ilc::PHASE_READY, 1));
   ASSERT_EQ(c.step(now += 0.1).control->command(), ilc::TRIAL_START);
-  ilc::PlantTrial aborted = plantTrial(0, 0.2, false);
-  aborted.reason(std::string(ilc::kAbortedByReset) + "0 while running");
-  c.onPlantTrial(aborted);
-  EXPECT_FALSE(c.step(now += 0.1).control) << "no repeat for it";
+  auto a = c.step(now += 6.0);
+  ASSERT_TRUE(a.control);
+  ASSERT_EQ(a.control->command(), ilc::TRIAL_RESET);
+  ASSERT_EQ(a.control->attempt(), 2u);
+  c.onTrialState(state(0, ilc::PHASE_READY, 2));
+  a = c.step(now += 0.1);
+  ASSERT_TRUE(a.control);
+  ASSERT_EQ(a.control->command(), ilc::TRIAL_START);
+  ASSERT_EQ(a.control->attempt(), 2u);
+  // The plant's reason text (plant_core) is data, not protocol: the attempt decides.
+  ilc::PlantTrial aborted = plantTrial(0, 0.2, false, 1);
+  aborted.reason("reset to trial 0 attempt 2 while running");
+  EXPECT_FALSE(c.onTrialState(state(0, ilc::PHASE_ABORTED, 1)));
+  EXPECT_FALSE(c.onPlantTrial(aborted)) << "stale, not a rejection";
+  EXPECT_EQ(c.staleCount(), 2u);
+  a = c.step(now += 0.1);
+  EXPECT_FALSE(a.control) << "attempt 2 does not end with attempt 1's record";
+  EXPECT_FALSE(a.progress);
+  EXPECT_EQ(c.repeats(), 1);
+  // Even a completed record of attempt 1 (arriving late) is not attempt 2's.
+  EXPECT_FALSE(c.onPlantTrial(plantTrial(0, 0.3, true, 1)));
+  EXPECT_FALSE(c.onEstimateTrial(estimateTrial(0, 1)));
+  EXPECT_FALSE(c.step(now += 0.1).progress);
+  EXPECT_EQ(c.staleCount(), 4u);
+  EXPECT_FALSE(c.onPlantTrial(plantTrial(0, 0.2, true, 2)));
+  EXPECT_FALSE(c.onEstimateTrial(estimateTrial(0, 2)));
+  a = c.step(now += 0.1);
+  ASSERT_TRUE(a.progress);
+  EXPECT_EQ(a.progress->attempt, 2);
+  EXPECT_NEAR(a.progress->max_error_encoder, 0.2, 1e-15);
+  EXPECT_EQ(c.repeats(), 1);
+  EXPECT_FALSE(c.failed());
+}
+
+// After a repeat, a READY the plant sent for the given-up attempt (late) is not READY for the
+// new one: START of attempt 2 waits for READY of attempt 2.
+TEST(SupervisorCore, ReadyOfAnEarlierAttemptDoesNotStartTheRepeat) {
+  SupervisorCore c(settings(1), reference());
+  double now = 0.0;
+  allUp(c, 0);
+  c.step(now += 0.1);
+  c.onTrialState(state(0, ilc::PHASE_READY, 1));
+  ASSERT_EQ(c.step(now += 0.1).control->command(), ilc::TRIAL_START);
+  auto a = c.step(now += 6.0);  // no record within trial_timeout: attempt 2
+  ASSERT_TRUE(a.control);
+  ASSERT_EQ(a.control->command(), ilc::TRIAL_RESET);
+  ASSERT_EQ(a.control->attempt(), 2u);
+  EXPECT_FALSE(c.onTrialState(state(0, ilc::PHASE_READY, 1)));
+  EXPECT_EQ(c.staleCount(), 1u);
+  for (int i = 0; i < 5; ++i) {
+    a = c.step(now += 0.1);
+    EXPECT_FALSE(a.control) << "START on the READY of attempt 1";
+  }
+  EXPECT_FALSE(c.onTrialState(state(0, ilc::PHASE_READY, 2)));
+  a = c.step(now += 0.1);
+  ASSERT_TRUE(sent(a, ilc::TRIAL_START, 0, 2));
+  EXPECT_EQ(c.repeats(), 1);
+}
+
+// Attempts are the supervisor's to number: a state or record of an attempt beyond the one under
+// way (no plant runs it) is rejected, naming the trial and attempt, and changes nothing.
+TEST(SupervisorCore, RejectsALaterAttemptThanTheOneUnderWay) {
+  SupervisorCore c(settings(1), reference());
+  double now = 0.0;
+  allUp(c, 0);
+  c.step(now += 0.1);
+  std::optional<Rejection> r = c.onTrialState(state(0, ilc::PHASE_READY, 2));
+  ASSERT_TRUE(r);
+  EXPECT_EQ(r->topic, "flexarm/trial_state");
+  EXPECT_EQ(r->field, "attempt");
+  EXPECT_EQ(r->value, "2");
+  EXPECT_NE(r->why.find("ahead of the attempt under way, trial 0 attempt 1"), std::string::npos)
+      << r->why;
+  EXPECT_FALSE(c.step(now += 0.1).control) << "a rejected READY is no READY";
+  ASSERT_FALSE(c.onTrialState(state(0, ilc::PHASE_READY, 1)));
+  auto a = c.step(now += 0.1);
+  ASSERT_TRUE(a.control);
+  ASSERT_EQ(a.control->command(), ilc::TRIAL_START);
+
+  r = c.onPlantTrial(plantTrial(0, 0.3, true, 2));
+  ASSERT_TRUE(r);
+  EXPECT_EQ(r->topic, "flexarm/plant_trial");
+  EXPECT_EQ(r->field, "attempt");
+  EXPECT_EQ(r->value, "2");
+  r = c.onEstimateTrial(estimateTrial(0, 2));
+  ASSERT_TRUE(r);
+  EXPECT_EQ(r->topic, "flexarm/estimate_trial");
+  EXPECT_EQ(r->value, "2");
+  // A later trial is ahead too, whatever its attempt.
+  r = c.onPlantTrial(plantTrial(1, 0.3, true, 1));
+  ASSERT_TRUE(r);
+  EXPECT_EQ(r->field, "trial");
+  EXPECT_EQ(r->value, "1");
+  EXPECT_FALSE(c.step(now += 0.1).progress) << "no record was taken";
+  EXPECT_EQ(c.staleCount(), 0u) << "ahead is not stale";
   EXPECT_EQ(c.repeats(), 0);
-  c.onPlantTrial(plantTrial(0, 0.2));
-  c.onEstimateTrial(estimateTrial(0));
-  EXPECT_TRUE(c.step(now += 0.1).progress);
+
+  EXPECT_FALSE(c.onPlantTrial(plantTrial(0, 0.2, true, 1)));
+  EXPECT_FALSE(c.onEstimateTrial(estimateTrial(0, 1)));
+  a = c.step(now += 0.1);
+  ASSERT_TRUE(a.progress);
+  EXPECT_EQ(a.progress->attempt, 1);
+  EXPECT_NEAR(a.progress->max_error_encoder, 0.2, 1e-15);
 }
 
 TEST(SupervisorCore, FailsWhenServicesNeverComeUp) {
@@ -286,18 +455,25 @@ TEST(SupervisorCore, FailsWhenServicesNeverComeUp) {
   EXPECT_EQ(c.failure().find("plant"), std::string::npos) << c.failure();
 }
 
-TEST(SupervisorCore, IgnoresOtherPlantsAndStaleTrials) {
+TEST(SupervisorCore, IgnoresOtherPlants) {
   SupervisorCore c(settings(1), reference());
   ilc::ServiceStatus other = status(ilc::ROLE_CONTROLLER, 5);
   other.plant_id(7);
-  c.onStatus(other);
+  EXPECT_FALSE(c.onStatus(other));
   allUp(c, 0);
   double now = 0.0;
   c.step(now);
   c.onTrialState(state(0, ilc::PHASE_READY));
-  c.step(now += 0.1);
-  c.onPlantTrial(plantTrial(3, 0.1));  // not the current trial
+  ASSERT_EQ(c.step(now += 0.1).control->command(), ilc::TRIAL_START);
+  // Another plant's records of this very trial and attempt are not this plant's.
+  ilc::PlantTrial record = plantTrial(0, 0.1);
+  record.plant_id(7);
+  ilc::EstimateTrial estimate = estimateTrial(0);
+  estimate.plant_id(7);
+  EXPECT_FALSE(c.onPlantTrial(record));
+  EXPECT_FALSE(c.onEstimateTrial(estimate));
   EXPECT_FALSE(c.step(now += 0.1).progress);
+  EXPECT_EQ(c.staleCount(), 0u);
 }
 
 // The identification trial (kIdentificationTrial = -1, 6250 samples here against N = 4) ran
@@ -353,7 +529,16 @@ TEST(SupervisorCore, RejectsMalformedMessagesAndKeepsGoing) {
   r = c.onTrialState(state(1000, ilc::PHASE_READY));
   ASSERT_TRUE(r);
   EXPECT_EQ(r->field, "trial");
-  EXPECT_NE(r->why.find("future"), std::string::npos) << r->why;
+  EXPECT_EQ(r->value, "1000");
+  EXPECT_NE(r->why.find("ahead"), std::string::npos) << r->why;
+  // Attempts start at 1 (protocol::checkTrialState); an IDLE state may carry 0.
+  r = c.onTrialState(state(0, ilc::PHASE_READY, 0));
+  ASSERT_TRUE(r);
+  EXPECT_EQ(r->topic, "flexarm/trial_state");
+  EXPECT_EQ(r->field, "attempt");
+  EXPECT_EQ(r->value, "0");
+  EXPECT_EQ(r->why, "attempts start at 1");
+  EXPECT_FALSE(c.step(now += 0.1).control) << "READY of attempt 0 is no READY";
 
   ASSERT_FALSE(c.onTrialState(state(0, ilc::PHASE_READY)));
   auto a = c.step(now += 0.1);
@@ -385,6 +570,10 @@ TEST(SupervisorCore, RejectsMalformedMessagesAndKeepsGoing) {
   r = c.onPlantTrial(unknown);
   ASSERT_TRUE(r);
   EXPECT_EQ(r->field, "outcome");
+  r = c.onPlantTrial(plantTrial(0, 0.3, true, 0));
+  ASSERT_TRUE(r);
+  EXPECT_EQ(r->field, "attempt");
+  EXPECT_EQ(r->why, "attempts start at 1");
   EXPECT_FALSE(c.step(now += 0.1).progress) << "no record was taken";
   EXPECT_FALSE(c.failed());
   EXPECT_EQ(c.repeats(), 0) << "an unknown outcome is not an abort";
@@ -399,6 +588,12 @@ TEST(SupervisorCore, RejectsMalformedMessagesAndKeepsGoing) {
   r = c.onEstimateTrial(missing);
   ASSERT_TRUE(r);
   EXPECT_EQ(r->field, "missing[1]");
+  r = c.onEstimateTrial(estimateTrial(0, 0));
+  ASSERT_TRUE(r);
+  EXPECT_EQ(r->topic, "flexarm/estimate_trial");
+  EXPECT_EQ(r->field, "attempt");
+  EXPECT_EQ(r->value, "0");
+  EXPECT_EQ(c.staleCount(), 0u) << "a malformed message is not stale";
 
   EXPECT_FALSE(c.onPlantTrial(plantTrial(0, 0.2)));
   EXPECT_FALSE(c.onEstimateTrial(estimateTrial(0)));

@@ -9,7 +9,7 @@ add_dependencies(design_report_keys_tests flexarm-design)
 
 set(FLEXARM_REPORT_TEST ${CMAKE_CURRENT_SOURCE_DIR}/test_report.py)
 foreach(case_domain Figures:191 ReportHtmlChromium:192 Export:193 LabRun:194 Study:195
-    SkipIdentify:196)
+    SkipIdentify:196 Attempts:197)
   string(REPLACE ":" ";" pair ${case_domain})
   list(GET pair 0 case)
   list(GET pair 1 domain)

@@ -97,7 +97,7 @@ TEST(DesignReportKeys, ReferenceBodeAndSettingsFollowTheConfig) {
   EXPECT_EQ(j["true_plant"]["b"].get<double>(), cfg.model.b);  // defaults to the model's
   EXPECT_EQ(j["ilc"]["lambda"].get<double>(), cfg.ilc.lambda);
   EXPECT_EQ(j["ilc"]["rho"].get<double>(), cfg.ilc.rho);
-  EXPECT_EQ(j["ilc"]["solver"].get<std::string>(), cfg.ilc.solver);
+  EXPECT_EQ(j["ilc"]["solver"].get<std::string>(), ilcSolverName(cfg.ilc.solver));
   const ArmEstimatorParams ep = estimatorParams(cfg);
   EXPECT_EQ(j["estimator"]["kind"].get<std::string>(), cfg.estimator.kind);
   EXPECT_EQ(j["estimator"]["Ja"].get<double>(), ep.Ja);

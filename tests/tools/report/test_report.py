@@ -4,7 +4,8 @@ the estimator study and tools/lab's wiring of them.
 Run by ctest (label report) as `/usr/bin/python3 test_report.py <TestCase>` with
 FLEXARM_SOURCE_DIR, FLEXARM_BIN_DIR and FLEXARM_TEST_DOMAIN (190-199) in the environment. Every
 case that needs a run makes a short one (flexarm-run --iterations 2, lockstep, its own DDS
-domain) in a temporary folder.
+domain) in a temporary folder; Attempts builds a run.db of repeated trials by hand, on the
+recorder's own schema.
 """
 
 import csv
@@ -299,16 +300,18 @@ class Export(RunFixture):
         p = self.export("--topic", "flexarm/sensor", "--trial", "1", "--csv")
         self.assertEqual(p.returncode, 0, p.stderr)
         rows = list(csv.reader(io.StringIO(p.stdout)))
-        self.assertEqual(rows[0], ["plant_id", "trial", "idx", "t", "stamp_ns", "theta_m",
-                                   "arm_acc", "theta_a_encoder"])
-        want = self.db("SELECT plant_id, trial, idx, stamp_ns, theta_m, arm_acc, theta_a_encoder "
-                       "FROM sensor WHERE trial = 1 ORDER BY idx")
+        self.assertEqual(rows[0], ["plant_id", "trial", "attempt", "idx", "t", "stamp_ns",
+                                   "theta_m", "arm_acc", "theta_a_encoder"])
+        want = self.db("SELECT plant_id, trial, attempt, idx, stamp_ns, theta_m, arm_acc, "
+                       "theta_a_encoder FROM sensor WHERE trial = 1 AND attempt = (SELECT attempt "
+                       "FROM trial WHERE iteration = 1) ORDER BY idx")
         self.assertEqual(len(rows) - 1, len(want))
         self.assertEqual(len(want), 376)  # N + 1 samples of a 6 s trial at 16 ms
         for got, w in zip(rows[1:], want):
-            self.assertEqual([int(got[0]), int(got[1]), int(got[2]), int(got[4])], list(w[:4]))
-            self.assertEqual(float(got[3]), w[2] * 0.016)
-            self.assertEqual([float(v) for v in got[5:]], list(w[4:]))  # exact round trip
+            self.assertEqual([int(got[0]), int(got[1]), int(got[2]), int(got[3]), int(got[5])],
+                             list(w[:5]))
+            self.assertEqual(float(got[4]), w[3] * 0.016)
+            self.assertEqual([float(v) for v in got[6:]], list(w[5:]))  # exact round trip
 
     def test_ilc_input_and_trial_tables(self):
         p = self.export("--topic", "ilc_input", "--trial", "2", "--csv")
@@ -328,7 +331,8 @@ class Export(RunFixture):
         self.assertEqual(p.stdout, "")
         with open(out) as f:
             lines = f.read().splitlines()
-        self.assertTrue(lines[0].startswith("plant_id,trial,idx,t,sensor_stamp_ns,u_fb,u_ilc,u"))
+        self.assertTrue(lines[0].startswith(
+            "plant_id,trial,attempt,idx,t,sensor_stamp_ns,u_fb,u_ilc,u"))
         self.assertEqual(len(lines) - 1, 375)  # a command for t = 0 .. N-1
 
     def test_bad_arguments_are_named(self):
@@ -352,8 +356,192 @@ class Export(RunFixture):
                            capture_output=True, text=True, timeout=60)
         self.assertEqual(p.returncode, 0, p.stderr)
         lines = p.stdout.splitlines()
-        self.assertEqual(lines[0], "plant_id,trial,idx,t,theta_a_hat")
-        self.assertEqual(len(lines) - 1, len(self.db("SELECT 1 FROM estimate WHERE trial = 0")))
+        self.assertEqual(lines[0], "plant_id,trial,attempt,idx,t,theta_a_hat")
+        self.assertEqual(len(lines) - 1, len(self.db(
+            "SELECT 1 FROM estimate WHERE trial = 0 AND (plant_id, trial, attempt) IN "
+            "(SELECT plant_id, trial, attempt FROM attempt WHERE status = 'used')")))
+
+
+def recorder_schema():
+    """The CREATE TABLE statements of run.db, as the recorder has them (run_schema.cpp)."""
+    with open(os.path.join(SRC, "services", "recorder_db", "run_schema.cpp")) as f:
+        text = f.read()
+    m = re.search(r'R"sql\((.*?)\)sql"', text, re.S)
+    assert m, "run_schema.cpp: no R\"sql( ... )sql\" schema"
+    return m.group(1)
+
+
+class Attempts(unittest.TestCase):
+    """Readers of run.db select each trial's used attempt; the others are listed, exported on
+    request, and named in report.html. A run of N = 10 samples, T = 0.1 s, trials 0 .. 2:
+      trial 0  attempt 1 used
+      trial 1  attempt 1 aborted after 4 samples ("command timeout"), attempt 2 used
+      trial 2  attempt 1 completed but replaced (the learner refused it), attempt 2 used
+    theta_m(t) = 10 trial + attempt + 0.01 t tells every attempt's rows apart."""
+
+    N = 10
+
+    @classmethod
+    def setUpClass(cls):
+        cls.tmp = tempfile.mkdtemp(prefix="flexarm_attempts_")
+        cls.run_dir = os.path.join(cls.tmp, "run")
+        os.makedirs(cls.run_dir)
+        cls.db_path = os.path.join(cls.run_dir, "run.db")
+        con = sqlite3.connect(cls.db_path)
+        con.executescript(recorder_schema())
+        for k, v in (("sample_time", "0.10000000000000001"), ("samples", str(cls.N)),
+                     ("plant_ids", "0")):
+            con.execute("INSERT OR REPLACE INTO meta VALUES (?, ?)", (k, v))
+        attempts = [(0, 1, "used", "", cls.N + 1), (1, 1, "aborted", "command timeout", 4),
+                    (1, 2, "used", "", cls.N + 1), (2, 1, "completed", "", cls.N + 1),
+                    (2, 2, "used", "", cls.N + 1)]
+        for trial, attempt, status, reason, samples in attempts:
+            con.execute("INSERT INTO attempt VALUES (0, ?, ?, ?, ?)",
+                        (trial, attempt, status, reason))
+            outcome = "aborted" if status == "aborted" else "completed"
+            con.execute("INSERT INTO plant_trial VALUES (0, ?, ?, ?, ?, ?, ?, ?, ?)",
+                        (trial, attempt, outcome, 1000 * attempt, 2000 * attempt, attempt, reason,
+                         samples))
+            for t in range(samples):
+                theta = 10 * trial + attempt + 0.01 * t
+                con.execute("INSERT INTO sensor VALUES (0, ?, ?, ?, ?, ?, 0.0, ?)",
+                            (trial, attempt, t, 5000 + t, theta, theta))
+                if t < samples - 1:
+                    con.execute("INSERT INTO command VALUES (0, ?, ?, ?, ?, 0.5, 0.0, 0.5)",
+                                (trial, attempt, t, 5000 + t))
+                    con.execute("INSERT INTO applied_input VALUES (0, ?, ?, ?, ?)",
+                                (trial, attempt, t, float(attempt)))
+            con.execute("INSERT INTO control VALUES (?, 0, ?, ?, 'start', ?)",
+                        (100 * trial + attempt, trial, attempt, cls.N))
+            if status != "aborted":
+                con.execute("INSERT INTO estimate_trial VALUES (0, ?, ?, 'accelerometer', ?, 0, "
+                            "'')", (trial, attempt, cls.N + 1))
+                for t in range(cls.N + 1):
+                    con.execute("INSERT INTO trial_estimate VALUES (0, ?, ?, ?, ?)",
+                                (trial, attempt, t, 0.5 * attempt))
+            if status == "used":
+                con.execute("INSERT INTO trial VALUES (0, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?)",
+                            (trial, attempt, 1000 * attempt, 2000 * attempt, cls.N,
+                             0.1 / (trial + 1), 0.2, 0.05, 0.06, 1.0 / (trial + 1)))
+        con.execute("INSERT INTO control VALUES (999, 0, 2, 0, 'experiment_done', ?)", (cls.N,))
+        con.commit()
+        con.close()
+
+    @classmethod
+    def tearDownClass(cls):
+        shutil.rmtree(cls.tmp, ignore_errors=True)
+
+    def export(self, *args):
+        p = subprocess.run([PY, os.path.join(REPORT, "export.py"), "--run", self.run_dir,
+                            "--csv", *args], capture_output=True, text=True, timeout=60)
+        self.assertEqual(p.returncode, 0, p.stderr)
+        return list(csv.DictReader(io.StringIO(p.stdout)))
+
+    def test_export_writes_the_used_attempts_unless_asked_for_all(self):
+        rows = self.export("--topic", "flexarm/sensor", "--trial", "1")
+        self.assertEqual(list(rows[0].keys()), ["plant_id", "trial", "attempt", "idx", "t",
+                                                "stamp_ns", "theta_m", "arm_acc",
+                                                "theta_a_encoder"])
+        self.assertEqual(len(rows), self.N + 1)
+        self.assertEqual({r["attempt"] for r in rows}, {"2"})
+        self.assertEqual(float(rows[3]["theta_m"]), 12.03)
+        rows = self.export("--topic", "sensor", "--trial", "1", "--all-attempts")
+        self.assertEqual([(r["attempt"], r["idx"]) for r in rows][:5],
+                         [("1", "0"), ("1", "1"), ("1", "2"), ("1", "3"), ("2", "0")])
+        self.assertEqual(len(rows), 4 + self.N + 1)
+        # Every table with attempts: the used attempts by default, all with --all-attempts.
+        for topic, per_attempt in (("command", self.N), ("applied_input", self.N),
+                                   ("plant_trial", 1), ("estimate_trial", 1),
+                                   ("trial_estimate", self.N + 1)):
+            with self.subTest(topic=topic):
+                used = self.export("--topic", topic, "--trial", "2")
+                self.assertEqual(len(used), per_attempt)
+                self.assertEqual({r["attempt"] for r in used}, {"2"})
+                self.assertEqual(len(self.export("--topic", topic, "--trial", "2",
+                                                 "--all-attempts")), 2 * per_attempt)
+
+    def test_export_of_attempts_controls_and_trials(self):
+        rows = self.export("--topic", "attempt")
+        self.assertEqual([(r["trial"], r["attempt"], r["status"], r["reason"]) for r in rows],
+                         [("0", "1", "used", ""), ("1", "1", "aborted", "command timeout"),
+                          ("1", "2", "used", ""), ("2", "1", "completed", ""),
+                          ("2", "2", "used", "")])
+        # The controls of the used attempts, and those of no attempt (experiment_done).
+        rows = self.export("--topic", "flexarm/trial_control")
+        self.assertEqual([(r["trial"], r["attempt"], r["command"]) for r in rows],
+                         [("0", "1", "start"), ("1", "2", "start"), ("2", "2", "start"),
+                          ("2", "0", "experiment_done")])
+        self.assertEqual(len(self.export("--topic", "trial_control", "--all-attempts")), 6)
+        rows = self.export("--topic", "trial")
+        self.assertEqual(list(rows[0].keys())[:3], ["plant_id", "iteration", "attempt"])
+        self.assertEqual([r["attempt"] for r in rows], ["1", "2", "2"])
+
+    def test_readers_select_the_used_attempt(self):
+        sys.path.insert(0, REPORT)
+        import runio
+        run = runio.Run(self.run_dir, bin_dir=os.path.join(self.tmp, "no-bin"))
+        idx, theta = run.series("sensor", "theta_m", 1)
+        self.assertEqual(idx, list(range(self.N + 1)))
+        self.assertEqual(theta[0], 12.0)
+        idx, theta = run.series("sensor", "theta_m", 1, attempt=1)
+        self.assertEqual((idx, theta[0]), ([0, 1, 2, 3], 11.0))
+        self.assertEqual(run.series("applied_input", "u", 2)[1], [2.0] * self.N)
+        self.assertEqual(run.estimate_series(2)[1], [1.0] * (self.N + 1))
+        self.assertEqual([(p["trial"], p["attempt"], p["outcome"]) for p in run.plant_trials()],
+                         [(0, 1, "completed"), (1, 2, "completed"), (2, 2, "completed")])
+        self.assertEqual([t["attempt"] for t in run.trials()], [1, 2, 2])
+        self.assertEqual([(a["trial"], a["attempt"], a["status"])
+                          for a in run.attempts(used=False)],
+                         [(1, 1, "aborted"), (2, 1, "completed")])
+
+    def test_report_lists_the_attempts_not_used(self):
+        p = subprocess.run([PY, os.path.join(REPORT, "report.py"), "--run", self.run_dir,
+                            "--bin-dir", os.path.join(self.tmp, "no-bin")],
+                           capture_output=True, text=True, timeout=300)
+        # No flexarm-design in --bin-dir: figures that need the design are missing (exit 1),
+        # the report is written.
+        self.assertIn(p.returncode, (0, 1), p.stderr)
+        with open(os.path.join(self.run_dir, "report.html"), encoding="utf-8") as f:
+            text = f.read()
+        section = text[text.index("<h2>Attempts</h2>"):]
+        section = section[:section.index("<h2>", 4)]
+        self.assertIn("2 attempts not used", section)
+        for cells in (("1", "1", "aborted", "command timeout"), ("2", "1", "completed")):
+            self.assertRegex(section, r"\s*".join(f"<td[^>]*>{re.escape(c)}</td>" for c in cells))
+        self.assertNotIn("used</td>", section)
+
+    def test_report_says_when_no_trial_was_repeated(self):
+        sys.path.insert(0, REPORT)
+        import report as report_module
+        import runio
+        one = os.path.join(self.tmp, "once")
+        shutil.copytree(self.run_dir, one)
+        con = sqlite3.connect(os.path.join(one, "run.db"))
+        with con:
+            con.execute("DELETE FROM attempt WHERE status <> 'used'")
+        con.close()
+        html_text = report_module.section_attempts(runio.Run(one))
+        self.assertIn("No trial was repeated", html_text)
+        self.assertNotIn("<table>", html_text)
+
+    def test_a_database_of_another_schema_is_refused(self):
+        old = os.path.join(self.tmp, "old")
+        os.makedirs(old)
+        con = sqlite3.connect(os.path.join(old, "run.db"))
+        con.executescript("CREATE TABLE meta (key TEXT PRIMARY KEY, value TEXT);"
+                          "INSERT INTO meta VALUES ('schema_version', '1');"
+                          "INSERT INTO meta VALUES ('sample_time', '0.1');"
+                          "INSERT INTO meta VALUES ('samples', '10');")
+        con.close()
+        p = subprocess.run([PY, os.path.join(REPORT, "report.py"), "--run", old],
+                           capture_output=True, text=True, timeout=60)
+        self.assertEqual(p.returncode, 2)
+        self.assertIn("schema_version 1", p.stderr)
+        p = subprocess.run([PY, os.path.join(REPORT, "export.py"), "--run", old, "--topic",
+                            "sensor", "--csv"], capture_output=True, text=True, timeout=60)
+        self.assertEqual(p.returncode, 2)
+        self.assertIn("--run", p.stderr)
+        self.assertIn("schema_version 1", p.stderr)
 
 
 class LabRun(unittest.TestCase):

@@ -1,4 +1,4 @@
-#include "model/closed_loop.hpp"
+#include "control/closed_loop.hpp"
 
 #include <cmath>
 #include <sstream>

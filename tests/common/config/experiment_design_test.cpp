@@ -1,4 +1,4 @@
-#include "ilc/experiment_design.hpp"
+#include "config/experiment_design.hpp"
 
 #include <gtest/gtest.h>
 
@@ -38,7 +38,7 @@ TEST(ExperimentDesign, LiftedMatricesAreRefusedForALongTrial) {
   cfg.sample_time = 0.001;
   cfg.reference.duration = 60.0;
   EXPECT_THROW(designExperiment(cfg, DesignOptions{/*lifted=*/true}), std::invalid_argument);
-  cfg.ilc.solver = "lifted";
+  cfg.ilc.solver = IlcSolver::kLifted;
   try {
     (void)designExperiment(cfg);
     FAIL();
@@ -49,7 +49,7 @@ TEST(ExperimentDesign, LiftedMatricesAreRefusedForALongTrial) {
 
 TEST(ExperimentDesign, LiftedSolverIsTheLiftedIlc) {
   ExperimentConfig cfg;
-  cfg.ilc.solver = "lifted";
+  cfg.ilc.solver = IlcSolver::kLifted;
   const ExperimentDesign d = designExperiment(cfg);
   EXPECT_TRUE(d.lifted);
   EXPECT_EQ(d.arm.Tu.rows(), 375);

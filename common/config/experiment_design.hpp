@@ -14,12 +14,12 @@
 #include <memory>
 
 #include "config/experiment_config.hpp"
+#include "control/closed_loop.hpp"
 #include "control/lqg.hpp"
 #include "ilc/ilc_updater.hpp"
 #include "ilc/lifted_ilc.hpp"
 #include "ilc/matrix_free_analysis.hpp"
 #include "ilc/trial_channel.hpp"
-#include "model/closed_loop.hpp"
 #include "reference/s_curve.hpp"
 
 namespace flexarm {

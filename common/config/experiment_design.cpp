@@ -1,4 +1,4 @@
-#include "ilc/experiment_design.hpp"
+#include "config/experiment_design.hpp"
 
 #include <cmath>
 #include <sstream>
@@ -53,7 +53,7 @@ ExperimentDesign designExperiment(const ExperimentConfig& cfg, const DesignOptio
   if (!cfg.ilc.wu.empty())
     d.weights.wu = windowWeights(cfg.ilc.wu, d.N, cfg.sample_time, 0, cfg.ilc.rho);
 
-  d.lifted = options.lifted || cfg.ilc.solver == "lifted";
+  d.lifted = options.lifted || cfg.ilc.solver == IlcSolver::kLifted;
   if (d.lifted && d.N > kMaxLiftedSamples) {
     std::ostringstream msg;
     msg << "designExperiment: the lifted matrices of N = " << d.N << " samples would take "
@@ -66,7 +66,7 @@ ExperimentDesign designExperiment(const ExperimentConfig& cfg, const DesignOptio
     d.arm_estimate = liftClosedLoop(d.closed_loop, d.estimate_row, d.N);
     d.ilc = std::make_shared<const LiftedIlc>(d.arm.Tu, d.weights);
   }
-  if (cfg.ilc.solver == "lifted") {
+  if (cfg.ilc.solver == IlcSolver::kLifted) {
     d.updater = d.ilc;
   } else {
     d.updater = std::make_shared<const RiccatiIlc>(d.closed_loop.A, d.closed_loop.B_ilc,
