@@ -1,3 +1,8 @@
+# flexarm_tool_cli: what the command-line tools share (tools/cli, header-only).
+add_library(flexarm_tool_cli INTERFACE)
+target_include_directories(flexarm_tool_cli INTERFACE ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(flexarm_tool_cli INTERFACE flexarm_common)
+
 add_subdirectory(design)
 add_subdirectory(run)
 add_subdirectory(identify)

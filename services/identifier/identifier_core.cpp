@@ -7,16 +7,12 @@
 
 #include "identification/prbs_signal.hpp"
 #include "protocol/record_checks.hpp"
+#include "protocol/trial_control.hpp"
 
 namespace flexarm::identifier {
 namespace {
 
-std::string printed(double v) {
-  std::ostringstream out;
-  out.precision(17);
-  out << v;
-  return out.str();
-}
+using protocol::printed;
 
 std::uint64_t toNs(double seconds) {
   return seconds > 0.0 ? static_cast<std::uint64_t>(std::llround(seconds * 1e9)) : 0;
@@ -31,10 +27,10 @@ IdentifierCore::IdentifierCore(const ExperimentConfig& cfg, const IdentifierSett
       kp_(cfg.identification.mode == "closed_loop" ? cfg.identification.kp : 0.0),
       u_max_(cfg.controller.u_max),
       stale_ns_(toNs(cfg.controller.stale_timeout)),
-      prbs_(PrbsSignal::sequence(PrbsSpec{cfg.identification.amplitude,
-                                          cfg.identification.change_probability,
-                                          cfg.identification.seed},
-                                 n_)) {
+      prbs_(PrbsSignal::sequence(
+          PrbsSpec{cfg.identification.amplitude, cfg.identification.change_probability,
+                   cfg.identification.seed},
+          n_)) {
   if (settings_.max_repeats < 0)
     throw std::invalid_argument("IdentifierCore: max_repeats must be >= 0, got " +
                                 std::to_string(settings_.max_repeats));
@@ -49,13 +45,9 @@ void IdentifierCore::reject(const char* topic, std::string field, std::string va
 }
 
 ilc::TrialControl IdentifierCore::control(ilc::TrialCommandKind kind) const {
-  ilc::TrialControl c;
-  c.plant_id(settings_.plant_id);
-  c.trial(kIdentificationTrial);
-  c.attempt(attempt());
-  c.command(kind);
-  c.samples(static_cast<std::uint32_t>(n_));
-  return c;
+  return protocol::trialControl(settings_.plant_id,
+                                protocol::AttemptId{kIdentificationTrial, attempt()}, kind,
+                                static_cast<std::uint32_t>(n_));
 }
 
 void IdentifierCore::enter(State s, double now) {
@@ -152,8 +144,7 @@ std::optional<Rejection> IdentifierCore::onPlantTrial(const ilc::PlantTrial& t) 
 
 void IdentifierCore::repeatOrFail(Action& a, double now, const std::string& why) {
   if (attempt_ >= settings_.max_repeats) {
-    failure_ = "identification trial: " + why + " (after " + std::to_string(attempt_) +
-               " repeats)";
+    failure_ = "identification trial: " + why + " (after " + std::to_string(attempt_) + " repeats)";
     a.log.push_back("giving up: " + failure_);
     enter(State::kFailed, now);
     return;
@@ -178,8 +169,8 @@ IdentifierCore::Action IdentifierCore::step(double now) {
           !settings_.wait_for_recorder || roles_seen_.count(ilc::ROLE_RECORDER) != 0;
       if (plant && recorder) {
         std::ostringstream line;
-        line << "identification: " << n_ << " samples at T = " << T_ << " s ("
-             << n_ * T_ << " s), " << (kp_ > 0.0 ? "closed loop" : "open loop");
+        line << "identification: " << n_ << " samples at T = " << T_ << " s (" << n_ * T_ << " s), "
+             << (kp_ > 0.0 ? "closed loop" : "open loop");
         a.log.push_back(line.str());
         a.control = control(ilc::TRIAL_RESET);
         enter(State::kResetting, now);
@@ -214,9 +205,8 @@ IdentifierCore::Action IdentifierCore::step(double now) {
         record_.T = T_;
         record_.u = Eigen::Map<const Eigen::VectorXd>(plant_trial_->u().data(), n);
         record_.y = Eigen::Map<const Eigen::VectorXd>(plant_trial_->theta_m().data(), n);
-        a.log.push_back("identification trial completed: " + std::to_string(n_) +
-                        " samples, " + std::to_string(plant_trial_->missed_commands()) +
-                        " missed commands");
+        a.log.push_back("identification trial completed: " + std::to_string(n_) + " samples, " +
+                        std::to_string(plant_trial_->missed_commands()) + " missed commands");
         enter(State::kDone, now);
       } else if (waited > settings_.trial_timeout) {
         repeatOrFail(a, now, "no trial record after " + printed(settings_.trial_timeout) + " s");

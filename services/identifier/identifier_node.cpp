@@ -1,7 +1,7 @@
 #include "identifier/identifier_node.hpp"
 
-#include <CLI/CLI.hpp>
 #include <spdlog/spdlog.h>
+#include <CLI/CLI.hpp>
 
 #include <chrono>
 #include <cstdio>
@@ -67,8 +67,8 @@ IdentifierNode::IdentifierNode(const node::ServiceOptions& service,
              dds::ReaderMode::Queue, notifier_),
       plant_trial_(participant_, dds::topic::kPlantTrial, dds::profile::kTrialReader,
                    dds::ReaderMode::Queue, notifier_),
-      sensor_(participant_, dds::topic::kSensor, dds::profile::kLoopReader,
-              dds::ReaderMode::Queue, notifier_) {}
+      sensor_(participant_, dds::topic::kSensor, dds::profile::kLoopReader, dds::ReaderMode::Queue,
+              notifier_) {}
 
 void IdentifierNode::publish(const ilc::TrialControl& c) {
   if (!control_.write(c)) spdlog::error("could not publish trial control for trial {}", c.trial());
@@ -89,15 +89,14 @@ int IdentifierNode::run() {
     for (const auto& m : state_.drain()) core_.onTrialState(m);
     for (const auto& m : plant_trial_.drain()) {
       reporter_.countIn();
-      if (auto r = core_.onPlantTrial(m)) reporter_.reject(r->topic, r->field, r->value, r->why);
+      if (auto r = core_.onPlantTrial(m)) reporter_.reject(*r);
     }
     for (const auto& m : sensor_.drain()) {
       reporter_.countIn();
       if (auto cmd = core_.onSensor(m, node::monotonicNs())) {
         publish(*cmd);
       } else if (core_.lastWasRejected()) {
-        const Rejection& r = core_.lastRejection();
-        reporter_.reject(r.topic, r.field, r.value, r.why);
+        reporter_.reject(core_.lastRejection());
       }
     }
     if (auto stale = core_.staleCommand(node::monotonicNs())) {
@@ -117,7 +116,8 @@ int IdentifierNode::run() {
   }
   int code = 1;
   if (core_.done()) {
-    if (std::optional<ilc::CommandTrial> record = log_.take(kIdentificationTrial, core_.attempt())) {
+    if (std::optional<ilc::CommandTrial> record =
+            log_.take(kIdentificationTrial, core_.attempt())) {
       if (command_trial_.write(*record))
         reporter_.countOut();
       else
@@ -159,7 +159,8 @@ int IdentifierNode::estimate() {
     spdlog::error("estimation failed: {}", e.what());
     return 1;
   }
-  const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  const double elapsed =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   std::printf("%s", formatReport(r, start, nullptr, elapsed).c_str());
   std::fflush(stdout);
   if (!options_.model_out.empty()) {

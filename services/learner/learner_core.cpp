@@ -12,12 +12,7 @@
 namespace flexarm::learner {
 namespace {
 
-std::string printed(double v) {
-  std::ostringstream s;
-  s.precision(17);
-  s << v;
-  return s.str();
-}
+using protocol::printed;
 
 Outcome refusal(std::string field, std::string value, std::string why) {
   Outcome out;
@@ -43,14 +38,22 @@ Outcome fromRejection(protocol::Rejection r) {
 
 const char* toString(Disposition d) noexcept {
   switch (d) {
-    case Disposition::kHeld: return "held";
-    case Disposition::kUpdated: return "updated";
-    case Disposition::kOtherPlant: return "other plant";
-    case Disposition::kIgnored: return "ignored";
-    case Disposition::kStale: return "stale";
-    case Disposition::kNotLearning: return "not a learning trial";
-    case Disposition::kRefused: return "refused";
-    case Disposition::kRejected: return "rejected";
+    case Disposition::kHeld:
+      return "held";
+    case Disposition::kUpdated:
+      return "updated";
+    case Disposition::kOtherPlant:
+      return "other plant";
+    case Disposition::kIgnored:
+      return "ignored";
+    case Disposition::kStale:
+      return "stale";
+    case Disposition::kNotLearning:
+      return "not a learning trial";
+    case Disposition::kRefused:
+      return "refused";
+    case Disposition::kRejected:
+      return "rejected";
   }
   return "?";
 }
@@ -134,9 +137,9 @@ ilc::IlcInput LearnerCore::resume(std::uint32_t plant, std::int32_t iteration,
                                 " values, expected N = " + std::to_string(N_));
   for (Eigen::Index t = 0; t < U.size(); ++t) {
     if (!std::isfinite(U(t)) || std::abs(U(t)) > u_max_)
-      throw std::invalid_argument("learner resume: u[" + std::to_string(t) + "] = " +
-                                  std::to_string(U(t)) + ": not finite or beyond u_max = " +
-                                  std::to_string(u_max_));
+      throw std::invalid_argument("learner resume: u[" + std::to_string(t) +
+                                  "] = " + std::to_string(U(t)) +
+                                  ": not finite or beyond u_max = " + std::to_string(u_max_));
   }
   PlantState& s = plants_[plant];
   s = PlantState{};
@@ -191,10 +194,10 @@ LearnerCore::PlantState* LearnerCore::stateFor(std::uint32_t plant, std::int32_t
     out.disposition = Disposition::kStale;
     out.field = earlier_trial ? "trial" : "attempt";
     out.value = earlier_trial ? std::to_string(trial) : std::to_string(attempt);
-    out.why = earlier_trial ? "an earlier trial: the current iteration is " +
-                                  std::to_string(s.iteration)
-                            : "an earlier attempt at trial " + std::to_string(trial) +
-                                  " than the one held or learnt from";
+    out.why = earlier_trial
+                  ? "an earlier trial: the current iteration is " + std::to_string(s.iteration)
+                  : "an earlier attempt at trial " + std::to_string(trial) +
+                        " than the one held or learnt from";
     return nullptr;
   }
   if (trial > s.iteration) {

@@ -11,6 +11,7 @@
 #include "dds/topics.hpp"
 #include "dds/writer.hpp"
 #include "flexarm_idl/flexarm.h"
+#include "protocol/rejection.hpp"
 
 namespace flexarm::node {
 
@@ -28,6 +29,7 @@ class StatusReporter {
   /// reporter (the rest are counted and summarised in the next log line).
   void reject(const std::string& topic, const std::string& field, const std::string& value,
               const std::string& why);
+  void reject(const protocol::Rejection& r) { reject(r.topic, r.field, r.value, r.why); }
 
   /// Sets the highest trial this service is ready for and publishes at once.
   void setReadyTrial(std::int32_t trial);

@@ -34,12 +34,7 @@ const char* phaseName(ilc::TrialPhase phase) {
   return "?";
 }
 
-std::string number(double v) {
-  std::ostringstream out;
-  out.precision(17);
-  out << v;
-  return out.str();
-}
+using protocol::printed;
 
 std::string seconds(double s) {
   std::ostringstream out;
@@ -105,17 +100,16 @@ ControlResult PlantCore::onControl(const ilc::TrialControl& c, std::uint64_t now
   }
   const std::int32_t k = c.trial();
   const bool trial_command = c.command() == ilc::TRIAL_RESET || c.command() == ilc::TRIAL_START;
-  const bool identification =
-      k == kIdentificationTrial && settings_.identification_samples > 0;
+  const bool identification = k == kIdentificationTrial && settings_.identification_samples > 0;
   const int n = identification ? settings_.identification_samples : settings_.samples;
   if (trial_command) {
     if (k < 0 && !identification) {
       result.kind = Kind::kRejected;
-      result.rejection = reject(
-          kControlTopic, "trial", std::to_string(k),
-          k == kIdentificationTrial
-              ? "this plant runs no identification trial (identification duration unusable)"
-              : "must be >= 0");
+      result.rejection =
+          reject(kControlTopic, "trial", std::to_string(k),
+                 k == kIdentificationTrial
+                     ? "this plant runs no identification trial (identification duration unusable)"
+                     : "must be >= 0");
       return result;
     }
     if (auto bad = protocol::checkTrialControl(c, static_cast<std::uint32_t>(n))) {
@@ -129,8 +123,8 @@ ControlResult PlantCore::onControl(const ilc::TrialControl& c, std::uint64_t now
     switch (follower_.observe(c.plant_id(), k, c.attempt())) {
       case protocol::Follow::kStale:
         result.kind = Kind::kRejected;
-        result.rejection = attemptRejection(c, "stale: " + protocol::toString(*follower_.current()) +
-                                                   " is current");
+        result.rejection = attemptRejection(
+            c, "stale: " + protocol::toString(*follower_.current()) + " is current");
         return result;
       case protocol::Follow::kCurrent:
         // The attempt under way or over: a RESET sent again before the supervisor saw READY
@@ -254,7 +248,7 @@ SampleResult PlantCore::nextSample(std::uint64_t now_ns) {
   for (const auto& [name, value] : values) {
     if (!std::isfinite(value)) {
       result.out = endTrial(ilc::TRIAL_ABORTED,
-                            std::string("sensor ") + name + " = " + number(value) +
+                            std::string("sensor ") + name + " = " + printed(value) +
                                 " at t = " + std::to_string(index_),
                             now_ns);
       return result;
@@ -321,10 +315,9 @@ CommandResult PlantCore::onCommand(const ilc::ActuatorCommand& c, std::uint64_t 
     return result;
   }
   if (c.attempt() != attempt_) {
-    result.rejection =
-        reject(kCommandTopic, "attempt", std::to_string(c.attempt()),
-               "attempt " + std::to_string(attempt_) + " of trial " + std::to_string(trial_) +
-                   " is running");
+    result.rejection = reject(kCommandTopic, "attempt", std::to_string(c.attempt()),
+                              "attempt " + std::to_string(attempt_) + " of trial " +
+                                  std::to_string(trial_) + " is running");
     return result;
   }
   if (!awaiting_ || c.index() != index_) {
@@ -344,19 +337,18 @@ CommandResult PlantCore::onCommand(const ilc::ActuatorCommand& c, std::uint64_t 
   // its command timeout), in realtime the apply point counts a miss. This keeps a lockstep run
   // exactly repeatable however slowly the machine runs.
   if (c.sensor_stamp_ns() != sample_stamp_ns_) {
-    result.rejection =
-        reject(kCommandTopic, "sensor_stamp_ns", std::to_string(c.sensor_stamp_ns()),
-               "answers no sample: sample " + std::to_string(index_) + " was stamped " +
-                   std::to_string(sample_stamp_ns_) +
-                   (c.sensor_stamp_ns() == 0 ? " (0: the controller's stale-timeout command)"
-                                             : ""));
+    result.rejection = reject(
+        kCommandTopic, "sensor_stamp_ns", std::to_string(c.sensor_stamp_ns()),
+        "answers no sample: sample " + std::to_string(index_) + " was stamped " +
+            std::to_string(sample_stamp_ns_) +
+            (c.sensor_stamp_ns() == 0 ? " (0: the controller's stale-timeout command)" : ""));
     return result;
   }
   const std::pair<const char*, double> fields[] = {
       {"u", c.u()}, {"u_fb", c.u_fb()}, {"u_ilc", c.u_ilc()}};
   for (const auto& [name, value] : fields) {
     if (!std::isfinite(value)) {
-      result.rejection = reject(kCommandTopic, name, number(value), "not finite");
+      result.rejection = reject(kCommandTopic, name, printed(value), "not finite");
       return result;
     }
   }
@@ -382,8 +374,8 @@ ApplyResult PlantCore::applyPoint(std::uint64_t now_ns) {
   double u = held_ ? *held_ : previous_u_;
   missed_in_row_ = result.missed ? missed_in_row_ + 1 : 0;
   if (result.missed) ++missed_;
-  const bool give_up = settings_.max_missed_in_row > 0 &&
-                       missed_in_row_ >= settings_.max_missed_in_row;
+  const bool give_up =
+      settings_.max_missed_in_row > 0 && missed_in_row_ >= settings_.max_missed_in_row;
   if (give_up) u = 0.0;
   const std::uint32_t t = index_;
   if (auto ended = write(u, now_ns)) {
@@ -392,11 +384,11 @@ ApplyResult PlantCore::applyPoint(std::uint64_t now_ns) {
   }
   if (give_up) {
     result.applied = 0.0;
-    result.out = endTrial(ilc::TRIAL_ABORTED,
-                          "no command for " + std::to_string(missed_in_row_) +
-                              " samples in a row (up to t = " + std::to_string(t) +
-                              "): 0 V applied",
-                          now_ns);
+    result.out =
+        endTrial(ilc::TRIAL_ABORTED,
+                 "no command for " + std::to_string(missed_in_row_) +
+                     " samples in a row (up to t = " + std::to_string(t) + "): 0 V applied",
+                 now_ns);
     return result;
   }
   result.applied = record_.u().back();
@@ -430,8 +422,7 @@ Publications PlantCore::endTrial(ilc::TrialOutcome outcome, const std::string& r
   Publications out;
   out.trial = std::move(record_);
   record_ = ilc::PlantTrial{};
-  out.states.push_back(
-      state(phase_, completed ? static_cast<std::uint32_t>(n_) : index_));
+  out.states.push_back(state(phase_, completed ? static_cast<std::uint32_t>(n_) : index_));
   return out;
 }
 

@@ -188,13 +188,7 @@ void PlantNode::serveCommands() {
 void PlantNode::handleControl(const ilc::TrialControl& c) {
   const ControlResult r = core_.onControl(c, node::monotonicNs());
   using Kind = ControlResult::Kind;
-  if (r.kind == Kind::kOtherPlant) {
-    ++other_plant_;
-    return;
-  }
-  reporter_.countIn();
-  if (r.rejection)
-    reporter_.reject(r.rejection->topic, r.rejection->field, r.rejection->value, r.rejection->why);
+  if (!account(r.kind == Kind::kOtherPlant, r.rejection)) return;
   publish(r.out);
   switch (r.kind) {
     case Kind::kReset:
@@ -214,14 +208,17 @@ void PlantNode::handleControl(const ilc::TrialControl& c) {
 
 void PlantNode::handleCommand(const ilc::ActuatorCommand& c, std::uint64_t arrival_ns) {
   const CommandResult r = core_.onCommand(c, arrival_ns);
-  if (r.kind == CommandResult::Kind::kOtherPlant) {
+  if (account(r.kind == CommandResult::Kind::kOtherPlant, r.rejection)) publish(r.out);
+}
+
+bool PlantNode::account(bool other_plant, const std::optional<protocol::Rejection>& rejection) {
+  if (other_plant) {
     ++other_plant_;
-    return;
+    return false;
   }
   reporter_.countIn();
-  if (r.rejection)
-    reporter_.reject(r.rejection->topic, r.rejection->field, r.rejection->value, r.rejection->why);
-  publish(r.out);
+  if (rejection) reporter_.reject(*rejection);
+  return true;
 }
 
 void PlantNode::publish(const Publications& out) {

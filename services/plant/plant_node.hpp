@@ -91,6 +91,9 @@ class PlantNode {
   void serveCommands();
   void handleControl(const ilc::TrialControl& control);
   void handleCommand(const ilc::ActuatorCommand& command, std::uint64_t arrival_ns);
+  // Counts a message of another plant (false: nothing more to do) or one of this plant, and
+  // reports its rejection if any.
+  bool account(bool other_plant, const std::optional<protocol::Rejection>& rejection);
   void publishDiagnostics(const LoopStats& stats, bool trial_summary);
   void finishTrialTiming();
   void publish(const Publications& out);

@@ -14,13 +14,6 @@ namespace {
 
 constexpr double kSampleTimeTolerance = 1e-12;  // [s], IlcInput.sample_time against T
 
-std::string printed(double v) {
-  std::ostringstream out;
-  out.precision(17);
-  out << v;
-  return out.str();
-}
-
 bool known(const char* enum_name) { return std::string(enum_name) != "unknown"; }
 
 template <class Enum>

@@ -3,6 +3,7 @@
 // "topic: field = value: why". The one type every service core and the record checks
 // (record_checks.hpp) use; `topic` may be left empty by a core that serves one topic per
 // call and filled in by its node.
+#include <sstream>
 #include <string>
 
 namespace flexarm::protocol {
@@ -16,5 +17,14 @@ struct Rejection {
   // "field = value: why" (without the topic).
   std::string text() const { return field + " = " + value + ": " + why; }
 };
+
+// A double as a Rejection's value (or in any message that quotes a number): 17 significant
+// digits, so the text reads back as the very double that was received.
+inline std::string printed(double v) {
+  std::ostringstream out;
+  out.precision(17);
+  out << v;
+  return out.str();
+}
 
 }  // namespace flexarm::protocol

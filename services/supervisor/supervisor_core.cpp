@@ -8,6 +8,7 @@
 #include "flexarm_idl/names.hpp"
 #include "ilc/trial_metrics.hpp"
 #include "protocol/record_checks.hpp"
+#include "protocol/trial_control.hpp"
 
 namespace flexarm::supervisor {
 namespace {
@@ -25,12 +26,7 @@ Rejection rejection(const char* topic, std::string field, std::string value, std
   return Rejection{topic, std::move(field), std::move(value), std::move(why)};
 }
 
-std::string printed(double v) {
-  std::ostringstream out;
-  out.precision(17);
-  out << v;
-  return out.str();
-}
+using protocol::printed;
 
 constexpr const char* kStatusTopic = "flexarm/status";
 constexpr const char* kStateTopic = "flexarm/trial_state";
@@ -43,8 +39,8 @@ SupervisorCore::SupervisorCore(const SupervisorSettings& settings, Eigen::Vector
     : settings_(settings), reference_(std::move(reference)) {
   if (reference_.size() != settings_.samples + 1) {
     std::ostringstream msg;
-    msg << "SupervisorCore: reference has " << reference_.size() << " samples, expected N + 1 = "
-        << settings_.samples + 1;
+    msg << "SupervisorCore: reference has " << reference_.size()
+        << " samples, expected N + 1 = " << settings_.samples + 1;
     throw std::invalid_argument(msg.str());
   }
   if (settings_.iterations < 0)
@@ -56,8 +52,7 @@ SupervisorCore::SupervisorCore(const SupervisorSettings& settings, Eigen::Vector
 }
 
 std::optional<Rejection> SupervisorCore::currentAttempt(const char* topic, std::int32_t trial,
-                                                        std::uint32_t attempt,
-                                                        bool& stale) {
+                                                        std::uint32_t attempt, bool& stale) {
   stale = false;
   const protocol::AttemptId id{trial, attempt};
   const protocol::AttemptId current{trial_, wireAttempt()};
@@ -88,13 +83,12 @@ std::optional<Rejection> SupervisorCore::onStatus(const ilc::ServiceStatus& s, d
   const int role = static_cast<int>(s.role());
   const auto previous = ready_.find(role);
   // A restarted plant lost its READY; a restarted controller loses only a trial that runs.
-  const bool lost = (s.role() == ilc::ROLE_PLANT &&
-                     (state_ == State::kResetting || state_ == State::kRunning)) ||
-                    (s.role() == ilc::ROLE_CONTROLLER && state_ == State::kRunning);
+  const bool lost =
+      (s.role() == ilc::ROLE_PLANT && (state_ == State::kResetting || state_ == State::kRunning)) ||
+      (s.role() == ilc::ROLE_CONTROLLER && state_ == State::kRunning);
   if (lost && previous != ready_.end() && s.ready_trial() < previous->second) {
     restarted_ = std::string(ilc::name(s.role())) + " restarted (ready_trial " +
-                 std::to_string(previous->second) + " -> " + std::to_string(s.ready_trial()) +
-                 ")";
+                 std::to_string(previous->second) + " -> " + std::to_string(s.ready_trial()) + ")";
   }
   ready_[role] = s.ready_trial();
   if (now >= 0.0) last_seen_[role] = now;
@@ -140,13 +134,8 @@ std::int32_t SupervisorCore::ready(ilc::ServiceRole role) const {
 }
 
 ilc::TrialControl SupervisorCore::control(ilc::TrialCommandKind kind) const {
-  ilc::TrialControl c;
-  c.plant_id(settings_.plant_id);
-  c.trial(trial_);
-  c.attempt(wireAttempt());
-  c.command(kind);
-  c.samples(static_cast<std::uint32_t>(settings_.samples));
-  return c;
+  return protocol::trialControl(settings_.plant_id, protocol::AttemptId{trial_, wireAttempt()},
+                                kind, static_cast<std::uint32_t>(settings_.samples));
 }
 
 void SupervisorCore::enter(State s, double now) {
@@ -187,8 +176,9 @@ SupervisorCore::Action SupervisorCore::step(double now) {
         away += std::string(away.empty() ? "" : ", ") + ilc::name(r);
     }
     if (!away.empty()) {
-      if (!holding_) a.log.push_back("holding: no status from " + away + " for " +
-                                     printed(settings_.liveliness_timeout) + " s");
+      if (!holding_)
+        a.log.push_back("holding: no status from " + away + " for " +
+                        printed(settings_.liveliness_timeout) + " s");
       holding_ = true;
       entered_ = now;
       return a;
@@ -221,8 +211,8 @@ SupervisorCore::Action SupervisorCore::step(double now) {
         a.control = control(ilc::TRIAL_RESET);
         enter(State::kResetting, now);
       } else if (waited > settings_.ready_timeout) {
-        failure_ = "services not up after " + std::to_string(settings_.ready_timeout) +
-                   " s: " + missing;
+        failure_ =
+            "services not up after " + std::to_string(settings_.ready_timeout) + " s: " + missing;
         a.log.push_back(failure_);
         enter(State::kFailed, now);
       }
@@ -260,7 +250,8 @@ SupervisorCore::Action SupervisorCore::step(double now) {
           return step(now);
         }
       } else if (waited > settings_.trial_timeout) {
-        repeatOrFail(a, now, "no trial record after " + std::to_string(settings_.trial_timeout) + " s");
+        repeatOrFail(a, now,
+                     "no trial record after " + std::to_string(settings_.trial_timeout) + " s");
       }
       break;
     }
@@ -286,7 +277,8 @@ SupervisorCore::Action SupervisorCore::step(double now) {
         finished_.push_back(p);
         enter(trial_ == settings_.iterations ? State::kWaitRecorder : State::kWaitInput, now);
       } else if (waited > settings_.record_timeout) {
-        repeatOrFail(a, now, "no estimate record after " + std::to_string(settings_.record_timeout) + " s");
+        repeatOrFail(a, now,
+                     "no estimate record after " + std::to_string(settings_.record_timeout) + " s");
       }
       break;
     }

@@ -62,7 +62,7 @@ int SupervisorNode::run() {
     const std::uint64_t seen = notifier_->generation();
     const auto received = [this](const std::optional<Rejection>& r) {
       reporter_.countIn();
-      if (r) reporter_.reject(r->topic, r->field, r->value, r->why);
+      if (r) reporter_.reject(*r);
     };
     for (auto& m : status_.drain()) received(core_.onStatus(m, nowSeconds()));
     for (auto& m : state_.drain()) received(core_.onTrialState(m));

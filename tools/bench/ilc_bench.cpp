@@ -100,9 +100,10 @@ void BM_LiftedSetup(benchmark::State& state) {
   memoryCounters(state, bytes);
 }
 
-void BM_LiftedUpdate(benchmark::State& state) {
-  const int N = static_cast<int>(state.range(0));
-  const flexarm::LiftedIlc ilc(liftedTu(N), paperWeights());
+// U(k+1) = Q (U(k) + L E(k)) of one solver (LiftedIlc or RiccatiIlc) over N samples: the same
+// U and E for both, so their times compare.
+template <class Ilc>
+void timeUpdates(benchmark::State& state, const Ilc& ilc, int N) {
   const Eigen::VectorXd U = signal(N, 0.03, 0.7), E = signal(N, 0.05, 1.1);
   resetPeakRss();
   for (auto _ : state) {
@@ -110,6 +111,11 @@ void BM_LiftedUpdate(benchmark::State& state) {
     benchmark::DoNotOptimize(next.data());
   }
   memoryCounters(state, ilc.memoryBytes());
+}
+
+void BM_LiftedUpdate(benchmark::State& state) {
+  const int N = static_cast<int>(state.range(0));
+  timeUpdates(state, flexarm::LiftedIlc(liftedTu(N), paperWeights()), N);
 }
 
 void BM_RiccatiSetup(benchmark::State& state) {
@@ -129,14 +135,7 @@ void BM_RiccatiSetup(benchmark::State& state) {
 void BM_RiccatiUpdate(benchmark::State& state) {
   const int N = static_cast<int>(state.range(0));
   const ClosedLoop& cl = closedLoop();
-  const flexarm::RiccatiIlc ilc(cl.A, cl.B_ilc, cl.C_arm, N, paperWeights());
-  const Eigen::VectorXd U = signal(N, 0.03, 0.7), E = signal(N, 0.05, 1.1);
-  resetPeakRss();
-  for (auto _ : state) {
-    Eigen::VectorXd next = ilc.update(U, E);
-    benchmark::DoNotOptimize(next.data());
-  }
-  memoryCounters(state, ilc.memoryBytes());
+  timeUpdates(state, flexarm::RiccatiIlc(cl.A, cl.B_ilc, cl.C_arm, N, paperWeights()), N);
 }
 
 // One round: PlantTrial k and EstimateTrial k of every plant, in turn, each pair giving
@@ -180,20 +179,37 @@ void BM_LearnerUpdate(benchmark::State& state) {
   }
   if (updated != static_cast<std::int64_t>(state.iterations()) * plants)
     state.SkipWithError("an update was refused");
-  state.counters["updates_per_s"] =
-      benchmark::Counter(static_cast<double>(plants), benchmark::Counter::kIsIterationInvariantRate);
+  state.counters["updates_per_s"] = benchmark::Counter(
+      static_cast<double>(plants), benchmark::Counter::kIsIterationInvariantRate);
   memoryCounters(state, core.updater().memoryBytes());
 }
 
 }  // namespace
 
 BENCHMARK(BM_LiftedSetup)->Arg(375)->Arg(1000)->Arg(2000)->Arg(4000)->Unit(benchmark::kMillisecond);
-BENCHMARK(BM_LiftedUpdate)->Arg(375)->Arg(1000)->Arg(2000)->Arg(4000)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_LiftedUpdate)
+    ->Arg(375)
+    ->Arg(1000)
+    ->Arg(2000)
+    ->Arg(4000)
+    ->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_RiccatiSetup)
-    ->Arg(375)->Arg(1000)->Arg(2000)->Arg(4000)->Arg(10000)->Arg(100000)->Arg(1000000)
+    ->Arg(375)
+    ->Arg(1000)
+    ->Arg(2000)
+    ->Arg(4000)
+    ->Arg(10000)
+    ->Arg(100000)
+    ->Arg(1000000)
     ->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_RiccatiUpdate)
-    ->Arg(375)->Arg(1000)->Arg(2000)->Arg(4000)->Arg(10000)->Arg(100000)->Arg(1000000)
+    ->Arg(375)
+    ->Arg(1000)
+    ->Arg(2000)
+    ->Arg(4000)
+    ->Arg(10000)
+    ->Arg(100000)
+    ->Arg(1000000)
     ->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_LearnerUpdate)->Arg(1)->Arg(8)->Arg(32)->Unit(benchmark::kMillisecond);
 

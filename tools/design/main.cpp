@@ -5,6 +5,7 @@
 #include <iostream>
 #include <nlohmann/json.hpp>
 
+#include "cli/load_config.hpp"
 #include "config/experiment_config.hpp"
 #include "config/experiment_design.hpp"
 #include "identification/model_validation.hpp"
@@ -23,7 +24,9 @@ json toJson(const Eigen::MatrixXd& m) {
   return rows;
 }
 
-json vec(const Eigen::VectorXd& v) { return json(std::vector<double>(v.data(), v.data() + v.size())); }
+json vec(const Eigen::VectorXd& v) {
+  return json(std::vector<double>(v.data(), v.data() + v.size()));
+}
 
 json poles(const Eigen::VectorXcd& p) {
   json out = json::array();
@@ -32,17 +35,21 @@ json poles(const Eigen::VectorXcd& p) {
 }
 
 json params(const flexarm::FlexibleJointParams& p) {
-  return {{"Ja", p.Ja}, {"k", p.k}, {"b", p.b}, {"f", p.f}, {"ktau", p.ktau}, {"Jm", p.Jm}, {"r", p.r}};
+  return {{"Ja", p.Ja},     {"k", p.k},   {"b", p.b}, {"f", p.f},
+          {"ktau", p.ktau}, {"Jm", p.Jm}, {"r", p.r}};
 }
 
 json bode(const flexarm::BodeData& b) {
-  return {{"magnitude_motor", vec(b.magnitude_motor)}, {"phase_motor", vec(b.phase_motor)},
-          {"magnitude_arm", vec(b.magnitude_arm)}, {"phase_arm", vec(b.phase_arm)}};
+  return {{"magnitude_motor", vec(b.magnitude_motor)},
+          {"phase_motor", vec(b.phase_motor)},
+          {"magnitude_arm", vec(b.magnitude_arm)},
+          {"phase_arm", vec(b.phase_arm)}};
 }
 
 // Keys for the results report (tools/report): the sampled reference, the model and the true
 // plant with their Bode data, the ILC and estimator settings.
-void addReportKeys(json& j, const flexarm::ExperimentConfig& cfg, const flexarm::ExperimentDesign& d) {
+void addReportKeys(json& j, const flexarm::ExperimentConfig& cfg,
+                   const flexarm::ExperimentDesign& d) {
   const double T = cfg.sample_time;
   j["reference"] = vec(d.reference.angle);
   j["model"] = params(cfg.model);
@@ -51,12 +58,17 @@ void addReportKeys(json& j, const flexarm::ExperimentConfig& cfg, const flexarm:
   j["bode"] = {{"omega", vec(w)},
                {"model", bode(flexarm::bodeData(cfg.model, T, w))},
                {"true_plant", bode(flexarm::bodeData(cfg.simulator.plant, T, w))}};
-  j["ilc"] = {{"lambda", cfg.ilc.lambda}, {"rho", cfg.ilc.rho}, {"iterations", cfg.ilc.iterations},
-              {"solver", flexarm::ilcSolverName(cfg.ilc.solver)}, {"we_windows", cfg.ilc.we.size()},
-              {"wu_windows", cfg.ilc.wu.size()}};
+  j["ilc"] = {
+      {"lambda", cfg.ilc.lambda},         {"rho", cfg.ilc.rho},
+      {"iterations", cfg.ilc.iterations}, {"solver", flexarm::ilcSolverName(cfg.ilc.solver)},
+      {"we_windows", cfg.ilc.we.size()},  {"wu_windows", cfg.ilc.wu.size()}};
   const flexarm::ArmEstimatorParams ep = flexarm::estimatorParams(cfg);
-  j["estimator"] = {{"kind", cfg.estimator.kind}, {"Ja", ep.Ja}, {"k", ep.k}, {"fa", ep.fa},
-                    {"R1", ep.R1}, {"R2", ep.R2}};
+  j["estimator"] = {{"kind", cfg.estimator.kind},
+                    {"Ja", ep.Ja},
+                    {"k", ep.k},
+                    {"fa", ep.fa},
+                    {"R1", ep.R1},
+                    {"R2", ep.R2}};
 }
 
 void printMatrix(const char* name, const Eigen::MatrixXd& m) {
@@ -85,12 +97,7 @@ int main(int argc, char** argv) {
   CLI11_PARSE(app, argc, argv);
 
   flexarm::ExperimentConfig cfg;
-  try {
-    cfg = flexarm::loadExperimentConfig(config_path);
-  } catch (const flexarm::ConfigError& e) {
-    std::fprintf(stderr, "%s\n", e.what());
-    return 2;
-  }
+  if (!flexarm::cli::loadConfigOrReport(config_path, cfg)) return 2;
   try {
     // The lifted analysis needs N x N matrices: O(N^2) memory, O(N^3) time.
     constexpr int kLiftedAnalysisMaxSamples = 1000;
@@ -138,7 +145,8 @@ int main(int argc, char** argv) {
     printMatrix("Ad", d.lqg.Ad);
     printMatrix("Bd", d.lqg.Bd);
     printMatrix("lqr_gain K", d.lqg.K);
-    std::printf("nbar = %.10g   (reference gain nbar * r = %.10g)\n", d.lqg.Nbar, d.lqg.Nbar * d.lqg.r);
+    std::printf("nbar = %.10g   (reference gain nbar * r = %.10g)\n", d.lqg.Nbar,
+                d.lqg.Nbar * d.lqg.r);
     printMatrix("kalman_gain L (predictor)", d.lqg.L.transpose());
     std::printf("\nimpulse_u_to_arm h(1..%d):\n", nh);
     for (int i = 0; i < nh; ++i) std::printf("  h(%2d) = % .10e\n", i + 1, h(i));
@@ -147,7 +155,8 @@ int main(int argc, char** argv) {
                 p.spectral_radius, p.norm2);
     if (p.matrix_free)
       std::printf("  (matrix-free analysis: Krylov estimates from below, about 5 digits)\n");
-    std::printf("  (eq. 10 estimate driving the ILC: spectral radius %.10f)\n\n", pe.spectral_radius);
+    std::printf("  (eq. 10 estimate driving the ILC: spectral radius %.10f)\n\n",
+                pe.spectral_radius);
     std::printf("%4s  %14s  %9s  %20s\n", "k", "max|e_k| [rad]", "ratio", "estimate-driven");
     for (int k = 0; k <= K; ++k)
       std::printf("%4d  %14.6e  %8.3f%%  %20.6e\n", k, p.max_error(k), 100.0 * ratio(k),

@@ -21,6 +21,7 @@
 #include <stdexcept>
 #include <string>
 
+#include "cli/load_config.hpp"
 #include "config/experiment_config.hpp"
 #include "identification/io_data.hpp"
 #include "identifier/identification_report.hpp"
@@ -77,20 +78,14 @@ int main(int argc, char** argv) {
   app.add_flag("--json", json, "print the results as one JSON object");
   try {
     app.parse(argc, argv);
-    if (data_path.empty() && db_path.empty())
-      throw CLI::RequiredError("--data or --db");
+    if (data_path.empty() && db_path.empty()) throw CLI::RequiredError("--data or --db");
   } catch (const CLI::ParseError& e) {
     const int rc = app.exit(e);
     return rc == 0 ? 0 : 2;
   }
 
   flexarm::ExperimentConfig cfg;
-  try {
-    cfg = flexarm::loadExperimentConfig(config_path);
-  } catch (const flexarm::ConfigError& e) {
-    std::fprintf(stderr, "%s\n", e.what());
-    return 2;
-  }
+  if (!flexarm::cli::loadConfigOrReport(config_path, cfg)) return 2;
   flexarm::IdentificationData record;
   try {
     record = data_path.empty() ? readDatabase(db_path, plant, cfg.sample_time)
@@ -110,7 +105,8 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "flexarm-identify: estimation failed: %s\n", e.what());
     return 1;
   }
-  const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  const double elapsed =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   if (json) {
     std::printf("%s\n", flexarm::identifier::toJson(r, start, elapsed).dump(2).c_str());
   } else {
@@ -121,10 +117,10 @@ int main(int argc, char** argv) {
     std::snprintf(fit, sizeof fit, "%.2f", r.validation.fit_percent);
     std::ofstream out(out_path);
     out << flexarm::identifier::modelYaml(
-        r.estimate.model.params,
-        "Identified by flexarm-identify from " + (data_path.empty() ? db_path : data_path) +
-            " (" + std::to_string(record.size()) + " samples, focus " + cfg.identification.focus +
-            "); validation fit " + fit + " %.");
+        r.estimate.model.params, "Identified by flexarm-identify from " +
+                                     (data_path.empty() ? db_path : data_path) + " (" +
+                                     std::to_string(record.size()) + " samples, focus " +
+                                     cfg.identification.focus + "); validation fit " + fit + " %.");
     if (!out) {
       std::fprintf(stderr, "flexarm-identify: cannot write %s\n", out_path.c_str());
       return 1;

@@ -6,6 +6,7 @@ target_link_libraries(flexarm_monitor_lib PUBLIC flexarm_common nlohmann_json::n
   PRIVATE flexarm_warnings)
 
 add_executable(flexarm-monitor main.cpp)
-target_link_libraries(flexarm-monitor PRIVATE flexarm_monitor_lib flexarm_dds flexarm_common
+target_link_libraries(flexarm-monitor PRIVATE flexarm_tool_cli
+  flexarm_monitor_lib flexarm_dds flexarm_common
   CLI11::CLI11 flexarm_warnings)
 target_compile_definitions(flexarm-monitor PRIVATE FLEXARM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

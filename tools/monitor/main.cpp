@@ -20,8 +20,8 @@
 // FLEXARM_DISCOVERY_SERVER as for the services (behind a discovery server use the profile
 // flexarm_discovery_super_client, which is told about every participant).
 // Exit status 0, 2 for bad options or config, 1 when DDS cannot be set up.
-#include <CLI/CLI.hpp>
 #include <unistd.h>
+#include <CLI/CLI.hpp>
 
 #include <atomic>
 #include <chrono>
@@ -39,6 +39,7 @@
 #include <thread>
 #include <vector>
 
+#include "cli/load_config.hpp"
 #include "config/experiment_config.hpp"
 #include "dds/participant.hpp"
 #include "dds/reader.hpp"
@@ -121,16 +122,13 @@ class DiscoveryListener : public fdds::DomainParticipantListener {
 
   void on_subscriber_discovery(fdds::DomainParticipant*,
                                rtps::ReaderDiscoveryInfo&& info) override {
-    endpoint(info.info.guid(), info.info.topicName().to_string(),
-             info.info.typeName().to_string(), false,
-             info.status == rtps::ReaderDiscoveryInfo::REMOVED_READER);
+    endpoint(info.info.guid(), info.info.topicName().to_string(), info.info.typeName().to_string(),
+             false, info.status == rtps::ReaderDiscoveryInfo::REMOVED_READER);
   }
 
-  void on_publisher_discovery(fdds::DomainParticipant*,
-                              rtps::WriterDiscoveryInfo&& info) override {
-    endpoint(info.info.guid(), info.info.topicName().to_string(),
-             info.info.typeName().to_string(), true,
-             info.status == rtps::WriterDiscoveryInfo::REMOVED_WRITER);
+  void on_publisher_discovery(fdds::DomainParticipant*, rtps::WriterDiscoveryInfo&& info) override {
+    endpoint(info.info.guid(), info.info.topicName().to_string(), info.info.typeName().to_string(),
+             true, info.status == rtps::WriterDiscoveryInfo::REMOVED_WRITER);
   }
 
  private:
@@ -211,8 +209,8 @@ int main(int argc, char** argv) {
   std::string config_path = FLEXARM_SOURCE_DIR "/deploy/config/paper.yaml";
   flexarm::dds::DdsOptions dds;
   dds.domain_id = std::atoi(envOr("FLEXARM_DOMAIN", "0").c_str());
-  dds.profile_file = envOr("FASTRTPS_DEFAULT_PROFILES_FILE",
-                           FLEXARM_SOURCE_DIR "/deploy/profiles/flexarm.xml");
+  dds.profile_file =
+      envOr("FASTRTPS_DEFAULT_PROFILES_FILE", FLEXARM_SOURCE_DIR "/deploy/profiles/flexarm.xml");
   dds.participant_profile = envOr("FLEXARM_PARTICIPANT_PROFILE", "flexarm_participant");
   std::uint32_t plant_id = 0;
   double interval_s = 1.0;
@@ -246,12 +244,7 @@ int main(int argc, char** argv) {
   if (once && seconds < 0.0) seconds = 3.0;
 
   flexarm::ExperimentConfig cfg;
-  try {
-    cfg = flexarm::loadExperimentConfig(config_path);
-  } catch (const flexarm::ConfigError& e) {
-    std::fprintf(stderr, "flexarm-monitor: %s\n", e.what());
-    return 2;
-  }
+  if (!flexarm::cli::loadConfigOrReport(config_path, cfg, "flexarm-monitor: ")) return 2;
 
   Shared shared;
   DiscoveryListener listener(shared);
@@ -296,8 +289,8 @@ int main(int argc, char** argv) {
         [](MonitorState& st, const ilc::EstimateTrial& e, double t) {
           st.estimateTrial(e.plant_id(), e.trial(), asVector(e.theta_a_hat()), t);
         }));
-    followers.push_back(std::make_unique<TopicFollower<ilc::TrialControl>>(
-        p, topic::kTrialControl, shared, nullptr));
+    followers.push_back(std::make_unique<TopicFollower<ilc::TrialControl>>(p, topic::kTrialControl,
+                                                                           shared, nullptr));
     followers.push_back(std::make_unique<TopicFollower<ilc::TrialState>>(
         p, topic::kTrialState, shared, [](MonitorState& st, const ilc::TrialState& s, double) {
           st.trialState(s.plant_id(), s.trial(), ilc::name(s.phase()), s.index());

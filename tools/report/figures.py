@@ -21,7 +21,6 @@ Every trial's data is that of its used attempt (runio.USED): an aborted or repla
 repeated trial is not drawn.
 """
 
-import argparse
 import math
 import os
 import sys
@@ -33,7 +32,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 import matplotlib.ticker  # noqa: E402
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from runio import Run, RunError  # noqa: E402
+from runio import RunError, run_from_command_line  # noqa: E402
 
 FIGURES = [
     ("fig3_validation.png", "Fig. 3: measured and simulated motor angle on validation data"),
@@ -315,14 +314,8 @@ def draw_all(run, outdir=None):
 
 
 def main(argv=None):
-    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    ap.add_argument("--run", required=True, help="results folder (with run.db)")
-    ap.add_argument("--bin-dir", help="where flexarm-design is (default build/bin)")
-    args = ap.parse_args(argv)
-    try:
-        run = Run(args.run, args.bin_dir)
-    except RunError as e:
-        print(f"figures: --run: {e}", file=sys.stderr)
+    run = run_from_command_line("figures", __doc__.split("\n\n")[0], argv)
+    if run is None:
         return 2
     missing = 0
     for name, (path, note) in draw_all(run).items():

@@ -11,7 +11,6 @@ allows were written, 1 when something could not be drawn (the report says what),
 folder that is not a run.
 """
 
-import argparse
 import base64
 import datetime
 import hashlib
@@ -25,7 +24,8 @@ import sys
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 import figures  # noqa: E402
-from runio import ROOT, USED, Run, RunError, iterations_to_converge  # noqa: E402
+from runio import (  # noqa: E402
+    ROOT, USED, RunError, iterations_to_converge, run_from_command_line)
 
 # The report's headline (Gunnarsson et al. 2003, §6 and Fig. 7).
 REPORT_ITERATIONS_TO_CONVERGE = 5
@@ -426,14 +426,8 @@ def write_report(run):
 
 
 def main(argv=None):
-    ap = argparse.ArgumentParser(description="Figures and report.html of one run.")
-    ap.add_argument("--run", required=True, help="results folder (with run.db)")
-    ap.add_argument("--bin-dir", help="where flexarm-design is (default build/bin)")
-    args = ap.parse_args(argv)
-    try:
-        run = Run(args.run, args.bin_dir)
-    except RunError as e:
-        print(f"report: --run: {e}", file=sys.stderr)
+    run = run_from_command_line("report", "Figures and report.html of one run.", argv)
+    if run is None:
         return 2
     path, problems = write_report(run)
     for p in problems:

@@ -13,12 +13,14 @@ trial table read the used attempts (USED below): the attempt whose records the t
 metric and the learner used.
 """
 
+import argparse
 import hashlib
 import json
 import math
 import os
 import sqlite3
 import subprocess
+import sys
 
 ROOT = os.path.abspath(os.path.join(os.path.dirname(__file__), "..", ".."))
 
@@ -36,6 +38,20 @@ ATTEMPT_TABLES = ("sensor", "command", "estimate", "applied_input", "trial_estim
 
 class RunError(Exception):
     """A run folder that cannot be read; the message names the file and what is wrong."""
+
+
+def run_from_command_line(prog, description, argv=None):
+    """The Run of `--run DIR [--bin-dir DIR]` on the command line of tool `prog`, or None after
+    printing "prog: --run: why" to stderr (the caller exits with 2)."""
+    ap = argparse.ArgumentParser(prog=prog, description=description)
+    ap.add_argument("--run", required=True, help="results folder (with run.db)")
+    ap.add_argument("--bin-dir", help="where flexarm-design is (default build/bin)")
+    args = ap.parse_args(argv)
+    try:
+        return Run(args.run, args.bin_dir)
+    except RunError as e:
+        print(f"{prog}: --run: {e}", file=sys.stderr)
+        return None
 
 
 def default_bin_dir():

@@ -5,5 +5,6 @@ target_link_libraries(flexarm_run_lib PUBLIC nlohmann_json::nlohmann_json SQLite
   Threads::Threads PRIVATE flexarm_warnings)
 
 add_executable(flexarm-run main.cpp)
-target_link_libraries(flexarm-run PRIVATE flexarm_run_lib flexarm_common flexarm_identifier_core
+target_link_libraries(flexarm-run PRIVATE flexarm_tool_cli
+  flexarm_run_lib flexarm_common flexarm_identifier_core
   CLI11::CLI11 flexarm_warnings)

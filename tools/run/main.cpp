@@ -35,10 +35,10 @@
 // recorded; 3 when the run was stopped because a service could not go on (above); 2 for a bad
 // config or command line; 130 when interrupted; 1 otherwise (--timeout ran out, the
 // identification's results were not usable, trials missing from run.db).
-#include <CLI/CLI.hpp>
 #include <sys/wait.h>
-#include <csignal>
 #include <unistd.h>
+#include <CLI/CLI.hpp>
+#include <csignal>
 
 #include <atomic>
 #include <chrono>
@@ -55,6 +55,7 @@
 #include <optional>
 #include <thread>
 
+#include "cli/load_config.hpp"
 #include "config/experiment_config.hpp"
 #include "identifier/identification_report.hpp"
 #include "run/log_relay.hpp"
@@ -71,7 +72,7 @@ constexpr int kServiceFailed = 3;
 // The services' status for a bad command line or config (node::runService): not restarted.
 constexpr int kBadConfigStatus = 2;
 // The services flexarm-run starts (names of --service-args and of OUT/logs/<name>.log).
-const std::vector<std::string> kServices = {"recorder", "plant",      "identifier", "learner",
+const std::vector<std::string> kServices = {"recorder",  "plant",      "identifier", "learner",
                                             "estimator", "controller", "supervisor"};
 // How the supervisor says it failed (supervisor_core.cpp prints these, not at an spdlog level).
 const std::vector<std::string> kSupervisorFailures = {"giving up: ", "services not up after "};
@@ -108,17 +109,15 @@ flexarm::FlexibleJointParams estimateOf(const nlohmann::json& j,
 // The estimates beside the simulator's true values; adds `true` and `error_percent` to `j`.
 void printIdentification(nlohmann::json& j, const flexarm::FlexibleJointParams& truth,
                          double wall_s) {
-  std::printf("identification: %s, focus %s, %s s of data at T = %s s; estimated in %.2f s "
-              "(%.1f s with the experiment)\n",
-              j["experiment"]["mode"].get<std::string>().c_str(),
-              j["focus"].get<std::string>().c_str(),
-              j["experiment"]["duration"].dump().c_str(), j["sample_time"].dump().c_str(),
-              j["elapsed_s"].get<double>(), wall_s);
-  std::printf("  %-6s %12s %12s %12s %12s %9s\n", "", "start", "estimate", "std", "true",
-              "error");
-  const std::pair<const char*, double> rows[] = {{"Ja", truth.Ja}, {"k", truth.k},
-                                                 {"b", truth.b},   {"f", truth.f},
-                                                 {"ktau", truth.ktau}};
+  std::printf(
+      "identification: %s, focus %s, %s s of data at T = %s s; estimated in %.2f s "
+      "(%.1f s with the experiment)\n",
+      j["experiment"]["mode"].get<std::string>().c_str(), j["focus"].get<std::string>().c_str(),
+      j["experiment"]["duration"].dump().c_str(), j["sample_time"].dump().c_str(),
+      j["elapsed_s"].get<double>(), wall_s);
+  std::printf("  %-6s %12s %12s %12s %12s %9s\n", "", "start", "estimate", "std", "true", "error");
+  const std::pair<const char*, double> rows[] = {
+      {"Ja", truth.Ja}, {"k", truth.k}, {"b", truth.b}, {"f", truth.f}, {"ktau", truth.ktau}};
   for (const auto& [name, t] : rows) {
     const double est = j[name].get<double>();
     const double err = 100.0 * (est / t - 1.0);
@@ -155,7 +154,8 @@ int main(int argc, char** argv) {
   app.add_option("--out", out_dir, "results folder (default results/<timestamp>)");
   app.add_option("--domain", domain, "DDS domain id (default: derived from the process id)")
       ->check(CLI::Range(0, 232));
-  app.add_option("--profile", profile, "Fast DDS XML profiles (default deploy/profiles/flexarm.xml)");
+  app.add_option("--profile", profile,
+                 "Fast DDS XML profiles (default deploy/profiles/flexarm.xml)");
   app.add_option("--participant-profile", participant_profile,
                  "participant profile (default flexarm_participant_loopback: this host only)");
   app.add_option("--timeout", timeout_s, "give up after this many seconds")->capture_default_str();
@@ -211,8 +211,8 @@ int main(int argc, char** argv) {
     const bool default_dir = security_dir.empty();
     if (default_dir) security_dir = bin_dir + "/../security";
     security_dir = fs::weakly_canonical(fs::absolute(security_dir)).string();
-    const std::string init = "'" + root + "/tools/security/secure_init.sh' --dir '" +
-                             security_dir + "' >/dev/null";
+    const std::string init =
+        "'" + root + "/tools/security/secure_init.sh' --dir '" + security_dir + "' >/dev/null";
     int status = std::system(init.c_str());
     if (default_dir && WIFEXITED(status) && WEXITSTATUS(status) == 3) {
       std::printf("flexarm-run: %s is of an older version: creating it anew\n",
@@ -229,12 +229,7 @@ int main(int argc, char** argv) {
   if (profile.empty()) profile = root + "/deploy/profiles/flexarm.xml";
   if (participant_profile.empty()) participant_profile = "flexarm_participant_loopback";
   flexarm::ExperimentConfig cfg;
-  try {
-    cfg = flexarm::loadExperimentConfig(config_path);
-  } catch (const flexarm::ConfigError& e) {
-    std::fprintf(stderr, "%s\n", e.what());
-    return 2;
-  }
+  if (!flexarm::cli::loadConfigOrReport(config_path, cfg)) return 2;
   if (!skip_identify) {
     try {
       (void)cfg.identificationSamples();
@@ -259,9 +254,14 @@ int main(int argc, char** argv) {
   std::signal(SIGTERM, onSignal);
 
   auto commonFor = [&](const fs::path& cfg_file) {
-    std::vector<std::string> args{
-        "--config", fs::absolute(cfg_file).string(), "--domain", std::to_string(domain),
-        "--profile", fs::absolute(profile).string(), "--participant-profile", participant_profile};
+    std::vector<std::string> args{"--config",
+                                  fs::absolute(cfg_file).string(),
+                                  "--domain",
+                                  std::to_string(domain),
+                                  "--profile",
+                                  fs::absolute(profile).string(),
+                                  "--participant-profile",
+                                  participant_profile};
     if (secure) args.insert(args.end(), {"--security-dir", security_dir});
     if (!log_level.empty()) args.insert(args.end(), {"--log-level", log_level});
     return args;
@@ -282,8 +282,8 @@ int main(int argc, char** argv) {
   };
 
   std::printf("flexarm-run: %s%d learning trials, %s clock, domain %d, results in %s\n",
-              skip_identify ? "" : "identification, then ", K,
-              realtime ? "realtime" : "lockstep", domain, out.c_str());
+              skip_identify ? "" : "identification, then ", K, realtime ? "realtime" : "lockstep",
+              domain, out.c_str());
   std::fflush(stdout);
   const auto t0 = std::chrono::steady_clock::now();
   const auto timedOut = [&] {
@@ -324,9 +324,9 @@ int main(int argc, char** argv) {
     if (failure) return;
     const std::vector<std::string> prefixes =
         e.name == "supervisor" ? kSupervisorFailures : std::vector<std::string>{};
-    failure = Failure{e, reason,
-                      flexarm::run::lastErrorLine(logOf(e.name), prefixes, log_start[e.name]),
-                      secondsSinceStart()};
+    failure =
+        Failure{e, reason, flexarm::run::lastErrorLine(logOf(e.name), prefixes, log_start[e.name]),
+                secondsSinceStart()};
     std::fprintf(stderr,
                  "flexarm-run: %s cannot go on (%s; %s) at %.2f s; its last error: %s [log %s]; "
                  "stopping the experiment\n",
@@ -456,13 +456,13 @@ int main(int argc, char** argv) {
       launch(spec("estimator", design_config, {}));
       // Realtime: the loop's two processes run SCHED_FIFO (the plant by default, the
       // controller when asked); refused, they warn and go on.
-      launch(spec("controller", design_config,
-                  realtime ? std::vector<std::string>{"--rt-priority", "80"}
-                           : std::vector<std::string>{}));
+      launch(spec(
+          "controller", design_config,
+          realtime ? std::vector<std::string>{"--rt-priority", "80"} : std::vector<std::string>{}));
       supervisor_output.emplace(logOf("supervisor"), stdout);
-      launch(spec("supervisor", design_config,
-                  {"--iterations", std::to_string(K), "--start-delay",
-                   std::to_string(start_delay)}));
+      launch(
+          spec("supervisor", design_config,
+               {"--iterations", std::to_string(K), "--start-delay", std::to_string(start_delay)}));
     } catch (const std::exception& e) {
       std::fprintf(stderr, "flexarm-run: %s\n", e.what());
       return 1;

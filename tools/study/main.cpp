@@ -13,18 +13,21 @@
 #include <map>
 #include <nlohmann/json.hpp>
 
+#include "cli/load_config.hpp"
 #include "config/experiment_config.hpp"
 #include "config/experiment_design.hpp"
 #include "study/estimator_study.hpp"
 
 namespace {
 
-using nlohmann::json;
 using flexarm::study::StudyCase;
 using flexarm::study::StudyCaseResult;
 using flexarm::study::StudyVerdict;
+using nlohmann::json;
 
-json vec(const Eigen::VectorXd& v) { return json(std::vector<double>(v.data(), v.data() + v.size())); }
+json vec(const Eigen::VectorXd& v) {
+  return json(std::vector<double>(v.data(), v.data() + v.size()));
+}
 
 json caseJson(const StudyCaseResult& r) {
   json j;
@@ -44,10 +47,12 @@ json caseJson(const StudyCaseResult& r) {
 }
 
 json verdictJson(const StudyVerdict& v) {
-  return {{"factor", v.factor}, {"final_error_ratio", v.final_error_ratio},
+  return {{"factor", v.factor},
+          {"final_error_ratio", v.final_error_ratio},
           {"estimate_rms_ratio", v.estimate_rms_ratio},
           {"estimate_rms_increase", v.estimate_rms_increase},
-          {"nominal_final_rms_error", v.nominal_final_rms_error}, {"converged", v.converged},
+          {"nominal_final_rms_error", v.nominal_final_rms_error},
+          {"converged", v.converged},
           {"holds", v.holds}};
 }
 
@@ -83,11 +88,13 @@ int main(int argc, char** argv) {
       ->check(CLI::NonNegativeNumber);
   app.add_option("--errors", errors, "relative errors of Ja_hat/k_hat (must include 0)")
       ->delimiter(',');
-  app.add_option("--r2", r2, "R2 values of the Kalman estimator")->delimiter(',')
+  app.add_option("--r2", r2, "R2 values of the Kalman estimator")
+      ->delimiter(',')
       ->check(CLI::PositiveNumber);
   app.add_option("--r2-errors", r2_errors, "Ja/k errors at which R2 is swept")->delimiter(',');
   app.add_option("--factor", factor, "the claim holds when worst/nominal <= factor")
-      ->check(CLI::PositiveNumber)->capture_default_str();
+      ->check(CLI::PositiveNumber)
+      ->capture_default_str();
   app.add_option("--out", out_path, "also write the JSON to this file");
   app.add_flag("--json", as_json, "JSON on stdout instead of the table");
   CLI11_PARSE(app, argc, argv);
@@ -99,12 +106,7 @@ int main(int argc, char** argv) {
     return 2;
   }
   flexarm::ExperimentConfig cfg;
-  try {
-    cfg = flexarm::loadExperimentConfig(config_path);
-  } catch (const flexarm::ConfigError& e) {
-    std::fprintf(stderr, "%s\n", e.what());
-    return 2;
-  }
+  if (!flexarm::cli::loadConfigOrReport(config_path, cfg)) return 2;
   try {
     const flexarm::ExperimentDesign d = flexarm::designExperiment(cfg);
     const int K = iterations >= 0 ? iterations : cfg.ilc.iterations;
@@ -135,7 +137,8 @@ int main(int argc, char** argv) {
     for (double e : r2_errors) {
       json cases = json::array();
       for (double v : r2)
-        cases.push_back(caseJson(flexarm::study::runStudyCase(cfg, d, StudyCase{"kalman", e, v}, K)));
+        cases.push_back(
+            caseJson(flexarm::study::runStudyCase(cfg, d, StudyCase{"kalman", e, v}, K)));
       j["r2_sweep"].push_back({{"ja_over_k_error", e}, {"cases", cases}});
     }
     const StudyVerdict& acc = verdicts["accelerometer"];
@@ -143,8 +146,8 @@ int main(int argc, char** argv) {
     j["claim_holds"] = acc.holds;
     j["verdict"] = verdictText("eq. (10) estimate", acc, lo, hi);
     j["verdict_kalman"] = verdictText("Kalman estimate (configured R2)", kal, lo, hi);
-    j["verdict_model"] = verdictText("model-only estimate (R2 -> infinity)",
-                                     verdicts["model"], lo, hi);
+    j["verdict_model"] =
+        verdictText("model-only estimate (R2 -> infinity)", verdicts["model"], lo, hi);
     if (!out_path.empty()) {
       std::ofstream f(out_path);
       f << j.dump(2) << "\n";

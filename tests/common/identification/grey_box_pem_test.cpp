@@ -12,24 +12,11 @@
 namespace flexarm {
 namespace {
 
+using testing::expectParamsNear;
+using testing::kT;
 using testing::paperRig;
 using testing::rigRecord;
 using testing::scaled;
-
-constexpr double kT = 0.016;
-
-double relErr(double estimate, double truth) { return std::abs(estimate / truth - 1.0); }
-
-void expectParamsNear(const FlexibleJointParams& est, const FlexibleJointParams& truth,
-                      double tol) {
-  EXPECT_LT(relErr(est.Ja, truth.Ja), tol) << "Ja " << est.Ja;
-  EXPECT_LT(relErr(est.k, truth.k), tol) << "k " << est.k;
-  EXPECT_LT(relErr(est.b, truth.b), tol) << "b " << est.b;
-  EXPECT_LT(relErr(est.f, truth.f), tol) << "f " << est.f;
-  EXPECT_LT(relErr(est.ktau, truth.ktau), tol) << "ktau " << est.ktau;
-  EXPECT_EQ(est.Jm, truth.Jm);
-  EXPECT_EQ(est.r, truth.r);
-}
 
 TEST(GreyBoxPem, PackAndUnpackAreInverse) {
   GreyBoxModel m;
@@ -135,7 +122,7 @@ TEST(GreyBoxPem, RecoversNoiseFreeParametersExactly) {
       const GreyBoxEstimate est = estimateGreyBox(data, scaled(truth, start), options);
       SCOPED_TRACE(std::string(pemFocusName(focus)) + ", start x" + std::to_string(start));
       EXPECT_TRUE(est.converged) << est.status;
-      expectParamsNear(est.model.params, truth, 1e-6);
+      expectParamsNear(est.model.params, truth, 1e-6, 1e-6);
       EXPECT_NEAR(est.model.input_offset, 0.0, 1e-8);
       EXPECT_LT(est.cost, 1e-12 * est.initial_cost);
     }
@@ -155,7 +142,7 @@ TEST(GreyBoxPem, RecoversAnotherNoiseFreePlant) {
   const IdentificationData data = rigRecord(s, 0.01, 4000, PrbsSpec{0.5, 0.2, 9});
   const GreyBoxEstimate est = estimateGreyBox(data, scaled(s.plant, 1.5), GreyBoxOptions{});
   EXPECT_TRUE(est.converged) << est.status;
-  expectParamsNear(est.model.params, s.plant, 1e-6);
+  expectParamsNear(est.model.params, s.plant, 1e-6, 1e-6);
 }
 
 // An input offset on the rig (the amplifier adds d to every command) is estimated as d.
@@ -166,7 +153,7 @@ TEST(GreyBoxPem, EstimatesAnInputOffset) {
   IdentificationData shifted = data;
   shifted.u.array() -= 0.05;
   const GreyBoxEstimate est = estimateGreyBox(shifted, scaled(truth, 1.5), GreyBoxOptions{});
-  expectParamsNear(est.model.params, truth, 1e-6);
+  expectParamsNear(est.model.params, truth, 1e-6, 1e-6);
   EXPECT_NEAR(est.model.input_offset, 0.05, 1e-8);
 }
 
@@ -215,7 +202,7 @@ TEST(GreyBoxPem, FindsTheEncoderRoundingAsMeasurementNoise) {
   const double rounding = 2.0 * 3.14159265358979323846 / 4096.0 / std::sqrt(12.0);
   EXPECT_NEAR(est.measurement_noise_std / rounding, 1.0, 0.05);
   EXPECT_NEAR(std::sqrt(est.noise_variance) / rounding, 1.0, 0.05);
-  expectParamsNear(est.model.params, rig.plant, 0.01);
+  expectParamsNear(est.model.params, rig.plant, 0.01, 0.01);
 }
 
 // The simulated rig with its default imperfections (quantised encoders, Coulomb friction),
@@ -229,16 +216,13 @@ TEST(GreyBoxPem, MeetsTheTargetsOnTheImperfectRig) {
   };
   for (const Case c : {Case{"open loop", 0.0}, Case{"closed loop, kp = 1", 1.0}}) {
     SCOPED_TRACE(c.name);
-    const IdentificationData full = rigRecord(paperRig(true), kT, 6250, PrbsSpec{1.0, 0.3, 1}, c.kp);
+    const IdentificationData full =
+        rigRecord(paperRig(true), kT, 6250, PrbsSpec{1.0, 0.3, 1}, c.kp);
     const PreparedData data = prepareIdentificationData(full);
-    const GreyBoxEstimate est = estimateGreyBox(data.estimation, scaled(truth, 1.5), GreyBoxOptions{});
+    const GreyBoxEstimate est =
+        estimateGreyBox(data.estimation, scaled(truth, 1.5), GreyBoxOptions{});
     EXPECT_TRUE(est.converged) << est.status;
-    const FlexibleJointParams& p = est.model.params;
-    EXPECT_LT(relErr(p.Ja, truth.Ja), 0.05) << p.Ja;
-    EXPECT_LT(relErr(p.k, truth.k), 0.05) << p.k;
-    EXPECT_LT(relErr(p.f, truth.f), 0.05) << p.f;
-    EXPECT_LT(relErr(p.ktau, truth.ktau), 0.05) << p.ktau;
-    EXPECT_LT(relErr(p.b, truth.b), 0.25) << p.b;
+    expectParamsNear(est.model.params, truth, 0.05, 0.25);
   }
 }
 

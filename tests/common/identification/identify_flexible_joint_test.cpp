@@ -9,13 +9,11 @@
 namespace flexarm {
 namespace {
 
+using testing::expectParamsNear;
+using testing::kT;
 using testing::paperRig;
 using testing::rigRecord;
 using testing::scaled;
-
-constexpr double kT = 0.016;
-
-double relErr(double estimate, double truth) { return std::abs(estimate / truth - 1.0); }
 
 // Noise-free: the validation half is simulated exactly (fit 100 %), and the prediction errors
 // there are zero to rounding.
@@ -55,13 +53,8 @@ TEST(IdentifyFlexibleJoint, MeetsTheTargetsOnTheImperfectRig) {
     IdentificationOptions options;
     options.pem.focus = c.focus;
     const IdentificationResult r = identifyFlexibleJoint(record, scaled(truth, 1.5), options);
-    const FlexibleJointParams& p = r.estimate.model.params;
     EXPECT_TRUE(r.estimate.converged) << r.estimate.status;
-    EXPECT_LT(relErr(p.Ja, truth.Ja), 0.05) << p.Ja;
-    EXPECT_LT(relErr(p.k, truth.k), 0.05) << p.k;
-    EXPECT_LT(relErr(p.f, truth.f), 0.05) << p.f;
-    EXPECT_LT(relErr(p.ktau, truth.ktau), 0.05) << p.ktau;
-    EXPECT_LT(relErr(p.b, truth.b), 0.25) << p.b;
+    expectParamsNear(r.estimate.model.params, truth, 0.05, 0.25);
     EXPECT_GE(r.validation.fit_percent, 90.0);
     // The quantised encoder (step 2 pi / 4096 = 1.5 mrad) bounds the prediction error from
     // below: its rounding error alone has std 1.5e-3 / sqrt(12) = 4.4e-4 rad.

@@ -12,6 +12,7 @@
 
 #include "config/experiment_config.hpp"
 #include "control/lqg.hpp"
+#include "protocol/trial_control.hpp"
 #include "reference/s_curve.hpp"
 
 namespace flexarm::controller {
@@ -75,13 +76,7 @@ class ControllerCoreTest : public ::testing::Test {
 
   ilc::TrialControl control(std::int32_t trial, ilc::TrialCommandKind kind,
                             std::uint32_t attempt = 1) const {
-    ilc::TrialControl c;
-    c.plant_id(kPlant);
-    c.trial(trial);
-    c.attempt(attempt);
-    c.command(kind);
-    c.samples(n_);
-    return c;
+    return protocol::trialControl(kPlant, protocol::AttemptId{trial, attempt}, kind, n_);
   }
 
   LqgController directLqg() const {
@@ -271,8 +266,7 @@ TEST_F(ControllerCoreTest, ATrialJoinedAfterItsSampleZeroIsNotAnswered) {
   EXPECT_FALSE(core.onSensor(sample(1, 33), 1));
   expectRejected(core, "index");
   EXPECT_EQ(core.lastRejection().value, "33");
-  EXPECT_EQ(core.lastRejection().why,
-            "trial 1 was not followed from its sample 0: not answered");
+  EXPECT_EQ(core.lastRejection().why, "trial 1 was not followed from its sample 0: not answered");
   EXPECT_FALSE(core.onSensor(sample(1, 34), 2));
   expectRejected(core, "index");
   // The repeat of trial 1 (attempt 2), from its sample 0, is answered, with its attempt.
@@ -323,8 +317,8 @@ TEST_F(ControllerCoreTest, RejectsSamplesOfAStoppedTrial) {
   ControllerCore core(cfg_, kPlant);
   ASSERT_TRUE(core.onSensor(sample(0, 0), 0));
   for (const ilc::TrialCommandKind kind : {ilc::TRIAL_ABORT, ilc::TRIAL_STOP}) {
-    for (const std::uint32_t a : {0u, 2u}) ASSERT_NE(core.onControl(control(0, kind, a)),
-                                                     Disposition::kRejected);
+    for (const std::uint32_t a : {0u, 2u})
+      ASSERT_NE(core.onControl(control(0, kind, a)), Disposition::kRejected);
   }
   ASSERT_TRUE(core.onSensor(sample(0, 1), 1)) << "attempt 1 was not stopped";
   ASSERT_EQ(core.onControl(control(0, ilc::TRIAL_ABORT)), Disposition::kUsed);
@@ -454,8 +448,7 @@ TEST_F(ControllerCoreTest, ARestartedControllerIsReadyForTrialThreeWhateverTheOr
       EXPECT_EQ(core.currentTrial(), 3);
       EXPECT_EQ(core.currentAttempt(), 2u);
       EXPECT_EQ(core.onControl(control(3, ilc::TRIAL_START, 2)), Disposition::kUsed);
-      const std::optional<ilc::ActuatorCommand> cmd =
-          core.onSensor(ofAttempt(2, sample(3, 0)), 0);
+      const std::optional<ilc::ActuatorCommand> cmd = core.onSensor(ofAttempt(2, sample(3, 0)), 0);
       ASSERT_TRUE(cmd) << core.lastRejection().text();
       EXPECT_EQ(cmd->attempt(), 2u);
       EXPECT_EQ(cmd->u_ilc(), u[3][0]);
@@ -752,7 +745,8 @@ TEST_F(ControllerCoreTest, ControlsAndSamplesOfAnEarlierAttemptAreStale) {
   EXPECT_EQ(core.nextIndex(), 5u);
   for (std::uint32_t t = 5; t < 10; ++t) {
     const std::optional<ilc::ActuatorCommand> cmd = core.onSensor(ofAttempt(2, sample(2, t)), t);
-    const std::optional<ilc::ActuatorCommand> ref = reference.onSensor(ofAttempt(2, sample(2, t)), t);
+    const std::optional<ilc::ActuatorCommand> ref =
+        reference.onSensor(ofAttempt(2, sample(2, t)), t);
     ASSERT_TRUE(cmd);
     ASSERT_TRUE(ref);
     EXPECT_EQ(cmd->u(), ref->u()) << "t = " << t;

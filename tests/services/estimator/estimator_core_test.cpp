@@ -16,6 +16,7 @@
 #include "control/closed_loop.hpp"
 #include "control/lqg.hpp"
 #include "estimation/arm_angle_estimator.hpp"
+#include "protocol/trial_control.hpp"
 #include "reference/s_curve.hpp"
 
 namespace flexarm::estimator {
@@ -76,13 +77,7 @@ class EstimatorCoreTest : public ::testing::Test {
 
   ilc::TrialControl control(std::int32_t trial, ilc::TrialCommandKind kind,
                             std::uint32_t attempt = 1) const {
-    ilc::TrialControl c;
-    c.plant_id(kPlant);
-    c.trial(trial);
-    c.attempt(attempt);
-    c.command(kind);
-    c.samples(n_);
-    return c;
+    return protocol::trialControl(kPlant, protocol::AttemptId{trial, attempt}, kind, n_);
   }
 
   // The reference: a freshly made estimator of `kind` over the whole record.
@@ -215,9 +210,8 @@ TEST_F(EstimatorCoreTest, RejectsMalformedPlantTrialVectorsNamingTheField) {
   ilc::PlantTrial short_m = record(0);
   short_m.theta_m().pop_back();
   EXPECT_FALSE(core.onPlantTrial(short_m));
-  EXPECT_EQ(core.lastRejection().text(),
-            "theta_m.size = " + std::to_string(n_) + ": expected N + 1 = " +
-                std::to_string(n_ + 1));
+  EXPECT_EQ(core.lastRejection().text(), "theta_m.size = " + std::to_string(n_) +
+                                             ": expected N + 1 = " + std::to_string(n_ + 1));
   ilc::PlantTrial no_attempt = record(0);
   no_attempt.attempt(0);
   EXPECT_FALSE(core.onPlantTrial(no_attempt));
@@ -537,9 +531,8 @@ TEST_F(EstimatorCoreTest, ControlsSamplesAndRecordsOfAnEarlierAttemptAreStale) {
   for (std::uint32_t t = 0; t < 10; ++t) ASSERT_TRUE(core.onSensor(sample(1, t, 2)));
   const std::uint64_t ignored = core.ignoredCount();
   const std::uint64_t stale = core.follower().count(protocol::Follow::kStale);
-  for (const ilc::TrialControl& c :
-       {control(0, ilc::TRIAL_RESET), control(0, ilc::TRIAL_START), control(1, ilc::TRIAL_RESET),
-        control(1, ilc::TRIAL_START)}) {
+  for (const ilc::TrialControl& c : {control(0, ilc::TRIAL_RESET), control(0, ilc::TRIAL_START),
+                                     control(1, ilc::TRIAL_RESET), control(1, ilc::TRIAL_START)}) {
     EXPECT_EQ(core.onControl(c), Disposition::kIgnored) << c.trial() << " " << c.attempt();
   }
   for (const ilc::SensorSample& s : {sample(1, 10), sample(1, 3), sample(0, 200)}) {
@@ -594,7 +587,8 @@ TEST_F(EstimatorCoreTest, ANewerAttemptBeginsAtItsFirstSampleReceived) {
     const std::optional<ilc::ArmAngleEstimate> e = core.onSensor(sample(0, t, 2));
     ASSERT_TRUE(e) << "t = " << t;
     EXPECT_EQ(e->attempt(), 2u);
-    EXPECT_EQ(e->theta_a_hat(), fresh->step(ArmSensorReading{theta_m_[t], arm_acc_[t], theta_a_[t]}))
+    EXPECT_EQ(e->theta_a_hat(),
+              fresh->step(ArmSensorReading{theta_m_[t], arm_acc_[t], theta_a_[t]}))
         << "t = " << t;
   }
   const std::optional<ilc::EstimateTrial> out = core.onPlantTrial(record(0, 2));

@@ -7,9 +7,9 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <fcntl.h>
 #include <chrono>
 #include <cmath>
-#include <fcntl.h>
 #include <fstream>
 #include <functional>
 #include <map>
@@ -24,6 +24,7 @@
 #include "dds/topics.hpp"
 #include "dds/writer.hpp"
 #include "learner/learner_core.hpp"
+#include "protocol/trial_control.hpp"
 #include "reference/s_curve.hpp"
 #include "test_environment.hpp"
 
@@ -51,10 +52,15 @@ class LearnerProcess {
  public:
   LearnerProcess(int domain, const std::vector<std::string>& extra, const std::string& log)
       : log_(log) {
-    std::vector<std::string> args = {FLEXARM_BIN_DIR "/flexarm-learner", "--config", kConfig,
-                                      "--domain", std::to_string(domain), "--profile",
-                                      dds::testing::test_profiles(), "--participant-profile",
-                                      std::string(dds::profile::kParticipantLoopback)};
+    std::vector<std::string> args = {FLEXARM_BIN_DIR "/flexarm-learner",
+                                     "--config",
+                                     kConfig,
+                                     "--domain",
+                                     std::to_string(domain),
+                                     "--profile",
+                                     dds::testing::test_profiles(),
+                                     "--participant-profile",
+                                     std::string(dds::profile::kParticipantLoopback)};
     args.insert(args.end(), extra.begin(), extra.end());
     std::vector<char*> argv;
     for (std::string& a : args) argv.push_back(a.data());
@@ -171,13 +177,7 @@ std::pair<ilc::PlantTrial, ilc::EstimateTrial> trialZero(std::uint32_t p) {
 }
 
 ilc::TrialControl done(std::uint32_t p) {
-  ilc::TrialControl c;
-  c.plant_id(p);
-  c.trial(1);
-  c.attempt(1);
-  c.command(ilc::EXPERIMENT_DONE);
-  c.samples(375);
-  return c;
+  return protocol::trialControl(p, protocol::AttemptId{1, 1}, ilc::EXPERIMENT_DONE, 375);
 }
 
 // 32 plants in one learner process (--plant-ids 0-31): U(0) = 0 for every plant, then each
@@ -273,8 +273,7 @@ TEST(LearnerNode, ServesThirtyTwoPlantsInOneProcess) {
   for (std::uint32_t p = 0; p < kPlants; ++p) ASSERT_TRUE(lab.control_writer.write(done(p)));
   EXPECT_EQ(learner.wait(20s), 0) << learner.log();
   const std::string log = learner.log();
-  EXPECT_NE(log.find("32 updates, 0 refused, 1 malformed, 0 ignored, 2 stale"),
-            std::string::npos)
+  EXPECT_NE(log.find("32 updates, 0 refused, 1 malformed, 0 ignored, 2 stale"), std::string::npos)
       << log;
   std::size_t lines = 0;
   for (std::size_t at = log.find("after receipt of the second record"); at != std::string::npos;
@@ -300,8 +299,7 @@ TEST(LearnerNode, AllPlantsServesEveryPlantThatAppears) {
   ASSERT_TRUE(eventually(
       [&] {
         lab.poll();
-        return lab.hasInput(5, 0) && lab.hasInput(9, 0) && lab.ready.count(5) &&
-               lab.ready.count(9);
+        return lab.hasInput(5, 0) && lab.hasInput(9, 0) && lab.ready.count(5) && lab.ready.count(9);
       },
       30s))
       << learner.log();

@@ -13,6 +13,7 @@
 #include "plant/loop_timing.hpp"
 #include "plant/plant_core.hpp"
 #include "plant/plant_driver.hpp"
+#include "protocol/trial_control.hpp"
 
 namespace {
 std::atomic<bool> g_counting{false};
@@ -31,18 +32,11 @@ namespace flexarm::plant {
 namespace {
 
 ilc::TrialControl control(ilc::TrialCommandKind kind, std::int32_t trial, std::uint32_t samples) {
-  ilc::TrialControl c;
-  c.plant_id(0);
-  c.trial(trial);
-  c.attempt(1);
-  c.command(kind);
-  c.samples(samples);
-  return c;
+  return protocol::trialControl(0, protocol::AttemptId{trial, 1}, kind, samples);
 }
 
 TEST(LoopPath, ARealtimeTrialAllocatesNothingPerSample) {
-  const ExperimentConfig cfg =
-      loadExperimentConfig(FLEXARM_SOURCE_DIR "/deploy/config/paper.yaml");
+  const ExperimentConfig cfg = loadExperimentConfig(FLEXARM_SOURCE_DIR "/deploy/config/paper.yaml");
   const int N = cfg.trialSamples();  // 375
   SimulatedPlantDriver driver(cfg.simulator, cfg.sample_time);
   PlantCore core(PlantCoreSettings{0, N, ClockMode::Realtime}, driver);
@@ -50,8 +44,7 @@ TEST(LoopPath, ARealtimeTrialAllocatesNothingPerSample) {
   CommandInbox inbox;
   CommandInbox::Batch batch;
   ASSERT_EQ(core.onControl(control(ilc::TRIAL_RESET, 0, N), 0).kind, ControlResult::Kind::kReset);
-  ASSERT_EQ(core.onControl(control(ilc::TRIAL_START, 0, N), 0).kind,
-            ControlResult::Kind::kStarted);
+  ASSERT_EQ(core.onControl(control(ilc::TRIAL_START, 0, N), 0).kind, ControlResult::Kind::kStarted);
   const std::uint64_t t0 = 1'000'000'000;
   timing.startTrial(t0, static_cast<std::size_t>(N) + 1);
 

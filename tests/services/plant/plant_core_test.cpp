@@ -15,6 +15,7 @@
 #include "flexarm_idl/names.hpp"
 #include "model/rig_simulator.hpp"
 #include "plant/plant_driver.hpp"
+#include "protocol/trial_control.hpp"
 #include "reference/s_curve.hpp"
 
 namespace flexarm::plant {
@@ -59,13 +60,7 @@ class FakeDriver final : public PlantDriver {
 // A trial control of attempt `attempt` (the supervisor numbers them 1, 2, ... per trial).
 ilc::TrialControl control(ilc::TrialCommandKind kind, std::int32_t trial, std::uint32_t samples,
                           std::uint32_t attempt = 1, std::uint32_t plant = kPlant) {
-  ilc::TrialControl c;
-  c.plant_id(plant);
-  c.trial(trial);
-  c.attempt(attempt);
-  c.command(kind);
-  c.samples(samples);
-  return c;
+  return protocol::trialControl(plant, protocol::AttemptId{trial, attempt}, kind, samples);
 }
 
 ilc::ActuatorCommand command(std::int32_t trial, std::uint32_t index, double u,

@@ -5,15 +5,16 @@
 
 #include <gtest/gtest.h>
 
+#include <unistd.h>
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <limits>
 #include <memory>
 #include <string>
-#include <unistd.h>
 #include <vector>
 
+#include "protocol/trial_control.hpp"
 #include "reference/s_curve.hpp"
 
 namespace flexarm::recorder {
@@ -153,7 +154,8 @@ ilc::CommandTrial commandTrial(std::int32_t trial, std::uint32_t attempt = 1,
   std::vector<std::uint64_t> stamp(kN);
   std::vector<double> u_fb(kN), u_ilc(kN), u(kN);
   for (int t = 0; t < kN; ++t) {
-    stamp[t] = 5000 + 1000 * static_cast<std::uint64_t>(attempt - 1) + static_cast<std::uint64_t>(t);
+    stamp[t] =
+        5000 + 1000 * static_cast<std::uint64_t>(attempt - 1) + static_cast<std::uint64_t>(t);
     u_fb[t] = 0.25 * t;
     u_ilc[t] = 0.25 * t;
     u[t] = 0.5 * t;
@@ -168,13 +170,7 @@ ilc::CommandTrial commandTrial(std::int32_t trial, std::uint32_t attempt = 1,
 
 ilc::TrialControl control(std::int32_t trial, ilc::TrialCommandKind kind,
                           std::uint32_t attempt = 1) {
-  ilc::TrialControl c;
-  c.plant_id(0);
-  c.trial(trial);
-  c.attempt(attempt);
-  c.command(kind);
-  c.samples(kN);
-  return c;
+  return protocol::trialControl(0, protocol::AttemptId{trial, attempt}, kind, kN);
 }
 
 ilc::TrialState state(std::int32_t trial, std::uint32_t attempt, ilc::TrialPhase phase,
@@ -197,9 +193,7 @@ ilc::IlcInput input(std::int32_t iteration, double value) {
   return in;
 }
 
-std::string text(const Received& r) {
-  return r.rejection.topic + ": " + r.rejection.text();
-}
+std::string text(const Received& r) { return r.rejection.topic + ": " + r.rejection.text(); }
 
 class RecorderCoreTest : public ::testing::Test {
  protected:
@@ -217,14 +211,15 @@ class RecorderCoreTest : public ::testing::Test {
     removeFiles();
   }
   void removeFiles() {
-    for (const char* suffix : {"", "-wal", "-shm"}) std::filesystem::remove(path_.string() + suffix);
+    for (const char* suffix : {"", "-wal", "-shm"})
+      std::filesystem::remove(path_.string() + suffix);
   }
   // A recorder restarted on the same database.
   void restart(int iterations = -1) {
     db_->flush();
     core_.reset();
-    core_ = std::make_unique<RecorderCore>(*db_, smallConfig(), std::set<std::uint32_t>{0},
-                                           iterations);
+    core_ =
+        std::make_unique<RecorderCore>(*db_, smallConfig(), std::set<std::uint32_t>{0}, iterations);
   }
   // Every message must be stored (or be a replay of what is).
   void stored(const Received& r) {
@@ -284,8 +279,9 @@ TEST_F(RecorderCoreTest, SamplesOfEveryTopicLandInTheDatabase) {
   ASSERT_EQ(reader.status_rows().size(), 1u);
   EXPECT_EQ(reader.status_rows()[0].role, "learner");
   EXPECT_EQ(reader.status_rows()[0].plant_id, 4u);
-  EXPECT_EQ(reader.estimate_trial_rows(0), (std::vector<recorder_db::EstimateTrialRow>{
-                                               {0, 2, 2, "accelerometer", kN + 1, 2, "4,6"}}));
+  EXPECT_EQ(
+      reader.estimate_trial_rows(0),
+      (std::vector<recorder_db::EstimateTrialRow>{{0, 2, 2, "accelerometer", kN + 1, 2, "4,6"}}));
   EXPECT_EQ(reader.count("trial_estimate", 0, 2, 2), kN + 1);
   // Seen, no PlantTrial: incomplete.
   EXPECT_EQ(reader.attempt_rows(0), (std::vector<AttemptRow>{{0, 2, 2, "incomplete", ""}}));
@@ -327,7 +323,7 @@ TEST_F(RecorderCoreTest, AnAbortedAttemptStaysBesideTheCompletedRepeat) {
   ASSERT_EQ(rows.size(), 1u);
   EXPECT_EQ(rows[0].iteration, 3);
   EXPECT_EQ(rows[0].attempt, 2u);
-  EXPECT_EQ(rows[0].start_ns, 2'000'030u);  // attempt 2's PlantTrial
+  EXPECT_EQ(rows[0].start_ns, 2'000'030u);              // attempt 2's PlantTrial
   EXPECT_NEAR(rows[0].max_error_encoder, 0.15, 1e-12);  // 0.3 x 0.5
   EXPECT_EQ(db_->attempt_rows(0), (std::vector<AttemptRow>{{0, 3, 1, "aborted", "command timeout"},
                                                            {0, 3, 2, "used", ""}}));
@@ -367,15 +363,15 @@ TEST_F(RecorderCoreTest, ALaterCompletedAttemptReplacesTheUsedOne) {
   // Attempt 2's PlantTrial alone does not make it the used one: it has no estimate yet.
   r = core_->onPlantTrial(plantTrial(5, 0.25, 2));
   EXPECT_TRUE(r.trial_rows.empty());
-  EXPECT_EQ(db_->attempt_rows(0), (std::vector<AttemptRow>{{0, 5, 1, "used", ""},
-                                                           {0, 5, 2, "completed", ""}}));
+  EXPECT_EQ(db_->attempt_rows(0),
+            (std::vector<AttemptRow>{{0, 5, 1, "used", ""}, {0, 5, 2, "completed", ""}}));
   r = core_->onEstimateTrial(estimateTrial(5, 2));
   EXPECT_EQ(r.trial_rows, std::vector<std::int32_t>{5});
   ASSERT_FALSE(r.notes.empty());
   EXPECT_NE(r.notes[0].find("trial 5 attempt 1 is replaced by a later attempt"), std::string::npos)
       << r.notes[0];
-  EXPECT_EQ(db_->attempt_rows(0), (std::vector<AttemptRow>{{0, 5, 1, "completed", ""},
-                                                           {0, 5, 2, "used", ""}}));
+  EXPECT_EQ(db_->attempt_rows(0),
+            (std::vector<AttemptRow>{{0, 5, 1, "completed", ""}, {0, 5, 2, "used", ""}}));
   const auto rows = db_->trial_rows(0);
   ASSERT_EQ(rows.size(), 1u);
   EXPECT_EQ(rows[0].attempt, 2u);
@@ -500,11 +496,10 @@ TEST_F(RecorderCoreTest, ARestartedRecorderCountsReplaysAndStoresTheRepeat) {
   for (const auto& row : db_->sensor_rows(0, 1, 2)) EXPECT_EQ(row.theta_m, 40.0 + row.idx);
   for (const auto& row : db_->sensor_rows(0, 1, 1)) EXPECT_EQ(row.theta_m, 30.0 + row.idx);
   EXPECT_EQ(db_->command_rows(0, 1, 2).size(), 0u) << "attempt 1's commands are not attempt 2's";
-  EXPECT_EQ(db_->attempt_rows(0),
-            (std::vector<AttemptRow>{{0, 0, 1, "used", ""},
-                                     {0, 1, 1, "completed", ""},
-                                     {0, 1, 2, "used", ""},
-                                     {0, 2, 1, "used", ""}}));
+  EXPECT_EQ(db_->attempt_rows(0), (std::vector<AttemptRow>{{0, 0, 1, "used", ""},
+                                                           {0, 1, 1, "completed", ""},
+                                                           {0, 1, 2, "used", ""},
+                                                           {0, 2, 1, "used", ""}}));
   const auto rows = db_->trial_rows(0);
   ASSERT_EQ(rows.size(), 3u);
   EXPECT_EQ(rows[1].attempt, 2u);
@@ -539,9 +534,8 @@ TEST_F(RecorderCoreTest, StoresTheIdentificationTrialWithItsOwnSampleCount) {
   const Received r = core_->onPlantTrial(record);
   EXPECT_EQ(r.verdict, Verdict::kStored) << text(r);
   EXPECT_TRUE(r.trial_rows.empty());
-  EXPECT_EQ(db_->attempt_rows(0),
-            (std::vector<AttemptRow>{{0, -1, 1, "aborted", "driver failure"},
-                                     {0, -1, 2, "used", ""}}));
+  EXPECT_EQ(db_->attempt_rows(0), (std::vector<AttemptRow>{{0, -1, 1, "aborted", "driver failure"},
+                                                           {0, -1, 2, "used", ""}}));
   EXPECT_EQ(db_->count("applied_input", 0, kIdentificationTrial, 2), kNid);
   EXPECT_EQ(db_->count("sensor", 0, kIdentificationTrial, 2), kNid + 1);
   EXPECT_EQ(db_->sensor_rows(0, kIdentificationTrial, 1).back().theta_m, 1.5)
@@ -594,8 +588,8 @@ TEST_F(RecorderCoreTest, TrialsOutsideTheRunAndAttemptZeroAreRejected) {
   EXPECT_EQ(core_->counts().rejected, 17u);
   EXPECT_EQ(core_->counts().stored, 1u);
   db_->flush();
-  for (const char* table : {"sensor", "command", "plant_trial", "estimate_trial",
-                            "command_trial", "attempt"}) {
+  for (const char* table :
+       {"sensor", "command", "plant_trial", "estimate_trial", "command_trial", "attempt"}) {
     for (std::int32_t k : {-7, -2, 0, 2, 3, kK + 1, 1000}) EXPECT_EQ(db_->count(table, 0, k), 0);
   }
   EXPECT_TRUE(db_->control_rows().empty());
@@ -673,8 +667,8 @@ TEST_F(RecorderCoreTest, AnAttemptWithoutItsPlantRecordIsIncomplete) {
   EXPECT_EQ(db_->attempt_rows(0), (std::vector<AttemptRow>{{0, 4, 1, "incomplete", ""}}));
   stored(core_->onSensor(sensor(4, 0, 1.0, 2)));
   stored(core_->onEstimateTrial(estimateTrial(4, 2)));
-  EXPECT_EQ(db_->attempt_rows(0), (std::vector<AttemptRow>{{0, 4, 1, "incomplete", ""},
-                                                           {0, 4, 2, "incomplete", ""}}));
+  EXPECT_EQ(db_->attempt_rows(0),
+            (std::vector<AttemptRow>{{0, 4, 1, "incomplete", ""}, {0, 4, 2, "incomplete", ""}}));
   EXPECT_EQ(db_->count("trial", 0, 4), 0);
   EXPECT_FALSE(core_->book(0)->used(4).has_value());
   EXPECT_FALSE(core_->hasCommandRecord(0, 4));
@@ -835,15 +829,15 @@ TEST_F(RecorderCoreTest, ControlsStatesAndStatusesAreStoredOnce) {
   EXPECT_EQ(core_->onStatus(status).verdict, Verdict::kAlreadyStored);
   EXPECT_EQ(core_->counts().already_stored, 3u);
   EXPECT_EQ(core_->counts().rejected, 0u);
-  EXPECT_EQ(db_->control_rows(), (std::vector<recorder_db::ControlRow>{
-                                     {10, 0, 2, 1, "start", kN},
-                                     {12, 0, 1, 1, "start", kN},
-                                     {13, 0, kK, 0, "experiment_done", kN}}));
+  EXPECT_EQ(db_->control_rows(),
+            (std::vector<recorder_db::ControlRow>{{10, 0, 2, 1, "start", kN},
+                                                  {12, 0, 1, 1, "start", kN},
+                                                  {13, 0, kK, 0, "experiment_done", kN}}));
   EXPECT_EQ(db_->trial_state_rows().size(), 1u);
   EXPECT_EQ(db_->status_rows().size(), 1u);
   // EXPERIMENT_DONE names no attempt: trials 1 and 2 are known, trial K is not.
-  EXPECT_EQ(db_->attempt_rows(0), (std::vector<AttemptRow>{{0, 1, 1, "incomplete", ""},
-                                                           {0, 2, 1, "incomplete", ""}}));
+  EXPECT_EQ(db_->attempt_rows(0),
+            (std::vector<AttemptRow>{{0, 1, 1, "incomplete", ""}, {0, 2, 1, "incomplete", ""}}));
 }
 
 // A command record whose stamps contradict a sample of its attempt received live (a forged or

@@ -1,0 +1,17 @@
+#pragma once
+// The one way to build a TrialControl: the supervisor, the identifier, flexarm-inject and the
+// tests all send the same five fields.
+#include <cstdint>
+
+#include "flexarm_idl/flexarm.h"
+#include "protocol/trial_follower.hpp"
+
+namespace flexarm::protocol {
+
+// A command `kind` for attempt `id` of plant `plant_id`, whose trial has `samples` samples.
+// No check: a sender that forges a bad control for a test gets exactly what it asked for
+// (checkTrialControl() in record_checks.hpp says whether it is well formed). Never throws.
+ilc::TrialControl trialControl(std::uint32_t plant_id, const AttemptId& id,
+                               ilc::TrialCommandKind kind, std::uint32_t samples);
+
+}  // namespace flexarm::protocol
