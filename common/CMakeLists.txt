@@ -8,6 +8,7 @@ add_library(flexarm_common STATIC
   model/flexible_joint.cpp
   model/discretize.cpp
   model/rig_simulator.cpp
+  model/rig_spread.cpp
   control/dare.cpp
   control/lqr.cpp
   control/lqg.cpp

@@ -72,7 +72,8 @@ const std::vector<SectionKeys>& keyTable() {
       {"ilc.wu[]", window_keys},
       {"estimator", {"kind", "R1", "R2", "fa", "Ja", "k"}},
       {"simulator", {"model", "imperfections", "motor_counts_per_rev", "arm_counts_per_rev",
-                     "accel_noise_std", "accel_bias", "u_max", "coulomb_friction", "seed"}},
+                     "accel_noise_std", "accel_bias", "u_max", "coulomb_friction", "seed",
+                     "spread"}},
       {"simulator.model", model_keys},
       {"controller", {"u_max", "stale_timeout", "du_max"}},
       {"identification", {"duration", "amplitude", "change_probability", "seed", "mode", "kp",
@@ -367,6 +368,8 @@ SimulatorSettings parseSimulator(const YAML::Node& node, const FlexibleJointPara
       s.getNumber("coulomb_friction", false, sim.coulomb_friction, non_negative, ">= 0");
   sim.seed = static_cast<std::uint64_t>(
       s.getInteger("seed", false, static_cast<long long>(sim.seed), 0, 1LL << 53));
+  sim.spread = s.getNumber(
+      "spread", false, sim.spread, [](double v) { return v >= 0.0 && v < 1.0; }, "in [0, 1)");
   s.finish();
   return sim;
 }

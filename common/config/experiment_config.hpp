@@ -14,7 +14,8 @@
 ///                                                             value} windows)
 ///   estimator:    {kind, R1, R2, fa, Ja, k}                   optional
 ///   simulator:    {model: {...}, imperfections, motor_counts_per_rev, arm_counts_per_rev,
-///                  accel_noise_std, accel_bias, u_max, coulomb_friction, seed}   optional
+///                  accel_noise_std, accel_bias, u_max, coulomb_friction, seed,
+///                  spread}                                    optional
 ///   controller:   {u_max, stale_timeout, du_max}              optional
 ///   identification: {duration, amplitude, change_probability, seed, mode, kp, focus,
 ///                  initial_guess_scale}                       optional (IdentificationSettings)

@@ -59,6 +59,10 @@ struct SimulatorSettings {
   double u_max = 10.0;              ///< actuator saturation [V]
   double coulomb_friction = 0.002;  ///< Coulomb friction torque on the motor [N m]
   std::uint64_t seed = 1;
+  /// How much the rigs of a lab differ: rig P's Ja, k, b, f, ktau lie within +-spread
+  /// (relative) of `plant`, drawn from (seed, P) by rigSettings() (rig_spread.hpp). 0: every
+  /// rig is `plant`. In [0, 1). The simulator itself ignores it: it simulates `plant`.
+  double spread = 0.0;
 };
 
 /// One sample of the rig's sensors.

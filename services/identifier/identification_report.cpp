@@ -25,7 +25,8 @@ std::string g17(double v) {
 nlohmann::json num(double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(); }
 
 nlohmann::json params(const FlexibleJointParams& p) {
-  return {{"Ja", num(p.Ja)}, {"k", num(p.k)}, {"b", num(p.b)}, {"f", num(p.f)}, {"ktau", num(p.ktau)}};
+  return {
+      {"Ja", num(p.Ja)}, {"k", num(p.k)}, {"b", num(p.b)}, {"f", num(p.f)}, {"ktau", num(p.ktau)}};
 }
 
 nlohmann::json vec(const Eigen::VectorXd& v) {
@@ -46,9 +47,8 @@ nlohmann::json test(const CorrelationTest& t) {
 
 YAML::Node modelNode(const FlexibleJointParams& p) {
   YAML::Node n(YAML::NodeType::Map);
-  const std::pair<const char*, double> fields[] = {{"Ja", p.Ja},     {"k", p.k},   {"b", p.b},
-                                                   {"f", p.f},       {"ktau", p.ktau},
-                                                   {"Jm", p.Jm},     {"r", p.r}};
+  const std::pair<const char*, double> fields[] = {
+      {"Ja", p.Ja}, {"k", p.k}, {"b", p.b}, {"f", p.f}, {"ktau", p.ktau}, {"Jm", p.Jm}, {"r", p.r}};
   for (const auto& [name, v] : fields) n[name] = YAML::Load(g17(v));
   n.SetStyle(YAML::EmitterStyle::Flow);
   return n;
@@ -82,8 +82,8 @@ std::string modelYaml(const FlexibleJointParams& p, const std::string& comment) 
   std::istringstream lines(comment);
   std::string line;
   while (std::getline(lines, line)) out += "# " + line + "\n";
-  out += "model: {Ja: " + g17(p.Ja) + ", k: " + g17(p.k) + ", b: " + g17(p.b) + ", f: " +
-         g17(p.f) + ", ktau: " + g17(p.ktau) + ", Jm: " + g17(p.Jm) + ", r: " + g17(p.r) + "}\n";
+  out += "model: {Ja: " + g17(p.Ja) + ", k: " + g17(p.k) + ", b: " + g17(p.b) + ", f: " + g17(p.f) +
+         ", ktau: " + g17(p.ktau) + ", Jm: " + g17(p.Jm) + ", r: " + g17(p.r) + "}\n";
   return out;
 }
 
@@ -92,8 +92,11 @@ nlohmann::json toJson(const IdentificationResult& r, const FlexibleJointParams& 
   const GreyBoxEstimate& e = r.estimate;
   const FlexibleJointParams& p = e.model.params;
   nlohmann::json j = params(p);
-  j["std"] = {{"Ja", num(e.std.Ja)}, {"k", num(e.std.k)},     {"b", num(e.std.b)},
-              {"f", num(e.std.f)},   {"ktau", num(e.std.ktau)}};
+  j["std"] = {{"Ja", num(e.std.Ja)},
+              {"k", num(e.std.k)},
+              {"b", num(e.std.b)},
+              {"f", num(e.std.f)},
+              {"ktau", num(e.std.ktau)}};
   j["fit_percent"] = num(r.validation.fit_percent);
   j["Jm"] = p.Jm;
   j["r"] = p.r;
@@ -125,11 +128,11 @@ nlohmann::json toJson(const IdentificationResult& r, const FlexibleJointParams& 
                      {"fit_percent", num(r.validation.fit_percent)},
                      {"x0", vec(r.validation.x0)},
                      {"simulated", vec(r.validation.simulated)}};
-  j["bode"] = {{"omega", vec(r.bode.omega)},
-               {"motor", {{"magnitude", vec(r.bode.magnitude_motor)},
-                          {"phase_deg", vec(r.bode.phase_motor)}}},
-               {"arm", {{"magnitude", vec(r.bode.magnitude_arm)},
-                        {"phase_deg", vec(r.bode.phase_arm)}}}};
+  j["bode"] = {
+      {"omega", vec(r.bode.omega)},
+      {"motor",
+       {{"magnitude", vec(r.bode.magnitude_motor)}, {"phase_deg", vec(r.bode.phase_motor)}}},
+      {"arm", {{"magnitude", vec(r.bode.magnitude_arm)}, {"phase_deg", vec(r.bode.phase_arm)}}}};
   return j;
 }
 
@@ -175,8 +178,7 @@ std::string formatReport(const IdentificationResult& r, const FlexibleJointParam
                 e.model.input_offset, e.input_offset_std, std::sqrt(e.noise_variance));
   out += line;
   if (e.focus == PemFocus::kPrediction) {
-    std::snprintf(line, sizeof line,
-                  " (measurement %.3g rad, input %.3g V, arm torque %.3g N m)",
+    std::snprintf(line, sizeof line, " (measurement %.3g rad, input %.3g V, arm torque %.3g N m)",
                   e.measurement_noise_std, e.input_noise_std, e.arm_noise_std);
     out += line;
   }
@@ -214,10 +216,13 @@ std::string identifiedConfigYaml(const std::string& yaml, const FlexibleJointPar
   if (!root["simulator"].IsMap())
     throw std::runtime_error("identifiedConfigYaml: simulator is not a mapping");
   root["simulator"]["model"] = modelNode(true_plant);
+  // The true plant is this rig's, drawn already: drawing it again would give another rig.
+  if (root["simulator"]["spread"]) root["simulator"]["spread"] = 0.0;
   YAML::Emitter out;
   out << root;
-  return std::string("# The experiment config with model: the identified estimate and\n"
-                     "# simulator.model: the true plant of the simulated rig.\n") +
+  return std::string(
+             "# The experiment config with model: the identified estimate and\n"
+             "# simulator.model: the true plant of the simulated rig.\n") +
          out.c_str() + "\n";
 }
 

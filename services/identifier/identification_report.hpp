@@ -44,8 +44,9 @@ std::string formatReport(const IdentificationResult& r, const FlexibleJointParam
 
 // The config `yaml` with its `model:` replaced by `estimate` and `simulator.model` set to
 // `true_plant` explicitly (all seven keys), so that the services design on the estimate while
-// a simulated plant stays what it was. Throws std::runtime_error when `yaml` is not a YAML
-// mapping.
+// a simulated plant stays what it was (true_plant is the rig's own, rigSettings(): a
+// simulator.spread in `yaml` becomes 0, since the rig is drawn already). Throws
+// std::runtime_error when `yaml` is not a YAML mapping.
 std::string identifiedConfigYaml(const std::string& yaml, const FlexibleJointParams& estimate,
                                  const FlexibleJointParams& true_plant);
 

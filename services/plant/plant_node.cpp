@@ -12,6 +12,7 @@
 #include <string>
 
 #include "dds/topics.hpp"
+#include "model/rig_spread.hpp"
 #include "node/realtime.hpp"
 
 namespace flexarm::plant {
@@ -437,8 +438,16 @@ int runPlant(const node::ServiceOptions& service, const PlantOptions& options) {
   options.validate();
   // Before the participant exists, so that Fast DDS's threads inherit the policy.
   if (options.clock == ClockMode::Realtime) node::enterRealtime(options.rt_priority, "plant");
-  auto driver =
-      std::make_unique<SimulatedPlantDriver>(service.config.simulator, service.config.sample_time);
+  // This rig's own plant and noise seed (simulator.spread: the rigs of a lab differ).
+  const SimulatorSettings rig = rigSettings(service.config.simulator, service.plant_id);
+  if (service.config.simulator.spread > 0.0) {
+    spdlog::info(
+        "plant {}: simulator.spread {}: true plant Ja {:.6g} k {:.6g} b {:.6g} f {:.6g} "
+        "ktau {:.6g}, seed {}",
+        service.plant_id, service.config.simulator.spread, rig.plant.Ja, rig.plant.k, rig.plant.b,
+        rig.plant.f, rig.plant.ktau, rig.seed);
+  }
+  auto driver = std::make_unique<SimulatedPlantDriver>(rig, service.config.sample_time);
   PlantNode node(service, options, std::move(driver));
   return node.run();
 }

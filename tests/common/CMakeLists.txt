@@ -3,6 +3,7 @@ flexarm_add_test(NAME common_tests
     model/flexible_joint_test.cpp
     model/discretize_test.cpp
     model/rig_simulator_test.cpp
+    model/rig_spread_test.cpp
     control/dare_test.cpp
     control/lqg_test.cpp
     control/closed_loop_test.cpp

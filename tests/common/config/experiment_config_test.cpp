@@ -37,8 +37,8 @@ void expectError(const std::string& yaml, const std::string& key, const std::str
 }
 
 TEST(ExperimentConfig, PaperConfigLoads) {
-  const ExperimentConfig c = loadExperimentConfig(std::string(FLEXARM_SOURCE_DIR) +
-                                                  "/deploy/config/paper.yaml");
+  const ExperimentConfig c =
+      loadExperimentConfig(std::string(FLEXARM_SOURCE_DIR) + "/deploy/config/paper.yaml");
   EXPECT_DOUBLE_EQ(c.model.Ja, 0.0991);
   EXPECT_DOUBLE_EQ(c.model.r, 5.0);
   EXPECT_DOUBLE_EQ(c.sample_time, 0.016);
@@ -73,8 +73,8 @@ TEST(ExperimentConfig, MissingRequiredKeyIsNamed) {
 TEST(ExperimentConfig, WrongTypeIsNamedWithValue) {
   expectError(edit("Ja: 0.0991", "Ja: heavy"), "model.Ja", "'heavy'");
   expectError(edit("iterations: 20", "iterations: 2.5"), "ilc.iterations", "2.5");
-  expectError(edit("observer_sees_ilc: false", "observer_sees_ilc: maybe"),
-              "lqg.observer_sees_ilc", "'maybe'");
+  expectError(edit("observer_sees_ilc: false", "observer_sees_ilc: maybe"), "lqg.observer_sees_ilc",
+              "'maybe'");
   expectError(edit("Q: \\[0, 0, 10, 0\\]", "Q: [0, 10]"), "lqg.Q", "4 numbers");
 }
 
@@ -141,6 +141,20 @@ TEST(ExperimentConfig, OptionalSectionsAreValidatedToo) {
               "simulator.model.Ja", "> 0");
 }
 
+// simulator.spread: 0 when absent (every rig the same plant), read when given, and in [0, 1).
+TEST(ExperimentConfig, SimulatorSpreadIsReadAndValidated) {
+  EXPECT_EQ(parseExperimentConfig(paperYaml()).simulator.spread, 0.0);
+  EXPECT_EQ(parseExperimentConfig(edit("imperfections: true", "imperfections: true\n  spread: 0.1"))
+                .simulator.spread,
+            0.1);
+  expectError(edit("imperfections: true", "imperfections: true\n  spread: 1.0"), "simulator.spread",
+              "in [0, 1)");
+  expectError(edit("imperfections: true", "imperfections: true\n  spread: -0.05"),
+              "simulator.spread", "-0.05");
+  expectError(edit("imperfections: true", "imperfections: true\n  spread: wide"),
+              "simulator.spread", "wide");
+}
+
 TEST(ExperimentConfig, ControllerRateLimitIsReadAndValidated) {
   const ExperimentConfig cfg = parseExperimentConfig(
       edit("controller: +\\{u_max: 10.0,", "controller:   {u_max: 10.0, du_max: 0.75,"));
@@ -173,8 +187,9 @@ TEST(ExperimentConfig, IdentificationDefaultsWhenTheSectionIsAbsent) {
 TEST(ExperimentConfig, IdentificationSectionIsReadAndValidated) {
   const std::string base = withoutIdentification() + "\nidentification: ";
   const ExperimentConfig cfg = parseExperimentConfig(
-      base + "{duration: 48, amplitude: 2.5, change_probability: 0.2, seed: 9, mode: closed_loop, "
-             "kp: 0.5, focus: simulation, initial_guess_scale: 1.0}\n");
+      base +
+      "{duration: 48, amplitude: 2.5, change_probability: 0.2, seed: 9, mode: closed_loop, "
+      "kp: 0.5, focus: simulation, initial_guess_scale: 1.0}\n");
   EXPECT_EQ(cfg.identification.duration, 48.0);
   EXPECT_EQ(cfg.identification.amplitude, 2.5);
   EXPECT_EQ(cfg.identification.change_probability, 0.2);
@@ -189,8 +204,7 @@ TEST(ExperimentConfig, IdentificationSectionIsReadAndValidated) {
   expectError(base + "{mode: wild}\n", "identification.mode", "'wild'");
   expectError(base + "{focus: both}\n", "identification.focus", "'both'");
   expectError(base + "{amplitude: 0}\n", "identification.amplitude", "> 0");
-  expectError(base + "{change_probability: 0}\n", "identification.change_probability",
-              "in (0, 1]");
+  expectError(base + "{change_probability: 0}\n", "identification.change_probability", "in (0, 1]");
   expectError(base + "{change_probability: 1.5}\n", "identification.change_probability",
               "in (0, 1]");
   expectError(base + "{mode: closed_loop, kp: 0}\n", "identification.kp", "closed_loop");

@@ -8,6 +8,7 @@
 
 #include "identification/prbs_signal.hpp"
 #include "model/rig_simulator.hpp"
+#include "model/rig_spread.hpp"
 
 namespace flexarm::identifier {
 namespace {
@@ -64,9 +65,8 @@ TEST(IdentificationReport, ModelYamlIsADropInForTheConfig) {
   const FlexibleJointParams p = someEstimate();
   const std::string section = modelYaml(p, "first line\nsecond line");
   EXPECT_EQ(section.rfind("# first line\n# second line\nmodel: {", 0), 0u) << section;
-  const std::string yaml =
-      std::regex_replace(paperYaml(), std::regex("model: +\\{[^}]*\\}"), section,
-                         std::regex_constants::format_first_only);
+  const std::string yaml = std::regex_replace(paperYaml(), std::regex("model: +\\{[^}]*\\}"),
+                                              section, std::regex_constants::format_first_only);
   const ExperimentConfig cfg = parseExperimentConfig(yaml);
   EXPECT_EQ(cfg.model.Ja, p.Ja);
   EXPECT_EQ(cfg.model.k, p.k);
@@ -102,6 +102,27 @@ TEST(IdentificationReport, IdentifiedConfigKeepsTheTruePlantInTheSimulator) {
   EXPECT_EQ(m.simulator.plant.k, original.model.k);
   EXPECT_EQ(m.model.k, est.k);
   EXPECT_THROW(identifiedConfigYaml("- a\n- b\n", est, est), std::runtime_error);
+}
+
+// A lab whose rigs differ: the identified config of rig 3 holds rig 3's drawn plant and
+// spread 0, so the rig it describes is rig 3 for every reader, and a plant started on it as
+// rig 3 (rigSettings) simulates that very plant with rig 3's seed.
+TEST(IdentificationReport, IdentifiedConfigOfARigHoldsItsDrawnPlantAndNoSpread) {
+  const std::string yaml = std::regex_replace(paperYaml(), std::regex("imperfections: true"),
+                                              "imperfections: true\n  spread: 0.1",
+                                              std::regex_constants::format_first_only);
+  const ExperimentConfig original = parseExperimentConfig(yaml);
+  ASSERT_EQ(original.simulator.spread, 0.1);
+  const SimulatorSettings rig3 = rigSettings(original.simulator, 3);
+  ASSERT_NE(rig3.plant.k, original.simulator.plant.k);
+  const ExperimentConfig cfg =
+      parseExperimentConfig(identifiedConfigYaml(yaml, someEstimate(), rig3.plant));
+  EXPECT_EQ(cfg.simulator.spread, 0.0);
+  EXPECT_EQ(cfg.simulator.plant.k, rig3.plant.k);
+  const SimulatorSettings again = rigSettings(cfg.simulator, 3);
+  EXPECT_EQ(again.plant.Ja, rig3.plant.Ja);
+  EXPECT_EQ(again.plant.b, rig3.plant.b);
+  EXPECT_EQ(again.seed, rig3.seed);
 }
 
 // The JSON contract of tools/lab identify --json: Ja, k, b, f, ktau numbers, std with the same
