@@ -58,47 +58,20 @@ const char* toString(Disposition d) noexcept {
   return "?";
 }
 
-std::vector<std::uint32_t> parsePlantIds(const std::string& text) {
-  auto bad = [&text](const std::string& item, const std::string& why) {
-    return std::invalid_argument("--plant-ids '" + text + "': item '" + item + "' " + why);
-  };
-  auto number = [&bad](const std::string& item, const std::string& digits) {
-    if (digits.empty() || digits.find_first_not_of("0123456789") != std::string::npos)
-      throw bad(item, "is not a plant id or a range such as 0-31");
-    if (digits.size() > 10 || std::stoull(digits) > 0xffffffffull)
-      throw bad(item, "is beyond the largest plant id 4294967295");
-    return static_cast<std::uint32_t>(std::stoull(digits));
-  };
-  std::set<std::uint32_t> ids;
-  std::size_t start = 0;
-  while (start <= text.size()) {
-    const std::size_t comma = std::min(text.find(',', start), text.size());
-    const std::string item = text.substr(start, comma - start);
-    const std::size_t dash = item.find('-');
-    if (dash == std::string::npos) {
-      ids.insert(number(item, item));
-    } else {
-      const std::uint32_t lo = number(item, item.substr(0, dash));
-      const std::uint32_t hi = number(item, item.substr(dash + 1));
-      if (hi < lo) throw bad(item, "ends below its start");
-      if (hi - lo >= 65536) throw bad(item, "spans more than 65536 plants");
-      for (std::uint64_t p = lo; p <= hi; ++p) ids.insert(static_cast<std::uint32_t>(p));
-    }
-    start = comma + 1;
+std::pair<std::uint32_t, std::string> parsePlantConfig(const std::string& text) {
+  const std::size_t eq = text.find('=');
+  if (eq == std::string::npos || eq + 1 == text.size())
+    throw std::invalid_argument("--plant-config '" + text + "': expected P=FILE");
+  const std::string id = text.substr(0, eq);
+  if (id.empty() || id.find_first_not_of("0123456789") != std::string::npos)
+    throw std::invalid_argument("--plant-config '" + text + "': expected one plant id before '='");
+  std::vector<std::uint32_t> ids;
+  try {
+    ids = protocol::parsePlantIds(id);
+  } catch (const std::invalid_argument& e) {
+    throw std::invalid_argument("--plant-config '" + text + "': " + e.what());
   }
-  return std::vector<std::uint32_t>(ids.begin(), ids.end());
-}
-
-std::string formatIndices(const std::vector<std::uint32_t>& indices, std::size_t max_listed) {
-  std::string out;
-  for (std::size_t i = 0; i < indices.size() && i < max_listed; ++i) {
-    if (i > 0) out += ", ";
-    out += std::to_string(indices[i]);
-  }
-  if (indices.size() > max_listed) {
-    out += ", ... (" + std::to_string(indices.size() - max_listed) + " more)";
-  }
-  return out;
+  return {ids.front(), text.substr(eq + 1)};
 }
 
 std::string Outcome::reason() const {
@@ -106,13 +79,41 @@ std::string Outcome::reason() const {
   return field + " = " + value + ": " + why;
 }
 
-LearnerCore::LearnerCore(const ExperimentConfig& cfg) {
+std::shared_ptr<const LearnerCore::Design> LearnerCore::design(const ExperimentConfig& cfg) {
   const ExperimentDesign d = designExperiment(cfg);
-  N_ = d.N;
-  T_ = cfg.sample_time;
-  u_max_ = cfg.controller.u_max;
-  updater_ = d.updater;
-  ref_out_ = d.ref_out;
+  auto out = std::make_shared<Design>();
+  out->N = d.N;
+  out->T = cfg.sample_time;
+  out->u_max = cfg.controller.u_max;
+  out->updater = d.updater;
+  out->ref_out = d.ref_out;
+  return out;
+}
+
+LearnerCore::LearnerCore(const ExperimentConfig& cfg) : design_(design(cfg)) {
+  N_ = design_->N;
+  T_ = design_->T;
+}
+
+void LearnerCore::addDesign(std::uint32_t plant, const ExperimentConfig& cfg) {
+  std::shared_ptr<const Design> d = design(cfg);
+  if (d->N != N_ || d->T != T_) {
+    throw std::invalid_argument(
+        "learner: the design of plant " + std::to_string(plant) +
+        " has N = " + std::to_string(d->N) + " samples of T = " + printed(d->T) +
+        " s, the learner's N = " + std::to_string(N_) + " of T = " + printed(T_) +
+        " s: every plant of one learner runs the same trial length and sample time");
+  }
+  own_designs_[plant] = std::move(d);
+}
+
+const LearnerCore::Design& LearnerCore::designOf(std::uint32_t plant) const noexcept {
+  const auto it = own_designs_.find(plant);
+  return it != own_designs_.end() ? *it->second : *design_;
+}
+
+bool LearnerCore::hasOwnDesign(std::uint32_t plant) const noexcept {
+  return own_designs_.count(plant) != 0;
 }
 
 ilc::IlcInput LearnerCore::initialInput(std::uint32_t plant) {
@@ -136,10 +137,10 @@ ilc::IlcInput LearnerCore::resume(std::uint32_t plant, std::int32_t iteration,
     throw std::invalid_argument("learner resume: U has " + std::to_string(U.size()) +
                                 " values, expected N = " + std::to_string(N_));
   for (Eigen::Index t = 0; t < U.size(); ++t) {
-    if (!std::isfinite(U(t)) || std::abs(U(t)) > u_max_)
-      throw std::invalid_argument("learner resume: u[" + std::to_string(t) +
-                                  "] = " + std::to_string(U(t)) +
-                                  ": not finite or beyond u_max = " + std::to_string(u_max_));
+    if (!std::isfinite(U(t)) || std::abs(U(t)) > designOf(plant).u_max)
+      throw std::invalid_argument(
+          "learner resume: u[" + std::to_string(t) + "] = " + std::to_string(U(t)) +
+          ": not finite or beyond u_max = " + std::to_string(designOf(plant).u_max));
   }
   PlantState& s = plants_[plant];
   s = PlantState{};
@@ -279,9 +280,10 @@ Outcome LearnerCore::tryUpdate(std::uint32_t plant, PlantState& s,
   std::vector<std::uint32_t> missing(estimate.missing().begin(), estimate.missing().end());
 
   // E_k(t) = r(t) - theta_a_hat(t), t = 1 .. N  (hat has N + 1 entries, checked on arrival).
+  const Design& d = designOf(plant);
   const Eigen::Map<const Eigen::VectorXd> hat_out(hat.data() + 1, N_);
-  const Eigen::VectorXd E = ref_out_ - hat_out;
-  const Eigen::VectorXd next = updater_->update(s.U, E);
+  const Eigen::VectorXd E = d.ref_out - hat_out;
+  const Eigen::VectorXd next = d.updater->update(s.U, E);
 
   auto refuse = [&missing](std::string field, std::string value, std::string why) {
     Outcome r = refusal(std::move(field), std::move(value), std::move(why));
@@ -296,9 +298,9 @@ Outcome LearnerCore::tryUpdate(std::uint32_t plant, PlantState& s,
     if (!std::isfinite(next(i))) {
       return refuse("u_next[" + std::to_string(i) + "]", printed(next(i)), "not finite");
     }
-    if (std::abs(next(i)) > u_max_) {
+    if (std::abs(next(i)) > d.u_max) {
       return refuse("u_next[" + std::to_string(i) + "]", printed(next(i)),
-                    "|u| exceeds controller.u_max = " + printed(u_max_));
+                    "|u| exceeds controller.u_max = " + printed(d.u_max));
     }
   }
 

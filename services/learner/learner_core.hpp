@@ -23,6 +23,7 @@
 #include <memory>
 #include <optional>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include <Eigen/Dense>
@@ -30,32 +31,32 @@
 #include "config/experiment_config.hpp"
 #include "flexarm_idl/flexarm.h"
 #include "ilc/ilc_updater.hpp"
+#include "protocol/plant_ids.hpp"
 
 namespace flexarm::learner {
 
 // What became of one received record.
 enum class Disposition {
-  kHeld,        // valid for the current iteration; waiting for the other record of the trial
-  kUpdated,     // both records were there and valid: `input` holds U_{k+1}
-  kOtherPlant,  // for a plant this learner does not serve (not an error: plants share domains)
-  kIgnored,     // a trial beyond the current iteration (future)
-  kStale,       // an earlier trial, or an earlier attempt at the current one than the one held
-                // or learnt from (late, duplicate, history replayed after a restart):
-                // counted, not an error
+  kHeld,         // valid for the current iteration; waiting for the other record of the trial
+  kUpdated,      // both records were there and valid: `input` holds U_{k+1}
+  kOtherPlant,   // for a plant this learner does not serve (not an error: plants share domains)
+  kIgnored,      // a trial beyond the current iteration (future)
+  kStale,        // an earlier trial, or an earlier attempt at the current one than the one held
+                 // or learnt from (late, duplicate, history replayed after a restart):
+                 // counted, not an error
   kNotLearning,  // trial < 0: the identification trial (kIdentificationTrial), not an error
-  kRefused,     // aborted trial or an input beyond the limits; the trial must be repeated
-  kRejected,    // malformed record: dropped, the held records of the trial stay
+  kRefused,      // aborted trial or an input beyond the limits; the trial must be repeated
+  kRejected,     // malformed record: dropped, the held records of the trial stay
 };
 
 const char* toString(Disposition d) noexcept;
 
-// "0,1,2" or ranges "0-31" (mixed: "0-3,7"): the plant ids, sorted, without duplicates.
-// Throws std::invalid_argument naming the offending item for anything else (empty items,
-// non-digits, a range whose end is below its start, ids beyond 2^32 - 1).
-std::vector<std::uint32_t> parsePlantIds(const std::string& text);
+using protocol::formatIndices;
+using protocol::parsePlantIds;
 
-// "3, 17, 18" for a log line; after `max_listed` indices: ", ... (n more)".
-std::string formatIndices(const std::vector<std::uint32_t>& indices, std::size_t max_listed = 20);
+// "P=FILE" of --plant-config: the plant id and the file. Throws std::invalid_argument naming
+// the text when there is no '=', the id is not a plant id or the file is empty.
+std::pair<std::uint32_t, std::string> parsePlantConfig(const std::string& text);
 
 struct Outcome {
   Disposition disposition = Disposition::kHeld;
@@ -83,6 +84,14 @@ class LearnerCore {
   // Throws what designExperiment throws (std::invalid_argument, std::runtime_error).
   explicit LearnerCore(const ExperimentConfig& cfg);
 
+  // `plant` gets a design of its own, on `cfg` (a lab of many rigs: each rig's ILC on its own
+  // identified model, its own reference output and u_max); the other plants keep the one of
+  // the constructor. Call before the plant's first record. Throws what designExperiment
+  // throws, and std::invalid_argument naming the plant and both values when cfg's N or T
+  // differs from the learner's (every plant's input has N values of period T).
+  void addDesign(std::uint32_t plant, const ExperimentConfig& cfg);
+  bool hasOwnDesign(std::uint32_t plant) const noexcept;
+
   // Starts serving `plant` at iteration 0 with U_0 = 0, dropping any state it had, and returns
   // IlcInput{plant, 0, T, N zeros} to publish. Never throws except std::bad_alloc.
   ilc::IlcInput initialInput(std::uint32_t plant);
@@ -96,12 +105,12 @@ class LearnerCore {
   // A record of trial k for a served plant. `received`: when it arrived (the update time is
   // measured from the arrival of the second record of a pair). Never throws except
   // std::bad_alloc.
-  Outcome onPlantTrial(const ilc::PlantTrial& trial,
-                       std::chrono::steady_clock::time_point received =
-                           std::chrono::steady_clock::now());
-  Outcome onEstimateTrial(const ilc::EstimateTrial& estimate,
-                          std::chrono::steady_clock::time_point received =
-                              std::chrono::steady_clock::now());
+  Outcome onPlantTrial(
+      const ilc::PlantTrial& trial,
+      std::chrono::steady_clock::time_point received = std::chrono::steady_clock::now());
+  Outcome onEstimateTrial(
+      const ilc::EstimateTrial& estimate,
+      std::chrono::steady_clock::time_point received = std::chrono::steady_clock::now());
 
   bool serves(std::uint32_t plant) const noexcept { return plants_.count(plant) != 0; }
   // The iteration whose records the learner waits for (= that of the newest input it
@@ -112,13 +121,31 @@ class LearnerCore {
 
   int samples() const noexcept { return N_; }
   double sampleTime() const noexcept { return T_; }
-  double inputLimit() const noexcept { return u_max_; }
-  const IlcUpdater& updater() const noexcept { return *updater_; }
+  // The constructor's design (that of every plant without one of its own).
+  double inputLimit() const noexcept { return design_->u_max; }
+  const IlcUpdater& updater() const noexcept { return *design_->updater; }
+  // The design `plant` learns with.
+  const IlcUpdater& updater(std::uint32_t plant) const noexcept { return *designOf(plant).updater; }
+  double inputLimit(std::uint32_t plant) const noexcept { return designOf(plant).u_max; }
   // The plants served, in increasing order.
   std::vector<std::uint32_t> plants() const;
-  const Eigen::VectorXd& refOut() const noexcept { return ref_out_; }
+  const Eigen::VectorXd& refOut() const noexcept { return design_->ref_out; }
+  const Eigen::VectorXd& refOut(std::uint32_t plant) const noexcept {
+    return designOf(plant).ref_out;
+  }
 
  private:
+  // What one ILC design fixes: its update, r(1) .. r(N), the input limit.
+  struct Design {
+    int N = 0;
+    double T = 0.0;
+    double u_max = 0.0;
+    std::shared_ptr<const IlcUpdater> updater;
+    Eigen::VectorXd ref_out;
+  };
+  static std::shared_ptr<const Design> design(const ExperimentConfig& cfg);
+  const Design& designOf(std::uint32_t plant) const noexcept;
+
   struct PlantState {
     std::int32_t iteration = 0;
     Eigen::VectorXd U;
@@ -137,11 +164,10 @@ class LearnerCore {
   Outcome tryUpdate(std::uint32_t plant, PlantState& s,
                     std::chrono::steady_clock::time_point received);
 
+  std::shared_ptr<const Design> design_;  // the constructor's
+  std::map<std::uint32_t, std::shared_ptr<const Design>> own_designs_;
   int N_ = 0;
   double T_ = 0.0;
-  double u_max_ = 0.0;
-  std::shared_ptr<const IlcUpdater> updater_;
-  Eigen::VectorXd ref_out_;  // r(1) .. r(N)
   std::map<std::uint32_t, PlantState> plants_;
 };
 

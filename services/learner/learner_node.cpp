@@ -35,20 +35,37 @@ LearnerNode::LearnerNode(const node::ServiceOptions& options, const PlantSelecti
                        dds::ReaderMode::Queue, notifier_),
       control_reader_(participant_, dds::topic::kTrialControl, dds::profile::kControlReader,
                       dds::ReaderMode::Queue, notifier_) {
-  if (plants.ids.empty() && !plants.all)
+  if (plants.ids.empty() && plants.configs.empty() && !plants.all)
     throw std::invalid_argument("learner: no plant to serve (give --plant-ids or --all-plants)");
   if (all_plants_) {
     status_reader_.emplace(participant_, dds::topic::kStatus, dds::profile::kStatusReader,
                            dds::ReaderMode::Queue, notifier_);
   }
-  spdlog::info("learner: N = {}, T = {} s, solver {} ({} kB), lambda = {}, rho = {}, u_max = {} V, "
-               "plants {}{}",
-               core_.samples(), core_.sampleTime(), ilcSolverName(options.config.ilc.solver),
-               core_.updater().memoryBytes() / 1024, options.config.ilc.lambda,
-               options.config.ilc.rho, core_.inputLimit(),
-               plants.ids.empty() ? std::string("-") : formatIndices(plants.ids, 64),
-               plants.all ? " and every plant seen" : "");
-  for (std::uint32_t p : plants.ids) serve(p);
+  spdlog::info(
+      "learner: N = {}, T = {} s, solver {} ({} kB), lambda = {}, rho = {}, u_max = {} V, "
+      "plants {}{}",
+      core_.samples(), core_.sampleTime(), ilcSolverName(options.config.ilc.solver),
+      core_.updater().memoryBytes() / 1024, options.config.ilc.lambda, options.config.ilc.rho,
+      core_.inputLimit(), plants.ids.empty() ? std::string("-") : formatIndices(plants.ids, 64),
+      plants.all ? " and every plant seen" : "");
+  for (const auto& [plant, path] : plants.configs) {
+    // A plant with a config of its own (a rig designed on its own identified model).
+    ExperimentConfig cfg;
+    try {
+      cfg = loadExperimentConfig(path);
+    } catch (const ConfigError& e) {
+      throw std::invalid_argument("learner: --plant-config " + std::to_string(plant) + "=" + path +
+                                  ": " + e.what());
+    }
+    core_.addDesign(plant, cfg);
+    spdlog::info("plant {}: ILC designed on its own config {} ({} kB)", plant, path,
+                 core_.updater(plant).memoryBytes() / 1024);
+  }
+  std::vector<std::uint32_t> ids = plants.ids;
+  for (const auto& entry : plants.configs) ids.push_back(entry.first);
+  std::sort(ids.begin(), ids.end());
+  ids.erase(std::unique(ids.begin(), ids.end()), ids.end());
+  for (std::uint32_t p : ids) serve(p);
 }
 
 LearnerNode::Served& LearnerNode::serve(std::uint32_t plant) {
@@ -105,9 +122,10 @@ bool LearnerNode::allDone() {
       if (Clock::now() - *s.done_at < kDoneLimit) {
         all = false;
       } else {
-        spdlog::warn("plant {}: no usable records of trial {} within {} ms of EXPERIMENT_DONE: "
-                     "no input for trial {}",
-                     plant, *s.done_trial, kDoneLimit.count(), *s.done_trial + 1);
+        spdlog::warn(
+            "plant {}: no usable records of trial {} within {} ms of EXPERIMENT_DONE: "
+            "no input for trial {}",
+            plant, *s.done_trial, kDoneLimit.count(), *s.done_trial + 1);
         s.gave_up = true;
       }
     }
@@ -274,15 +292,16 @@ int LearnerNode::run() {
   node::deliverBeforeExit(participant_);
   for (auto& [plant, s] : served_) {
     s.reporter->publish();
-    spdlog::info("plant {}: stops at iteration {}, {} inputs published, second record to "
-                 "publication mean {:.3f} ms, max {:.3f} ms",
-                 plant, core_.iteration(plant), s.updates,
-                 s.updates > 0 ? s.latency_sum_ms / static_cast<double>(s.updates) : 0.0,
-                 s.latency_max_ms);
+    spdlog::info(
+        "plant {}: stops at iteration {}, {} inputs published, second record to "
+        "publication mean {:.3f} ms, max {:.3f} ms",
+        plant, core_.iteration(plant), s.updates,
+        s.updates > 0 ? s.latency_sum_ms / static_cast<double>(s.updates) : 0.0, s.latency_max_ms);
   }
-  spdlog::info("learner stops serving {} plants: {} updates, {} refused, {} malformed, {} "
-               "ignored, {} stale (earlier trials and attempts), {} for other plants",
-               served_.size(), updates_, refusals_, rejected_, ignored_, stale_, other_plant_);
+  spdlog::info(
+      "learner stops serving {} plants: {} updates, {} refused, {} malformed, {} "
+      "ignored, {} stale (earlier trials and attempts), {} for other plants",
+      served_.size(), updates_, refusals_, rejected_, ignored_, stale_, other_plant_);
   return 0;
 }
 

@@ -11,7 +11,8 @@
 //                                                           published for it)
 // Plants served: --plant-id P (the default, one plant), --plant-ids 0,1,2 (or ranges 0-31), or
 // --all-plants (every plant id that appears on status, trial_control or a trial record). Each
-// has its own iteration, input and status; the ILC design is shared (one configuration). When
+// has its own iteration, input and status; the ILC design is that of --config, or a plant's
+// own (--plant-config P=FILE: a rig designed on its own identified model). When
 // a plant starts being served the node publishes IlcInput{P, 0, T, zeros} for it, or, with a
 // state directory that holds the plant's state, IlcInput{P, k, T, U_k} (a restart resumes);
 // every U_{k+1} is saved there before it is published.
@@ -28,6 +29,8 @@
 #include <map>
 #include <memory>
 #include <optional>
+#include <string>
+#include <utility>
 #include <vector>
 
 #include "dds/notifier.hpp"
@@ -47,6 +50,9 @@ struct PlantSelection {
   // Where (k, U_k) of each plant is kept (learner_state_store.hpp); empty: not kept. A plant
   // with a state there is resumed at k, publishing U_k again, instead of starting at U_0 = 0.
   std::string state_dir;
+  // Plants with an ILC design of their own: plant id -> config file (--plant-config P=FILE).
+  // Such a plant is served from start-up. The others learn with the design of --config.
+  std::map<std::uint32_t, std::string> configs;
 };
 
 class LearnerNode {
@@ -55,7 +61,8 @@ class LearnerNode {
 
   // Designs the ILC and creates the DDS entities. Throws what LearnerCore and the DDS layer
   // throw (std::invalid_argument, std::runtime_error), and std::invalid_argument when
-  // `plants` names no plant and `all` is false.
+  // `plants` names no plant and `all` is false, or a plant's config cannot be loaded or does
+  // not fit (LearnerCore::addDesign).
   LearnerNode(const node::ServiceOptions& options, const PlantSelection& plants);
 
   LearnerNode(const LearnerNode&) = delete;

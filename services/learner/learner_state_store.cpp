@@ -103,16 +103,18 @@ std::optional<LearnerState> loadLearnerState(const std::string& dir, std::uint32
     if (i >= static_cast<int>(lines.size())) fail(path, i + 1, "the file ends early");
     return lines[static_cast<std::size_t>(i)];
   };
-  if (line(0) != kHeader) fail(path, 1, "not a learner state file (expected '" +
-                                            std::string(kHeader) + "', got '" + line(0) + "')");
+  if (line(0) != kHeader)
+    fail(path, 1,
+         "not a learner state file (expected '" + std::string(kHeader) + "', got '" + line(0) +
+             "')");
   LearnerState s;
   double v = 0.0;
   const std::string id = field(path, 2, line(1), "plant_id");
   if (!parseNumber(id, v) || v != std::floor(v) || v < 0 || v > 4294967295.0)
     fail(path, 2, "plant_id = " + id + ": not a plant id");
   if (static_cast<std::uint32_t>(v) != plant_id)
-    fail(path, 2, "plant_id = " + id + ": the file is for another plant than " +
-                      std::to_string(plant_id));
+    fail(path, 2,
+         "plant_id = " + id + ": the file is for another plant than " + std::to_string(plant_id));
   s.plant_id = plant_id;
   const std::string it = field(path, 3, line(2), "iteration");
   if (!parseNumber(it, v) || v != std::floor(v) || v < 0 || v > 2147483647.0)
@@ -126,8 +128,8 @@ std::optional<LearnerState> loadLearnerState(const std::string& dir, std::uint32
     fail(path, 5, "samples = " + ns + ": the configuration's N is " + std::to_string(samples));
   if (static_cast<int>(lines.size()) != 5 + samples)
     fail(path, static_cast<int>(lines.size()),
-         std::to_string(static_cast<int>(lines.size()) - 5) + " values, expected N = " +
-             std::to_string(samples));
+         std::to_string(static_cast<int>(lines.size()) - 5) +
+             " values, expected N = " + std::to_string(samples));
   s.U.resize(samples);
   for (int t = 0; t < samples; ++t) {
     const std::string& text = line(5 + t);

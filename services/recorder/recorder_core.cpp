@@ -51,7 +51,8 @@ RecorderCore::RecorderCore(recorder_db::RunDatabase& db, const ExperimentConfig&
     auto source = [this, p](const protocol::AttemptId& id, AttemptBook::Series which) {
       return storedSeries(p, id, which);
     };
-    PlantState& s = plants_.emplace(p, PlantState{AttemptBook(p, reference_, source)}).first->second;
+    PlantState& s =
+        plants_.emplace(p, PlantState{AttemptBook(p, reference_, source)}).first->second;
     // A restarted recorder: what an earlier one stored on this database.
     AttemptBook::Stored rows{db_.attempt_rows(p), db_.plant_trial_rows(p),
                              db_.estimate_trial_rows(p), db_.command_trial_rows(p),
@@ -126,6 +127,7 @@ void RecorderCore::apply(AttemptBook::Changes changes, Received& r) {
     db_.insert(row);
     ++counts_.trial_rows;
     r.trial_rows.push_back(row.iteration);
+    r.plant = row.plant_id;
   }
   for (std::string& note : changes.notes) r.notes.push_back(std::move(note));
 }
@@ -189,10 +191,10 @@ Received RecorderCore::onArmEstimate(const ilc::ArmAngleEstimate& m) {
     return reject(*why);
   if (auto why = protocol::checkArmAngleEstimate(m, bounds_.samplesOf(m.trial())))
     return reject(*why);
-  return live(*s, LiveOrder::Topic::kArmEstimate, {m.trial(), m.attempt()}, m.index(), 0,
-              {m.theta_a_hat(), 0.0, 0.0},
-              recorder_db::EstimateRow{m.plant_id(), m.trial(), m.attempt(), m.index(),
-                                       m.theta_a_hat()});
+  return live(
+      *s, LiveOrder::Topic::kArmEstimate, {m.trial(), m.attempt()}, m.index(), 0,
+      {m.theta_a_hat(), 0.0, 0.0},
+      recorder_db::EstimateRow{m.plant_id(), m.trial(), m.attempt(), m.index(), m.theta_a_hat()});
 }
 
 Received RecorderCore::onIlcInput(const ilc::IlcInput& m) {
@@ -237,8 +239,7 @@ Received RecorderCore::onPlantTrial(const ilc::PlantTrial& m) {
     }
   }
   apply(s->book.plantRecord({m.trial(), m.attempt()}, m.outcome() == ilc::TRIAL_COMPLETED,
-                            m.reason().to_string(), m.start_ns(), m.end_ns(),
-                            m.theta_a_encoder()),
+                            m.reason().to_string(), m.start_ns(), m.end_ns(), m.theta_a_encoder()),
         r);
   return stored(std::move(r), written);
 }
@@ -247,24 +248,22 @@ Received RecorderCore::onEstimateTrial(const ilc::EstimateTrial& m) {
   Received r;
   PlantState* s = served(m.plant_id(), r);
   if (s == nullptr) return r;
-  if (auto why =
-          checkAttemptOf(bounds_, protocol::topic::kEstimateTrial, m.trial(), m.attempt()))
+  if (auto why = checkAttemptOf(bounds_, protocol::topic::kEstimateTrial, m.trial(), m.attempt()))
     return reject(*why);
-  if (auto why = protocol::checkEstimateTrial(m, bounds_.samplesOf(m.trial())))
-    return reject(*why);
+  if (auto why = protocol::checkEstimateTrial(m, bounds_.samplesOf(m.trial()))) return reject(*why);
   const std::vector<std::uint32_t> missing(m.missing().begin(), m.missing().end());
-  const bool written = db_.insert(recorder_db::EstimateTrialRow{
-      m.plant_id(), m.trial(), m.attempt(), m.estimator().to_string(),
-      static_cast<std::uint32_t>(m.theta_a_hat().size()),
-      static_cast<std::uint32_t>(missing.size()), joined(missing)});
+  const bool written = db_.insert(
+      recorder_db::EstimateTrialRow{m.plant_id(), m.trial(), m.attempt(), m.estimator().to_string(),
+                                    static_cast<std::uint32_t>(m.theta_a_hat().size()),
+                                    static_cast<std::uint32_t>(missing.size()), joined(missing)});
   if (written) {
     for (std::size_t t = 0; t < m.theta_a_hat().size(); ++t) {
       const auto idx = static_cast<std::uint32_t>(t);
       db_.insert(recorder_db::TrialEstimateRow{m.plant_id(), m.trial(), m.attempt(), idx,
                                                m.theta_a_hat()[t]});
       // The gaps of this attempt's live estimates; the live rows stay.
-      db_.insert(recorder_db::EstimateRow{m.plant_id(), m.trial(), m.attempt(), idx,
-                                          m.theta_a_hat()[t]});
+      db_.insert(
+          recorder_db::EstimateRow{m.plant_id(), m.trial(), m.attempt(), idx, m.theta_a_hat()[t]});
     }
     counts_.backfilled += m.theta_a_hat().size();
   }
@@ -291,8 +290,8 @@ Received RecorderCore::onCommandTrial(const ilc::CommandTrial& m) {
         protocol::topic::kCommandTrial, "sensor_stamp_ns[" + std::to_string(row.idx) + "]",
         std::to_string(stamps[row.idx]),
         "answers no sample of trial " + std::to_string(m.trial()) + " attempt " +
-            std::to_string(m.attempt()) + ": sample " + std::to_string(row.idx) +
-            " was stamped " + std::to_string(row.stamp_ns)});
+            std::to_string(m.attempt()) + ": sample " + std::to_string(row.idx) + " was stamped " +
+            std::to_string(row.stamp_ns)});
   }
   const auto answered =
       static_cast<std::uint32_t>(stamps.size() - std::count(stamps.begin(), stamps.end(), 0u));
@@ -316,11 +315,11 @@ Received RecorderCore::onTrialControl(const ilc::TrialControl& m, std::uint64_t 
   Received r;
   PlantState* s = served(m.plant_id(), r);
   if (s == nullptr) return r;
-  if (auto why = checkTrial(bounds_, protocol::topic::kTrialControl, m.trial())) return reject(*why);
+  if (auto why = checkTrial(bounds_, protocol::topic::kTrialControl, m.trial()))
+    return reject(*why);
   if (auto why = protocol::checkTrialControl(m, bounds_.samplesOf(m.trial()))) return reject(*why);
-  const bool written =
-      db_.insert(recorder_db::ControlRow{received_ns, m.plant_id(), m.trial(), m.attempt(),
-                                         ilc::name(m.command()), m.samples()});
+  const bool written = db_.insert(recorder_db::ControlRow{
+      received_ns, m.plant_id(), m.trial(), m.attempt(), ilc::name(m.command()), m.samples()});
   // A command of an attempt (EXPERIMENT_DONE names K, no attempt): the attempt is known.
   if (m.attempt() >= 1 && m.command() != ilc::EXPERIMENT_DONE)
     apply(s->book.seen({m.trial(), m.attempt()}), r);

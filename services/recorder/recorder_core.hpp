@@ -62,8 +62,10 @@ enum class Verdict {
 struct Received {
   Verdict verdict = Verdict::kStored;
   protocol::Rejection rejection;  // kRejected: topic, field, value, why
-  // Trial rows written because of this message (new rows, other attempts, new ratios).
+  // Trial rows written because of this message (new rows, other attempts, new ratios), all
+  // of plant `plant` (a message is of one plant).
   std::vector<std::int32_t> trial_rows;
+  std::uint32_t plant = 0;
   // Worth a log line, e.g. an attempt marked aborted or replaced.
   std::vector<std::string> notes;
 };

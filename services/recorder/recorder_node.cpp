@@ -6,15 +6,17 @@
 #include <ctime>
 #include <filesystem>
 #include <fstream>
+#include <set>
 #include <sstream>
 #include <stdexcept>
 
 #include "dds/topics.hpp"
+#include "protocol/plant_ids.hpp"
 
 namespace flexarm::recorder {
 namespace {
 
-using Clock = std::chrono::steady_clock;
+using protocol::formatIndices;
 
 std::string readFile(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
@@ -41,13 +43,19 @@ recorder_db::RunDatabase openDatabase(const std::string& path) {
   return recorder_db::RunDatabase(path);
 }
 
+std::vector<std::uint32_t> servedPlants(const node::ServiceOptions& options,
+                                        const std::vector<std::uint32_t>& plants) {
+  return plants.empty() ? std::vector<std::uint32_t>{options.plant_id} : plants;
+}
+
 }  // namespace
 
 RecorderNode::RecorderNode(const node::ServiceOptions& options, const std::string& db_path,
-                           int iterations)
-    : plant_(options.plant_id),
+                           int iterations, const std::vector<std::uint32_t>& plants)
+    : plants_(servedPlants(options, plants)),
       db_(openDatabase(db_path)),
-      core_(db_, options.config, {options.plant_id}, iterations),
+      core_(db_, options.config, std::set<std::uint32_t>(plants_.begin(), plants_.end()),
+            iterations),
       notifier_(std::make_shared<dds::Notifier>()),
       participant_(options.ddsOptions()),
       sensor_(participant_, dds::topic::kSensor, dds::profile::kRecorderReader,
@@ -69,8 +77,12 @@ RecorderNode::RecorderNode(const node::ServiceOptions& options, const std::strin
       control_(participant_, dds::topic::kTrialControl, dds::profile::kControlReader,
                dds::ReaderMode::Queue, notifier_),
       status_(participant_, dds::topic::kStatus, dds::profile::kStatusReader,
-              dds::ReaderMode::Queue, notifier_),
-      reporter_(participant_, ilc::ROLE_RECORDER, plant_) {
+              dds::ReaderMode::Queue, notifier_) {
+  for (std::uint32_t p : plants_) {
+    served_[p].reporter =
+        std::make_unique<node::StatusReporter>(participant_, ilc::ROLE_RECORDER, p);
+  }
+  reporter_ = served_.at(plants_.front()).reporter.get();
   RunMeta meta;
   meta.config_path = options.config_path;
   meta.config_text = readFile(options.config_path);
@@ -80,16 +92,29 @@ RecorderNode::RecorderNode(const node::ServiceOptions& options, const std::strin
   core_.writeMeta(meta);
   db_.flush();
   last_commit_ = Clock::now();
-  spdlog::info("recording plant {} to {} (trials -1 .. K = {}, N = {}, domain {})", plant_,
-               db_path, core_.iterations(), core_.samples(), options.domain_id);
+  spdlog::info("recording plant{} {} to {} (trials -1 .. K = {}, N = {}, domain {})",
+               plants_.size() > 1 ? "s" : "", formatIndices(plants_, 64), db_path,
+               core_.iterations(), core_.samples(), options.domain_id);
   if (core_.counts().resumed_rows > 0) {
-    spdlog::warn("{} already holds {} trial rows (up to trial {}): a restarted recorder "
-                 "resumes; trials missed meanwhile are back-filled from the trial records, "
-                 "history replayed to it is counted as already stored",
-                 db_path, core_.counts().resumed_rows, core_.highestTrialRow(plant_));
-    reporter_.setReadyTrial(core_.highestTrialRow(plant_));
+    spdlog::warn(
+        "{} already holds {} trial rows: a restarted recorder resumes; trials missed "
+        "meanwhile are back-filled from the trial records, history replayed to it is "
+        "counted as already stored",
+        db_path, core_.counts().resumed_rows);
   }
-  reporter_.publish();  // ready_trial: the highest trial row (-1: up, no trial row yet)
+  for (auto& [plant, served] : served_) {
+    // ready_trial: the highest trial row (-1: up, no trial row yet)
+    if (core_.highestTrialRow(plant) >= 0) {
+      spdlog::info("plant {}: trial rows up to trial {} already", plant,
+                   core_.highestTrialRow(plant));
+      served.reporter->setReadyTrial(core_.highestTrialRow(plant));
+    }
+    served.reporter->publish();
+  }
+}
+
+std::string RecorderNode::metaKey(const char* name, std::uint32_t plant) {
+  return plant == 0 ? std::string(name) : std::string(name) + "." + std::to_string(plant);
 }
 
 void RecorderNode::handle(const Received& r, const char* topic) {
@@ -102,35 +127,38 @@ void RecorderNode::handle(const Received& r, const char* topic) {
     case Verdict::kRepeat:
       return;  // counted by the core; stored once
     case Verdict::kRejected:
-      reporter_.reject(r.rejection.topic.empty() ? topic : r.rejection.topic, r.rejection.field,
-                       r.rejection.value, r.rejection.why);
+      reporter_->reject(r.rejection.topic.empty() ? topic : r.rejection.topic, r.rejection.field,
+                        r.rejection.value, r.rejection.why);
       return;
   }
   for (const std::string& note : r.notes) spdlog::info("{}", note);
   if (r.trial_rows.empty()) return;
   commit_now_ = true;
-  for (const recorder_db::TrialRow& row : core_.trialRows(plant_)) {
+  for (const recorder_db::TrialRow& row : core_.trialRows(r.plant)) {
     for (std::int32_t k : r.trial_rows) {
       if (row.iteration != k) continue;
-      spdlog::info("trial {} row (attempt {}): max|e| {:.4e} rad (encoder), {:.4e} rad "
-                   "(estimate); rms {:.4e} / {:.4e}; ratio {}",
-                   k, row.attempt, row.max_error_encoder, row.max_error_estimate,
-                   row.rms_error_encoder, row.rms_error_estimate,
-                   std::isnan(row.ratio) ? std::string("unknown (no trial 0 yet)")
-                                         : fmt::format("{:.4f}", row.ratio));
+      spdlog::info(
+          "{}trial {} row (attempt {}): max|e| {:.4e} rad (encoder), {:.4e} rad "
+          "(estimate); rms {:.4e} / {:.4e}; ratio {}",
+          plants_.size() > 1 ? fmt::format("plant {} ", r.plant) : std::string(), k, row.attempt,
+          row.max_error_encoder, row.max_error_estimate, row.rms_error_encoder,
+          row.rms_error_estimate,
+          std::isnan(row.ratio) ? std::string("unknown (no trial 0 yet)")
+                                : fmt::format("{:.4f}", row.ratio));
     }
   }
 }
 
-void RecorderNode::logAttempts() {
-  for (const recorder_db::AttemptRow& a : db_.attempt_rows(plant_)) {
+void RecorderNode::logAttempts(std::uint32_t plant) {
+  for (const recorder_db::AttemptRow& a : db_.attempt_rows(plant)) {
     if (a.status == "used") continue;
-    spdlog::info("trial {} attempt {}: {}{} (its rows stay in the database)", a.trial, a.attempt,
-                 a.status, a.reason.empty() ? std::string() : " (" + a.reason + ")");
+    spdlog::info("plant {} trial {} attempt {}: {}{} (its rows stay in the database)", plant,
+                 a.trial, a.attempt, a.status,
+                 a.reason.empty() ? std::string() : " (" + a.reason + ")");
   }
 }
 
-std::size_t RecorderNode::drainAll(bool& done) {
+std::size_t RecorderNode::drainAll() {
   std::size_t n = 0;
   // Trial-level records first, then control, then the loop samples (any order would do: every
   // message names its attempt).
@@ -152,9 +180,15 @@ std::size_t RecorderNode::drainAll(bool& done) {
   }
   for (const auto& m : control_.drain()) {
     handle(core_.onTrialControl(m, node::monotonicNs()), "trial_control");
-    if (m.plant_id() == plant_ && m.command() == ilc::EXPERIMENT_DONE) {
-      done = true;
-      last_trial_ = m.trial();
+    const auto it = served_.find(m.plant_id());
+    if (it != served_.end() && m.command() == ilc::EXPERIMENT_DONE) {
+      Served& s = it->second;
+      s.last_trial = m.trial();
+      if (!s.done_at) {
+        spdlog::info("plant {}: EXPERIMENT_DONE after trial {}: draining for {} ms", m.plant_id(),
+                     m.trial(), kDrainTime.count());
+        s.done_at = Clock::now();
+      }
     }
     ++n;
   }
@@ -178,86 +212,104 @@ std::size_t RecorderNode::drainAll(bool& done) {
     handle(core_.onStatus(m), "status");
     ++n;
   }
-  reporter_.countIn(n);
+  reporter_->countIn(n);
   return n;
 }
 
-std::string RecorderNode::recordsOwed() const {
+std::string RecorderNode::recordsOwed(std::uint32_t plant, const Served& s) const {
   std::string owed;
-  if (last_trial_ >= 0 && core_.highestIlcInput(plant_) <= core_.highestTrialRow(plant_))
-    owed = fmt::format("ILC input after trial {}", core_.highestTrialRow(plant_));
-  if (!core_.hasCommandRecord(plant_, last_trial_))
-    owed += fmt::format("{}command record of trial {}", owed.empty() ? "" : ", ", last_trial_);
+  if (s.last_trial >= 0 && core_.highestIlcInput(plant) <= core_.highestTrialRow(plant))
+    owed = fmt::format("ILC input after trial {}", core_.highestTrialRow(plant));
+  if (!core_.hasCommandRecord(plant, s.last_trial))
+    owed += fmt::format("{}command record of trial {}", owed.empty() ? "" : ", ", s.last_trial);
   return owed;
+}
+
+bool RecorderNode::allFinished() {
+  bool all = true;
+  for (auto& [plant, s] : served_) {
+    if (!s.finished && s.done_at) {
+      const auto waited = Clock::now() - *s.done_at;
+      const std::string owed = recordsOwed(plant, s);
+      if (waited >= kDrainLimit || (waited >= kDrainTime && owed.empty())) {
+        if (!owed.empty()) {
+          spdlog::warn("plant {}: EXPERIMENT_DONE: within {} ms came no {}", plant,
+                       kDrainLimit.count(), owed);
+        }
+        s.finished = true;
+      }
+    }
+    all = all && s.finished;
+  }
+  return all;
 }
 
 void RecorderNode::commit() {
   db_.flush();
   commit_now_ = false;
   last_commit_ = Clock::now();
-  const std::int32_t highest = core_.highestTrialRow(plant_);
-  if (highest != reporter_.readyTrial()) reporter_.setReadyTrial(highest);
+  for (auto& [plant, s] : served_) {
+    const std::int32_t highest = core_.highestTrialRow(plant);
+    if (highest != s.reporter->readyTrial()) s.reporter->setReadyTrial(highest);
+  }
 }
 
 int RecorderNode::run() {
-  bool done = false;
-  std::optional<Clock::time_point> done_at;
   for (;;) {
     const std::uint64_t seen = notifier_->generation();
-    drainAll(done);
-    if (done && !done_at) {
-      spdlog::info("EXPERIMENT_DONE: draining for {} ms", kDrainTime.count());
-      done_at = Clock::now();
-    }
-    if (commit_now_ || (db_.pending() > 0 && Clock::now() - last_commit_ >= std::chrono::seconds(1))) {
+    drainAll();
+    if (commit_now_ ||
+        (db_.pending() > 0 && Clock::now() - last_commit_ >= std::chrono::seconds(1))) {
       commit();
     }
-    reporter_.tick();
-    if (node::stopRequested()) break;
-    if (done_at) {
-      const auto waited = Clock::now() - *done_at;
-      const std::string owed = recordsOwed();
-      if (waited >= kDrainLimit || (waited >= kDrainTime && owed.empty())) {
-        if (!owed.empty())
-          spdlog::warn("EXPERIMENT_DONE: within {} ms came no {}", kDrainLimit.count(), owed);
-        break;
-      }
-    }
+    for (auto& [plant, s] : served_) s.reporter->tick();
+    if (node::stopRequested() || allFinished()) break;
     notifier_->wait_for_change(seen, std::chrono::milliseconds(50));
   }
-  drainAll(done);
-  const RecorderCore::FilledRows filled = core_.filledRows(plant_);
-  db_.set_meta("filled_rows", fmt::format("sensor={},command={},estimate={}", filled.sensor,
-                                          filled.command, filled.estimate));
-  if (filled.sensor + filled.command + filled.estimate > 0)
-    spdlog::warn("rows that did not arrive live and came from the trial records: sensor {}, "
-                 "command {}, estimate {} (the recorder fell behind the writers' history, or "
-                 "was down)",
-                 filled.sensor, filled.command, filled.estimate);
-  if (last_trial_ >= 0) {
-    // Trials the experiment ran that have no row: lost (missed and no longer in the record
-    // history). Listed in the log and in the meta row missing_trials ("" when none).
-    const std::vector<std::int32_t> missing = core_.missingTrials(plant_, last_trial_);
-    std::string list;
-    for (std::int32_t k : missing) list += (list.empty() ? "" : ",") + std::to_string(k);
-    db_.set_meta("missing_trials", list);
-    if (!missing.empty())
-      spdlog::error("trials without a row in {} (lost): {}", db_.path(), list);
-  }
+  drainAll();
+  for (const auto& [plant, s] : served_) closePlant(plant, s);
   commit();
-  logAttempts();
   const RecorderCounts& c = core_.counts();
-  spdlog::info("recorder for plant {} stops: {} messages stored, {} already stored (replays), "
-               "{} rejected, {} for other plants, {} live samples received again, {} rows "
-               "offered from trial records, {} trial row writes, {} attempt status writes; last "
-               "trial row {}",
-               plant_, c.stored, c.already_stored, c.rejected, c.other_plant, c.repeats_live,
-               c.backfilled, c.trial_rows, c.attempt_rows, core_.highestTrialRow(plant_));
+  std::string last_rows;
+  for (std::uint32_t p : plants_)
+    last_rows += fmt::format("{}{}", last_rows.empty() ? "" : ", ", core_.highestTrialRow(p));
+  spdlog::info(
+      "recorder for plant{} {} stops: {} messages stored, {} already stored "
+      "(replays), {} rejected, {} for other plants, {} live samples received again, "
+      "{} rows offered from trial records, {} trial row writes, {} attempt status "
+      "writes; last trial row {}",
+      plants_.size() > 1 ? "s" : "", formatIndices(plants_, 64), c.stored, c.already_stored,
+      c.rejected, c.other_plant, c.repeats_live, c.backfilled, c.trial_rows, c.attempt_rows,
+      last_rows);
   if (!db_.integrity_ok()) {
     spdlog::error("{}: integrity check failed", db_.path());
     return 1;
   }
   return 0;
+}
+
+void RecorderNode::closePlant(std::uint32_t plant, const Served& s) {
+  const RecorderCore::FilledRows filled = core_.filledRows(plant);
+  db_.set_meta(metaKey("filled_rows", plant),
+               fmt::format("sensor={},command={},estimate={}", filled.sensor, filled.command,
+                           filled.estimate));
+  if (filled.sensor + filled.command + filled.estimate > 0)
+    spdlog::warn(
+        "plant {}: rows that did not arrive live and came from the trial records: "
+        "sensor {}, command {}, estimate {} (the recorder fell behind the writers' "
+        "history, or was down)",
+        plant, filled.sensor, filled.command, filled.estimate);
+  if (s.last_trial >= 0) {
+    // Trials the experiment ran that have no row: lost (missed and no longer in the record
+    // history). Listed in the log and in the meta row missing_trials ("" when none).
+    const std::vector<std::int32_t> missing = core_.missingTrials(plant, s.last_trial);
+    std::string list;
+    for (std::int32_t k : missing) list += (list.empty() ? "" : ",") + std::to_string(k);
+    db_.set_meta(metaKey("missing_trials", plant), list);
+    if (!missing.empty())
+      spdlog::error("plant {}: trials without a row in {} (lost): {}", plant, db_.path(), list);
+  }
+  logAttempts(plant);
 }
 
 }  // namespace flexarm::recorder

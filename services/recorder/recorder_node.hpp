@@ -1,6 +1,7 @@
 #pragma once
-// RecorderNode: RecorderCore on DDS for one plant (--plant-id), writing one SQLite file (--db);
-// the run's trials are -1 .. K (--iterations K, default ilc.iterations of the config).
+// RecorderNode: RecorderCore on DDS for one plant (--plant-id) or several (--plant-ids, the
+// lab of many rigs: one recorder for all), writing one SQLite file (--db); the run's trials
+// are -1 .. K (--iterations K, default ilc.iterations of the config).
 //
 //   reads  flexarm/sensor, flexarm/command, flexarm/arm_estimate   (recorder_reader, Queue)
 //          flexarm/ilc_input, flexarm/plant_trial, flexarm/estimate_trial,
@@ -8,22 +9,27 @@
 //          flexarm/trial_state                                       (control_reader, Queue)
 //          flexarm/trial_control                                     (control_reader, Queue)
 //          flexarm/status                                            (status_reader, Queue)
-//   writes flexarm/status (ROLE_RECORDER from start-up; ready_trial = the highest trial whose
-//          trial row is committed, -1 before)
+//   writes flexarm/status (ROLE_RECORDER from start-up, one per served plant; ready_trial =
+//          the highest trial of that plant whose trial row is committed, -1 before)
 // The DDS listeners only queue samples; run() writes them in the calling thread in batched
 // transactions (committed when a trial row is written, at least once a second, and at exit).
-// On TrialControl{P, EXPERIMENT_DONE} it keeps draining for kDrainTime for stragglers, and
-// up to kDrainLimit until it holds the learner's last input U(K+1) (the input after the last
-// trial row) and the command record of trial K's used attempt, then flushes and returns 0; on
-// SIGINT/SIGTERM it flushes and returns 0. Rows of the loop tables that never arrived live
-// (the recorder fell behind the writers' history, or was down) and were filled from the trial
-// records are counted per table, logged and written to the meta row filled_rows
-// ("sensor=S,command=C,estimate=E"). The attempts that were not used (aborted, replaced,
+// Each plant is sequenced on its own: on TrialControl{P, EXPERIMENT_DONE} the recorder keeps
+// draining for kDrainTime for stragglers of P, and up to kDrainLimit until it holds P's last
+// input U(K+1) (the input after the last trial row) and the command record of trial K's used
+// attempt; when every served plant is done so, it flushes and returns 0; on SIGINT/SIGTERM it
+// flushes and returns 0. Rows of the loop tables that never arrived live (the recorder fell
+// behind the writers' history, or was down) and were filled from the trial records are
+// counted per table, logged and written to the meta row filled_rows
+// ("sensor=S,command=C,estimate=E"; plant P > 0: filled_rows.P), the trials without a row to
+// missing_trials (missing_trials.P). The attempts that were not used (aborted, replaced,
 // incomplete) are logged at the end; they stay in the database, see the attempt table.
 #include <chrono>
 #include <cstdint>
+#include <map>
 #include <memory>
+#include <optional>
 #include <string>
+#include <vector>
 
 #include "dds/notifier.hpp"
 #include "dds/participant.hpp"
@@ -43,9 +49,9 @@ class RecorderNode {
   // Opens (or creates) the database at `db_path`, writes the meta rows and creates the DDS
   // entities. Throws std::runtime_error when the database cannot be opened or the config file
   // cannot be read again for the meta row, and what the DDS layer throws.
-  // `iterations` < 0: the config's ilc.iterations.
-  RecorderNode(const node::ServiceOptions& options, const std::string& db_path,
-               int iterations = -1);
+  // `iterations` < 0: the config's ilc.iterations. `plants` empty: options.plant_id alone.
+  RecorderNode(const node::ServiceOptions& options, const std::string& db_path, int iterations = -1,
+               const std::vector<std::uint32_t>& plants = {});
 
   RecorderNode(const RecorderNode&) = delete;
   RecorderNode& operator=(const RecorderNode&) = delete;
@@ -55,17 +61,32 @@ class RecorderNode {
 
  private:
   // Drains every reader once; returns the number of samples handled.
-  std::size_t drainAll(bool& done);
+  std::size_t drainAll();
   void handle(const Received& r, const char* topic);
-  // One line per attempt that is not the used one of its trial.
-  void logAttempts();
-  void commit();
-  // What a finished experiment still owes the recorder (see the file comment), e.g. "ILC
-  // input after trial 20, command record of trial 20"; empty when everything is in.
-  std::string recordsOwed() const;
+  using Clock = std::chrono::steady_clock;
 
-  std::uint32_t plant_;
-  std::int32_t last_trial_ = -1;  ///< K of EXPERIMENT_DONE; -1 before it
+  struct Served {
+    std::unique_ptr<node::StatusReporter> reporter;  // ROLE_RECORDER for this plant
+    std::int32_t last_trial = -1;                    // K of EXPERIMENT_DONE; -1 before it
+    std::optional<Clock::time_point> done_at;        // when EXPERIMENT_DONE came
+    bool finished = false;                           // drained after DONE (see the top)
+  };
+
+  // One line per attempt of `plant` that is not the used one of its trial.
+  void logAttempts(std::uint32_t plant);
+  void commit();
+  // What a finished experiment of `plant` still owes the recorder (see the file comment),
+  // e.g. "ILC input after trial 20, command record of trial 20"; empty when everything is in.
+  std::string recordsOwed(std::uint32_t plant, const Served& s) const;
+  // Marks the plants drained after their DONE as finished; true when all are.
+  bool allFinished();
+  // The end of a plant's recording: filled rows, missing trials (log and meta), attempts.
+  void closePlant(std::uint32_t plant, const Served& s);
+  // "name" for plant 0, "name.P" for another: the meta key of a per-plant value.
+  static std::string metaKey(const char* name, std::uint32_t plant);
+
+  std::vector<std::uint32_t> plants_;
+  std::map<std::uint32_t, Served> served_;
   recorder_db::RunDatabase db_;
   RecorderCore core_;
   std::shared_ptr<dds::Notifier> notifier_;
@@ -80,10 +101,11 @@ class RecorderNode {
   dds::Reader<ilc::TrialState> trial_state_;
   dds::Reader<ilc::TrialControl> control_;
   dds::Reader<ilc::ServiceStatus> status_;
-  node::StatusReporter reporter_;
+  // Counts and rejections of messages of any plant: the first served plant's reporter.
+  node::StatusReporter* reporter_ = nullptr;
 
   bool commit_now_ = false;  // a trial row was written since the last commit
-  std::chrono::steady_clock::time_point last_commit_;
+  Clock::time_point last_commit_;
 };
 
 }  // namespace flexarm::recorder

@@ -65,8 +65,8 @@ ilc::PlantTrial plantTrial(std::uint32_t plant, std::int32_t trial, const Eigen:
   return t;
 }
 
-ilc::EstimateTrial estimateTrial(std::uint32_t plant, std::int32_t trial,
-                                 const Eigen::VectorXd& U, std::uint32_t attempt = 1) {
+ilc::EstimateTrial estimateTrial(std::uint32_t plant, std::int32_t trial, const Eigen::VectorXd& U,
+                                 std::uint32_t attempt = 1) {
   ilc::EstimateTrial e;
   e.plant_id(plant);
   e.trial(trial);
@@ -171,8 +171,7 @@ TEST_F(LearnerCoreTest, RecordsInEitherOrderGiveTheSameInput) {
   other.initialInput(0);
   ASSERT_EQ(core.onPlantTrial(plantTrial(0, 0, zeros())).disposition, Disposition::kHeld);
   const Outcome a = core.onEstimateTrial(estimateTrial(0, 0, zeros()));
-  ASSERT_EQ(other.onEstimateTrial(estimateTrial(0, 0, zeros())).disposition,
-            Disposition::kHeld);
+  ASSERT_EQ(other.onEstimateTrial(estimateTrial(0, 0, zeros())).disposition, Disposition::kHeld);
   const Outcome b = other.onPlantTrial(plantTrial(0, 0, zeros()));
   ASSERT_EQ(a.disposition, Disposition::kUpdated);
   ASSERT_EQ(b.disposition, Disposition::kUpdated);
@@ -229,8 +228,7 @@ TEST_F(LearnerCoreTest, LaterTrialIsIgnoredEarlierTrialIsStale) {
   EXPECT_FALSE(future.input);
 
   core.onPlantTrial(plantTrial(0, 0, zeros()));
-  ASSERT_EQ(core.onEstimateTrial(estimateTrial(0, 0, zeros())).disposition,
-            Disposition::kUpdated);
+  ASSERT_EQ(core.onEstimateTrial(estimateTrial(0, 0, zeros())).disposition, Disposition::kUpdated);
   const Eigen::VectorXd U1 = core.input(0);
   // A duplicate of trial 0 after the update is stale and changes nothing.
   const Outcome stale = core.onEstimateTrial(estimateTrial(0, 0, zeros()));
@@ -265,8 +263,7 @@ TEST_F(LearnerCoreTest, IdentificationTrialIsNotLearnedFrom) {
   EXPECT_STREQ(toString(out.disposition), "not a learning trial");
   EXPECT_EQ(core.iteration(0), 0);
   EXPECT_EQ(core.onPlantTrial(plantTrial(0, 0, zeros())).disposition, Disposition::kHeld);
-  EXPECT_EQ(core.onEstimateTrial(estimateTrial(0, 0, zeros())).disposition,
-            Disposition::kUpdated);
+  EXPECT_EQ(core.onEstimateTrial(estimateTrial(0, 0, zeros())).disposition, Disposition::kUpdated);
 }
 
 TEST_F(LearnerCoreTest, AbortedTrialIsRefused) {
@@ -531,8 +528,7 @@ TEST(LearnerCoreLimits, InputBeyondUMaxIsRefused) {
   // again, not paired with attempt 2's).
   const Eigen::VectorXd zeros = Eigen::VectorXd::Zero(100);
   EXPECT_EQ(core.onPlantTrial(plantTrial(0, 0, zeros, 1)).disposition, Disposition::kStale);
-  EXPECT_EQ(core.onEstimateTrial(estimateTrial(0, 0, zeros, 1)).disposition,
-            Disposition::kStale);
+  EXPECT_EQ(core.onEstimateTrial(estimateTrial(0, 0, zeros, 1)).disposition, Disposition::kStale);
   // Attempt 2 measures an error s E_0 with s small enough that U_1 = s Q L E_0 (U_0 = 0, the
   // update is linear) stays within u_max: s = 0.5e-3 / max|U_1 of attempt 1|.
   const ExperimentDesign& d = design();
@@ -635,26 +631,77 @@ TEST(LearnerCoreSolver, LiftedAndRiccatiLearnersPublishTheSameInput) {
   EXPECT_LT((inputOf(a) - inputOf(b)).cwiseAbs().maxCoeff(), 1e-12);
 }
 
-TEST(ParsePlantIds, ListsRangesAndErrors) {
-  EXPECT_EQ(parsePlantIds("0"), std::vector<std::uint32_t>{0});
-  EXPECT_EQ(parsePlantIds("3,1,2,1"), (std::vector<std::uint32_t>{1, 2, 3}));
-  EXPECT_EQ(parsePlantIds("0-3,7"), (std::vector<std::uint32_t>{0, 1, 2, 3, 7}));
-  EXPECT_EQ(parsePlantIds("0-31").size(), 32u);
-  for (const char* bad : {"", "1,,2", "a", "-3", "5-2", "1-", "99999999999", "1.5"}) {
-    SCOPED_TRACE(bad);
-    try {
-      (void)parsePlantIds(bad);
-      FAIL() << "accepted";
-    } catch (const std::invalid_argument& e) {
-      EXPECT_NE(std::string(e.what()).find("--plant-ids"), std::string::npos) << e.what();
-    }
+// A lab of rigs designed on their own models: plant 1 gets a design of its own (a stiffer
+// model, another u_max) and learns with it, plant 0 keeps the constructor's. Each plant's
+// U(1) equals, to 1e-12 (absolute, inputs are O(1) V), that of a learner built on that
+// plant's config alone and fed the same records.
+TEST(LearnerCoreDesigns, APlantWithADesignOfItsOwnLearnsWithIt) {
+  ExperimentConfig stiff = shortConfig();
+  stiff.model.k *= 1.1;
+  stiff.model.Ja *= 0.95;
+  stiff.controller.u_max = 9.0;
+  LearnerCore lab(shortConfig());
+  lab.addDesign(1, stiff);
+  EXPECT_FALSE(lab.hasOwnDesign(0));
+  EXPECT_TRUE(lab.hasOwnDesign(1));
+  EXPECT_EQ(lab.inputLimit(1), 9.0);
+  EXPECT_EQ(lab.inputLimit(0), shortConfig().controller.u_max);
+  LearnerCore alone_nominal(shortConfig());
+  LearnerCore alone_stiff(stiff);
+  const Eigen::VectorXd zeros = Eigen::VectorXd::Zero(design().N);
+  for (std::uint32_t p : {0u, 1u}) {
+    (void)lab.initialInput(p);
+    (void)lab.onPlantTrial(plantTrial(p, 0, zeros));
   }
+  (void)alone_nominal.initialInput(0);
+  (void)alone_stiff.initialInput(1);
+  (void)alone_nominal.onPlantTrial(plantTrial(0, 0, zeros));
+  (void)alone_stiff.onPlantTrial(plantTrial(1, 0, zeros));
+  const Outcome lab0 = lab.onEstimateTrial(estimateTrial(0, 0, zeros));
+  const Outcome lab1 = lab.onEstimateTrial(estimateTrial(1, 0, zeros));
+  const Outcome want0 = alone_nominal.onEstimateTrial(estimateTrial(0, 0, zeros));
+  const Outcome want1 = alone_stiff.onEstimateTrial(estimateTrial(1, 0, zeros));
+  for (const Outcome* o : {&lab0, &lab1, &want0, &want1})
+    ASSERT_EQ(o->disposition, Disposition::kUpdated) << o->reason();
+  EXPECT_LT((inputOf(lab0) - inputOf(want0)).cwiseAbs().maxCoeff(), 1e-12);
+  EXPECT_LT((inputOf(lab1) - inputOf(want1)).cwiseAbs().maxCoeff(), 1e-12);
+  // The two designs differ: the plants' inputs are not the same.
+  EXPECT_GT((inputOf(lab0) - inputOf(lab1)).cwiseAbs().maxCoeff(), 1e-6);
 }
 
-TEST(FormatIndices, ListsAndTruncates) {
-  EXPECT_EQ(formatIndices({}), "");
-  EXPECT_EQ(formatIndices({3, 17, 18}), "3, 17, 18");
-  EXPECT_EQ(formatIndices({1, 2, 3, 4}, 2), "1, 2, ... (2 more)");
+// Every plant of one learner has N samples of period T: a design of another N or T is
+// refused, naming the plant and both values.
+TEST(LearnerCoreDesigns, ADesignOfAnotherTrialLengthIsRefusedNamingThePlant) {
+  LearnerCore lab(shortConfig());
+  ExperimentConfig longer = shortConfig();
+  longer.reference.duration = 3.2;
+  try {
+    lab.addDesign(7, longer);
+    FAIL() << "accepted";
+  } catch (const std::invalid_argument& e) {
+    const std::string what = e.what();
+    EXPECT_NE(what.find("plant 7"), std::string::npos) << what;
+    EXPECT_NE(what.find("N = 200"), std::string::npos) << what;
+    EXPECT_NE(what.find("N = 100"), std::string::npos) << what;
+  }
+  EXPECT_FALSE(lab.hasOwnDesign(7));
+}
+
+// --plant-config P=FILE: one plant id, '=', a file; anything else is refused naming the text.
+TEST(ParsePlantConfig, OnePlantAndAFile) {
+  EXPECT_EQ(parsePlantConfig("3=/tmp/rig3.yaml"),
+            (std::pair<std::uint32_t, std::string>{3, "/tmp/rig3.yaml"}));
+  EXPECT_EQ(parsePlantConfig("0=a=b.yaml").second, "a=b.yaml");
+  for (const char* bad : {"3", "3=", "=x.yaml", "0-3=x.yaml", "1,2=x.yaml", "p=x.yaml"}) {
+    SCOPED_TRACE(bad);
+    try {
+      (void)parsePlantConfig(bad);
+      FAIL() << "accepted";
+    } catch (const std::invalid_argument& e) {
+      EXPECT_NE(std::string(e.what()).find(std::string("'") + bad + "'"), std::string::npos)
+          << e.what();
+    }
+  }
 }
 
 }  // namespace
