@@ -1,11 +1,14 @@
 # End-to-end: the real binaries, started by flexarm-run on an isolated domain, judged on what
 # the recorder stored. Each test has its own DDS domain id.
+# What flexarm-run starts: every end-to-end test depends on all of it.
+set(FLEXARM_RUN_BINARIES flexarm-run flexarm-plant flexarm-controller flexarm-estimator
+  flexarm-learner flexarm-recorder flexarm-supervisor flexarm-identifier)
+
 flexarm_add_test(NAME experiment_e2e_tests
   SOURCES experiment_e2e_test.cpp
   LIBS flexarm_e2e_support flexarm_common
   LABELS e2e)
-add_dependencies(experiment_e2e_tests flexarm-run flexarm-plant flexarm-controller
-  flexarm-estimator flexarm-learner flexarm-recorder flexarm-supervisor flexarm-identifier)
+add_dependencies(experiment_e2e_tests ${FLEXARM_RUN_BINARIES})
 
 # The identification alone through the DDS plant (plant, recorder, identifier), then
 # flexarm-identify offline on what was recorded. Domains 145 and 147.
@@ -21,8 +24,7 @@ flexarm_add_test(NAME realtime_e2e_tests
   SOURCES realtime_e2e_test.cpp
   LIBS flexarm_e2e_support flexarm_common
   LABELS realtime)
-add_dependencies(realtime_e2e_tests flexarm-run flexarm-plant flexarm-controller
-  flexarm-estimator flexarm-learner flexarm-recorder flexarm-supervisor)
+add_dependencies(realtime_e2e_tests ${FLEXARM_RUN_BINARIES})
 
 # Malformed messages on every topic while the experiment runs (flexarm-inject), against an
 # undisturbed run. Domains 180-181.
@@ -30,24 +32,21 @@ flexarm_add_test(NAME badinput_e2e_tests
   SOURCES badinput_e2e_test.cpp
   LIBS flexarm_e2e_support
   LABELS badinput)
-add_dependencies(badinput_e2e_tests flexarm-run flexarm-inject flexarm-plant flexarm-controller
-  flexarm-estimator flexarm-learner flexarm-recorder flexarm-supervisor)
+add_dependencies(badinput_e2e_tests ${FLEXARM_RUN_BINARIES} flexarm-inject)
 
 # A 60 s trial at 1 kHz (N = 60000) through every service, Riccati solver. Domain 151.
 flexarm_add_test(NAME long_trial_e2e_tests
   SOURCES long_trial_e2e_test.cpp
   LIBS flexarm_e2e_support
   LABELS e2e)
-add_dependencies(long_trial_e2e_tests flexarm-run flexarm-plant flexarm-controller
-  flexarm-estimator flexarm-learner flexarm-recorder flexarm-supervisor)
+add_dependencies(long_trial_e2e_tests ${FLEXARM_RUN_BINARIES})
 
 # The experiment with DDS Security (flexarm-run --secure; secure-init runs first). Domain 188.
 flexarm_add_test(NAME secure_e2e_tests
   SOURCES secure_e2e_test.cpp
   LIBS flexarm_e2e_support
   LABELS security)
-add_dependencies(secure_e2e_tests flexarm-run flexarm-plant flexarm-controller
-  flexarm-estimator flexarm-learner flexarm-recorder flexarm-supervisor)
+add_dependencies(secure_e2e_tests ${FLEXARM_RUN_BINARIES})
 
 # Faults: a service killed with SIGKILL mid-experiment (learner, controller, recorder, plant),
 # restarted by flexarm-run, the learner and the recorder, the plant and the controller, the
@@ -62,8 +61,7 @@ flexarm_add_test(NAME faults_e2e_tests
   LABELS faults)
 target_compile_definitions(faults_e2e_tests PRIVATE
   FLEXARM_FAULTS_REPORT="${CMAKE_BINARY_DIR}/faults_report.json")
-add_dependencies(faults_e2e_tests flexarm-run flexarm-plant flexarm-controller
-  flexarm-estimator flexarm-learner flexarm-recorder flexarm-supervisor)
+add_dependencies(faults_e2e_tests ${FLEXARM_RUN_BINARIES})
 
 # A run that cannot go on ends (flexarm-run stops it, names the service and its last error,
 # exits 3): a service refusing its command line, failing at every start, killed without
@@ -72,5 +70,12 @@ flexarm_add_test(NAME run_failure_e2e_tests
   SOURCES run_failure_e2e_test.cpp
   LIBS flexarm_e2e_support
   LABELS faults)
-add_dependencies(run_failure_e2e_tests flexarm-run flexarm-plant flexarm-controller
-  flexarm-estimator flexarm-learner flexarm-recorder flexarm-supervisor)
+add_dependencies(run_failure_e2e_tests ${FLEXARM_RUN_BINARIES})
+
+# A lab of several rigs in one run (flexarm-run --plants 4): each rig identified, designed and
+# learnt on its own, one learner and one recorder; one rig's plant killed. Domains 230-231.
+flexarm_add_test(NAME many_rigs_e2e_tests
+  SOURCES many_rigs_e2e_test.cpp
+  LIBS flexarm_e2e_support flexarm_common
+  LABELS e2e)
+add_dependencies(many_rigs_e2e_tests ${FLEXARM_RUN_BINARIES})

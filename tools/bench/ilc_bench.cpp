@@ -186,31 +186,21 @@ void BM_LearnerUpdate(benchmark::State& state) {
 
 }  // namespace
 
-BENCHMARK(BM_LiftedSetup)->Arg(375)->Arg(1000)->Arg(2000)->Arg(4000)->Unit(benchmark::kMillisecond);
-BENCHMARK(BM_LiftedUpdate)
-    ->Arg(375)
-    ->Arg(1000)
-    ->Arg(2000)
-    ->Arg(4000)
-    ->Unit(benchmark::kMillisecond);
-BENCHMARK(BM_RiccatiSetup)
-    ->Arg(375)
-    ->Arg(1000)
-    ->Arg(2000)
-    ->Arg(4000)
-    ->Arg(10000)
-    ->Arg(100000)
-    ->Arg(1000000)
-    ->Unit(benchmark::kMillisecond);
-BENCHMARK(BM_RiccatiUpdate)
-    ->Arg(375)
-    ->Arg(1000)
-    ->Arg(2000)
-    ->Arg(4000)
-    ->Arg(10000)
-    ->Arg(100000)
-    ->Arg(1000000)
-    ->Unit(benchmark::kMillisecond);
+// The trial lengths N benchmarked: the lifted solver's dense N x N matrices stop at 4000, the
+// Riccati recursion's O(N) goes on to a million samples.
+void liftedSizes(benchmark::internal::Benchmark* b) {
+  for (int n : {375, 1000, 2000, 4000}) b->Arg(n);
+  b->Unit(benchmark::kMillisecond);
+}
+void riccatiSizes(benchmark::internal::Benchmark* b) {
+  for (int n : {375, 1000, 2000, 4000, 10000, 100000, 1000000}) b->Arg(n);
+  b->Unit(benchmark::kMillisecond);
+}
+
+BENCHMARK(BM_LiftedSetup)->Apply(liftedSizes);
+BENCHMARK(BM_LiftedUpdate)->Apply(liftedSizes);
+BENCHMARK(BM_RiccatiSetup)->Apply(riccatiSizes);
+BENCHMARK(BM_RiccatiUpdate)->Apply(riccatiSizes);
 BENCHMARK(BM_LearnerUpdate)->Arg(1)->Arg(8)->Arg(32)->Unit(benchmark::kMillisecond);
 
 BENCHMARK_MAIN();

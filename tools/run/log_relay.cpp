@@ -6,8 +6,9 @@
 
 namespace flexarm::run {
 
-LogRelay::LogRelay(std::filesystem::path file, std::FILE* to, std::chrono::milliseconds period)
-    : file_(std::move(file)), to_(to), period_(period) {
+LogRelay::LogRelay(std::filesystem::path file, std::FILE* to, std::chrono::milliseconds period,
+                   std::string prefix)
+    : file_(std::move(file)), to_(to), period_(period), prefix_(std::move(prefix)) {
   std::error_code ec;
   const std::uintmax_t size = std::filesystem::file_size(file_, ec);
   if (!ec) offset_ = size;
@@ -40,7 +41,18 @@ std::size_t LogRelay::pump(bool partial) noexcept {
       text.resize(end == std::string::npos ? 0 : end + 1);
     }
     if (text.empty()) return 0;
-    std::fwrite(text.data(), 1, text.size(), to_);
+    if (prefix_.empty()) {
+      std::fwrite(text.data(), 1, text.size(), to_);
+    } else {
+      std::string out;
+      out.reserve(text.size() + prefix_.size() * 8);
+      for (char c : text) {
+        if (line_start_) out += prefix_;
+        out += c;
+        line_start_ = c == '\n';
+      }
+      std::fwrite(out.data(), 1, out.size(), to_);
+    }
     std::fflush(to_);
     offset_ += text.size();
     return text.size();

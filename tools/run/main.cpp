@@ -3,7 +3,7 @@
 //   flexarm-run --bin-dir DIR --root DIR [--config FILE] [--realtime] [--iterations K]
 //               [--out DIR] [--domain ID] [--timeout S] [--skip-identify] [--start-delay S]
 //               [--max-restarts N] [--secure [--security-dir DIR]]
-//               [--service-args SERVICE=ARGS ...]
+//               [--service-args SERVICE=ARGS ...] [--plants N]
 //
 // Starts recorder and plant, then the identification (report §3): flexarm-identifier runs the
 // identification trial (trial -1, a PRBS) on the plant, estimates Ja, k, b, f, ktau and writes
@@ -30,7 +30,15 @@
 // When the supervisor finishes, the others are stopped, the trial table is printed and
 // OUT/summary.json written (with an `identification` object: null when skipped).
 // --service-args SERVICE=ARGS (repeatable) appends ARGS, split at blanks, to that service's
-// command line, e.g. --service-args 'learner=--log-level debug' (diagnosis, tests).
+// command line, e.g. --service-args 'learner=--log-level debug' (diagnosis, tests); with
+// several rigs, to that service of every rig.
+// --plants N: a lab of N simulated rigs, plant ids 0 .. N-1, each with its own true plant
+// (simulator.spread) and noise seed. Each rig has its own plant, identifier, estimator,
+// controller and supervisor (processes plant, plant-1, ..., logs logs/plant-1.log, ...), is
+// identified on its own (rig P > 0 writes its files to OUT/plants/P/) and designed on its own
+// estimate; one learner (--plant-config per rig) and one recorder (--plant-ids) serve all.
+// Each supervisor sequences its rig on its own. summary.json gets `plants` (one entry per
+// rig); the printed trial tables are per rig up to 4 rigs, then one line per rig.
 // Exit status: 0 when the identification (unless skipped) and every trial completed and were
 // recorded; 3 when the run was stopped because a service could not go on (above); 2 for a bad
 // config or command line; 130 when interrupted; 1 otherwise (--timeout ran out, the
@@ -40,6 +48,7 @@
 #include <CLI/CLI.hpp>
 #include <csignal>
 
+#include <algorithm>
 #include <atomic>
 #include <chrono>
 #include <cstdint>
@@ -51,6 +60,7 @@
 #include <fstream>
 #include <iostream>
 #include <map>
+#include <memory>
 #include <nlohmann/json.hpp>
 #include <optional>
 #include <thread>
@@ -58,6 +68,7 @@
 #include "cli/load_config.hpp"
 #include "config/experiment_config.hpp"
 #include "identifier/identification_report.hpp"
+#include "model/rig_spread.hpp"
 #include "run/log_relay.hpp"
 #include "run/process_group.hpp"
 #include "run/run_summary.hpp"
@@ -76,6 +87,29 @@ const std::vector<std::string> kServices = {"recorder",  "plant",      "identifi
                                             "estimator", "controller", "supervisor"};
 // How the supervisor says it failed (supervisor_core.cpp prints these, not at an spdlog level).
 const std::vector<std::string> kSupervisorFailures = {"giving up: ", "services not up after "};
+// Rigs of one run: one process per role and rig (5 per rig) plus learner and recorder must
+// fit the 32 participant ids the loopback profile's discovery reaches (deploy/profiles).
+constexpr int kMaxRigs = 5;
+
+// The process name of `role` for rig `rig`: "plant" for rig 0, "plant-1" for rig 1, ...
+std::string rigName(const std::string& role, int rig) {
+  return rig <= 0 ? role : role + "-" + std::to_string(rig);
+}
+
+// "plant-1" -> "plant"; a name without a rig suffix is its own role.
+std::string roleOf(const std::string& name) {
+  const std::size_t dash = name.rfind('-');
+  if (dash == std::string::npos || dash + 1 == name.size() ||
+      name.find_first_not_of("0123456789", dash + 1) != std::string::npos)
+    return name;
+  return name.substr(0, dash);
+}
+
+// The rig of a process name ("plant-3" -> 3, "plant" -> 0).
+int rigOf(const std::string& name) {
+  const std::string role = roleOf(name);
+  return role.size() == name.size() ? 0 : std::stoi(name.substr(role.size() + 1));
+}
 
 std::atomic<bool> g_interrupted{false};
 extern "C" void onSignal(int) { g_interrupted.store(true); }
@@ -106,15 +140,22 @@ flexarm::FlexibleJointParams estimateOf(const nlohmann::json& j,
   return p;
 }
 
+// {Ja, k, b, f, ktau, Jm, r}
+nlohmann::json modelJson(const flexarm::FlexibleJointParams& p) {
+  return {{"Ja", p.Ja},     {"k", p.k},   {"b", p.b}, {"f", p.f},
+          {"ktau", p.ktau}, {"Jm", p.Jm}, {"r", p.r}};
+}
+
 // The estimates beside the simulator's true values; adds `true` and `error_percent` to `j`.
+// `label`: "identification" or "identification of plant 2".
 void printIdentification(nlohmann::json& j, const flexarm::FlexibleJointParams& truth,
-                         double wall_s) {
+                         double wall_s, const std::string& label) {
   std::printf(
-      "identification: %s, focus %s, %s s of data at T = %s s; estimated in %.2f s "
+      "%s: %s, focus %s, %s s of data at T = %s s; estimated in %.2f s "
       "(%.1f s with the experiment)\n",
-      j["experiment"]["mode"].get<std::string>().c_str(), j["focus"].get<std::string>().c_str(),
-      j["experiment"]["duration"].dump().c_str(), j["sample_time"].dump().c_str(),
-      j["elapsed_s"].get<double>(), wall_s);
+      label.c_str(), j["experiment"]["mode"].get<std::string>().c_str(),
+      j["focus"].get<std::string>().c_str(), j["experiment"]["duration"].dump().c_str(),
+      j["sample_time"].dump().c_str(), j["elapsed_s"].get<double>(), wall_s);
   std::printf("  %-6s %12s %12s %12s %12s %9s\n", "", "start", "estimate", "std", "true", "error");
   const std::pair<const char*, double> rows[] = {
       {"Ja", truth.Ja}, {"k", truth.k}, {"b", truth.b}, {"f", truth.f}, {"ktau", truth.ktau}};
@@ -145,6 +186,7 @@ int main(int argc, char** argv) {
   bool skip_identify = false;
   double start_delay = 0.0;
   int max_restarts = 5;
+  int plants = 1;
   app.add_option("--bin-dir", bin_dir, "where the service binaries are")->required();
   app.add_option("--root", root, "source tree (default config, profiles, results/)")->required();
   app.add_option("--config", config_path, "experiment YAML (default deploy/config/paper.yaml)");
@@ -170,6 +212,11 @@ int main(int argc, char** argv) {
                  "restarts of each service that dies before the experiment is done (0: none; "
                  "the supervisor is never restarted)")
       ->check(CLI::NonNegativeNumber)
+      ->capture_default_str();
+  app.add_option("--plants", plants,
+                 "simulated rigs, plant ids 0 .. N-1, each its own plant (simulator.spread), "
+                 "identification and design; one learner and one recorder for all")
+      ->check(CLI::Range(1, kMaxRigs))
       ->capture_default_str();
   bool secure = false;
   std::string security_dir;
@@ -267,21 +314,31 @@ int main(int argc, char** argv) {
     return args;
   };
   const auto logOf = [&](const std::string& name) { return out / "logs" / (name + ".log"); };
-  auto spec = [&](const std::string& name, const fs::path& cfg_file,
+  // The process of `role` for rig `rig` (with --plant-id when the run has several rigs), or,
+  // rig < 0, the one process that serves every rig (learner, recorder).
+  auto spec = [&](const std::string& role, int rig, const fs::path& cfg_file,
                   std::vector<std::string> extra) {
     flexarm::run::ProcessSpec s;
-    s.name = name;
-    s.argv = {bin_dir + "/flexarm-" + name};
+    s.name = rigName(role, rig);
+    s.argv = {bin_dir + "/flexarm-" + role};
     const std::vector<std::string> common = commonFor(cfg_file);
     s.argv.insert(s.argv.end(), common.begin(), common.end());
+    if (plants > 1 && rig >= 0) s.argv.insert(s.argv.end(), {"--plant-id", std::to_string(rig)});
     s.argv.insert(s.argv.end(), extra.begin(), extra.end());
-    if (const auto it = service_args.find(name); it != service_args.end())
+    if (const auto it = service_args.find(role); it != service_args.end())
       s.argv.insert(s.argv.end(), it->second.begin(), it->second.end());
-    s.log_file = logOf(name).string();
+    s.log_file = logOf(s.name).string();
     return s;
   };
+  // Where rig P's own files go: OUT for rig 0 (as in a run of one rig), OUT/plants/P else.
+  const auto rigDir = [&](int rig) {
+    const fs::path d = rig == 0 ? out : out / "plants" / std::to_string(rig);
+    fs::create_directories(d);
+    return d;
+  };
 
-  std::printf("flexarm-run: %s%d learning trials, %s clock, domain %d, results in %s\n",
+  std::printf("flexarm-run: %s%s%d learning trials, %s clock, domain %d, results in %s\n",
+              plants > 1 ? (std::to_string(plants) + " rigs, ").c_str() : "",
               skip_identify ? "" : "identification, then ", K, realtime ? "realtime" : "lockstep",
               domain, out.c_str());
   std::fflush(stdout);
@@ -290,7 +347,6 @@ int main(int argc, char** argv) {
     return std::chrono::steady_clock::now() - t0 > std::chrono::duration<double>(timeout_s);
   };
   flexarm::run::ProcessGroup group;
-  int supervisor_code = -1;
   // Restarts, as compose's restart policy would do them: a service (not the supervisor, not
   // the identifier) that exits with a failure or a signal is started again with the same
   // arguments, at most max_restarts times each; each restart is logged and counted.
@@ -323,7 +379,7 @@ int main(int argc, char** argv) {
   auto fail = [&](const flexarm::run::Exit& e, const std::string& reason) {
     if (failure) return;
     const std::vector<std::string> prefixes =
-        e.name == "supervisor" ? kSupervisorFailures : std::vector<std::string>{};
+        roleOf(e.name) == "supervisor" ? kSupervisorFailures : std::vector<std::string>{};
     failure =
         Failure{e, reason, flexarm::run::lastErrorLine(logOf(e.name), prefixes, log_start[e.name]),
                 secondsSinceStart()};
@@ -336,8 +392,8 @@ int main(int argc, char** argv) {
                  logOf(e.name).c_str());
     std::fflush(stderr);
   };
-  // Handles an exit of a service other than the supervisor and the identifier; false when it
-  // cannot go on (then `failure` says why).
+  // Handles an exit of a service other than the supervisors and the identifiers; false when
+  // it cannot go on (then `failure` says why).
   auto onExit = [&](const flexarm::run::Exit& e) {
     const double at = secondsSinceStart();
     if (e.code == 0 && e.signal == 0) return true;  // finished (EXPERIMENT_DONE)
@@ -364,7 +420,9 @@ int main(int argc, char** argv) {
     // (participant.hpp): 31, 30, ... (the loopback profile reaches ids up to 31), from the top
     // of the range, while services started without one lease ids from the bottom.
     flexarm::run::ProcessSpec again = spec_it->second;
-    if (restarts < 12) {
+    // At most 12, and only the ids above those of the run's 5 N + 2 services.
+    const int free_ids = std::min(12, 32 - (5 * plants + 2));
+    if (restarts < free_ids) {
       again.argv.push_back("--participant-id");
       again.argv.push_back(std::to_string(31 - restarts));
     }
@@ -382,36 +440,67 @@ int main(int argc, char** argv) {
     restart_log.push_back({{"service", e.name}, {"exit_status", e.code}, {"at_s", at}});
     return true;
   };
-  // The learning services' config: the identified one, or the config as given.
-  fs::path design_config = config_path;
-  nlohmann::json identification;  // null when skipped
-  bool identified = skip_identify;
+  // Per rig: the learning services' config (the identified one, or the config as given), the
+  // true plant of the simulated rig and what its identification gave.
+  struct Rig {
+    fs::path design_config;
+    flexarm::FlexibleJointParams truth;
+    nlohmann::json identification;  // null when skipped
+    bool identified = false;
+    std::optional<flexarm::run::Exit> identifier_exit;
+  };
+  std::vector<Rig> rigs(static_cast<std::size_t>(plants));
+  for (int p = 0; p < plants; ++p) {
+    Rig& rig = rigs[static_cast<std::size_t>(p)];
+    rig.design_config = config_path;
+    rig.identified = skip_identify;
+    rig.truth = flexarm::rigSettings(cfg.simulator, static_cast<std::uint32_t>(p)).plant;
+  }
+  const auto allIdentified = [&] {
+    for (const Rig& r : rigs)
+      if (!r.identified) return false;
+    return true;
+  };
   try {
     // K bounds the trials the recorder stores (-1 .. K).
-    launch(spec("recorder", config_path, {"--db", db.string(), "--iterations", std::to_string(K)}));
-    launch(spec("plant", config_path, {"--clock", realtime ? "realtime" : "lockstep"}));
+    std::vector<std::string> recorder_args{"--db", db.string(), "--iterations", std::to_string(K)};
+    if (plants > 1)
+      recorder_args.insert(recorder_args.end(), {"--plant-ids", "0-" + std::to_string(plants - 1)});
+    launch(spec("recorder", -1, config_path, recorder_args));
+    for (int p = 0; p < plants; ++p)
+      launch(spec("plant", p, config_path, {"--clock", realtime ? "realtime" : "lockstep"}));
   } catch (const std::exception& e) {
     std::fprintf(stderr, "flexarm-run: %s\n", e.what());
     return 1;
   }
 
+  int supervisor_code = -1;
   if (!skip_identify) {
-    const fs::path model_file = out / "identified_model.yaml";
-    const fs::path json_file = out / "identification.json";
-    std::optional<flexarm::run::Exit> identifier_exit;
     try {
-      launch(spec("identifier", config_path,
-                  {"--model-out", model_file.string(), "--json-out", json_file.string(),
-                   "--csv-out", (out / "identification.csv").string()}));
+      for (int p = 0; p < plants; ++p) {
+        const fs::path dir = rigDir(p);
+        launch(spec("identifier", p, config_path,
+                    {"--model-out", (dir / "identified_model.yaml").string(), "--json-out",
+                     (dir / "identification.json").string(), "--csv-out",
+                     (dir / "identification.csv").string()}));
+      }
     } catch (const std::exception& e) {
       std::fprintf(stderr, "flexarm-run: %s\n", e.what());
       return 1;
     }
-    while (!identifier_exit && !failure && !g_interrupted.load() && !timedOut()) {
+    const auto identifiersDone = [&] {
+      for (const Rig& r : rigs)
+        if (!r.identifier_exit) return false;
+      return true;
+    };
+    while (!identifiersDone() && !failure && !g_interrupted.load() && !timedOut()) {
       for (const auto& e : group.poll()) {
         if (g_interrupted.load()) break;
-        if (e.name == "identifier") {
-          identifier_exit = e;
+        if (roleOf(e.name) == "identifier") {
+          Rig& rig = rigs[static_cast<std::size_t>(rigOf(e.name))];
+          rig.identifier_exit = e;
+          if ((e.code != 0 || e.signal != 0) && !g_interrupted.load())
+            fail(e, "the identification failed (it is not repeated)");
         } else if (e.code == 0 && e.signal == 0) {
           fail(e, "it ended before the learning trials");
         } else {
@@ -421,48 +510,71 @@ int main(int argc, char** argv) {
       std::this_thread::sleep_for(std::chrono::milliseconds(20));
     }
     const double wall = secondsSinceStart();
-    if (identifier_exit && identifier_exit->code == 0 && identifier_exit->signal == 0) {
+    for (int p = 0; p < plants && !failure && !g_interrupted.load(); ++p) {
+      Rig& rig = rigs[static_cast<std::size_t>(p)];
+      if (!rig.identifier_exit) continue;
+      const fs::path dir = rigDir(p);
       try {
-        identification = nlohmann::json::parse(readText(json_file));
-        const flexarm::FlexibleJointParams estimate = estimateOf(identification, cfg.model);
-        printIdentification(identification, cfg.simulator.plant, wall);
-        const fs::path identified_config = out / "config_identified.yaml";
+        rig.identification = nlohmann::json::parse(readText(dir / "identification.json"));
+        const flexarm::FlexibleJointParams estimate = estimateOf(rig.identification, cfg.model);
+        printIdentification(rig.identification, rig.truth, wall,
+                            plants > 1 ? "identification of plant " + std::to_string(p)
+                                       : std::string("identification"));
+        const fs::path identified_config = dir / "config_identified.yaml";
         std::ofstream(identified_config) << flexarm::identifier::identifiedConfigYaml(
-            readText(config_path), estimate, cfg.simulator.plant);
+            readText(config_path), estimate, rig.truth);
         (void)flexarm::loadExperimentConfig(identified_config.string());
-        design_config = identified_config;
-        identification["model_file"] = model_file.string();
-        identification["config"] = identified_config.string();
-        identification["wall_s"] = wall;
-        identified = true;
+        rig.design_config = identified_config;
+        rig.identification["model_file"] = (dir / "identified_model.yaml").string();
+        rig.identification["config"] = identified_config.string();
+        rig.identification["wall_s"] = wall;
+        rig.identified = true;
       } catch (const std::exception& e) {
-        std::fprintf(stderr, "flexarm-run: the identification's results are not usable: %s\n",
-                     e.what());
+        std::fprintf(stderr, "flexarm-run: the identification%s's results are not usable: %s\n",
+                     plants > 1 ? (" of plant " + std::to_string(p)).c_str() : "", e.what());
       }
-    } else if (identifier_exit && !g_interrupted.load()) {
-      fail(*identifier_exit, "the identification failed (it is not repeated)");
-    } else if (!failure && !g_interrupted.load()) {
+    }
+    if (!identifiersDone() && !failure && !g_interrupted.load()) {
       std::fprintf(stderr, "flexarm-run: no identification after %.0f s, stopping\n", timeout_s);
     }
-    if (!identified) supervisor_code = 1;  // nothing to learn on: stop below
+    if (!allIdentified()) supervisor_code = 1;  // nothing to learn on: stop below
   }
 
-  // The supervisor's output goes to its log, and from there to our stdout as it comes.
-  std::optional<flexarm::run::LogRelay> supervisor_output;
-  if (identified && !failure && !g_interrupted.load()) {
+  // Each supervisor's output goes to its log, and from there to our stdout as it comes (with
+  // the plant before each line when there are several).
+  std::vector<std::unique_ptr<flexarm::run::LogRelay>> supervisor_output;
+  std::map<std::string, int> supervisor_codes;  // by process name, once it ended
+  if (allIdentified() && !failure && !g_interrupted.load()) {
     try {
       // The learner keeps (k, U_k) in OUT/learner_state: restarted, it resumes from there.
-      launch(spec("learner", design_config, {"--state-dir", (out / "learner_state").string()}));
-      launch(spec("estimator", design_config, {}));
-      // Realtime: the loop's two processes run SCHED_FIFO (the plant by default, the
-      // controller when asked); refused, they warn and go on.
-      launch(spec(
-          "controller", design_config,
-          realtime ? std::vector<std::string>{"--rt-priority", "80"} : std::vector<std::string>{}));
-      supervisor_output.emplace(logOf("supervisor"), stdout);
-      launch(
-          spec("supervisor", design_config,
-               {"--iterations", std::to_string(K), "--start-delay", std::to_string(start_delay)}));
+      std::vector<std::string> learner_args{"--state-dir", (out / "learner_state").string()};
+      if (plants > 1) {
+        learner_args.insert(learner_args.end(), {"--plant-ids", "0-" + std::to_string(plants - 1)});
+        for (int p = 1; p < plants; ++p) {
+          learner_args.insert(learner_args.end(),
+                              {"--plant-config", std::to_string(p) + "=" +
+                                                     fs::absolute(rigs[p].design_config).string()});
+        }
+      }
+      launch(spec("learner", -1, rigs[0].design_config, learner_args));
+      for (int p = 0; p < plants; ++p) {
+        const fs::path& design = rigs[static_cast<std::size_t>(p)].design_config;
+        launch(spec("estimator", p, design, {}));
+        // Realtime: the loop's two processes run SCHED_FIFO (the plant by default, the
+        // controller when asked); refused, they warn and go on.
+        launch(spec("controller", p, design,
+                    realtime ? std::vector<std::string>{"--rt-priority", "80"}
+                             : std::vector<std::string>{}));
+      }
+      for (int p = 0; p < plants; ++p) {
+        const std::string name = rigName("supervisor", p);
+        supervisor_output.push_back(std::make_unique<flexarm::run::LogRelay>(
+            logOf(name), stdout, std::chrono::milliseconds(10),
+            plants > 1 ? "[plant " + std::to_string(p) + "] " : std::string()));
+        launch(spec(
+            "supervisor", p, rigs[static_cast<std::size_t>(p)].design_config,
+            {"--iterations", std::to_string(K), "--start-delay", std::to_string(start_delay)}));
+      }
     } catch (const std::exception& e) {
       std::fprintf(stderr, "flexarm-run: %s\n", e.what());
       return 1;
@@ -472,16 +584,21 @@ int main(int argc, char** argv) {
   while (supervisor_code < 0 && !failure && !g_interrupted.load()) {
     for (const auto& e : group.poll()) {
       if (g_interrupted.load()) break;
-      if (e.name == "supervisor") {
-        supervisor_code = e.code;
+      if (roleOf(e.name) == "supervisor") {
+        supervisor_codes[e.name] = e.code;
         if (e.code != 0 || e.signal != 0) {
-          if (supervisor_output) supervisor_output->stop();  // its last lines first
+          // its last lines first
+          supervisor_output[static_cast<std::size_t>(rigOf(e.name))]->stop();
           fail(e, e.signal == 0 && e.code == 1 ? "the experiment failed: it gave up"
                                                : "it ended before the experiment was done");
         }
       } else {
         onExit(e);
       }
+    }
+    if (static_cast<int>(supervisor_codes.size()) == plants) {
+      supervisor_code = 0;
+      for (const auto& [name, code] : supervisor_codes) supervisor_code |= code;
     }
     if (timedOut()) {
       std::fprintf(stderr, "flexarm-run: no result after %.0f s, stopping\n", timeout_s);
@@ -491,6 +608,7 @@ int main(int argc, char** argv) {
   }
   // The services finish by themselves on EXPERIMENT_DONE; the recorder flushes first. (After
   // a failure or a failed identification: stop them at once.)
+  const bool identified = allIdentified();
   const bool finished = identified && supervisor_code == 0 && !failure;
   const auto wait_until =
       std::chrono::steady_clock::now() + std::chrono::seconds(finished ? 10 : 0);
@@ -507,34 +625,64 @@ int main(int argc, char** argv) {
   };
   stopped(group.stopAll(std::chrono::milliseconds(5000), {"recorder"}));
   stopped(group.stopAll(std::chrono::milliseconds(10000)));
-  if (supervisor_output) supervisor_output->stop();
+  for (auto& relay : supervisor_output) relay->stop();
   const double elapsed = secondsSinceStart();
   if (g_interrupted.load()) {
     std::fprintf(stderr, "flexarm-run: interrupted; partial results in %s\n", out.c_str());
   }
 
-  flexarm::run::RunSummary summary;
-  try {
-    summary = flexarm::run::readRunSummary(db.string(), 0);
-  } catch (const std::exception& e) {
-    std::fprintf(stderr, "flexarm-run: cannot read %s: %s\n", db.c_str(), e.what());
+  const bool ran = identified && supervisor_code == 0 && !failure && !g_interrupted.load();
+  std::vector<flexarm::run::RigSummary> rig_summaries;
+  for (int p = 0; p < plants; ++p) {
+    flexarm::run::RigSummary r;
+    r.plant_id = static_cast<unsigned>(p);
+    try {
+      r.run = flexarm::run::readRunSummary(db.string(), r.plant_id);
+    } catch (const std::exception& e) {
+      if (p == 0) std::fprintf(stderr, "flexarm-run: cannot read %s: %s\n", db.c_str(), e.what());
+    }
+    r.run.iterations = K;
+    r.run.completed = ran && static_cast<int>(r.run.trials.size()) == K + 1;
+    const Rig& rig = rigs[static_cast<std::size_t>(p)];
+    r.true_model = modelJson(rig.truth);
+    r.identified_model = rig.identification.is_object()
+                             ? modelJson(estimateOf(rig.identification, cfg.model))
+                             : nlohmann::json();
+    for (const auto& [name, n] : restarts_of)
+      if (roleOf(name) != "learner" && roleOf(name) != "recorder" && rigOf(name) == p)
+        r.restarts += n;
+    rig_summaries.push_back(std::move(r));
   }
+  flexarm::run::RunSummary summary = rig_summaries.front().run;
   summary.iterations = K;
   summary.clock = realtime ? "realtime" : "lockstep";
   summary.domain_id = domain;
   summary.restarts = restarts;
   summary.elapsed_s = elapsed;
   summary.config = fs::absolute(config_path).string();
-  summary.completed = identified && supervisor_code == 0 && !failure && !g_interrupted.load() &&
-                      static_cast<int>(summary.trials.size()) == K + 1;
-  std::printf("\n%s", flexarm::run::formatTrialTable(summary).c_str());
+  summary.completed = true;
+  for (const flexarm::run::RigSummary& r : rig_summaries)
+    summary.completed = summary.completed && r.run.completed;
+  if (plants == 1 || plants <= 4) {
+    for (const flexarm::run::RigSummary& r : rig_summaries) {
+      if (plants > 1) std::printf("\nplant %u\n", r.plant_id);
+      std::printf("%s%s", plants > 1 ? "" : "\n", flexarm::run::formatTrialTable(r.run).c_str());
+    }
+  }
+  if (plants > 1) std::printf("\n%s", flexarm::run::formatRigTable(rig_summaries).c_str());
   nlohmann::json summary_json = flexarm::run::toJson(summary);
+  nlohmann::json identification = rigs[0].identification;
   if (identification.is_object()) {  // in identification.json
     identification.erase("bode");
     identification.erase("validation");
   }
   summary_json["identification"] = identification;
   summary_json["restart_log"] = restart_log;
+  if (plants > 1) {
+    summary_json["plants"] = nlohmann::json::array();
+    for (const flexarm::run::RigSummary& r : rig_summaries)
+      summary_json["plants"].push_back(flexarm::run::toJson(r));
+  }
   summary_json["failure"] = nullptr;
   if (failure) {
     const int sig = failure->exit.signal;

@@ -37,30 +37,32 @@ RunSummary readRunSummary(const std::string& db_path, unsigned plant_id) {
     const unsigned char* p = sqlite3_column_text(st, col);
     return p != nullptr ? std::string(reinterpret_cast<const char*>(p)) : std::string();
   };
-  query("SELECT iteration, attempt, max_error_encoder, max_error_estimate, rms_error_encoder, "
-        "rms_error_estimate, ratio FROM trial WHERE plant_id = ? ORDER BY iteration",
-        [&](sqlite3_stmt* st) {
-          TrialSummary t;
-          t.iteration = sqlite3_column_int(st, 0);
-          t.attempt = static_cast<unsigned>(sqlite3_column_int64(st, 1));
-          t.max_error_encoder = real(st, 2);
-          t.max_error_estimate = real(st, 3);
-          t.rms_error_encoder = real(st, 4);
-          t.rms_error_estimate = real(st, 5);
-          t.ratio = real(st, 6);
-          s.trials.push_back(t);
-        });
-  query("SELECT plant_id, trial, attempt, status, reason FROM attempt WHERE plant_id = ? AND "
-        "status <> 'used' ORDER BY trial, attempt",
-        [&](sqlite3_stmt* st) {
-          AttemptSummary a;
-          a.plant_id = static_cast<unsigned>(sqlite3_column_int64(st, 0));
-          a.trial = sqlite3_column_int(st, 1);
-          a.attempt = static_cast<unsigned>(sqlite3_column_int64(st, 2));
-          a.status = text(st, 3);
-          a.reason = text(st, 4);
-          s.attempts.push_back(a);
-        });
+  query(
+      "SELECT iteration, attempt, max_error_encoder, max_error_estimate, rms_error_encoder, "
+      "rms_error_estimate, ratio FROM trial WHERE plant_id = ? ORDER BY iteration",
+      [&](sqlite3_stmt* st) {
+        TrialSummary t;
+        t.iteration = sqlite3_column_int(st, 0);
+        t.attempt = static_cast<unsigned>(sqlite3_column_int64(st, 1));
+        t.max_error_encoder = real(st, 2);
+        t.max_error_estimate = real(st, 3);
+        t.rms_error_encoder = real(st, 4);
+        t.rms_error_estimate = real(st, 5);
+        t.ratio = real(st, 6);
+        s.trials.push_back(t);
+      });
+  query(
+      "SELECT plant_id, trial, attempt, status, reason FROM attempt WHERE plant_id = ? AND "
+      "status <> 'used' ORDER BY trial, attempt",
+      [&](sqlite3_stmt* st) {
+        AttemptSummary a;
+        a.plant_id = static_cast<unsigned>(sqlite3_column_int64(st, 0));
+        a.trial = sqlite3_column_int(st, 1);
+        a.attempt = static_cast<unsigned>(sqlite3_column_int64(st, 2));
+        a.status = text(st, 3);
+        a.reason = text(st, 4);
+        s.attempts.push_back(a);
+      });
   return s;
 }
 
@@ -72,20 +74,42 @@ std::string formatTrialTable(const RunSummary& s) {
   out += line;
   for (const TrialSummary& t : s.trials) {
     std::snprintf(line, sizeof line, "%9d  %20.4e  %20.4e  %14.4e  %9.2f%%\n", t.iteration,
-                  t.max_error_encoder, t.max_error_estimate, t.rms_error_encoder,
-                  100.0 * t.ratio);
+                  t.max_error_encoder, t.max_error_estimate, t.rms_error_encoder, 100.0 * t.ratio);
     out += line;
   }
   for (const AttemptSummary& a : s.attempts) {
-    out += "trial " + std::to_string(a.trial) + " attempt " + std::to_string(a.attempt) +
-           ": " + a.status + (a.reason.empty() ? "" : " (" + a.reason + ")") +
+    out += "trial " + std::to_string(a.trial) + " attempt " + std::to_string(a.attempt) + ": " +
+           a.status + (a.reason.empty() ? "" : " (" + a.reason + ")") +
            ", not used (its rows stay in the database)\n";
   }
   return out;
 }
 
+namespace {
+
+nlohmann::json num(double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(); }
+
+nlohmann::json trialsJson(const std::vector<TrialSummary>& trials) {
+  nlohmann::json out = nlohmann::json::array();
+  for (const TrialSummary& t : trials) {
+    out.push_back({{"iteration", t.iteration},
+                   {"attempt", t.attempt},
+                   {"max_error_encoder", num(t.max_error_encoder)},
+                   {"max_error_estimate", num(t.max_error_estimate)},
+                   {"rms_error_encoder", num(t.rms_error_encoder)},
+                   {"rms_error_estimate", num(t.rms_error_estimate)},
+                   {"ratio", num(t.ratio)}});
+  }
+  return out;
+}
+
+nlohmann::json finalRatio(const RunSummary& s) {
+  return s.trials.empty() ? nlohmann::json() : num(s.trials.back().ratio);
+}
+
+}  // namespace
+
 nlohmann::json toJson(const RunSummary& s) {
-  auto num = [](double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(); };
   nlohmann::json j;
   j["completed"] = s.completed;
   j["iterations"] = s.iterations;
@@ -95,17 +119,8 @@ nlohmann::json toJson(const RunSummary& s) {
   j["config"] = s.config;
   j["database"] = s.database;
   j["restarts"] = s.restarts;
-  j["final_ratio"] = s.trials.empty() ? nlohmann::json() : num(s.trials.back().ratio);
-  j["trials"] = nlohmann::json::array();
-  for (const TrialSummary& t : s.trials) {
-    j["trials"].push_back({{"iteration", t.iteration},
-                           {"attempt", t.attempt},
-                           {"max_error_encoder", num(t.max_error_encoder)},
-                           {"max_error_estimate", num(t.max_error_estimate)},
-                           {"rms_error_encoder", num(t.rms_error_encoder)},
-                           {"rms_error_estimate", num(t.rms_error_estimate)},
-                           {"ratio", num(t.ratio)}});
-  }
+  j["final_ratio"] = finalRatio(s);
+  j["trials"] = trialsJson(s.trials);
   j["attempts"] = nlohmann::json::array();
   for (const AttemptSummary& a : s.attempts) {
     j["attempts"].push_back({{"plant_id", a.plant_id},
@@ -115,6 +130,34 @@ nlohmann::json toJson(const RunSummary& s) {
                              {"reason", a.reason}});
   }
   return j;
+}
+
+nlohmann::json toJson(const RigSummary& r) {
+  return {{"plant_id", r.plant_id},
+          {"true_model", r.true_model},
+          {"identified_model", r.identified_model},
+          {"trials", trialsJson(r.run.trials)},
+          {"final_ratio", finalRatio(r.run)},
+          {"restarts", r.restarts},
+          {"completed", r.run.completed}};
+}
+
+std::string formatRigTable(const std::vector<RigSummary>& rigs) {
+  std::string out;
+  char line[200];
+  std::snprintf(line, sizeof line, "%5s  %6s  %20s  %20s  %9s  %8s  %8s\n", "plant", "trials",
+                "max|e| first [rad]", "max|e| last [rad]", "ratio", "not used", "restarts");
+  out += line;
+  for (const RigSummary& r : rigs) {
+    const std::vector<TrialSummary>& t = r.run.trials;
+    const double first = t.empty() ? std::nan("") : t.front().max_error_encoder;
+    const double last = t.empty() ? std::nan("") : t.back().max_error_encoder;
+    const double ratio = t.empty() ? std::nan("") : t.back().ratio;
+    std::snprintf(line, sizeof line, "%5u  %6zu  %20.4e  %20.4e  %8.2f%%  %8zu  %8d\n", r.plant_id,
+                  t.size(), first, last, 100.0 * ratio, r.run.attempts.size(), r.restarts);
+    out += line;
+  }
+  return out;
 }
 
 }  // namespace flexarm::run

@@ -8,7 +8,9 @@
 //   "ratio"}, ...], "attempts": [{"plant_id", "trial", "attempt", "status", "reason"}, ...]}
 // A trial's numbers come from its used attempt (`attempt`); `attempts` lists the attempts
 // that were not used (aborted, replaced by a later one, incomplete), [] when every trial ran
-// once.
+// once. A run of several rigs adds "plants": [{"plant_id", "true_model", "identified_model",
+// "trials", "final_ratio", "restarts", "completed"}, ...] (RigSummary); the top-level trials
+// are plant 0's.
 #include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
@@ -57,5 +59,22 @@ RunSummary readRunSummary(const std::string& db_path, unsigned plant_id);
 std::string formatTrialTable(const RunSummary& s);
 
 nlohmann::json toJson(const RunSummary& s);
+
+/// One rig of a run of several.
+struct RigSummary {
+  unsigned plant_id = 0;
+  RunSummary run;                   ///< readRunSummary(db, plant_id) and its completion
+  nlohmann::json true_model;        ///< {Ja, k, b, f, ktau, Jm, r} of the simulated rig
+  nlohmann::json identified_model;  ///< the same keys, estimated; null when not identified
+  int restarts = 0;                 ///< restarts of this rig's services
+};
+
+/// {"plant_id", "true_model", "identified_model", "trials" (as toJson), "final_ratio",
+/// "restarts", "completed"}.
+nlohmann::json toJson(const RigSummary& r);
+
+/// One line per rig: plant id, trials stored, max|e| (arm encoder) of the first and the last
+/// trial, their ratio, the attempts not used, restarts.
+std::string formatRigTable(const std::vector<RigSummary>& rigs);
 
 }  // namespace flexarm::run

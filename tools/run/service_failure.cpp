@@ -33,8 +33,7 @@ std::string describeExit(const Exit& e) {
 }
 
 std::string lastErrorLine(const std::filesystem::path& log,
-                          const std::vector<std::string>& failure_prefixes,
-                          std::uintmax_t from) {
+                          const std::vector<std::string>& failure_prefixes, std::uintmax_t from) {
   std::ifstream in(log);
   std::error_code ec;
   if (from > 0 && from <= std::filesystem::file_size(log, ec) && !ec)
@@ -62,8 +61,8 @@ ServiceArgs parseServiceArgs(const std::string& text, const std::vector<std::str
   if (std::find(services.begin(), services.end(), out.service) == services.end()) {
     std::string known;
     for (const std::string& s : services) known += (known.empty() ? "" : ", ") + s;
-    throw std::invalid_argument("--service-args '" + text + "': unknown service '" +
-                                out.service + "' (one of " + known + ")");
+    throw std::invalid_argument("--service-args '" + text + "': unknown service '" + out.service +
+                                "' (one of " + known + ")");
   }
   std::istringstream words(text.substr(eq + 1));
   for (std::string w; words >> w;) out.args.push_back(w);

@@ -67,3 +67,21 @@ TEST(LogRelay, FollowsAFileCreatedLaterOnItsThread) {
   EXPECT_EQ(contents(to), "all services up\n");
   std::fclose(to);
 }
+
+// With a prefix every line copied begins with it, also a line finished by a later pump and
+// the unfinished last line copied at stop().
+TEST(LogRelay, PrefixesEveryLineOnce) {
+  const fs::path log = fs::path(::testing::TempDir()) / "log_relay_prefix.log";
+  fs::remove(log);
+  std::FILE* to = std::tmpfile();
+  ASSERT_NE(to, nullptr);
+  {
+    LogRelay relay(log, to, std::chrono::hours(1), "[rig 2] ");
+    append(log, "trial 0 of 2\ntrial 1\n");
+    EXPECT_EQ(relay.pump(), 21u);  // bytes of the file, not of the prefixed copy
+    append(log, "giving up");
+    relay.stop();
+  }
+  EXPECT_EQ(contents(to), "[rig 2] trial 0 of 2\n[rig 2] trial 1\n[rig 2] giving up");
+  std::fclose(to);
+}
