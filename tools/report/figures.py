@@ -44,6 +44,11 @@ FIGURES = [
     ("fig_ilc_input.png", "The ILC input u_k(t) per iteration"),
 ]
 
+# Drawn only for a run of several rigs (tools/lab run --plants N).
+FIGURES_MANY_RIGS = [
+    ("fig_rigs_convergence.png", "Every rig: max|e_k| (arm encoder) as a function of the iteration"),
+]
+
 SIZE = (7.5, 4.6)
 DPI = 100
 
@@ -280,6 +285,31 @@ def fig_ilc_input(run):
     return fig
 
 
+def fig_rigs_convergence(run):
+    """max|e_k| on the arm encoder against k, one line per rig."""
+    if len(run.plant_ids) < 2:
+        raise Unavailable("a run of one rig")
+    fig, ax = _new(r"$\max_t |e_k(t)|$ of every rig (arm encoder)")
+    K = 0
+    for p in run.plant_ids:
+        rows = run.query("SELECT iteration, max_error_encoder FROM trial WHERE plant_id = ? "
+                         "AND iteration >= 0 ORDER BY iteration", (p,))
+        if not rows:
+            continue
+        K = max(K, rows[-1][0])
+        ax.semilogy([r[0] for r in rows], [r[1] for r in rows], "o-", lw=1.0, ms=3,
+                    label=f"plant {p}")
+    if K == 0:
+        raise Unavailable("no rig has a trial row")
+    ax.set_xlabel("iteration k")
+    ax.xaxis.set_major_locator(matplotlib.ticker.MaxNLocator(integer=True))
+    ax.set_ylabel("max error [rad]")
+    ax.set_xlim(-0.5, K + 0.5)
+    if len(run.plant_ids) <= 8:
+        ax.legend(loc="best", fontsize=8)
+    return fig
+
+
 DRAW = {
     "fig3_validation.png": fig3_validation,
     "fig4_bode.png": fig4_bode,
@@ -288,6 +318,7 @@ DRAW = {
     "fig7_convergence.png": fig7_convergence,
     "fig8_final_error.png": fig8_final_error,
     "fig_ilc_input.png": fig_ilc_input,
+    "fig_rigs_convergence.png": fig_rigs_convergence,
 }
 
 
@@ -298,7 +329,7 @@ def draw_all(run, outdir=None):
     outdir = outdir or run.path("figures")
     os.makedirs(outdir, exist_ok=True)
     result = {}
-    for name, _ in FIGURES:
+    for name, _ in FIGURES + (FIGURES_MANY_RIGS if len(run.plant_ids) > 1 else []):
         path = os.path.join(outdir, name)
         try:
             fig = DRAW[name](run)

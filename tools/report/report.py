@@ -165,7 +165,9 @@ def section_headline(run, design, trials):
 
 def section_figures(results):
     out = ["<h2>Figures</h2>"]
-    for name, caption in figures.FIGURES:
+    for name, caption in figures.FIGURES + figures.FIGURES_MANY_RIGS:
+        if name not in results:
+            continue  # a figure of several rigs, in a run of one
         path, note = results[name]
         if path is None:
             out.append(f'<p class="note">{esc(caption)}: not drawn &mdash; {esc(note)}.</p>')

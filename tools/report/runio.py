@@ -94,8 +94,11 @@ class Run:
             self.N = int(self.meta["samples"])
         except (KeyError, ValueError) as e:
             raise RunError(f"{self.db_path}: meta table lacks sample_time/samples ({e})")
-        ids = self.meta.get("plant_ids", "0").split(",")
-        self.plant_id = int(ids[0]) if ids and ids[0] else 0
+        ids = [i for i in self.meta.get("plant_ids", "0").split(",") if i]
+        # Every plant the recorder served (a lab of several rigs: --plants N); the figures and
+        # tables of one rig are of the first.
+        self.plant_ids = [int(i) for i in ids] or [0]
+        self.plant_id = self.plant_ids[0]
         self._design = None
         self._design_error = None
 

@@ -122,6 +122,10 @@ class Figures(RunFixture):
                 self.assertTrue(os.path.isfile(path), path)
                 check_png(self, path)
 
+    def test_no_figure_of_several_rigs_for_one(self):
+        self.assertFalse(os.path.exists(os.path.join(self.run_dir, "figures",
+                                                     "fig_rigs_convergence.png")))
+
     def test_figures_are_drawn_from_the_runs_data(self):
         base = os.path.join(self.tmp, "mutated")
         shutil.copytree(self.run_dir, base)
@@ -234,6 +238,42 @@ class Figures(RunFixture):
         self.assertIn(f"{last:.4g}", text)
         if not self.has_identification():
             self.assertIn("no identification", text)
+
+
+class ManyRigs(RunFixture):
+    """A run of two rigs (flexarm-run --plants 2): the overview figure of every rig's
+    convergence, in report.html too, drawn from each rig's trial rows."""
+
+    run_flags = ("--plants", "2", "--skip-identify")
+
+    def test_the_overview_of_every_rig_is_drawn(self):
+        self.assertEqual(self.report.returncode, 0, self.report.stderr)
+        path = os.path.join(self.run_dir, "figures", "fig_rigs_convergence.png")
+        self.assertTrue(os.path.isfile(path), self.report.stderr)
+        check_png(self, path)
+        with open(os.path.join(self.run_dir, "report.html"), encoding="utf-8") as f:
+            text = f.read()
+        self.assertIn("Every rig: max|e_k|", text)
+        self.assertIn('alt="fig_rigs_convergence.png"', text)
+
+    def test_the_overview_has_a_line_per_rig_with_its_trial_rows(self):
+        sys.path.insert(0, REPORT)
+        import figures
+        from runio import Run
+        run = Run(self.run_dir, BIN)
+        self.assertEqual(run.plant_ids, [0, 1])
+        fig = figures.fig_rigs_convergence(run)
+        lines = fig.axes[0].get_lines()
+        self.assertEqual([ln.get_label() for ln in lines], ["plant 0", "plant 1"])
+        con = sqlite3.connect(os.path.join(self.run_dir, "run.db"))
+        for p, ln in enumerate(lines):
+            rows = con.execute("SELECT iteration, max_error_encoder FROM trial WHERE plant_id = ? "
+                               "AND iteration >= 0 ORDER BY iteration", (p,)).fetchall()
+            self.assertEqual(len(rows), self.iterations + 1)
+            self.assertEqual(list(ln.get_xdata()), [r[0] for r in rows])
+            self.assertEqual(list(ln.get_ydata()), [r[1] for r in rows])
+        con.close()
+        figures.plt.close(fig)
 
 
 class SkipIdentify(RunFixture):
