@@ -1,5 +1,6 @@
 #include "dds/reader.hpp"
 
+#include <cstdio>
 #include <fastdds/dds/subscriber/DataReaderListener.hpp>
 #include <fastdds/dds/subscriber/Subscriber.hpp>
 #include <fastdds/dds/subscriber/qos/DataReaderQos.hpp>
@@ -7,6 +8,20 @@
 #include <stdexcept>
 
 #include "dds/match_count.hpp"
+
+namespace flexarm::dds {
+
+std::string WriterParticipant::text() const {
+  std::string out;
+  char byte[4];
+  for (std::size_t i = 0; i < prefix.size(); ++i) {
+    std::snprintf(byte, sizeof byte, i == 0 ? "%02x" : ".%02x", prefix[i]);
+    out += byte;
+  }
+  return out;
+}
+
+}  // namespace flexarm::dds
 
 namespace flexarm::dds::detail {
 

@@ -15,6 +15,8 @@
 // loop can wait for any of them (see notifier.hpp).
 #pragma once
 
+#include <algorithm>
+#include <array>
 #include <chrono>
 #include <cstddef>
 #include <cstdint>
@@ -39,6 +41,28 @@
 namespace flexarm::dds {
 
 enum class ReaderMode { Queue, Latest, Callback };
+
+// Which participant wrote a sample: the 12-byte GUID prefix of its writer (the same for every
+// writer of one DomainParticipant).
+struct WriterParticipant {
+  std::array<std::uint8_t, 12> prefix{};
+
+  friend bool operator==(const WriterParticipant& a, const WriterParticipant& b) noexcept {
+    return a.prefix == b.prefix;
+  }
+  friend bool operator!=(const WriterParticipant& a, const WriterParticipant& b) noexcept {
+    return !(a == b);
+  }
+  // "01.0f.c4.2b.…": the prefix in hex, as Fast DDS tools print a GUID prefix.
+  std::string text() const;
+};
+
+// A sample and the participant that wrote it (Reader::drain_with_writers).
+template <class T>
+struct FromWriter {
+  T sample;
+  WriterParticipant writer;
+};
 
 namespace detail {
 
@@ -113,6 +137,10 @@ class Reader {
   // Every sample held, oldest first, removed (Latest: at most one). Throws std::bad_alloc.
   std::vector<T> drain() { return store_.drain(); }
 
+  // Queue mode: as drain(), with the participant that wrote each sample (e.g. to see two
+  // participants announce one plant id). Latest and Callback: empty. Throws std::bad_alloc.
+  std::vector<FromWriter<T>> drain_with_writers() { return store_.drain_with_writers(); }
+
   // Waits until a sample is available or the timeout passes; returns whether one is.
   // Returns at once when one is already available. Never throws.
   bool wait(std::chrono::milliseconds timeout) const noexcept {
@@ -182,6 +210,10 @@ class Reader {
         std::lock_guard<std::mutex> lock(mutex_);
         if (mode_ == ReaderMode::Queue) {
           queue_.push_back(std::move(sample));
+          WriterParticipant w;
+          const auto& prefix = info.sample_identity.writer_guid().guidPrefix.value;
+          std::copy(std::begin(prefix), std::end(prefix), w.prefix.begin());
+          writers_.push_back(w);
         } else {
           latest_ = std::move(sample);
         }
@@ -203,6 +235,7 @@ class Reader {
       } else if (!queue_.empty()) {
         out.emplace(std::move(queue_.front()));
         queue_.pop_front();
+        writers_.pop_front();
       }
       return out;
     }
@@ -221,7 +254,21 @@ class Reader {
           out.push_back(std::move(sample));
         }
         queue_.clear();
+        writers_.clear();
       }
+      return out;
+    }
+
+    std::vector<FromWriter<T>> drain_with_writers() {
+      std::vector<FromWriter<T>> out;
+      std::lock_guard<std::mutex> lock(mutex_);
+      if (mode_ != ReaderMode::Queue) return out;
+      out.reserve(queue_.size());
+      for (std::size_t i = 0; i < queue_.size(); ++i) {
+        out.push_back(FromWriter<T>{std::move(queue_[i]), writers_[i]});
+      }
+      queue_.clear();
+      writers_.clear();
       return out;
     }
 
@@ -244,6 +291,7 @@ class Reader {
     const OnSample on_sample_;  // ReaderMode::Callback only
     mutable std::mutex mutex_;
     std::deque<T> queue_;
+    std::deque<WriterParticipant> writers_;  // Queue: the writer of each queued sample
     std::optional<T> latest_;
     std::uint64_t received_ = 0;
   };

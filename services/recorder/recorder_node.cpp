@@ -53,6 +53,7 @@ std::vector<std::uint32_t> servedPlants(const node::ServiceOptions& options,
 RecorderNode::RecorderNode(const node::ServiceOptions& options, const std::string& db_path,
                            int iterations, const std::vector<std::uint32_t>& plants)
     : plants_(servedPlants(options, plants)),
+      ownership_(std::set<std::uint32_t>(plants.begin(), plants.end())),
       db_(openDatabase(db_path)),
       core_(db_, options.config, std::set<std::uint32_t>(plants_.begin(), plants_.end()),
             iterations),
@@ -208,7 +209,19 @@ std::size_t RecorderNode::drainAll() {
     handle(core_.onArmEstimate(m), "arm_estimate");
     ++n;
   }
-  for (const auto& m : status_.drain()) {
+  for (const auto& [m, writer] : status_.drain_with_writers()) {
+    if (m.role() == ilc::ROLE_PLANT) {
+      const protocol::PlantOwnership::Observation o =
+          ownership_.observe(m.plant_id(), writer.text());
+      using Verdict = protocol::PlantOwnership::Verdict;
+      if (o.verdict == Verdict::kConflict || o.verdict == Verdict::kOutside) {
+        spdlog::error("{}", o.message);
+        if (fatal_.empty()) fatal_ = o.message;
+      } else if (o.verdict == Verdict::kTakenOver) {
+        spdlog::info("plant {} is now participant {} (was {}: restarted)", m.plant_id(), o.second,
+                     o.first);
+      }
+    }
     handle(core_.onStatus(m), "status");
     ++n;
   }
@@ -263,7 +276,7 @@ int RecorderNode::run() {
       commit();
     }
     for (auto& [plant, s] : served_) s.reporter->tick();
-    if (node::stopRequested() || allFinished()) break;
+    if (node::stopRequested() || allFinished() || !fatal_.empty()) break;
     notifier_->wait_for_change(seen, std::chrono::milliseconds(50));
   }
   drainAll();
@@ -284,6 +297,10 @@ int RecorderNode::run() {
   if (!db_.integrity_ok()) {
     spdlog::error("{}: integrity check failed", db_.path());
     return 1;
+  }
+  if (!fatal_.empty()) {
+    spdlog::error("stopped: {}", fatal_);
+    return 2;
   }
   return 0;
 }

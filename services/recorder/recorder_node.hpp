@@ -23,6 +23,11 @@
 // ("sensor=S,command=C,estimate=E"; plant P > 0: filled_rows.P), the trials without a row to
 // missing_trials (missing_trials.P). The attempts that were not used (aborted, replaced,
 // incomplete) are logged at the end; they stay in the database, see the attempt table.
+// One plant id, one rig (protocol/plant_ownership.hpp): when two participants announce the
+// same plant id at once on flexarm/status, or (with --plant-ids) a plant outside the lab's
+// ids announces itself, the recorder logs an error naming the id and the participants,
+// commits what it holds and returns 2 (a configuration error: flexarm-run does not restart
+// it and stops the run), instead of storing two rigs' data as one.
 #include <chrono>
 #include <cstdint>
 #include <map>
@@ -36,6 +41,7 @@
 #include "dds/reader.hpp"
 #include "node/service_options.hpp"
 #include "node/status_reporter.hpp"
+#include "protocol/plant_ownership.hpp"
 #include "recorder/recorder_core.hpp"
 #include "recorder_db/run_database.hpp"
 
@@ -87,6 +93,8 @@ class RecorderNode {
 
   std::vector<std::uint32_t> plants_;
   std::map<std::uint32_t, Served> served_;
+  protocol::PlantOwnership ownership_;
+  std::string fatal_;  // a plant id conflict: the run cannot go on (run() returns 2)
   recorder_db::RunDatabase db_;
   RecorderCore core_;
   std::shared_ptr<dds::Notifier> notifier_;

@@ -283,14 +283,23 @@ SupervisorCore::Action SupervisorCore::step(double now) {
       break;
     }
     case State::kWaitInput: {
-      if (ready(ilc::ROLE_CONTROLLER) >= trial_ + 1) {
+      // The next trial starts when the controller holds U(k+1) and the recorder has stored
+      // trial k: a plant that dies later cannot take trial k's records with it (they exist
+      // only in its writers' history until the recorder has them). A recorder that has not
+      // confirmed within record_timeout is waited for no longer (one log line).
+      const bool input = ready(ilc::ROLE_CONTROLLER) >= trial_ + 1;
+      const bool stored = ready(ilc::ROLE_RECORDER) >= trial_;
+      if (input && (stored || waited > settings_.record_timeout)) {
+        if (!stored)
+          a.log.push_back("recorder has not confirmed trial " + std::to_string(trial_) + " after " +
+                          printed(settings_.record_timeout) + " s; going on");
         ++trial_;
         attempt_ = 0;
         plant_trial_.reset();
         estimate_trial_.reset();
         a.control = control(ilc::TRIAL_RESET);
         enter(State::kResetting, now);
-      } else if (waited > settings_.record_timeout) {
+      } else if (!input && waited > settings_.record_timeout) {
         finished_.pop_back();
         repeatOrFail(a, now, "no ILC input for the next trial (refused by the learner?)");
       }

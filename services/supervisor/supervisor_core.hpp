@@ -5,6 +5,7 @@
 //   for k = 0 .. K:  RESET k -> plant READY k, controller and estimator ready for k -> START k
 //                    -> PlantTrial k (aborted: repeat) -> EstimateTrial k (progress line)
 //                    -> controller holds U(k+1) (else the learner refused: repeat trial k)
+//                       and the recorder has stored trial k (at most record_timeout)
 //   recorder has written trial K -> EXPERIMENT_DONE
 // A trial is repeated at most `max_repeats` times; a step that waits longer than its timeout
 // repeats the trial (or fails the run when nothing can be repeated).

@@ -73,7 +73,8 @@ flexarm_add_test(NAME run_failure_e2e_tests
 add_dependencies(run_failure_e2e_tests ${FLEXARM_RUN_BINARIES})
 
 # A lab of several rigs in one run (flexarm-run --plants 4): each rig identified, designed and
-# learnt on its own, one learner and one recorder; one rig's plant killed. Domains 230-231.
+# learnt on its own, one learner and one recorder; one rig's plant killed; a second plant
+# with one rig's id, and a plant outside the lab. Domains 230-232 and 225.
 flexarm_add_test(NAME many_rigs_e2e_tests
   SOURCES many_rigs_e2e_test.cpp
   LIBS flexarm_e2e_support flexarm_common

@@ -1,7 +1,7 @@
 // A lab of several rigs in one run (flexarm-run --plants N): each rig its own simulated plant
 // (simulator.spread), identification, design, estimator, controller and supervisor; one
 // learner and one recorder for all. Judged by what the recorder stored for every rig and by
-// summary.json's `plants`. Domains 230 and 231.
+// summary.json's `plants`. Domains 230 to 232 and 225.
 #include <gtest/gtest.h>
 
 #include <chrono>
@@ -125,11 +125,11 @@ TEST(ManyRigsE2E, FourRigsThatDifferAreEachIdentifiedDesignedAndLearnt) {
   EXPECT_NE(r.output.find("max|e| first [rad]"), std::string::npos) << r.output;
 }
 
-// One rig's plant killed (SIGKILL) 15 ms into its trial 4 (its supervisor prints "trial 3 of"
-// when trial 3's record is in, and starts trial 4): flexarm-run restarts it, its supervisor
-// repeats trial 4, and every rig still completes with every row stored; the other rigs ran
-// each trial once. No identification (--skip-identify): the fault is in
-// the learning trials. Bound: 240 s.
+// One rig's plant killed (SIGKILL) 15 ms into its trial 4 (when its supervisor has printed
+// "trial 3 of", the test watches the plant's log for "trial 4 started": the supervisor may
+// wait for the recorder between trials): flexarm-run restarts it, its supervisor repeats
+// trial 4, and every rig still completes with every row stored; the other rigs ran each trial
+// once. No identification (--skip-identify): the fault is in the learning trials. Bound: 240 s.
 TEST(ManyRigsE2E, ARigsPlantKilledIsRepeatedWithoutDisturbingTheOthers) {
   constexpr int kDomain = 231;
   constexpr int kVictim = 2;
@@ -139,10 +139,17 @@ TEST(ManyRigsE2E, ARigsPlantKilledIsRepeatedWithoutDisturbingTheOthers) {
                            "/flexarm-plant .*--domain " + std::to_string(kDomain) +
                            " .*--plant-id " + std::to_string(kVictim) + "( |$)'";
   const std::regex progress("^\\[plant " + std::to_string(kVictim) + "\\] trial 3 of ");
+  const fs::path plant_log = fs::path(::testing::TempDir()) / "flexarm_many_rigs_kill" / "logs" /
+                             ("plant-" + std::to_string(kVictim) + ".log");
+  const std::string started = "plant " + std::to_string(kVictim) + ": trial 4 started";
   const RunResult r = flexarm::e2e::runFlexarm(
       "many_rigs_kill", kDomain, "--plants " + std::to_string(kRigs) + " --skip-identify", 240,
       [&](const std::string& line) {
         if (killed || !std::regex_search(line, progress)) return;
+        const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(30);
+        while (flexarm::e2e::readFile(plant_log).find(started) == std::string::npos &&
+               std::chrono::steady_clock::now() < deadline)
+          std::this_thread::sleep_for(std::chrono::milliseconds(2));
         std::this_thread::sleep_for(std::chrono::milliseconds(15));
         pkill_status = std::system(kill.c_str());
         killed = true;
@@ -166,11 +173,87 @@ TEST(ManyRigsE2E, ARigsPlantKilledIsRepeatedWithoutDisturbingTheOthers) {
       EXPECT_GE(db.scalar("SELECT COUNT(*) FROM attempt WHERE plant_id = " + std::to_string(p) +
                           " AND trial = 4"),
                 2)
-          << "trial 4, which the plant lost, was repeated";
+          << "trial 4, which the plant lost, was repeated\n"
+          << r.output;
     } else {
       EXPECT_EQ(attempts, K + 1) << "another rig's trials ran once each";
     }
   }
+}
+
+// A plant process of this test's own, outside the run: `flexarm-plant --plant-id ID` on the
+// run's domain, in the background for at most 60 s; killed by the destructor.
+class StrayPlant {
+ public:
+  StrayPlant(int domain, int plant_id) : domain_(domain) {
+    log_ = (fs::path(::testing::TempDir()) / ("stray_plant_" + std::to_string(domain) + ".log"))
+               .string();
+    const std::string profile = FLEXARM_SOURCE_DIR "/deploy/profiles/flexarm.xml";
+    const std::string cmd = "FASTRTPS_DEFAULT_PROFILES_FILE=" + profile +
+                            " timeout 60 " FLEXARM_BIN_DIR
+                            "/flexarm-plant --config " FLEXARM_SOURCE_DIR
+                            "/deploy/config/paper.yaml --domain " +
+                            std::to_string(domain) + " --profile " + profile +
+                            " --participant-profile flexarm_participant_loopback --plant-id " +
+                            std::to_string(plant_id) + " --clock lockstep > " + log_ + " 2>&1 &";
+    EXPECT_EQ(std::system(cmd.c_str()), 0) << cmd;
+  }
+  ~StrayPlant() {
+    const std::string cmd = std::string("pkill -KILL -f '^") + FLEXARM_BIN_DIR +
+                            "/flexarm-plant .*--domain " + std::to_string(domain_) + " '";
+    (void)std::system(cmd.c_str());
+  }
+  const std::string& log() const { return log_; }
+
+ private:
+  int domain_;
+  std::string log_;
+};
+
+// Two rigs configured with the same plant id: a second plant 1 joins a run of two rigs. The
+// recorder sees two participants announce plant id 1 at once, names the id and both, and
+// stops with status 2; flexarm-run ends the run (status 3) with the recorder's error instead
+// of storing the two rigs' samples as one. Bound: 60 s.
+TEST(ManyRigsE2E, TwoPlantsWithOneIdStopTheRunNamingTheIdAndBoth) {
+  constexpr int kDomain = 232;
+  StrayPlant stray(kDomain, 1);
+  const RunResult r =
+      flexarm::e2e::runFlexarm("many_rigs_same_id", kDomain, "--plants 2 --skip-identify", 60);
+  ASSERT_EQ(r.status, 3) << r.output;
+  ASSERT_TRUE(r.summary.is_object()) << r.output;
+  EXPECT_FALSE(r.summary["completed"].get<bool>());
+  const nlohmann::json& f = r.summary["failure"];
+  ASSERT_TRUE(f.is_object()) << r.summary.dump(2);
+  EXPECT_EQ(f["service"], "recorder");
+  EXPECT_EQ(f["exit"], 2);
+  const std::string error = f["last_error"].get<std::string>();
+  const std::regex both(
+      "plant id 1 is announced by two participants at once: "
+      "([0-9a-f]{2}(\\.[0-9a-f]{2}){11}) and ([0-9a-f]{2}(\\.[0-9a-f]{2}){11})");
+  std::smatch m;
+  ASSERT_TRUE(std::regex_search(error, m, both)) << error;
+  EXPECT_NE(m[1].str(), m[3].str());
+  EXPECT_NE(r.output.find("plant id 1 is announced by two participants"), std::string::npos)
+      << r.output;
+  // What was stored stays readable.
+  Db db(r.out / "run.db");
+  EXPECT_EQ(db.text("PRAGMA integrity_check"), "ok");
+}
+
+// A plant whose id is not one of the lab's (plant 7 in a run of plants 0 and 1): refused the
+// same way, naming it and the lab's ids. Bound: 60 s.
+TEST(ManyRigsE2E, APlantOutsideTheLabStopsTheRunNamingIt) {
+  constexpr int kDomain = 225;
+  StrayPlant stray(kDomain, 7);
+  const RunResult r =
+      flexarm::e2e::runFlexarm("many_rigs_outside", kDomain, "--plants 2 --skip-identify", 60);
+  ASSERT_EQ(r.status, 3) << r.output;
+  const nlohmann::json& f = r.summary["failure"];
+  ASSERT_TRUE(f.is_object()) << r.summary.dump(2);
+  EXPECT_EQ(f["service"], "recorder");
+  const std::string error = f["last_error"].get<std::string>();
+  EXPECT_NE(error.find("plant id 7"), std::string::npos) << error;
+  EXPECT_NE(error.find("is not a plant of this lab (plant ids 0, 1)"), std::string::npos) << error;
 }
 
 }  // namespace

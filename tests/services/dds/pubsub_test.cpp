@@ -356,6 +356,56 @@ TEST(PubSub, ThousandSensorSamplesArriveInOrder) {
   }
 }
 
+// drain_with_writers names the participant of each sample's writer: the same for two writers
+// of one participant, another for a second participant; the samples are those drain() would
+// give, in order. (The recorder tells two rigs with one plant id apart by it.)
+TEST(PubSub, DrainWithWritersNamesEachSamplesParticipant) {
+  DdsParticipant a(loopback_options("plant_a"));
+  DdsParticipant b(loopback_options("plant_b"));
+  DdsParticipant r(loopback_options("recorder"));
+  const std::string topic = test_topic("status_writers");
+  Writer<ilc::ServiceStatus> a1(a, topic, profile::kStatusWriter);
+  Writer<ilc::ServiceStatus> a2(a, topic, profile::kStatusWriter);
+  Writer<ilc::ServiceStatus> b1(b, topic, profile::kStatusWriter);
+  Reader<ilc::ServiceStatus> reader(r, topic, profile::kStatusReader, ReaderMode::Queue);
+  ASSERT_TRUE(reader.wait_for_matched(3, kMatchTimeout));
+  ASSERT_TRUE(a1.wait_for_matched(1, kMatchTimeout));
+  ASSERT_TRUE(a2.wait_for_matched(1, kMatchTimeout));
+  ASSERT_TRUE(b1.wait_for_matched(1, kMatchTimeout));
+  auto status = [](std::uint32_t plant, std::int32_t ready) {
+    ilc::ServiceStatus s;
+    s.role(ilc::ROLE_PLANT);
+    s.plant_id(plant);
+    s.ready_trial(ready);
+    return s;
+  };
+  ASSERT_TRUE(a1.write(status(0, 1)));
+  ASSERT_TRUE(eventually([&] { return reader.available() == 1; }, kDataTimeout));
+  ASSERT_TRUE(a2.write(status(1, 2)));
+  ASSERT_TRUE(eventually([&] { return reader.available() == 2; }, kDataTimeout));
+  ASSERT_TRUE(b1.write(status(2, 3)));
+  ASSERT_TRUE(eventually([&] { return reader.available() == 3; }, kDataTimeout));
+  const std::vector<FromWriter<ilc::ServiceStatus>> got = reader.drain_with_writers();
+  ASSERT_EQ(got.size(), 3u);
+  EXPECT_EQ(got[0].sample.plant_id(), 0u);
+  EXPECT_EQ(got[1].sample.plant_id(), 1u);
+  EXPECT_EQ(got[2].sample.plant_id(), 2u);
+  EXPECT_EQ(got[0].writer, got[1].writer) << "two writers of one participant";
+  EXPECT_NE(got[0].writer, got[2].writer) << "another participant";
+  EXPECT_EQ(got[0].writer.text().size(), 12u * 3 - 1) << got[0].writer.text();  // "xx." x 12
+  EXPECT_NE(got[0].writer.text(), got[2].writer.text());
+  EXPECT_EQ(reader.available(), 0u);
+  // Mixed with drain(): whatever is left is drained with its writer, nothing is shifted.
+  ASSERT_TRUE(b1.write(status(5, 0)));
+  ASSERT_TRUE(eventually([&] { return reader.available() == 1; }, kDataTimeout));
+  ASSERT_TRUE(a1.write(status(6, 0)));
+  ASSERT_TRUE(eventually([&] { return reader.available() == 2; }, kDataTimeout));
+  ASSERT_TRUE(reader.try_pop());
+  const std::vector<FromWriter<ilc::ServiceStatus>> rest = reader.drain_with_writers();
+  ASSERT_EQ(rest.size(), 1u);
+  EXPECT_EQ(rest[0].writer, got[0].writer) << "the writer of the sample, not of the one popped";
+}
+
 TEST(PubSub, LatestModeKeepsOnlyTheNewestSample) {
   DdsParticipant a(loopback_options("plant"));
   DdsParticipant b(loopback_options("controller"));

@@ -117,10 +117,14 @@ TEST(SupervisorCore, SequencesTrialsAndFinishes) {
   auto a = c.step(now += 0.1);
   ASSERT_TRUE(sent(a, ilc::TRIAL_RESET, 0, 1));
   runTrial(c, 0, 0.2, now);
-  // Trial 1 waits for the controller to hold U(1).
+  // Trial 1 waits for the controller to hold U(1) and for the recorder to have stored trial
+  // 0 (its status still says -1: allUp gave 0 to the others).
+  c.onStatus(status(ilc::ROLE_RECORDER, -1));
   EXPECT_FALSE(c.step(now += 0.1).control);
   c.onStatus(status(ilc::ROLE_CONTROLLER, 1));
   c.onStatus(status(ilc::ROLE_ESTIMATOR, 1));
+  EXPECT_FALSE(c.step(now += 0.1).control) << "started before the recorder stored trial 0";
+  c.onStatus(status(ilc::ROLE_RECORDER, 0));
   a = c.step(now += 0.1);
   ASSERT_TRUE(sent(a, ilc::TRIAL_RESET, 1, 1));
   // Trial 0's records delivered again (a late duplicate) are stale: no rejection.
@@ -129,6 +133,7 @@ TEST(SupervisorCore, SequencesTrialsAndFinishes) {
   runTrial(c, 1, 0.02, now);
   c.onStatus(status(ilc::ROLE_CONTROLLER, 2));
   c.onStatus(status(ilc::ROLE_ESTIMATOR, 2));
+  c.onStatus(status(ilc::ROLE_RECORDER, 1));
   c.step(now += 0.1);
   runTrial(c, 2, 0.01, now);
   // The recorder confirms the last trial: done.
@@ -181,6 +186,36 @@ TEST(SupervisorCore, RepeatsAnAbortedTrialThenGivesUp) {
   EXPECT_NE(c.failure().find("trial 0"), std::string::npos) << c.failure();
   EXPECT_EQ(c.repeats(), 2);
   EXPECT_EQ(c.staleCount(), 0u);
+}
+
+// A recorder that is alive (its status keeps coming) but does not confirm trial 0 is waited
+// for record_timeout, then the run goes on with one log line: it is slow, not gone (a silent
+// one holds the run, see the liveliness tests).
+TEST(SupervisorCore, ARecorderThatDoesNotConfirmIsWaitedForAtMostTheRecordTimeout) {
+  SupervisorSettings st = settings(1);
+  SupervisorCore c(st, reference());
+  double now = 0.0;
+  allUp(c, 0);
+  c.onStatus(status(ilc::ROLE_RECORDER, -1));
+  ASSERT_TRUE(sent(c.step(now += 0.1), ilc::TRIAL_RESET, 0, 1));
+  runTrial(c, 0, 0.2, now);
+  c.onStatus(status(ilc::ROLE_CONTROLLER, 1));
+  c.onStatus(status(ilc::ROLE_ESTIMATOR, 1));
+  SupervisorCore::Action a;
+  while (now < st.record_timeout - 0.5) {
+    c.onStatus(status(ilc::ROLE_RECORDER, -1), now);
+    a = c.step(now += 0.5);
+    ASSERT_FALSE(a.control) << "at " << now << " s";
+  }
+  for (int i = 0; i < 4 && !a.control; ++i) {
+    c.onStatus(status(ilc::ROLE_RECORDER, -1), now);
+    a = c.step(now += 0.5);
+  }
+  ASSERT_TRUE(sent(a, ilc::TRIAL_RESET, 1, 1));
+  ASSERT_FALSE(a.log.empty());
+  EXPECT_NE(a.log.front().find("recorder has not confirmed trial 0"), std::string::npos)
+      << a.log.front();
+  EXPECT_EQ(c.repeats(), 0);
 }
 
 // A controller restarted before START has lost nothing: no repeat, START waits until it
