@@ -12,25 +12,21 @@ add_subdirectory(recorder_db)
 add_subdirectory(protocol)
 add_subdirectory(node)
 
-# Service processes, each added once its folder exists.
-if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/plant/CMakeLists.txt)
-  add_subdirectory(plant)
-endif()
-if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/estimator/CMakeLists.txt)
-  add_subdirectory(estimator)
-endif()
-if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/controller/CMakeLists.txt)
-  add_subdirectory(controller)
-endif()
-if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/learner/CMakeLists.txt)
-  add_subdirectory(learner)
-endif()
-if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/recorder/CMakeLists.txt)
-  add_subdirectory(recorder)
-endif()
-if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/supervisor/CMakeLists.txt)
-  add_subdirectory(supervisor)
-endif()
-if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/identifier/CMakeLists.txt)
-  add_subdirectory(identifier)
-endif()
+# flexarm_service(NAME CORE sources... NODE sources...): a service's DDS-free core library
+# flexarm_<NAME>_core (the tests link it) and its process flexarm-<NAME> (main.cpp and the node
+# that wires the core to DDS).
+function(flexarm_service NAME)
+  cmake_parse_arguments(S "" "" "CORE;NODE" ${ARGN})
+  add_library(flexarm_${NAME}_core STATIC ${S_CORE})
+  target_include_directories(flexarm_${NAME}_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/..)
+  target_link_libraries(flexarm_${NAME}_core
+    PUBLIC flexarm_common flexarm_idl flexarm_protocol
+    PRIVATE flexarm_warnings)
+  add_executable(flexarm-${NAME} main.cpp ${S_NODE})
+  target_link_libraries(flexarm-${NAME} PRIVATE flexarm_${NAME}_core flexarm_node flexarm_warnings)
+endfunction()
+
+# Service processes, one folder each.
+foreach(service plant estimator controller learner recorder supervisor identifier)
+  add_subdirectory(${service})
+endforeach()

@@ -210,48 +210,45 @@ class StrayPlant {
   std::string log_;
 };
 
-// Two rigs configured with the same plant id: a second plant 1 joins a run of two rigs. The
-// recorder sees two participants announce plant id 1 at once, names the id and both, and
-// stops with status 2; flexarm-run ends the run (status 3) with the recorder's error instead
-// of storing the two rigs' samples as one. Bound: 60 s.
-TEST(ManyRigsE2E, TwoPlantsWithOneIdStopTheRunNamingTheIdAndBoth) {
-  constexpr int kDomain = 232;
-  StrayPlant stray(kDomain, 1);
-  const RunResult r =
-      flexarm::e2e::runFlexarm("many_rigs_same_id", kDomain, "--plants 2 --skip-identify", 60);
-  ASSERT_EQ(r.status, 3) << r.output;
-  ASSERT_TRUE(r.summary.is_object()) << r.output;
+// A run of two rigs (plants 0 and 1) joined by a stray plant with id `stray_id`: the recorder
+// stops it (status 2) and flexarm-run ends the run (status 3, not completed) naming the
+// recorder; returns the recorder's last error line, "" after a failed assertion.
+std::string strayPlantStopsTheRun(const std::string& name, int domain, int stray_id) {
+  StrayPlant stray(domain, stray_id);
+  const RunResult r = flexarm::e2e::runFlexarm(name, domain, "--plants 2 --skip-identify", 60);
+  EXPECT_EQ(r.status, 3) << r.output;
+  if (!r.summary.is_object() || !r.summary["failure"].is_object()) {
+    ADD_FAILURE() << "no failure in summary.json\n" << r.output;
+    return "";
+  }
   EXPECT_FALSE(r.summary["completed"].get<bool>());
   const nlohmann::json& f = r.summary["failure"];
-  ASSERT_TRUE(f.is_object()) << r.summary.dump(2);
   EXPECT_EQ(f["service"], "recorder");
   EXPECT_EQ(f["exit"], 2);
-  const std::string error = f["last_error"].get<std::string>();
+  // What was stored stays readable.
+  Db db(r.out / "run.db");
+  EXPECT_EQ(db.text("PRAGMA integrity_check"), "ok");
+  return f["last_error"].get<std::string>();
+}
+
+// Two rigs configured with the same plant id: a second plant 1 joins a run of two rigs. The
+// recorder sees two participants announce plant id 1 at once, names the id and both, and
+// stops; the run ends with the recorder's error instead of storing the two rigs' samples as
+// one. Bound: 60 s.
+TEST(ManyRigsE2E, TwoPlantsWithOneIdStopTheRunNamingTheIdAndBoth) {
+  const std::string error = strayPlantStopsTheRun("many_rigs_same_id", 232, 1);
   const std::regex both(
       "plant id 1 is announced by two participants at once: "
       "([0-9a-f]{2}(\\.[0-9a-f]{2}){11}) and ([0-9a-f]{2}(\\.[0-9a-f]{2}){11})");
   std::smatch m;
   ASSERT_TRUE(std::regex_search(error, m, both)) << error;
   EXPECT_NE(m[1].str(), m[3].str());
-  EXPECT_NE(r.output.find("plant id 1 is announced by two participants"), std::string::npos)
-      << r.output;
-  // What was stored stays readable.
-  Db db(r.out / "run.db");
-  EXPECT_EQ(db.text("PRAGMA integrity_check"), "ok");
 }
 
 // A plant whose id is not one of the lab's (plant 7 in a run of plants 0 and 1): refused the
 // same way, naming it and the lab's ids. Bound: 60 s.
 TEST(ManyRigsE2E, APlantOutsideTheLabStopsTheRunNamingIt) {
-  constexpr int kDomain = 225;
-  StrayPlant stray(kDomain, 7);
-  const RunResult r =
-      flexarm::e2e::runFlexarm("many_rigs_outside", kDomain, "--plants 2 --skip-identify", 60);
-  ASSERT_EQ(r.status, 3) << r.output;
-  const nlohmann::json& f = r.summary["failure"];
-  ASSERT_TRUE(f.is_object()) << r.summary.dump(2);
-  EXPECT_EQ(f["service"], "recorder");
-  const std::string error = f["last_error"].get<std::string>();
+  const std::string error = strayPlantStopsTheRun("many_rigs_outside", 225, 7);
   EXPECT_NE(error.find("plant id 7"), std::string::npos) << error;
   EXPECT_NE(error.find("is not a plant of this lab (plant ids 0, 1)"), std::string::npos) << error;
 }

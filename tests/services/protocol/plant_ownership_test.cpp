@@ -2,19 +2,30 @@
 
 #include <gtest/gtest.h>
 
+#include <string>
+#include <utility>
+#include <vector>
+
 namespace flexarm::protocol {
 namespace {
 
 using Verdict = PlantOwnership::Verdict;
 
+// The verdicts of a sequence of (plant, participant) statuses.
+std::vector<Verdict> verdicts(PlantOwnership& o,
+                              const std::vector<std::pair<std::uint32_t, std::string>>& seen) {
+  std::vector<Verdict> out;
+  for (const auto& [plant, participant] : seen)
+    out.push_back(o.observe(plant, participant).verdict);
+  return out;
+}
+
 // The first participant owns the plant; its statuses again change nothing; other plants have
 // their own owners.
 TEST(PlantOwnership, TheFirstToAnnounceOwnsThePlant) {
   PlantOwnership o;
-  EXPECT_EQ(o.observe(1, "A").verdict, Verdict::kOwner);
-  EXPECT_EQ(o.observe(1, "A").verdict, Verdict::kOwner);
-  EXPECT_EQ(o.observe(2, "B").verdict, Verdict::kOwner);
-  EXPECT_EQ(o.observe(2, "B").verdict, Verdict::kOwner);
+  EXPECT_EQ(verdicts(o, {{1, "A"}, {1, "A"}, {2, "B"}, {2, "B"}}),
+            std::vector<Verdict>(4, Verdict::kOwner));
   EXPECT_TRUE(o.conflicts().empty());
 }
 
@@ -27,9 +38,8 @@ TEST(PlantOwnership, ARestartedPlantTakesItsIdOver) {
   EXPECT_EQ(b.verdict, Verdict::kTakenOver);
   EXPECT_EQ(b.first, "A");
   EXPECT_EQ(b.second, "B");
-  EXPECT_EQ(o.observe(0, "B").verdict, Verdict::kOwner);
-  EXPECT_EQ(o.observe(0, "C").verdict, Verdict::kTakenOver);
-  EXPECT_EQ(o.observe(0, "C").verdict, Verdict::kOwner);
+  EXPECT_EQ(verdicts(o, {{0, "B"}, {0, "C"}, {0, "C"}}),
+            (std::vector<Verdict>{Verdict::kOwner, Verdict::kTakenOver, Verdict::kOwner}));
   EXPECT_TRUE(o.conflicts().empty());
 }
 
