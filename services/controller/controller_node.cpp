@@ -136,6 +136,8 @@ int ControllerNode::run() {
     // Inputs, controls and samples all move what the controller is ready for (an input held
     // ahead counts only once its trial is next: readyTrial()); the status follows each change.
     if (core_.readyTrial() != reporter_.readyTrial()) reporter_.setReadyTrial(core_.readyTrial());
+    // The attempt followed: the supervisor starts an attempt only once it is this one.
+    if (const auto& f = core_.follower().current()) reporter_.setFollowed(f->trial, f->attempt);
     const std::uint64_t now = node::monotonicNs();
     if (std::optional<ilc::ActuatorCommand> stale = core_.staleCommand(now)) {
       publish(*stale);

@@ -40,15 +40,16 @@ void EstimatorNode::rejected(const std::string& topic) {
   reporter_.reject(topic, r.field, r.value, r.why);
 }
 
-void EstimatorNode::updateReadyTrial() {
+void EstimatorNode::updateStatus() {
   if (core_.readyTrial() != reporter_.readyTrial()) reporter_.setReadyTrial(core_.readyTrial());
+  if (const auto& f = core_.follower().current()) reporter_.setFollowed(f->trial, f->attempt);
 }
 
 void EstimatorNode::handleControl() {
   while (std::optional<ilc::TrialControl> c = control_.try_pop()) {
     reporter_.countIn();
     if (core_.onControl(*c) == Disposition::kRejected) rejected(kControlTopic);
-    updateReadyTrial();
+    updateStatus();
   }
 }
 
@@ -59,7 +60,7 @@ void EstimatorNode::handleSensor(const ilc::SensorSample& sample) {
   } else if (core_.lastDisposition() == Disposition::kRejected) {
     rejected(kSensorTopic);
   }
-  updateReadyTrial();
+  updateStatus();
 }
 
 void EstimatorNode::handlePlantTrial(const ilc::PlantTrial& record) {

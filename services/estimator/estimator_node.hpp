@@ -37,7 +37,7 @@ class EstimatorNode {
   void handleSensor(const ilc::SensorSample& sample);
   void handlePlantTrial(const ilc::PlantTrial& record);
   void rejected(const std::string& topic);
-  void updateReadyTrial();
+  void updateStatus();
 
   EstimatorCore core_;
   dds::DdsParticipant participant_;

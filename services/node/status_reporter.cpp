@@ -42,6 +42,13 @@ void StatusReporter::setReadyTrial(std::int32_t trial) {
   publish();
 }
 
+void StatusReporter::setFollowed(std::int32_t trial, std::uint32_t attempt) {
+  if (followed_trial_.load() == trial && followed_attempt_.load() == attempt) return;
+  followed_trial_.store(trial);
+  followed_attempt_.store(attempt);
+  publish();
+}
+
 void StatusReporter::tick() {
   const auto now = std::chrono::steady_clock::now();
   {
@@ -60,6 +67,8 @@ void StatusReporter::publish() {
   s.messages_in(in_.load());
   s.messages_out(out_.load());
   s.messages_rejected(rejected_.load());
+  s.followed_trial(followed_trial_.load());
+  s.followed_attempt(followed_attempt_.load());
   {
     std::lock_guard<std::mutex> lock(mutex_);
     s.last_error(last_error_);

@@ -1,6 +1,7 @@
 #pragma once
 // StatusReporter: a service's counters, its rate-limited rejection log, and its ServiceStatus
-// on flexarm/status (published on every change of ready_trial and about once a second).
+// on flexarm/status (published on every change of ready_trial or of the attempt followed, and
+// about once a second).
 #include <atomic>
 #include <chrono>
 #include <cstdint>
@@ -35,6 +36,10 @@ class StatusReporter {
   void setReadyTrial(std::int32_t trial);
   std::int32_t readyTrial() const noexcept { return ready_.load(); }
 
+  /// Sets the attempt the service follows (ServiceStatus.followed_trial / followed_attempt)
+  /// and publishes at once when it changed.
+  void setFollowed(std::int32_t trial, std::uint32_t attempt);
+
   /// Publishes if a second has passed since the last publication.
   void tick();
   /// Publishes now.
@@ -48,6 +53,8 @@ class StatusReporter {
   std::uint32_t plant_id_;
   std::atomic<std::uint64_t> in_{0}, out_{0}, rejected_{0};
   std::atomic<std::int32_t> ready_{-1};
+  std::atomic<std::int32_t> followed_trial_{0};
+  std::atomic<std::uint32_t> followed_attempt_{0};
   std::mutex mutex_;
   std::string last_error_;
   std::uint64_t suppressed_ = 0;

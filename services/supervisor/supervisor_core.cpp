@@ -91,10 +91,8 @@ std::optional<Rejection> SupervisorCore::onStatus(const ilc::ServiceStatus& s, d
                  std::to_string(previous->second) + " -> " + std::to_string(s.ready_trial()) + ")";
   }
   ready_[role] = s.ready_trial();
+  followed_[role] = protocol::AttemptId{s.followed_trial(), s.followed_attempt()};
   if (now >= 0.0) last_seen_[role] = now;
-  if (s.role() == ilc::ROLE_CONTROLLER && controller_status_after_ &&
-      now > *controller_status_after_)
-    controller_status_after_.reset();  // heard from after the abort
   return std::nullopt;
 }
 
@@ -131,6 +129,11 @@ std::optional<Rejection> SupervisorCore::onEstimateTrial(const ilc::EstimateTria
 std::int32_t SupervisorCore::ready(ilc::ServiceRole role) const {
   const auto it = ready_.find(static_cast<int>(role));
   return it == ready_.end() ? std::numeric_limits<std::int32_t>::min() : it->second;
+}
+
+bool SupervisorCore::follows(ilc::ServiceRole role, const protocol::AttemptId& id) const {
+  const auto it = followed_.find(static_cast<int>(role));
+  return it != followed_.end() && it->second == id;
 }
 
 ilc::TrialControl SupervisorCore::control(ilc::TrialCommandKind kind) const {
@@ -221,13 +224,17 @@ SupervisorCore::Action SupervisorCore::step(double now) {
     case State::kResetting: {
       const bool plant_ready = plant_state_ && plant_state_->trial() == trial_ &&
                                plant_state_->phase() == ilc::PHASE_READY;
-      if (plant_ready && !controller_status_after_ && ready(ilc::ROLE_CONTROLLER) >= trial_ &&
+      const protocol::AttemptId id{trial_, wireAttempt()};
+      const bool followed = follows(ilc::ROLE_CONTROLLER, id) && follows(ilc::ROLE_ESTIMATOR, id);
+      if (plant_ready && followed && ready(ilc::ROLE_CONTROLLER) >= trial_ &&
           ready(ilc::ROLE_ESTIMATOR) >= trial_) {
         a.control = control(ilc::TRIAL_START);
         enter(State::kRunning, now);
-      } else if (!plant_ready && now - last_reset_ >= settings_.reset_resend) {
+      } else if ((!plant_ready || !followed) && now - last_reset_ >= settings_.reset_resend) {
         // The plant reads trial_control VOLATILE (a restarted plant replays nothing): a RESET
-        // it missed (not matched yet, restarted since) is sent again.
+        // it missed (not matched yet, restarted since) is sent again; so is one a controller
+        // or an estimator does not report to follow (a RESET again of the attempt it is
+        // reset for changes nothing in a service).
         a.control = control(ilc::TRIAL_RESET);
         last_reset_ = now;
       } else if (waited > settings_.ready_timeout) {
@@ -235,7 +242,9 @@ SupervisorCore::Action SupervisorCore::step(double now) {
         why << "not ready after " << settings_.ready_timeout << " s (plant "
             << (plant_ready ? "ready" : "not ready") << ", controller holds input "
             << ready(ilc::ROLE_CONTROLLER) << ", estimator " << ready(ilc::ROLE_ESTIMATOR)
-            << (controller_status_after_ ? ", no controller status since the abort" : "") << ")";
+            << "; attempt " << protocol::toString(id) << " followed by: controller "
+            << (follows(ilc::ROLE_CONTROLLER, id) ? "yes" : "no") << ", estimator "
+            << (follows(ilc::ROLE_ESTIMATOR, id) ? "yes" : "no") << ")";
         repeatOrFail(a, now, why.str());
       }
       break;
@@ -243,7 +252,6 @@ SupervisorCore::Action SupervisorCore::step(double now) {
     case State::kRunning: {
       if (plant_trial_) {
         if (plant_trial_->outcome() != ilc::TRIAL_COMPLETED) {
-          controller_status_after_ = now;
           repeatOrFail(a, now, "aborted by the plant: " + plant_trial_->reason().to_string());
         } else {
           enter(State::kFinishing, now);

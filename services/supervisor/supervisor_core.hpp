@@ -2,7 +2,8 @@
 // SupervisorCore: sequences the experiment for one plant (DDS-free).
 //
 //   wait until plant, controller, estimator, learner and recorder report status
-//   for k = 0 .. K:  RESET k -> plant READY k, controller and estimator ready for k -> START k
+//   for k = 0 .. K:  RESET (k, a) -> plant READY (k, a), controller and estimator follow
+//                    (k, a) and are ready for k -> START (k, a)
 //                    -> PlantTrial k (aborted: repeat) -> EstimateTrial k (progress line)
 //                    -> controller holds U(k+1) (else the learner refused: repeat trial k)
 //                       and the recorder has stored trial k (at most record_timeout)
@@ -12,9 +13,11 @@
 // Faults: while a needed service sends no status for liveliness_timeout it is away and the
 // supervisor holds (no timeout runs out); a plant that comes back restarted (its ready_trial
 // went back) while a trial is reset or runs, or a controller while it runs, has lost the trial
-// under way, which is then repeated (a controller restarted before START only delays it: START
-// waits for its ready_trial). A trial the plant aborted (e.g. no command: the controller may
-// be dead) is started again only after a controller status newer than the abort.
+// under way, which is then repeated. START waits until the controller and the estimator report
+// (ServiceStatus.followed_trial / followed_attempt) that they follow the attempt being reset:
+// the last status of a process that died (it held the input, it was ready) says nothing of
+// the process restarted in its place, which must take the RESET and get its input again. The
+// RESET is sent again every reset_resend until the plant is READY and both follow it.
 #include <cstdint>
 #include <map>
 #include <optional>
@@ -104,6 +107,8 @@ class SupervisorCore {
   void enter(State s, double now);
   void repeatOrFail(Action& a, double now, const std::string& why);
   std::int32_t ready(ilc::ServiceRole role) const;
+  /// Whether `role`'s last status says it follows `id`.
+  bool follows(ilc::ServiceRole role, const protocol::AttemptId& id) const;
   /// The attempt on the wire: 1 for the first of a trial, + 1 per repeat.
   std::uint32_t wireAttempt() const noexcept { return static_cast<std::uint32_t>(attempt_) + 1; }
   /// nullopt when (trial, attempt) is the attempt under way, or an earlier one (`stale` set,
@@ -120,15 +125,13 @@ class SupervisorCore {
   std::optional<std::string> restarted_;  ///< a loop service restarted during this trial
   bool holding_ = false;                  ///< a needed service is silent: timeouts wait
   double last_reset_ = 0.0;               ///< when RESET of the current trial was last sent
-  /// After a trial the plant aborted: START waits for a controller status sent after this
-  /// (a controller that stopped answering may be gone; its last ready_trial is no proof).
-  std::optional<double> controller_status_after_;
   int trial_ = 0;
   int attempt_ = 0;  ///< repeats of the current trial so far (its wire attempt is + 1)
   std::uint64_t stale_ = 0;
   int repeats_total_ = 0;
   std::string failure_;
   std::map<int, std::int32_t> ready_;  // role -> ready_trial
+  std::map<int, protocol::AttemptId> followed_;  // role -> the attempt it follows
   std::optional<ilc::TrialState> plant_state_;
   std::optional<ilc::PlantTrial> plant_trial_;
   std::optional<ilc::EstimateTrial> estimate_trial_;

@@ -24,12 +24,23 @@ SupervisorSettings settings(int iterations) {
 
 Eigen::VectorXd reference() { return Eigen::VectorXd::LinSpaced(kN + 1, 0.0, 1.0); }
 
-ilc::ServiceStatus status(ilc::ServiceRole role, int ready) {
+// A status; a controller's or an estimator's says which attempt it follows (0 / 0: none).
+ilc::ServiceStatus status(ilc::ServiceRole role, int ready, int followed_trial = 0,
+                          std::uint32_t followed_attempt = 0) {
   ilc::ServiceStatus s;
   s.role(role);
   s.plant_id(0);
   s.ready_trial(ready);
+  s.followed_trial(followed_trial);
+  s.followed_attempt(followed_attempt);
   return s;
+}
+
+// The controller and the estimator took the RESET of attempt `attempt` of trial k: their
+// statuses say they follow it and are ready for k.
+void follow(SupervisorCore& c, int k, std::uint32_t attempt = 1, double now = -1.0) {
+  c.onStatus(status(ilc::ROLE_CONTROLLER, k, k, attempt), now);
+  c.onStatus(status(ilc::ROLE_ESTIMATOR, k, k, attempt), now);
 }
 
 // Every trial-scoped message carries its attempt (1: the first attempt at the trial).
@@ -95,6 +106,7 @@ void allUp(SupervisorCore& c, int ready) {
 
 // Drives attempt `attempt` of trial k from READY to its progress line (the RESET was sent).
 void runTrial(SupervisorCore& c, int k, double lag, double& now, std::uint32_t attempt = 1) {
+  follow(c, k, attempt);
   EXPECT_FALSE(c.onTrialState(state(k, ilc::PHASE_READY, attempt)));
   auto a = c.step(now += 0.1);
   ASSERT_TRUE(sent(a, ilc::TRIAL_START, k, attempt));
@@ -159,13 +171,12 @@ TEST(SupervisorCore, RepeatsAnAbortedTrialThenGivesUp) {
     SCOPED_TRACE("attempt " + std::to_string(attempt));
     c.onTrialState(state(0, ilc::PHASE_READY, attempt));
     auto a = c.step(now += 0.1);
-    if (attempt > 1) {
-      // The plant aborted for want of commands: the controller may be gone, and its last
-      // ready_trial proves nothing. START waits for a status it sends after the abort.
-      EXPECT_FALSE(a.control) << "started again without news from the controller";
-      c.onStatus(status(ilc::ROLE_CONTROLLER, 0), now);
-      a = c.step(now += 0.1);
-    }
+    // The plant aborted for want of commands: the controller may be gone, and its last
+    // status (ready for 0, following the attempt before) proves nothing. START waits until
+    // the controller and the estimator follow this attempt.
+    EXPECT_FALSE(a.control) << "started without the controller and the estimator following";
+    follow(c, 0, attempt);
+    a = c.step(now += 0.1);
     ASSERT_TRUE(a.control);
     EXPECT_EQ(a.control->command(), ilc::TRIAL_START);
     EXPECT_EQ(a.control->attempt(), attempt);
@@ -227,16 +238,53 @@ TEST(SupervisorCore, AControllerRestartedBeforeStartOnlyDelaysIt) {
   auto a = c.step(now);
   ASSERT_TRUE(a.control);
   EXPECT_EQ(a.control->command(), ilc::TRIAL_RESET);
-  c.onStatus(status(ilc::ROLE_CONTROLLER, -1), now);  // restarted: holds no input yet
+  c.onStatus(status(ilc::ROLE_ESTIMATOR, 0, 0, 1));
+  // Restarted: it took the RESET (from the control history) but holds no input yet.
+  c.onStatus(status(ilc::ROLE_CONTROLLER, -1, 0, 1));
   c.onTrialState(state(0, ilc::PHASE_READY));
   a = c.step(now += 0.1);
   EXPECT_FALSE(a.control);
   EXPECT_EQ(c.repeats(), 0);
-  c.onStatus(status(ilc::ROLE_CONTROLLER, 0), now);
+  c.onStatus(status(ilc::ROLE_CONTROLLER, 0, 0, 1));
   a = c.step(now += 0.1);
   ASSERT_TRUE(a.control);
   EXPECT_EQ(a.control->command(), ilc::TRIAL_START);
   EXPECT_EQ(c.repeats(), 0);
+}
+
+// The plant and the controller die together in trial 1. The controller's last status (it
+// held U(1), it followed attempt 1) stays the newest one the supervisor has until the
+// restarted controller sends its own: START of the repeat waits for a status that follows
+// the repeat and holds U(1), and the RESET goes out again every reset_resend meanwhile (the
+// restarted controller may have missed it).
+TEST(SupervisorCore, TheLastStatusOfAControllerThatDiedDoesNotStartTheRepeat) {
+  SupervisorCore c(settings(2), reference());
+  double now = 0.0;
+  allUp(c, 0);
+  c.step(now);
+  runTrial(c, 0, 0.2, now);
+  c.onStatus(status(ilc::ROLE_CONTROLLER, 1, 0, 1));
+  c.onStatus(status(ilc::ROLE_RECORDER, 0));
+  ASSERT_TRUE(sent(c.step(now += 0.1), ilc::TRIAL_RESET, 1, 1));
+  follow(c, 1, 1);
+  c.onTrialState(state(1, ilc::PHASE_READY));
+  ASSERT_TRUE(sent(c.step(now += 0.1), ilc::TRIAL_START, 1, 1));
+  // Both die; the restarted plant reports ready_trial -1: trial 1 is repeated as attempt 2.
+  c.onStatus(status(ilc::ROLE_PLANT, -1));
+  ASSERT_TRUE(sent(c.step(now += 0.1), ilc::TRIAL_RESET, 1, 2));
+  c.onTrialState(state(1, ilc::PHASE_READY, 2));
+  c.onStatus(status(ilc::ROLE_ESTIMATOR, 1, 1, 2));
+  // Plant READY, estimator following; the controller's status is still the dead one's.
+  SupervisorCore::Action a = c.step(now += 0.1);
+  EXPECT_FALSE(a.control) << "started on a dead controller's status";
+  a = c.step(now += 1.0);
+  ASSERT_TRUE(sent(a, ilc::TRIAL_RESET, 1, 2)) << "the RESET is sent again";
+  // The restarted controller follows attempt 2 but has no input yet: still no START.
+  c.onStatus(status(ilc::ROLE_CONTROLLER, 0, 1, 2));
+  EXPECT_FALSE(c.step(now += 0.1).control);
+  c.onStatus(status(ilc::ROLE_CONTROLLER, 1, 1, 2));
+  ASSERT_TRUE(sent(c.step(now += 0.1), ilc::TRIAL_START, 1, 2));
+  EXPECT_EQ(c.repeats(), 1);
 }
 
 TEST(SupervisorCore, RepeatsATrialTheLearnerRefused) {
@@ -294,6 +342,7 @@ TEST(SupervisorCore, HoldsWhileAServiceIsAwayAndRepeatsTheTrialARestartedPlantLo
   EXPECT_EQ(a.control->command(), ilc::TRIAL_RESET);
   c.onTrialState(state(0, ilc::PHASE_READY));
   c.onStatus(status(ilc::ROLE_PLANT, 0), now);
+  follow(c, 0, 1, now);
   a = c.step(now += 0.1);
   ASSERT_TRUE(a.control);
   EXPECT_EQ(a.control->command(), ilc::TRIAL_START);
@@ -339,6 +388,7 @@ TEST(SupervisorCore, NumbersTheAttemptsOfEachTrial) {
   EXPECT_EQ(a.control->command(), ilc::TRIAL_RESET);
   EXPECT_EQ(a.control->attempt(), 1u);
   c.onTrialState(state(0, ilc::PHASE_READY, 1));
+  follow(c, 0, 1);
   a = c.step(now += 0.1);
   ASSERT_TRUE(a.control);
   EXPECT_EQ(a.control->command(), ilc::TRIAL_START);
@@ -373,12 +423,14 @@ TEST(SupervisorCore, ALateRecordOfTheAttemptItsResetAbortedIsStale) {
   double now = 0.0;
   allUp(c, 0);
   c.step(now += 0.1);
+  follow(c, 0, 1);
   c.onTrialState(state(0, ilc::PHASE_READY, 1));
   ASSERT_EQ(c.step(now += 0.1).control->command(), ilc::TRIAL_START);
   auto a = c.step(now += 6.0);
   ASSERT_TRUE(a.control);
   ASSERT_EQ(a.control->command(), ilc::TRIAL_RESET);
   ASSERT_EQ(a.control->attempt(), 2u);
+  follow(c, 0, 2);
   c.onTrialState(state(0, ilc::PHASE_READY, 2));
   a = c.step(now += 0.1);
   ASSERT_TRUE(a.control);
@@ -416,12 +468,14 @@ TEST(SupervisorCore, ReadyOfAnEarlierAttemptDoesNotStartTheRepeat) {
   double now = 0.0;
   allUp(c, 0);
   c.step(now += 0.1);
+  follow(c, 0, 1);
   c.onTrialState(state(0, ilc::PHASE_READY, 1));
   ASSERT_EQ(c.step(now += 0.1).control->command(), ilc::TRIAL_START);
   auto a = c.step(now += 6.0);  // no record within trial_timeout: attempt 2
   ASSERT_TRUE(a.control);
   ASSERT_EQ(a.control->command(), ilc::TRIAL_RESET);
   ASSERT_EQ(a.control->attempt(), 2u);
+  follow(c, 0, 2);
   EXPECT_FALSE(c.onTrialState(state(0, ilc::PHASE_READY, 1)));
   EXPECT_EQ(c.staleCount(), 1u);
   for (int i = 0; i < 5; ++i) {
@@ -448,6 +502,7 @@ TEST(SupervisorCore, RejectsALaterAttemptThanTheOneUnderWay) {
   EXPECT_EQ(r->value, "2");
   EXPECT_NE(r->why.find("ahead of the attempt under way, trial 0 attempt 1"), std::string::npos)
       << r->why;
+  follow(c, 0, 1);
   EXPECT_FALSE(c.step(now += 0.1).control) << "a rejected READY is no READY";
   ASSERT_FALSE(c.onTrialState(state(0, ilc::PHASE_READY, 1)));
   auto a = c.step(now += 0.1);
@@ -496,6 +551,7 @@ TEST(SupervisorCore, IgnoresOtherPlants) {
   other.plant_id(7);
   EXPECT_FALSE(c.onStatus(other));
   allUp(c, 0);
+  follow(c, 0, 1);
   double now = 0.0;
   c.step(now);
   c.onTrialState(state(0, ilc::PHASE_READY));
@@ -541,6 +597,7 @@ TEST(SupervisorCore, RejectsMalformedMessagesAndKeepsGoing) {
   SupervisorCore c(settings(1), reference());
   double now = 0.0;
   allUp(c, 0);
+  follow(c, 0, 1);
   c.step(now);
   const double nan = std::numeric_limits<double>::quiet_NaN();
 
