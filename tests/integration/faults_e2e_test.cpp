@@ -6,6 +6,9 @@
 //   controller  the plant misses its command, aborts the trial; the supervisor repeats it
 //   recorder    resumes its database, back-fills the trials it missed from the record history
 //   plant       the supervisor sees it restarted and repeats the trial it lost
+// (a kill "in the middle of a trial" is sent while the plant is held inside that trial by
+// SIGSTOP, so it lands there however loaded the machine is; that trial must be the one, and
+// the only one, repeated)
 // and one process is stopped (SIGSTOP) for 2 s in the middle of a one-minute trial, then
 // continued (SIGCONT):
 //   recorder    the writers' history moves on without it; the trial records (plant, estimate,
@@ -57,7 +60,10 @@ struct Fault {
   std::string config;   ///< empty: the paper experiment
   int iterations = kIterations;
   int samples = kN;
-  int expect_repeat = -1;  ///< >= 0: this trial must have been repeated (attempts kept apart)
+  /// true: the fault lands inside trial after_trial + 1 (or the first trial after it whose
+  /// plant could be stopped before its end), which must then be repeated, its attempts kept
+  /// apart (stopPlantInTrial)
+  bool mid_trial = false;
 };
 
 // A SIGKILL case of the paper experiment.
@@ -67,6 +73,13 @@ Fault killed(std::string service, int after_trial, int delay_ms, int domain) {
   f.after_trial = after_trial;
   f.delay_ms = delay_ms;
   f.domain = domain;
+  return f;
+}
+
+// A SIGKILL case inside trial `trial` (delay_ms after the plant logged its start).
+Fault killedInTrial(std::string service, int trial, int delay_ms, int domain) {
+  Fault f = killed(std::move(service), trial - 1, delay_ms, domain);
+  f.mid_trial = true;
   return f;
 }
 
@@ -84,6 +97,31 @@ int signalService(const std::string& service, int domain, const char* sig) {
   const std::string cmd = std::string("pkill -") + sig + " -f '^" FLEXARM_BIN_DIR "/flexarm-" +
                           service + " .*--domain " + std::to_string(domain) + " '";
   return std::system(cmd.c_str());
+}
+
+// Stops this run's plant (SIGSTOP) inside a trial, so that a fault injected then is one of the
+// middle of that trial whatever the machine's load: waits for its log's "trial k started"
+// (k from `first`), `delay_ms` more, stops it, and reads the log again; if the trial completed
+// meanwhile, lets the plant go on and tries trial k + 1. Returns the trial the plant is stopped
+// in, or -1 when none started within 60 s (the plant is then running). In lockstep the
+// loop waits for the stopped plant; the caller sends SIGCONT (or SIGKILL).
+int stopPlantInTrial(const fs::path& log, int first, int delay_ms, int domain) {
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(60);
+  for (int k = first; std::chrono::steady_clock::now() < deadline; ++k) {
+    const std::string started = "plant 0: trial " + std::to_string(k) + " started";
+    const std::string ended = "plant 0: trial " + std::to_string(k) + " completed";
+    while (flexarm::e2e::readFile(log).find(started) == std::string::npos) {
+      if (std::chrono::steady_clock::now() > deadline) return -1;
+      std::this_thread::sleep_for(std::chrono::milliseconds(2));
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(delay_ms));
+    if (signalService("plant", domain, "STOP") != 0) return -1;
+    // The plant logs a trial's end after publishing its record, so a trial whose end is not in
+    // the log is not over (but for the microseconds between the two).
+    if (flexarm::e2e::readFile(log).find(ended) == std::string::npos) return k;
+    signalService("plant", domain, "CONT");
+  }
+  return -1;
 }
 
 // Trials the supervisor repeated, from flexarm-run's output.
@@ -161,11 +199,25 @@ void runWithFault(const Fault& f) {
     return status;
   };
   // Debug logging: the services' logs then show whom each discovered and when (showLogs).
+  const fs::path plant_log = fs::path(::testing::TempDir()) / ("flexarm_" + name) / "logs" /
+                             "plant.log";
+  const bool plant_killed =
+      std::find(services.begin(), services.end(), "plant") != services.end();
+  int repeat = -1;  // the trial the fault landed in (mid_trial)
   const RunResult run = runFlexarm(name, f.domain, args(f) + " --log-level debug", 240,
                                    [&](const std::string& line) {
     if (killed || !std::regex_search(line, progress)) return;
-    std::this_thread::sleep_for(std::chrono::milliseconds(f.delay_ms));
+    if (f.mid_trial) {
+      repeat = stopPlantInTrial(plant_log, f.after_trial + 1, f.delay_ms, f.domain);
+      if (repeat < 0) {
+        killed = true;  // pkill_status stays -1: reported below
+        return;
+      }
+    } else {
+      std::this_thread::sleep_for(std::chrono::milliseconds(f.delay_ms));
+    }
     pkill_status = signal(f.stop_ms > 0 ? "STOP" : "KILL");
+    if (f.mid_trial && !plant_killed) signalService("plant", f.domain, "CONT");
     killed = true;
     killed_at = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     if (f.stop_ms > 0) {
@@ -174,6 +226,8 @@ void runWithFault(const Fault& f) {
     }
   });
   ASSERT_TRUE(killed) << "the progress line '" << f.after_trial << "' never came\n" << run.output;
+  ASSERT_FALSE(f.mid_trial && repeat < 0) << "the plant could not be stopped inside a trial\n"
+                                         << run.output;
   ASSERT_EQ(pkill_status, 0) << "no flexarm-" << f.service << " process(es) on domain " << f.domain;
   ASSERT_EQ(run.status, 0) << run.output;
   ASSERT_TRUE(run.summary.is_object()) << run.output;
@@ -278,10 +332,15 @@ void runWithFault(const Fault& f) {
   const std::string missing = db.text("SELECT value FROM meta WHERE key = 'missing_trials'");
   EXPECT_EQ(missing, "");
 
-  if (f.expect_repeat >= 0) {
-    // The repeated trial: its used attempt is a later one, and every earlier attempt is kept
-    // and marked (aborted, or incomplete when no record of its end came), none of it used.
-    const std::string k = std::to_string(f.expect_repeat);
+  if (f.mid_trial) {
+    // The trial the fault landed in was repeated: its used attempt is a later one, and every
+    // earlier attempt is kept and marked (aborted, or incomplete when no record of its end
+    // came), none of it used. Every other trial ran once.
+    SCOPED_TRACE("the fault landed in trial " + std::to_string(repeat));
+    const std::string k = std::to_string(repeat);
+    EXPECT_EQ(db.scalar("SELECT COUNT(*) FROM attempt WHERE plant_id = 0 AND trial <> " + k +
+                        " AND trial >= 0 AND attempt > 1"),
+              0);
     EXPECT_GE(db.scalar("SELECT attempt FROM attempt WHERE plant_id = 0 AND trial = " + k +
                         " AND status = 'used'"),
               2);
@@ -307,8 +366,9 @@ void runWithFault(const Fault& f) {
        }()},
       {"signal", f.stop_ms > 0 ? "SIGSTOP " + std::to_string(f.stop_ms) + " ms, SIGCONT"
                                : std::string("SIGKILL")},
-      {"when", (f.after_trial < 0 ? std::string("start")
-                                  : "after trial " + std::to_string(f.after_trial)) +
+      {"when", (f.mid_trial ? "trial " + std::to_string(repeat) + " start"
+                : f.after_trial < 0 ? std::string("start")
+                                    : "after trial " + std::to_string(f.after_trial)) +
                    " + " + std::to_string(f.delay_ms) + " ms"},
       {"killed_at_s", killed_at},
       {"restarted_at_s", f.stop_ms > 0 ? nlohmann::json(nullptr)
@@ -331,13 +391,13 @@ void runWithFault(const Fault& f) {
 TEST(FaultsE2E, LearnerKilledResumesFromItsState) { runWithFault(killed("learner", 3, 0, 201)); }
 
 TEST(FaultsE2E, ControllerKilledMidTrialTheTrialIsRepeated) {
-  runWithFault(killed("controller", 2, 15, 202));
+  runWithFault(killedInTrial("controller", 3, 15, 202));
 }
 
 TEST(FaultsE2E, RecorderKilledBackFillsWhatItMissed) { runWithFault(killed("recorder", 2, 0, 203)); }
 
 TEST(FaultsE2E, PlantKilledMidTrialTheOthersHoldAndContinue) {
-  runWithFault(killed("plant", 4, 15, 204));
+  runWithFault(killedInTrial("plant", 5, 15, 204));
 }
 
 // The learner's host goes down in a two-host set-up (docs/deployment.md): the learner and the
@@ -347,10 +407,10 @@ TEST(FaultsE2E, LearnerAndRecorderKilledTogetherBothResume) {
 }
 
 // The loop's host goes down: the plant and the controller are killed together in the middle
-// of trial 3. Both restart; the supervisor repeats the trial as attempt 2, and the run ends as
+// of trial 4. Both restart; the supervisor repeats the trial as attempt 2, and the run ends as
 // the undisturbed one does.
 TEST(FaultsE2E, PlantAndControllerKilledTogetherTheTrialIsRepeated) {
-  runWithFault(killed("plant+controller", 3, 15, 208));
+  runWithFault(killedInTrial("plant+controller", 4, 15, 208));
 }
 
 // The recorder is away while a trial is repeated: it is killed together with the plant in the
@@ -361,9 +421,7 @@ TEST(FaultsE2E, PlantAndControllerKilledTogetherTheTrialIsRepeated) {
 // as not used. (The plant rather than the controller: a controller killed between two trials
 // only delays the next START, and no trial is repeated.)
 TEST(FaultsE2E, RecorderRestartedAcrossARepeatKeepsTheAttemptsApart) {
-  Fault f = killed("plant+recorder", 3, 15, 209);
-  f.expect_repeat = 4;
-  runWithFault(f);
+  runWithFault(killedInTrial("plant+recorder", 4, 15, 209));
 }
 
 // A one-minute trial at 1 kHz (N = 60000) with the recorder stopped for 2 s, 1.5 s into it:
