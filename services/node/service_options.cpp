@@ -2,6 +2,7 @@
 
 #include <spdlog/sinks/stdout_color_sinks.h>
 #include <spdlog/spdlog.h>
+#include <fastdds/dds/log/Log.hpp>
 
 #include <csignal>
 #include <cstdlib>
@@ -96,6 +97,12 @@ int runService(int argc, char** argv, const std::string& service,
   spdlog::set_default_logger(logger);
   spdlog::set_pattern("%H:%M:%S.%e %n[%P] %^%l%$ %v");
   spdlog::set_level(spdlog::level::from_str(opts.log_level));
+  // Fast DDS's own log (errors only by default) says more at debug and trace, or with
+  // FLEXARM_DDS_LOG=warning: its warnings (a shared-memory port found unhealthy, a port
+  // overflow, a refused sample) go to stdout.
+  if (opts.log_level == "debug" || opts.log_level == "trace" ||
+      envOr("FLEXARM_DDS_LOG", "") == "warning")
+    eprosima::fastdds::dds::Log::SetVerbosity(eprosima::fastdds::dds::Log::Warning);
   try {
     opts.config = loadExperimentConfig(opts.config_path);
   } catch (const ConfigError& e) {
