@@ -26,11 +26,20 @@
   <profiles>
     <transport_descriptors>
       <!-- Shared memory between participants on one host. 4 MiB segments so that a whole
-           trial-level sample (up to 4 x 65536 doubles, about 2 MiB) fits in flight. -->
+           trial-level sample (up to 4 x 65536 doubles, about 2 MiB) fits in flight.
+           healthy_check_timeout_ms 5000 (default 1000): every process that writes to a port
+           watches its listener and gives the port up for dead when a waiting listener shows no
+           life between two checks; with the default a listener thread kept from running for
+           0.7 to 2.3 s (a loaded machine: four rigs on two busy cores) lost its port, and the
+           rebuilt one was seen to leave the recorder deaf for the rest of the run. 5000
+           tolerates at least 3.3 s (test PubSub.AReaderProcessStoppedForThreeSeconds...). The
+           price: a writer opening the port of an idle listener may wait up to 1.7 s once
+           (5000 / 3) at discovery. -->
       <transport_descriptor>
         <transport_id>flexarm_shm</transport_id>
         <type>SHM</type>
         <segment_size>4194304</segment_size>
+        <healthy_check_timeout_ms>5000</healthy_check_timeout_ms>
       </transport_descriptor>
       <!-- UDPv4 on every interface: services on several hosts. -->
       <transport_descriptor>

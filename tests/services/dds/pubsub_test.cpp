@@ -13,6 +13,7 @@
 #include <unistd.h>
 
 #include <fastrtps/utils/IPLocator.h>
+#include <fastdds/dds/log/Log.hpp>
 #include <fastdds/dds/domain/DomainParticipantFactory.hpp>
 #include <fastdds/dds/domain/qos/DomainParticipantQos.hpp>
 #include <fastdds/dds/publisher/DataWriter.hpp>
@@ -22,11 +23,13 @@
 #include <fastdds/dds/subscriber/qos/DataReaderQos.hpp>
 
 #include <algorithm>
+#include <atomic>
 #include <chrono>
 #include <cstdio>
 #include <cstring>
 #include <fstream>
 #include <functional>
+#include <memory>
 #include <set>
 #include <stdexcept>
 #include <string>
@@ -611,6 +614,58 @@ int run_child_trial_writer(const std::string& topic) {
   }
 }
 
+// Counts Fast DDS warnings of a shared-memory port given up for dead ("SHM Listener on port P
+// failure", "Existing Port P ... NOT Healthy").
+class PortFailureCounter final : public eprosima::fastdds::dds::LogConsumer {
+ public:
+  explicit PortFailureCounter(std::atomic<int>& count) : count_(count) {}
+  void Consume(const eprosima::fastdds::dds::Log::Entry& e) override {
+    if (e.message.find("failure") != std::string::npos ||
+        e.message.find("NOT Healthy") != std::string::npos)
+      ++count_;
+  }
+
+ private:
+  std::atomic<int>& count_;
+};
+
+// `pubsub_test --child-sensor-reader TOPIC`: a recorder reader of SensorSample (data-sharing
+// off: shared-memory transport) that prints "matched" once a writer is, then for every line on
+// stdin "received R port_failures F" (samples so far; its shared-memory port given up for dead
+// so far); exits at end of stdin (30 s at most).
+int run_child_sensor_reader(const std::string& topic) {
+  namespace fdds = eprosima::fastdds::dds;
+  static std::atomic<int> failures{0};
+  fdds::Log::ClearConsumers();
+  fdds::Log::RegisterConsumer(std::make_unique<PortFailureCounter>(failures));
+  fdds::Log::SetVerbosity(fdds::Log::Warning);
+  try {
+    DdsParticipant participant(loopback_options("child_recorder"));
+    Reader<ilc::SensorSample> reader(participant, topic, profile::kRecorderReader,
+                                     ReaderMode::Queue);
+    if (!reader.wait_for_matched(1, 20s)) {
+      std::fprintf(stderr, "child: no writer matched\n");
+      return 3;
+    }
+    std::printf("matched\n");
+    std::fflush(stdout);
+    std::size_t received = 0;
+    pollfd in{STDIN_FILENO, POLLIN, 0};
+    char byte = 0;
+    while (poll(&in, 1, 30000) > 0 && read(STDIN_FILENO, &byte, 1) > 0) {
+      if (byte != '\n') continue;
+      received += reader.drain().size();
+      fdds::Log::Flush();
+      std::printf("received %zu port_failures %d\n", received, failures.load());
+      std::fflush(stdout);
+    }
+    return 0;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "child: %s\n", e.what());
+    return 2;
+  }
+}
+
 // A child process started from this executable, with pipes to its stdin and stdout.
 class ChildProcess {
  public:
@@ -683,6 +738,15 @@ class ChildProcess {
     return "";
   }
 
+  pid_t pid() const noexcept { return pid_; }
+
+  // Writes one line to the child's stdin; whether it went.
+  bool write_line(const std::string& line) {
+    const std::string text = line + "\n";
+    return stdin_ >= 0 && write(stdin_, text.data(), text.size()) ==
+                              static_cast<ssize_t>(text.size());
+  }
+
   void close_stdin() {
     if (stdin_ >= 0) {
       close(stdin_);
@@ -740,6 +804,46 @@ TEST(PubSub, LargeTrialsFromAnotherProcessReachALateReader) {
   }
   EXPECT_EQ(child.finish(10s), 0);
   EXPECT_LT(status_kb("VmHWM"), 200 * 1024) << "this process (all tests so far)";
+}
+
+// A reader process stopped for 3 s while it waits for data (SIGSTOP here; a debugger, or a
+// machine so loaded that its shared-memory listener thread does not run, in the lab): the
+// shared-memory port watchdog of every process that writes to it gives the port up for dead
+// when the waiting listener has shown no life between two of its checks (a check when more than
+// healthy_check_timeout_ms T passed since the last, the watchdog waking every 1 s; a waiting
+// listener shows life every T/3); both sides then rebuild the port, which loses what was in it
+// and, with many writers on a loaded machine, was seen to leave the recorder deaf for the rest
+// of a run (four rigs). A stop is survived for sure up to about 2T/3: the Fast DDS default
+// T = 1 s gives the port up within 3 s, the transport's T = 5 s (deploy/profiles/flexarm.xml,
+// flexarm_shm) keeps it: no port failure, and every sample arrives.
+TEST(PubSub, AReaderProcessStoppedForThreeSecondsKeepsItsSharedMemoryPort) {
+  const std::string topic = test_topic("sensor");
+  DdsParticipant plant(loopback_options("plant"));
+  Writer<ilc::SensorSample> writer(plant, topic, profile::kLoopWriter);
+  ChildProcess child({"--child-sensor-reader", topic});
+  ASSERT_EQ(child.read_line(20s), "matched");
+  ASSERT_TRUE(writer.wait_for_matched(1, kMatchTimeout));
+  // Ten samples from index `first`; then asks the child until it holds `want` (5 s at most).
+  // Returns its last answer.
+  const auto send_and_count = [&](std::uint32_t first, std::size_t want) {
+    for (std::uint32_t i = first; i < first + 10; ++i) writer.write(sensor_sample(i));
+    std::string got;
+    const std::string prefix = "received " + std::to_string(want) + " ";
+    const auto deadline = std::chrono::steady_clock::now() + 5s;
+    do {
+      std::this_thread::sleep_for(50ms);
+      if (!child.write_line("?")) return std::string("child stdin closed");
+      got = child.read_line(2s);
+    } while (got.rfind(prefix, 0) != 0 && std::chrono::steady_clock::now() < deadline);
+    return got;
+  };
+  EXPECT_EQ(send_and_count(0, 10), "received 10 port_failures 0");
+  std::this_thread::sleep_for(500ms);  // the child's listener waits
+  ASSERT_EQ(kill(child.pid(), SIGSTOP), 0);
+  std::this_thread::sleep_for(3000ms);
+  ASSERT_EQ(kill(child.pid(), SIGCONT), 0);
+  EXPECT_EQ(send_and_count(10, 20), "received 20 port_failures 0");
+  EXPECT_EQ(child.finish(10s), 0);
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -818,6 +922,9 @@ TEST(PubSubErrors, EndpointsMayOutliveTheirParticipantHandle) {
 int main(int argc, char** argv) {
   if (argc == 3 && std::string(argv[1]) == "--child-trial-writer") {
     return flexarm::dds::run_child_trial_writer(argv[2]);
+  }
+  if (argc == 3 && std::string(argv[1]) == "--child-sensor-reader") {
+    return flexarm::dds::run_child_sensor_reader(argv[2]);
   }
   ::testing::InitGoogleTest(&argc, argv);
   return RUN_ALL_TESTS();
