@@ -7,17 +7,6 @@
 
 namespace flexarm::plant {
 
-std::uint64_t nearestRankPercentile(std::vector<std::uint64_t>& values, double p) noexcept {
-  if (values.empty()) return 0;
-  const auto n = static_cast<double>(values.size());
-  // Nearest rank: the smallest value with at least p % of the values at or below it.
-  auto rank = static_cast<std::size_t>(std::ceil(p / 100.0 * n));
-  rank = std::clamp<std::size_t>(rank, 1, values.size());
-  auto nth = values.begin() + static_cast<std::ptrdiff_t>(rank - 1);
-  std::nth_element(values.begin(), nth, values.end());
-  return *nth;
-}
-
 LoopTiming::LoopTiming(double period_s, double budget, std::size_t window_samples)
     : period_s_(period_s), window_(window_samples) {
   if (!std::isfinite(period_s) || period_s <= 0.0) {

@@ -31,6 +31,8 @@
 #include <optional>
 #include <vector>
 
+#include "node/percentile.hpp"
+
 namespace flexarm::plant {
 
 // One scope's statistics. Times in ns.
@@ -50,9 +52,8 @@ struct LoopStats {
   std::uint64_t wake_max_ns = 0;     ///< largest s(t) - d(t)
 };
 
-// The nearest-rank p-th percentile (0 < p <= 100) of `values`, reordering them (nth_element).
-// 0 for an empty vector. Never throws.
-std::uint64_t nearestRankPercentile(std::vector<std::uint64_t>& values, double p) noexcept;
+// node/percentile.hpp: the nearest-rank p-th percentile, reordering `values`.
+using node::nearestRankPercentile;
 
 class LoopTiming {
  public:

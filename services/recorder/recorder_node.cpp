@@ -11,6 +11,7 @@
 #include <stdexcept>
 
 #include "dds/topics.hpp"
+#include "node/percentile.hpp"
 #include "protocol/plant_ids.hpp"
 
 namespace flexarm::recorder {
@@ -197,7 +198,10 @@ std::size_t RecorderNode::drainAll() {
     handle(core_.onTrialState(m, node::monotonicNs()), "trial_state");
     ++n;
   }
+  const std::uint64_t taken_ns = node::monotonicNs();
   for (const auto& m : sensor_.drain()) {
+    if (m.stamp_ns() > 0 && m.stamp_ns() <= taken_ns)
+      sensor_lag_ns_.push_back(taken_ns - m.stamp_ns());
     handle(core_.onSensor(m), "sensor");
     ++n;
   }
@@ -281,6 +285,7 @@ int RecorderNode::run() {
   }
   drainAll();
   for (const auto& [plant, s] : served_) closePlant(plant, s);
+  writeLag();
   commit();
   const RecorderCounts& c = core_.counts();
   std::string last_rows;
@@ -303,6 +308,20 @@ int RecorderNode::run() {
     return 2;
   }
   return 0;
+}
+
+void RecorderNode::writeLag() {
+  const std::size_t n = sensor_lag_ns_.size();
+  const auto ms = [&](double p) {
+    return 1e-6 * static_cast<double>(node::nearestRankPercentile(sensor_lag_ns_, p));
+  };
+  const double p50 = ms(50.0), p99 = ms(99.0), max = ms(100.0);
+  db_.set_meta("recorder_lag_ms",
+               fmt::format("p50={:.3f},p99={:.3f},max={:.3f},samples={}", p50, p99, max, n));
+  spdlog::info(
+      "sensor samples from their stamp to the recorder: p50 {:.3f} ms, p99 {:.3f} ms, "
+      "max {:.3f} ms ({} live samples)",
+      p50, p99, max, n);
 }
 
 void RecorderNode::closePlant(std::uint32_t plant, const Served& s) {

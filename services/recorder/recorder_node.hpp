@@ -88,6 +88,8 @@ class RecorderNode {
   bool allFinished();
   // The end of a plant's recording: filled rows, missing trials (log and meta), attempts.
   void closePlant(std::uint32_t plant, const Served& s);
+  // The meta row recorder_lag_ms: "p50=X,p99=Y,max=Z,samples=N" (ms) over sensor_lag_ns_.
+  void writeLag();
   // "name" for plant 0, "name.P" for another: the meta key of a per-plant value.
   static std::string metaKey(const char* name, std::uint32_t plant);
 
@@ -95,6 +97,10 @@ class RecorderNode {
   std::map<std::uint32_t, Served> served_;
   protocol::PlantOwnership ownership_;
   std::string fatal_;  // a plant id conflict: the run cannot go on (run() returns 2)
+  // Per live sensor sample: from its stamp (the plant's CLOCK_MONOTONIC) to this recorder
+  // taking it, ns. Meaningful when the plant runs on this host; written to the meta row
+  // recorder_lag_ms at the end.
+  std::vector<std::uint64_t> sensor_lag_ns_;
   recorder_db::RunDatabase db_;
   RecorderCore core_;
   std::shared_ptr<dds::Notifier> notifier_;

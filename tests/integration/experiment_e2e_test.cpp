@@ -12,6 +12,7 @@
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <regex>
+#include <set>
 #include <string>
 
 #include "config/experiment_config.hpp"
@@ -67,23 +68,54 @@ TEST(ExperimentE2E, ShortRunStoresEveryTrialCompletely) {
   EXPECT_EQ(db.scalar("SELECT COUNT(*) FROM ilc_input WHERE iteration = 1"), 375);
   // Learning works: each trial's max error below the previous one.
   for (int k = 1; k <= 3; ++k) {
-    EXPECT_LT(db.scalar("SELECT max_error_encoder FROM trial WHERE iteration = " +
-                        std::to_string(k)),
-              db.scalar("SELECT max_error_encoder FROM trial WHERE iteration = " +
-                        std::to_string(k - 1)));
+    EXPECT_LT(
+        db.scalar("SELECT max_error_encoder FROM trial WHERE iteration = " + std::to_string(k)),
+        db.scalar("SELECT max_error_encoder FROM trial WHERE iteration = " +
+                  std::to_string(k - 1)));
   }
   // Every applied command stayed within the actuator limit (10 V).
   EXPECT_LE(db.scalar("SELECT MAX(ABS(u)) FROM command"), 10.0);
   // The table is printed.
   EXPECT_NE(r.output.find("iteration"), std::string::npos) << r.output;
   EXPECT_NE(r.output.find("trial 3 of 3"), std::string::npos) << r.output;
+
+  // What the run cost. Discovery: more than nothing, less than the supervisor's 30 s
+  // ready_timeout. One participant per service process (no identifier with --skip-identify).
+  ASSERT_TRUE(r.summary["discovery_s"].is_number()) << r.summary.dump(2);
+  EXPECT_GT(r.summary["discovery_s"].get<double>(), 0.0);
+  EXPECT_LT(r.summary["discovery_s"].get<double>(), 30.0);
+  EXPECT_EQ(r.summary["participants"], 6);
+  std::set<std::string> names;
+  for (const auto& p : r.summary["processes"]) {
+    names.insert(p["name"].get<std::string>());
+    EXPECT_EQ(p["runs"], 1) << p.dump();
+    EXPECT_GT(p["cpu_s"].get<double>(), 0.0) << p.dump();
+    // A service is a Fast DDS participant: above 5 MiB, below the 200 MiB a leak would reach.
+    EXPECT_GT(p["max_rss_mb"].get<double>(), 5.0) << p.dump();
+    EXPECT_LT(p["max_rss_mb"].get<double>(), 200.0) << p.dump();
+  }
+  EXPECT_EQ(names, (std::set<std::string>{"controller", "estimator", "learner", "plant", "recorder",
+                                          "supervisor"}));
+  // The recorder's lag over the live sensor samples: ordered percentiles, at most every
+  // sample of the 4 trials (4 x 376) counted, most of them (a few may come from the records).
+  const std::string lag = db.text("SELECT value FROM meta WHERE key = 'recorder_lag_ms'");
+  double p50 = 0, p99 = 0, max = 0;
+  long samples = 0;
+  ASSERT_EQ(
+      std::sscanf(lag.c_str(), "p50=%lf,p99=%lf,max=%lf,samples=%ld", &p50, &p99, &max, &samples),
+      4)
+      << lag;
+  EXPECT_GT(p50, 0.0);
+  EXPECT_LE(p50, p99);
+  EXPECT_LE(p99, max);
+  EXPECT_LE(samples, 4 * 376);
+  EXPECT_GT(samples, 4 * 376 / 2);
 }
 
 // With the simulator's imperfections off, the distributed run is the lifted prediction of the
 // design tool (model = plant; the ILC learns on the eq. (10) estimate): max|e_k| within 1 %.
 TEST(ExperimentE2E, IdealRigMatchesTheDesignPrediction) {
-  const std::string cfg_path =
-      writeConfig("ideal", "imperfections: true", "imperfections: false");
+  const std::string cfg_path = writeConfig("ideal", "imperfections: true", "imperfections: false");
   const RunResult r =
       runExperiment("ideal", 142, "--iterations 5 --skip-identify --config " + cfg_path);
   ASSERT_EQ(r.status, 0) << r.output;
@@ -163,13 +195,14 @@ TEST(ExperimentE2E, IdentifyThenDesignThenLearn) {
   EXPECT_EQ(db.scalar("SELECT COUNT(*) FROM sensor WHERE plant_id = 0 AND trial = 20 AND " +
                       flexarm::e2e::usedAttempt()),
             376);
-  std::printf("pipeline: %.1f s, Ja %+.2f %%, k %+.2f %%, b %+.2f %%, f %+.2f %%, ktau %+.2f %%, "
-              "fit %.2f %%, ratio(5) = %.4f, ratio(20) = %.4f\n",
-              r.seconds, 100 * (id["Ja"].get<double>() / truth.Ja - 1),
-              100 * (id["k"].get<double>() / truth.k - 1), 100 * (id["b"].get<double>() / truth.b - 1),
-              100 * (id["f"].get<double>() / truth.f - 1),
-              100 * (id["ktau"].get<double>() / truth.ktau - 1), id["fit_percent"].get<double>(),
-              t[5]["ratio"].get<double>(), t[20]["ratio"].get<double>());
+  std::printf(
+      "pipeline: %.1f s, Ja %+.2f %%, k %+.2f %%, b %+.2f %%, f %+.2f %%, ktau %+.2f %%, "
+      "fit %.2f %%, ratio(5) = %.4f, ratio(20) = %.4f\n",
+      r.seconds, 100 * (id["Ja"].get<double>() / truth.Ja - 1),
+      100 * (id["k"].get<double>() / truth.k - 1), 100 * (id["b"].get<double>() / truth.b - 1),
+      100 * (id["f"].get<double>() / truth.f - 1),
+      100 * (id["ktau"].get<double>() / truth.ktau - 1), id["fit_percent"].get<double>(),
+      t[5]["ratio"].get<double>(), t[20]["ratio"].get<double>());
 }
 
 }  // namespace

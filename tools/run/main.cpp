@@ -544,6 +544,9 @@ int main(int argc, char** argv) {
   // the plant before each line when there are several).
   std::vector<std::unique_ptr<flexarm::run::LogRelay>> supervisor_output;
   std::map<std::string, int> supervisor_codes;  // by process name, once it ended
+  // CLOCK_MONOTONIC (steady_clock) when the learning services were started, as the recorder
+  // stamps what it receives: the time to discovery is measured against it.
+  std::int64_t learning_started_ns = 0;
   if (allIdentified() && !failure && !g_interrupted.load()) {
     try {
       // The learner keeps (k, U_k) in OUT/learner_state: restarted, it resumes from there.
@@ -556,6 +559,9 @@ int main(int argc, char** argv) {
                                                      fs::absolute(rigs[p].design_config).string()});
         }
       }
+      learning_started_ns = std::chrono::duration_cast<std::chrono::nanoseconds>(
+                                std::chrono::steady_clock::now().time_since_epoch())
+                                .count();
       launch(spec("learner", -1, rigs[0].design_config, learner_args));
       for (int p = 0; p < plants; ++p) {
         const fs::path& design = rigs[static_cast<std::size_t>(p)].design_config;
@@ -683,6 +689,23 @@ int main(int argc, char** argv) {
     for (const flexarm::run::RigSummary& r : rig_summaries)
       summary_json["plants"].push_back(flexarm::run::toJson(r));
   }
+  // What the run cost: time to discovery, participants, CPU and memory per process.
+  summary_json["discovery_s"] = nullptr;
+  if (learning_started_ns > 0) {
+    std::int64_t last = 0;
+    for (const flexarm::run::RigSummary& r : rig_summaries)
+      last = r.run.first_reset_ns > 0 && last >= 0 ? std::max(last, r.run.first_reset_ns) : -1;
+    if (last > learning_started_ns)
+      summary_json["discovery_s"] = 1e-9 * static_cast<double>(last - learning_started_ns);
+  }
+  summary_json["participants"] = specs.size();
+  summary_json["processes"] = nlohmann::json::array();
+  for (const auto& [name, u] : group.usage())
+    summary_json["processes"].push_back(
+        {{"name", name},
+         {"runs", u.runs},
+         {"cpu_s", u.cpu_s},
+         {"max_rss_mb", static_cast<double>(u.max_rss_kb) / 1024.0}});
   summary_json["failure"] = nullptr;
   if (failure) {
     const int sig = failure->exit.signal;

@@ -3,9 +3,11 @@
 #include <fcntl.h>
 #include <signal.h>
 #include <spawn.h>
+#include <sys/resource.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cerrno>
 #include <cstring>
 #include <stdexcept>
@@ -57,9 +59,15 @@ std::vector<Exit> ProcessGroup::poll() {
   std::vector<Exit> out;
   for (auto it = pids_.begin(); it != pids_.end();) {
     int status = 0;
-    const pid_t r = waitpid(it->first, &status, WNOHANG);
+    rusage ru{};
+    const pid_t r = wait4(it->first, &status, WNOHANG, &ru);
     if (r == it->first) {
       out.push_back(exitOf(it->second, status));
+      Usage& u = usage_[it->second];
+      u.cpu_s += static_cast<double>(ru.ru_utime.tv_sec + ru.ru_stime.tv_sec) +
+                 1e-6 * static_cast<double>(ru.ru_utime.tv_usec + ru.ru_stime.tv_usec);
+      u.max_rss_kb = std::max(u.max_rss_kb, ru.ru_maxrss);
+      ++u.runs;
       it = pids_.erase(it);
     } else {
       ++it;

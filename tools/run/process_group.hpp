@@ -24,6 +24,14 @@ struct Exit {
   int signal = 0;  ///< the signal that ended it; 0 when it exited (code is then its status)
 };
 
+/// What the processes of one name used, over all their runs (a restarted service runs again
+/// under its name): from wait4's rusage of each exited process.
+struct Usage {
+  double cpu_s = 0.0;       ///< user + system CPU time, summed over the runs
+  long max_rss_kb = 0;      ///< the largest peak resident set of one run
+  int runs = 0;             ///< processes of this name that exited
+};
+
 class ProcessGroup {
  public:
   ProcessGroup() = default;
@@ -47,8 +55,12 @@ class ProcessGroup {
   std::vector<Exit> stopAll(std::chrono::milliseconds grace,
                             const std::set<std::string>& spare = {});
 
+  /// Per process name, what its exited processes used (running ones are not in it yet).
+  const std::map<std::string, Usage>& usage() const noexcept { return usage_; }
+
  private:
   std::map<pid_t, std::string> pids_;
+  std::map<std::string, Usage> usage_;
 };
 
 }  // namespace flexarm::run

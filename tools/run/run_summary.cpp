@@ -63,6 +63,11 @@ RunSummary readRunSummary(const std::string& db_path, unsigned plant_id) {
         a.reason = text(st, 4);
         s.attempts.push_back(a);
       });
+  query("SELECT MIN(stamp_ns) FROM control WHERE plant_id = ? AND trial = 0 AND command = 'reset'",
+        [&](sqlite3_stmt* st) {
+          if (sqlite3_column_type(st, 0) != SQLITE_NULL)
+            s.first_reset_ns = sqlite3_column_int64(st, 0);
+        });
   return s;
 }
 

@@ -10,8 +10,14 @@
 // that were not used (aborted, replaced by a later one, incomplete), [] when every trial ran
 // once. A run of several rigs adds "plants": [{"plant_id", "true_model", "identified_model",
 // "trials", "final_ratio", "restarts", "completed"}, ...] (RigSummary); the top-level trials
-// are plant 0's.
+// are plant 0's. flexarm-run adds what the run cost: "discovery_s" (from starting the learning
+// services to the last rig's first RESET, as the recorder received it; null when a rig has
+// none), "participants" (service processes started: one DDS participant each, restarts not
+// counted) and "processes": [{"name", "runs", "cpu_s", "max_rss_mb"}, ...] (per process name,
+// from the rusage of each exit: CPU time summed over its runs, the largest peak RSS).
 #include <nlohmann/json.hpp>
+
+#include <cstdint>
 #include <string>
 #include <vector>
 
@@ -47,6 +53,9 @@ struct RunSummary {
   int restarts = 0;
   std::vector<TrialSummary> trials;      ///< by iteration
   std::vector<AttemptSummary> attempts;  ///< not used, by trial and attempt
+  /// When the recorder received the first RESET of trial 0 (its CLOCK_MONOTONIC, ns); 0 when
+  /// it has none.
+  std::int64_t first_reset_ns = 0;
 };
 
 /// Reads the `trial` table and the attempts that were not used from a run database

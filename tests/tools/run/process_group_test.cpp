@@ -1,4 +1,5 @@
-// ProcessGroup: how a child ended (status or signal), and stopAll sparing some by name.
+// ProcessGroup: how a child ended (status or signal), stopAll sparing some by name, and what
+// the processes of each name used.
 #include "run/process_group.hpp"
 
 #include <gtest/gtest.h>
@@ -46,9 +47,9 @@ TEST(ProcessGroup, StopAllSparesTheNamedOnesThenStopsThem) {
   g.start(ProcessSpec{"recorder", {"/bin/sleep", "30"}, ""}, {});
   g.start(ProcessSpec{"learner", {"/bin/sleep", "30"}, ""}, {});
   // sh ignoring SIGTERM: SIGKILL after the grace period.
-  g.start(ProcessSpec{"stubborn", {"/bin/sh", "-c", "trap '' TERM; while :; do sleep 0.05; done"},
-                      ""},
-          {});
+  g.start(
+      ProcessSpec{"stubborn", {"/bin/sh", "-c", "trap '' TERM; while :; do sleep 0.05; done"}, ""},
+      {});
   std::this_thread::sleep_for(std::chrono::milliseconds(200));  // the trap is set
   const auto t0 = std::chrono::steady_clock::now();
   const std::vector<Exit> first = g.stopAll(std::chrono::milliseconds(500), {"recorder"});
@@ -67,4 +68,28 @@ TEST(ProcessGroup, StopAllSparesTheNamedOnesThenStopsThem) {
   EXPECT_EQ(last[0].name, "recorder");
   EXPECT_EQ(last[0].signal, 15);
   EXPECT_EQ(g.runningCount(), 0u);
+}
+
+// The CPU time and peak RSS of what exited, per name, summed (CPU) and maximised (RSS) over
+// its runs: an awk loop of 2e7 additions (about 0.5 s of CPU on this 2-core machine; a loaded
+// machine adds wall time, not CPU time), a python that builds a 40 MiB string. Bounds: the
+// loop takes at least 0.1 s of CPU; the string makes a peak above 40 MiB, the shell stays
+// below 20 MiB.
+TEST(ProcessGroup, UsageSumsTheCpuTimeAndKeepsThePeakResidentSetOfEachName) {
+  ProcessGroup g;
+  g.start(
+      ProcessSpec{"spinner", {"/usr/bin/awk", "BEGIN { for (i = 0; i < 2e7; i++) s += i }"}, ""},
+      {});
+  g.start(ProcessSpec{"big", {"/usr/bin/python3", "-c", "b = b'x' * (40 << 20)"}, ""}, {});
+  ASSERT_EQ(waitFor(g, {"spinner", "big"}).size(), 2u);
+  g.start(ProcessSpec{"spinner", {"/bin/sh", "-c", "exit 0"}, ""}, {});  // a second run
+  ASSERT_EQ(waitFor(g, {"spinner"}).size(), 1u);
+  const auto& u = g.usage();
+  ASSERT_EQ(u.count("spinner"), 1u);
+  ASSERT_EQ(u.count("big"), 1u);
+  EXPECT_EQ(u.at("spinner").runs, 2);
+  EXPECT_EQ(u.at("big").runs, 1);
+  EXPECT_GE(u.at("spinner").cpu_s, 0.1);
+  EXPECT_LT(u.at("spinner").max_rss_kb, 20 * 1024);
+  EXPECT_GT(u.at("big").max_rss_kb, 40 * 1024);
 }
