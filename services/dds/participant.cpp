@@ -2,6 +2,10 @@
 
 #include <spdlog/spdlog.h>
 
+#include <arpa/inet.h>
+#include <fastdds/rtps/attributes/ServerAttributes.h>
+#include <fastdds/rtps/transport/UDPv4TransportDescriptor.h>
+#include <fastdds/rtps/transport/shared_mem/SharedMemTransportDescriptor.h>
 #include <fastdds/dds/domain/DomainParticipant.hpp>
 #include <fastdds/dds/domain/DomainParticipantFactory.hpp>
 #include <fastdds/dds/domain/DomainParticipantListener.hpp>
@@ -9,11 +13,8 @@
 #include <fastdds/dds/publisher/Publisher.hpp>
 #include <fastdds/dds/subscriber/Subscriber.hpp>
 #include <fastdds/dds/topic/Topic.hpp>
-#include <fastdds/rtps/attributes/ServerAttributes.h>
-#include <fastdds/rtps/transport/UDPv4TransportDescriptor.h>
 #include <fastdds/statistics/dds/domain/DomainParticipant.hpp>
 #include <fastdds/statistics/topic_names.hpp>
-#include <arpa/inet.h>
 
 #include <algorithm>
 #include <cstdlib>
@@ -49,10 +50,11 @@ std::string streamed(const T& value) {
 // whom it matched.
 class DiscoveryLog final : public fdds::DomainParticipantListener {
  public:
-  void on_participant_discovery(fdds::DomainParticipant*,
-                                eprosima::fastrtps::rtps::ParticipantDiscoveryInfo&& info) override {
+  void on_participant_discovery(
+      fdds::DomainParticipant*,
+      eprosima::fastrtps::rtps::ParticipantDiscoveryInfo&& info) override {
     using Status = eprosima::fastrtps::rtps::ParticipantDiscoveryInfo;
-    const char* what = info.status == Status::DISCOVERED_PARTICIPANT   ? "discovered"
+    const char* what = info.status == Status::DISCOVERED_PARTICIPANT    ? "discovered"
                        : info.status == Status::CHANGED_QOS_PARTICIPANT ? "changed"
                        : info.status == Status::REMOVED_PARTICIPANT     ? "removed"
                                                                         : "dropped (lease)";
@@ -188,8 +190,8 @@ void apply_interface_whitelist(const DdsOptions& options, fdds::DomainParticipan
   }
   int changed = 0;
   for (auto& descriptor : qos.transport().user_transports) {
-    auto udp = std::dynamic_pointer_cast<eprosima::fastdds::rtps::UDPv4TransportDescriptor>(
-        descriptor);
+    auto udp =
+        std::dynamic_pointer_cast<eprosima::fastdds::rtps::UDPv4TransportDescriptor>(descriptor);
     if (!udp) {
       continue;
     }
@@ -199,9 +201,32 @@ void apply_interface_whitelist(const DdsOptions& options, fdds::DomainParticipan
     ++changed;
   }
   if (changed == 0) {
-    spdlog::warn("dds: participant profile '{}' has no UDPv4 transport; the interface whitelist "
-                 "is not applied",
-                 options.participant_profile);
+    spdlog::warn(
+        "dds: participant profile '{}' has no UDPv4 transport; the interface whitelist "
+        "is not applied",
+        options.participant_profile);
+  }
+}
+
+void drop_shared_memory(const DdsOptions& options, fdds::DomainParticipantQos& qos) {
+  if (options.shared_memory) return;
+  auto& transports = qos.transport().user_transports;
+  transports.erase(
+      std::remove_if(
+          transports.begin(), transports.end(),
+          [](const auto& d) {
+            return std::dynamic_pointer_cast<eprosima::fastdds::rtps::SharedMemTransportDescriptor>(
+                       d) != nullptr;
+          }),
+      transports.end());
+  if (qos.transport().use_builtin_transports) {  // Fast DDS's builtin SHM + UDPv4: UDPv4 only
+    qos.transport().use_builtin_transports = false;
+    transports.push_back(std::make_shared<eprosima::fastdds::rtps::UDPv4TransportDescriptor>());
+  }
+  if (transports.empty()) {
+    throw std::invalid_argument("participant profile '" + options.participant_profile +
+                                "' has no transport besides shared memory: UDP only leaves "
+                                "it none");
   }
 }
 
@@ -213,14 +238,14 @@ void apply_discovery_servers(const DdsOptions& options, fdds::DomainParticipantQ
   auto& discovery = qos.wire_protocol().builtin.discovery_config;
   if (discovery.discoveryProtocol != rtps::DiscoveryProtocol_t::CLIENT &&
       discovery.discoveryProtocol != rtps::DiscoveryProtocol_t::SUPER_CLIENT) {
-    spdlog::warn("dds: participant profile '{}' is not a discovery-server client; the discovery "
-                 "servers '{}' are not used",
-                 options.participant_profile, options.discovery_servers);
+    spdlog::warn(
+        "dds: participant profile '{}' is not a discovery-server client; the discovery "
+        "servers '{}' are not used",
+        options.participant_profile, options.discovery_servers);
     return;
   }
   rtps::RemoteServerList_t servers;
-  if (!eprosima::fastdds::rtps::load_environment_server_info(options.discovery_servers,
-                                                             servers) ||
+  if (!eprosima::fastdds::rtps::load_environment_server_info(options.discovery_servers, servers) ||
       servers.empty()) {
     throw std::runtime_error("discovery servers '" + options.discovery_servers +
                              "': not a list of host:port (host an IPv4 address or a name that "
@@ -274,6 +299,7 @@ fdds::DomainParticipantQos participant_qos(const DdsOptions& options) {
   }
   if (options.participant_id >= 0) qos.wire_protocol().participant_id = options.participant_id;
   apply_interface_whitelist(options, qos);
+  drop_shared_memory(options, qos);
   apply_discovery_servers(options, qos);
   announce_physical_data(qos);
   apply_security(options, qos);
@@ -306,17 +332,17 @@ void apply_deployment_environment(DdsOptions& options) {
   }
 }
 
-DdsParticipant::DdsParticipant(const DdsOptions& given)
-    : entities_(std::make_shared<Entities>()) {
+DdsParticipant::DdsParticipant(const DdsOptions& given) : entities_(std::make_shared<Entities>()) {
   DdsOptions options = given;
   if (options.participant_id < 0) {
     entities_->id_lease = ParticipantIdLease::acquire(options.domain_id);
     if (entities_->id_lease) {
       options.participant_id = entities_->id_lease->id();
     } else {
-      spdlog::warn("dds: every participant id 0 .. 119 of domain {} is held or has a stale "
-                   "shared-memory port (fastdds shm clean removes those); Fast DDS chooses",
-                   options.domain_id);
+      spdlog::warn(
+          "dds: every participant id 0 .. 119 of domain {} is held or has a stale "
+          "shared-memory port (fastdds shm clean removes those); Fast DDS chooses",
+          options.domain_id);
     }
   }
   load_profiles(options);
@@ -350,11 +376,10 @@ DdsParticipant::DdsParticipant(const DdsOptions& given)
   if (entities_->participant == nullptr && !options.security_dir.empty()) {
     const SecurityFiles f = security_files(options.security_dir, options.security_identity);
     throw std::runtime_error(
-        "cannot create a secured DomainParticipant on domain " +
-        std::to_string(options.domain_id) + " as '" + options.security_identity +
-        "': DDS Security refused its set-up (certificate '" + f.certificate + "', permissions '" +
-        f.permissions + "', governance '" + f.governance + "', CA '" + f.ca +
-        "'; the Fast DDS log above says which check failed)");
+        "cannot create a secured DomainParticipant on domain " + std::to_string(options.domain_id) +
+        " as '" + options.security_identity + "': DDS Security refused its set-up (certificate '" +
+        f.certificate + "', permissions '" + f.permissions + "', governance '" + f.governance +
+        "', CA '" + f.ca + "'; the Fast DDS log above says which check failed)");
   }
   if (entities_->participant == nullptr) {
     throw std::runtime_error("cannot create a DomainParticipant on domain " +

@@ -48,6 +48,12 @@ struct DdsOptions {
   // `fast-discovery-server -i i`; host may be a DNS name). Replaces the profile's list; ignored
   // (with a warning) by profiles that use another discovery protocol.
   std::string discovery_servers;
+  // false: the profile's shared-memory transports are left out, and everything this
+  // participant receives comes over its UDPv4 transports. For a reader that falls behind
+  // many writers of one host (the recorder of a lab of rigs): in Fast DDS 2.9 a shared-memory
+  // listener whose queue still holds a message from a process that has since exited cannot
+  // open that process's segment any more and stops at it for good (docs/deployment.md).
+  bool shared_memory = true;
   // Receives the participant's discovery callbacks (participants, readers, writers) from the
   // moment it is enabled; must outlive the DdsParticipant. Null: none, or, when spdlog's
   // level is debug or lower, one that logs every discovery event at debug level.

@@ -46,6 +46,7 @@ dds::DdsOptions ServiceOptions::ddsOptions() const {
   o.security_dir = security_dir;
   o.security_identity = service;
   o.participant_id = participant_id;
+  o.shared_memory = !udp_only;
   return o;
 }
 
@@ -74,6 +75,9 @@ void addCommonOptions(CLI::App& app, ServiceOptions& opts) {
                  "one left a shared-memory port for)")
       ->check(CLI::Range(-1, 119))
       ->capture_default_str();
+  app.add_flag("--udp-only", opts.udp_only,
+               "receive over UDPv4 only, without the profile's shared memory (the recorder of "
+               "many rigs: docs/deployment.md)");
   app.add_option("--log-level", opts.log_level, "trace, debug, info, warn, error")
       ->check(CLI::IsMember({"trace", "debug", "info", "warn", "error"}))
       ->capture_default_str();

@@ -462,8 +462,12 @@ int main(int argc, char** argv) {
     return true;
   };
   try {
-    // K bounds the trials the recorder stores (-1 .. K).
-    std::vector<std::string> recorder_args{"--db", db.string(), "--iterations", std::to_string(K)};
+    // K bounds the trials the recorder stores (-1 .. K). The recorder receives over UDP only:
+    // it reads every writer of the host and may fall behind, and a shared-memory listener of
+    // Fast DDS 2.9 that still holds a message of a process that has exited stops at it for
+    // good (docs/deployment.md).
+    std::vector<std::string> recorder_args{"--db", db.string(), "--iterations", std::to_string(K),
+                                           "--udp-only"};
     if (plants > 1)
       recorder_args.insert(recorder_args.end(), {"--plant-ids", "0-" + std::to_string(plants - 1)});
     launch(spec("recorder", -1, config_path, recorder_args));

@@ -13,9 +13,9 @@
 #include <unistd.h>
 
 #include <fastrtps/utils/IPLocator.h>
-#include <fastdds/dds/log/Log.hpp>
 #include <fastdds/dds/domain/DomainParticipantFactory.hpp>
 #include <fastdds/dds/domain/qos/DomainParticipantQos.hpp>
+#include <fastdds/dds/log/Log.hpp>
 #include <fastdds/dds/publisher/DataWriter.hpp>
 #include <fastdds/dds/publisher/Publisher.hpp>
 #include <fastdds/dds/publisher/qos/DataWriterQos.hpp>
@@ -629,21 +629,24 @@ class PortFailureCounter final : public eprosima::fastdds::dds::LogConsumer {
   std::atomic<int>& count_;
 };
 
-// `pubsub_test --child-sensor-reader TOPIC`: a recorder reader of SensorSample (data-sharing
-// off: shared-memory transport) that prints "matched" once a writer is, then for every line on
-// stdin "received R port_failures F" (samples so far; its shared-memory port given up for dead
-// so far); exits at end of stdin (30 s at most).
-int run_child_sensor_reader(const std::string& topic) {
+// `pubsub_test --child-sensor-reader TOPIC [WRITERS [udp]]`: a recorder reader of SensorSample
+// (data-sharing off: the shared-memory transport, or UDPv4 only with `udp`) that prints
+// "matched" once WRITERS (default 1) writers are, then for every line on stdin "received R
+// port_failures F" (samples so far; its shared-memory port given up for dead so far); exits at
+// end of stdin (30 s at most).
+int run_child_sensor_reader(const std::string& topic, std::size_t writers, bool udp) {
   namespace fdds = eprosima::fastdds::dds;
   static std::atomic<int> failures{0};
   fdds::Log::ClearConsumers();
   fdds::Log::RegisterConsumer(std::make_unique<PortFailureCounter>(failures));
   fdds::Log::SetVerbosity(fdds::Log::Warning);
   try {
-    DdsParticipant participant(loopback_options("child_recorder"));
+    DdsOptions options = loopback_options("child_recorder");
+    options.shared_memory = !udp;
+    DdsParticipant participant(options);
     Reader<ilc::SensorSample> reader(participant, topic, profile::kRecorderReader,
                                      ReaderMode::Queue);
-    if (!reader.wait_for_matched(1, 20s)) {
+    if (!reader.wait_for_matched(writers, 20s)) {
       std::fprintf(stderr, "child: no writer matched\n");
       return 3;
     }
@@ -659,6 +662,30 @@ int run_child_sensor_reader(const std::string& topic) {
       std::printf("received %zu port_failures %d\n", received, failures.load());
       std::fflush(stdout);
     }
+    return 0;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "child: %s\n", e.what());
+    return 2;
+  }
+}
+
+// `pubsub_test --child-sensor-writer TOPIC`: a loop writer of SensorSample that prints "matched"
+// once a reader is, writes samples 100 .. 119 at the first line on stdin, prints "written",
+// and exits 0.3 s later (its participant, and with it its shared-memory segment, gone).
+int run_child_sensor_writer(const std::string& topic) {
+  try {
+    DdsParticipant participant(loopback_options("child_plant"));
+    Writer<ilc::SensorSample> writer(participant, topic, profile::kLoopWriter);
+    if (!writer.wait_for_matched(1, 20s)) return 3;
+    std::printf("matched\n");
+    std::fflush(stdout);
+    pollfd in{STDIN_FILENO, POLLIN, 0};
+    char byte = 0;
+    if (poll(&in, 1, 30000) <= 0 || read(STDIN_FILENO, &byte, 1) != 1) return 4;
+    for (std::uint32_t i = 100; i < 120; ++i) writer.write(sensor_sample(i));
+    std::printf("written\n");
+    std::fflush(stdout);
+    std::this_thread::sleep_for(300ms);
     return 0;
   } catch (const std::exception& e) {
     std::fprintf(stderr, "child: %s\n", e.what());
@@ -743,8 +770,8 @@ class ChildProcess {
   // Writes one line to the child's stdin; whether it went.
   bool write_line(const std::string& line) {
     const std::string text = line + "\n";
-    return stdin_ >= 0 && write(stdin_, text.data(), text.size()) ==
-                              static_cast<ssize_t>(text.size());
+    return stdin_ >= 0 &&
+           write(stdin_, text.data(), text.size()) == static_cast<ssize_t>(text.size());
   }
 
   void close_stdin() {
@@ -846,6 +873,51 @@ TEST(PubSub, AReaderProcessStoppedForThreeSecondsKeepsItsSharedMemoryPort) {
   EXPECT_EQ(child.finish(10s), 0);
 }
 
+// A reader that is behind (stopped here) while a writer process writes to it and exits: in
+// Fast DDS 2.9 its shared-memory listener then meets, at the head of its queue, a message in
+// the segment of a process that is gone, cannot open it ("No such file or directory"), and
+// stops there for good: nothing more reaches that participant, though it stays matched (seen
+// as a recorder deaf for the rest of a run of four rigs, when one rig's processes ended: its
+// log then repeats "Error receiving data: No such file or directory" a million times). The same
+// reader over UDPv4 only (DdsOptions::shared_memory = false, the services' --udp-only, which
+// flexarm-run gives the recorder) has no such queue: it gets every sample written after that.
+// (The exited writer's own samples may or may not arrive: the reader may learn first that the
+// writer is gone. With shared memory this small case meets the failure only sometimes: it is a
+// race in the reader between its listener and the watchdog that unmaps a dead process's
+// segment.)
+TEST(PubSub, AReaderOverUdpOnlyOutlivesAWriterProcessThatExitedWhileItWasBehind) {
+  const std::string topic = test_topic("sensor");
+  DdsParticipant plant(loopback_options("plant"));
+  Writer<ilc::SensorSample> writer(plant, topic, profile::kLoopWriter);
+  ChildProcess reader({"--child-sensor-reader", topic, "2", "udp"});
+  ChildProcess leaving({"--child-sensor-writer", topic});
+  ASSERT_EQ(leaving.read_line(20s), "matched");
+  ASSERT_EQ(reader.read_line(20s), "matched");
+  ASSERT_TRUE(writer.wait_for_matched(1, kMatchTimeout));
+  ASSERT_EQ(kill(reader.pid(), SIGSTOP), 0);
+  ASSERT_TRUE(leaving.write_line("go"));
+  EXPECT_EQ(leaving.read_line(10s), "written");
+  EXPECT_EQ(leaving.finish(10s), 0);
+  std::this_thread::sleep_for(1s);
+  ASSERT_EQ(kill(reader.pid(), SIGCONT), 0);
+  // Its answer after `sent` more samples of the writer that stayed: at least those.
+  std::size_t received = 0;
+  for (std::uint32_t round = 0; round < 2; ++round) {
+    const std::size_t before = received;
+    for (std::uint32_t i = 0; i < 10; ++i) writer.write(sensor_sample(10 * round + i));
+    const auto deadline = std::chrono::steady_clock::now() + 5s;
+    do {
+      std::this_thread::sleep_for(50ms);
+      ASSERT_TRUE(reader.write_line("?"));
+      const std::string got = reader.read_line(2s);
+      ASSERT_EQ(std::sscanf(got.c_str(), "received %zu", &received), 1) << got;
+    } while (received < before + 10 && std::chrono::steady_clock::now() < deadline);
+    EXPECT_GE(received, before + 10) << "round " << round << ": the reader stopped receiving";
+  }
+  EXPECT_LE(received, 40u);
+  EXPECT_EQ(reader.finish(10s), 0);
+}
+
 // ---------------------------------------------------------------------------------------------
 // Errors.
 
@@ -923,8 +995,12 @@ int main(int argc, char** argv) {
   if (argc == 3 && std::string(argv[1]) == "--child-trial-writer") {
     return flexarm::dds::run_child_trial_writer(argv[2]);
   }
-  if (argc == 3 && std::string(argv[1]) == "--child-sensor-reader") {
-    return flexarm::dds::run_child_sensor_reader(argv[2]);
+  if (argc >= 3 && std::string(argv[1]) == "--child-sensor-reader") {
+    return flexarm::dds::run_child_sensor_reader(argv[2], argc >= 4 ? std::stoul(argv[3]) : 1,
+                                                 argc >= 5 && std::string(argv[4]) == "udp");
+  }
+  if (argc == 3 && std::string(argv[1]) == "--child-sensor-writer") {
+    return flexarm::dds::run_child_sensor_writer(argv[2]);
   }
   ::testing::InitGoogleTest(&argc, argv);
   return RUN_ALL_TESTS();
