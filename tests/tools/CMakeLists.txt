@@ -32,6 +32,15 @@ set_tests_properties(lab_stdout PROPERTIES
   TIMEOUT 600
   ENVIRONMENT "FLEXARM_SOURCE_DIR=${PROJECT_SOURCE_DIR};FLEXARM_BUILD_DIR=${CMAKE_BINARY_DIR};FLEXARM_TEST_DOMAIN=171;FLEXARM_MONITOR_DOMAIN=172;FLEXARM_BENCHMARKS=$<BOOL:${FLEXARM_BUILD_BENCHMARKS}>")
 
+# tools/lab bench-lab's script on this build: one rig, one learning trial, simple discovery and
+# the discovery server, on DDS domain 226 (127.0.0.1 only).
+add_test(NAME bench_lab
+  COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/bench_lab_test.py)
+set_tests_properties(bench_lab PROPERTIES
+  LABELS e2e
+  TIMEOUT 600
+  ENVIRONMENT "FLEXARM_SOURCE_DIR=${PROJECT_SOURCE_DIR};FLEXARM_BUILD_DIR=${CMAKE_BINARY_DIR};FLEXARM_TEST_DOMAIN=226")
+
 # flexarm-run's parts: process exits and stopping, the last error line of a service's log,
 # --service-args, the relay of the supervisor's log to stdout.
 flexarm_add_test(NAME run_launcher_tests

@@ -87,9 +87,17 @@ const std::vector<std::string> kServices = {"recorder",  "plant",      "identifi
                                             "estimator", "controller", "supervisor"};
 // How the supervisor says it failed (supervisor_core.cpp prints these, not at an spdlog level).
 const std::vector<std::string> kSupervisorFailures = {"giving up: ", "services not up after "};
-// Rigs of one run: one process per role and rig (5 per rig) plus learner and recorder must
-// fit the 32 participant ids the loopback profile's discovery reaches (deploy/profiles).
+// Rigs of one run: with simple discovery, one process per role and rig (5 per rig) plus
+// learner and recorder must fit the 32 participant ids the loopback profile's discovery
+// reaches (deploy/profiles); a discovery server has no such bound (kMaxRigsWithServer, the
+// recorder's and the learner's 32 plants).
 constexpr int kMaxRigs = 5;
+constexpr int kMaxRigsWithServer = 32;
+
+bool discoveryServerClient(const std::string& participant_profile) {
+  return participant_profile == "flexarm_discovery_client" ||
+         participant_profile == "flexarm_discovery_super_client";
+}
 
 // The process name of `role` for rig `rig`: "plant" for rig 0, "plant-1" for rig 1, ...
 std::string rigName(const std::string& role, int rig) {
@@ -216,7 +224,7 @@ int main(int argc, char** argv) {
   app.add_option("--plants", plants,
                  "simulated rigs, plant ids 0 .. N-1, each its own plant (simulator.spread), "
                  "identification and design; one learner and one recorder for all")
-      ->check(CLI::Range(1, kMaxRigs))
+      ->check(CLI::Range(1, kMaxRigsWithServer))
       ->capture_default_str();
   bool secure = false;
   std::string security_dir;
@@ -275,6 +283,15 @@ int main(int argc, char** argv) {
   if (config_path.empty()) config_path = root + "/deploy/config/paper.yaml";
   if (profile.empty()) profile = root + "/deploy/profiles/flexarm.xml";
   if (participant_profile.empty()) participant_profile = "flexarm_participant_loopback";
+  if (plants > kMaxRigs && !discoveryServerClient(participant_profile)) {
+    std::fprintf(stderr,
+                 "flexarm-run: --plants %d: with simple discovery (participant profile %s) at "
+                 "most %d rigs fit the 32 participant ids the loopback discovery reaches; more "
+                 "rigs need a discovery server (--participant-profile flexarm_discovery_client, "
+                 "FLEXARM_DISCOVERY_SERVER; docs/many-rigs.md)\n",
+                 plants, participant_profile.c_str(), kMaxRigs);
+    return 2;
+  }
   flexarm::ExperimentConfig cfg;
   if (!flexarm::cli::loadConfigOrReport(config_path, cfg)) return 2;
   if (!skip_identify) {
@@ -421,7 +438,7 @@ int main(int argc, char** argv) {
     // of the range, while services started without one lease ids from the bottom.
     flexarm::run::ProcessSpec again = spec_it->second;
     // At most 12, and only the ids above those of the run's 5 N + 2 services.
-    const int free_ids = std::min(12, 32 - (5 * plants + 2));
+    const int free_ids = std::max(0, std::min(12, 32 - (5 * plants + 2)));
     if (restarts < free_ids) {
       again.argv.push_back("--participant-id");
       again.argv.push_back(std::to_string(31 - restarts));

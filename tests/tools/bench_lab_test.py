@@ -1,0 +1,92 @@
+"""tools/lab bench-lab (tools/bench_lab/bench_lab.py) on this build: one rig, one learning
+trial, with simple discovery and with the discovery server (DDS domain from
+FLEXARM_TEST_DOMAIN, 127.0.0.1 only); the JSON keys docs/many-rigs.md names, each with a value
+that could only come from a real run. Also its percentile, its refusal of a bad --plants, and
+flexarm-run's refusal of more than 5 rigs with simple discovery."""
+
+import json
+import os
+import subprocess
+import sys
+import tempfile
+import unittest
+
+SOURCE = os.environ["FLEXARM_SOURCE_DIR"]
+BUILD = os.environ["FLEXARM_BUILD_DIR"]
+DOMAIN = os.environ["FLEXARM_TEST_DOMAIN"]
+sys.path.insert(0, os.path.join(SOURCE, "tools", "bench_lab"))
+import bench_lab  # noqa: E402
+
+KEYS = ("plants", "wall_s", "discovery_s", "learner_p99_ms", "recorder_lag_ms", "rss_mb_total",
+        "participants")
+
+
+class BenchLab(unittest.TestCase):
+    def test_nearest_rank_percentile(self):
+        # As services/node/percentile.hpp: rank ceil(p n / 100), 1-based.
+        values = list(range(1, 101))
+        self.assertEqual(bench_lab.nearest_rank(values, 50), 50)
+        self.assertEqual(bench_lab.nearest_rank(values, 99), 99)
+        self.assertEqual(bench_lab.nearest_rank([7.0], 99), 7.0)
+        self.assertEqual(bench_lab.nearest_rank([3, 1, 2], 50), 2)
+        self.assertIsNone(bench_lab.nearest_rank([], 50))
+
+    def test_a_bad_plant_list_is_refused_naming_it(self):
+        r = subprocess.run([sys.executable, os.path.join(SOURCE, "tools", "bench_lab",
+                                                         "bench_lab.py"),
+                            "--bin-dir", os.path.join(BUILD, "bin"), "--root", SOURCE,
+                            "--plants", "1,two"], capture_output=True, text=True)
+        self.assertEqual(r.returncode, 2)
+        self.assertIn("'1,two'", r.stderr)
+
+    def test_more_than_five_rigs_need_the_discovery_server(self):
+        with tempfile.TemporaryDirectory() as out:
+            r = subprocess.run([os.path.join(BUILD, "bin", "flexarm-run"), "--bin-dir",
+                                os.path.join(BUILD, "bin"), "--root", SOURCE, "--plants", "6",
+                                "--skip-identify", "--domain", DOMAIN, "--out", out],
+                               capture_output=True, text=True, timeout=60)
+        self.assertEqual(r.returncode, 2, r.stdout + r.stderr)
+        self.assertIn("--plants 6", r.stderr)
+        self.assertIn("flexarm_discovery_client", r.stderr)
+
+    def test_one_rig_with_both_discoveries(self):
+        with tempfile.TemporaryDirectory() as out:
+            r = subprocess.run([sys.executable, os.path.join(SOURCE, "tools", "bench_lab",
+                                                             "bench_lab.py"),
+                                "--bin-dir", os.path.join(BUILD, "bin"), "--root", SOURCE,
+                                "--plants", "1", "--iterations", "1", "--discovery", "both",
+                                "--domain", DOMAIN, "--out", out, "--json"],
+                               capture_output=True, text=True, timeout=300)
+            self.assertEqual(r.returncode, 0, r.stdout + r.stderr)
+            doc = json.loads(r.stdout)
+            self.assertEqual(doc["iterations"], 1)
+            runs = doc["runs"]
+            self.assertEqual([x["discovery"] for x in runs], ["simple", "server"])
+            for run in runs:
+                with self.subTest(discovery=run["discovery"]):
+                    for key in KEYS:
+                        self.assertIn(key, run)
+                        self.assertIsNotNone(run[key], key)
+                    self.assertTrue(run["completed"])
+                    self.assertEqual(run["plants"], 1)
+                    # plant, controller, estimator, supervisor, learner, recorder
+                    self.assertEqual(run["participants"], 6)
+                    self.assertGreater(run["discovery_s"], 0.0)
+                    self.assertLess(run["discovery_s"], run["wall_s"])
+                    # U(1) after trial 0, U(2) after trial 1.
+                    self.assertEqual(run["learner_updates"], 2)
+                    self.assertGreater(run["learner_p99_ms"], 0.0)
+                    self.assertGreater(run["recorder_lag_ms"], 0.0)
+                    self.assertLessEqual(run["recorder_lag_p50_ms"], run["recorder_lag_ms"])
+                    # Six Fast DDS processes: each above 5 MiB.
+                    self.assertGreater(run["rss_mb_total"], 6 * 5.0)
+                    self.assertEqual(sorted(run["cpu_s"]), ["controller", "estimator", "learner",
+                                                            "plant", "recorder", "supervisor"])
+                    self.assertGreater(run["recorder_rows_per_s"], 0.0)
+            # Two trials of 376 sensor, 375 command, 376 estimate and 375 applied rows each.
+            wall = runs[0]["wall_s"]
+            self.assertAlmostEqual(runs[0]["recorder_rows_per_s"] * wall, 2 * 1502, delta=2)
+
+
+if __name__ == "__main__":
+    unittest.main(verbosity=2)
