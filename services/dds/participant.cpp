@@ -11,7 +11,9 @@
 #include <fastdds/dds/domain/DomainParticipantListener.hpp>
 #include <fastdds/dds/domain/qos/DomainParticipantQos.hpp>
 #include <fastdds/dds/publisher/Publisher.hpp>
+#include <fastdds/dds/publisher/qos/PublisherQos.hpp>
 #include <fastdds/dds/subscriber/Subscriber.hpp>
+#include <fastdds/dds/subscriber/qos/SubscriberQos.hpp>
 #include <fastdds/dds/topic/Topic.hpp>
 #include <fastdds/statistics/dds/domain/DomainParticipant.hpp>
 #include <fastdds/statistics/topic_names.hpp>
@@ -388,12 +390,18 @@ DdsParticipant::DdsParticipant(const DdsOptions& given) : entities_(std::make_sh
   }
   register_idl_types(*entities_->participant);
 
-  entities_->publisher = entities_->participant->create_publisher(fdds::PUBLISHER_QOS_DEFAULT);
+  fdds::PublisherQos publisher_qos = fdds::PUBLISHER_QOS_DEFAULT;
+  fdds::SubscriberQos subscriber_qos = fdds::SUBSCRIBER_QOS_DEFAULT;
+  for (const std::string& p : options.partitions) {
+    publisher_qos.partition().push_back(p.c_str());
+    subscriber_qos.partition().push_back(p.c_str());
+  }
+  entities_->publisher = entities_->participant->create_publisher(publisher_qos);
   if (entities_->publisher == nullptr) {
     throw std::runtime_error("cannot create a Publisher on domain " +
                              std::to_string(options.domain_id));
   }
-  entities_->subscriber = entities_->participant->create_subscriber(fdds::SUBSCRIBER_QOS_DEFAULT);
+  entities_->subscriber = entities_->participant->create_subscriber(subscriber_qos);
   if (entities_->subscriber == nullptr) {
     throw std::runtime_error("cannot create a Subscriber on domain " +
                              std::to_string(options.domain_id));

@@ -54,6 +54,11 @@ struct DdsOptions {
   // listener whose queue still holds a message from a process that has since exited cannot
   // open that process's segment any more and stops at it for good (docs/deployment.md).
   bool shared_memory = true;
+  // The DDS partitions of this participant's publisher and subscriber (empty: the default
+  // partition, as every other tool's). A lab of several rigs puts each rig's loop services in
+  // "plant-P" and the learner and the recorder, which serve every rig, in "plant-*", so that
+  // a rig's samples reach its own controller and estimator only (docs/many-rigs.md).
+  std::vector<std::string> partitions;
   // Receives the participant's discovery callbacks (participants, readers, writers) from the
   // moment it is enabled; must outlive the DdsParticipant. Null: none, or, when spdlog's
   // level is debug or lower, one that logs every discovery event at debug level.

@@ -47,6 +47,7 @@ dds::DdsOptions ServiceOptions::ddsOptions() const {
   o.security_identity = service;
   o.participant_id = participant_id;
   o.shared_memory = !udp_only;
+  o.partitions = partitions;
   return o;
 }
 
@@ -78,6 +79,9 @@ void addCommonOptions(CLI::App& app, ServiceOptions& opts) {
   app.add_flag("--udp-only", opts.udp_only,
                "receive over UDPv4 only, without the profile's shared memory (the recorder of "
                "many rigs: docs/deployment.md)");
+  app.add_option("--partition", opts.partitions,
+                 "DDS partition of this service's readers and writers (repeatable; a rig of a "
+                 "lab: plant-P, the learner and the recorder: plant-*; default: none)");
   app.add_option("--log-level", opts.log_level, "trace, debug, info, warn, error")
       ->check(CLI::IsMember({"trace", "debug", "info", "warn", "error"}))
       ->capture_default_str();

@@ -2,7 +2,7 @@
 // What every service process is told on its command line, and the one way to start it.
 //
 //   flexarm-<name> --config FILE [--domain ID] [--profile XML] [--participant-profile NAME]
-//                  [--plant-id ID] [--log-level LEVEL] [--udp-only]
+//                  [--plant-id ID] [--log-level LEVEL] [--udp-only] [--partition NAME ...]
 //
 // Defaults: --config deploy/config/paper.yaml of the source tree; --domain from FLEXARM_DOMAIN
 // (else 0); --profile from FASTRTPS_DEFAULT_PROFILES_FILE (else deploy/profiles/flexarm.xml);
@@ -18,6 +18,7 @@
 #include <cstdint>
 #include <functional>
 #include <string>
+#include <vector>
 
 #include "config/experiment_config.hpp"
 #include "dds/participant.hpp"
@@ -35,6 +36,7 @@ struct ServiceOptions {
   std::string security_dir;  ///< tools/lab secure-init's directory; empty: not secured
   int participant_id = -1;   ///< RTPS participant id; < 0: the first free one
   bool udp_only = false;     ///< --udp-only: no shared memory (dds::DdsOptions::shared_memory)
+  std::vector<std::string> partitions;  ///< --partition NAME ... (dds::DdsOptions::partitions)
   ExperimentConfig config;  ///< loaded from config_path
 
   dds::DdsOptions ddsOptions() const;

@@ -182,7 +182,9 @@ TEST(ManyRigsE2E, ARigsPlantKilledIsRepeatedWithoutDisturbingTheOthers) {
 }
 
 // A plant process of this test's own, outside the run: `flexarm-plant --plant-id ID` on the
-// run's domain, in the background for at most 60 s; killed by the destructor.
+// run's domain, in the partition a rig of that id is given (plant-ID, as flexarm-run does: a
+// second rig configured like the first), in the background for at most 60 s; killed by the
+// destructor.
 class StrayPlant {
  public:
   StrayPlant(int domain, int plant_id) : domain_(domain) {
@@ -195,6 +197,7 @@ class StrayPlant {
                             "/deploy/config/paper.yaml --domain " +
                             std::to_string(domain) + " --profile " + profile +
                             " --participant-profile flexarm_participant_loopback --plant-id " +
+                            std::to_string(plant_id) + " --partition plant-" +
                             std::to_string(plant_id) + " --clock lockstep > " + log_ + " 2>&1 &";
     EXPECT_EQ(std::system(cmd.c_str()), 0) << cmd;
   }

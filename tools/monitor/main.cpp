@@ -228,6 +228,9 @@ int main(int argc, char** argv) {
                  "participant profile in the XML file")
       ->capture_default_str();
   app.add_option("--plant-id", plant_id, "the plant to follow")->capture_default_str();
+  app.add_option("--partition", dds.partitions,
+                 "DDS partition to read in (repeatable; a run of several rigs: plant-* for "
+                 "every rig, plant-P for one; default: none, a run of one rig)");
   app.add_option("--interval", interval_s, "seconds between two views")
       ->check(CLI::Range(0.05, 60.0))
       ->capture_default_str();

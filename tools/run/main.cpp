@@ -341,6 +341,11 @@ int main(int argc, char** argv) {
     const std::vector<std::string> common = commonFor(cfg_file);
     s.argv.insert(s.argv.end(), common.begin(), common.end());
     if (plants > 1 && rig >= 0) s.argv.insert(s.argv.end(), {"--plant-id", std::to_string(rig)});
+    // Several rigs: a DDS partition per rig, so that a rig's loop samples reach its own
+    // controller and estimator only; the learner and the recorder serve every rig's.
+    if (plants > 1)
+      s.argv.insert(s.argv.end(),
+                    {"--partition", rig >= 0 ? "plant-" + std::to_string(rig) : "plant-*"});
     s.argv.insert(s.argv.end(), extra.begin(), extra.end());
     if (const auto it = service_args.find(role); it != service_args.end())
       s.argv.insert(s.argv.end(), it->second.begin(), it->second.end());
