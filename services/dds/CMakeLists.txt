@@ -9,10 +9,11 @@ add_library(flexarm_dds STATIC
   participant_id.cpp
   reader.cpp
   security.cpp
+  thread_id_cache.cpp
   topics.cpp
   writer.cpp)
 target_include_directories(flexarm_dds PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/..)
 target_link_libraries(flexarm_dds
-  PUBLIC flexarm_idl fastrtps spdlog::spdlog Threads::Threads
+  PUBLIC flexarm_idl fastrtps spdlog::spdlog Threads::Threads ${CMAKE_DL_LIBS}
   PRIVATE flexarm_warnings OpenSSL::Crypto)
 target_compile_features(flexarm_dds PUBLIC cxx_std_17)

@@ -30,6 +30,7 @@
 
 #include "dds/duration.hpp"
 #include "dds/participant_id.hpp"
+#include "dds/thread_id_cache.hpp"
 #include "dds/topics.hpp"
 
 namespace flexarm::dds {
@@ -93,7 +94,9 @@ class DiscoveryLog final : public fdds::DomainParticipantListener {
 
 }  // namespace
 
-struct DdsParticipant::Entities {
+// The DomainParticipant, its topics and its participant id: one per DdsParticipant, or one per
+// process for every DdsParticipant of DdsOptions::share with the same settings.
+struct DdsParticipant::Domain {
   // Fast DDS 2.9's delete_contained_entities() deletes the statistics DataWriters while the
   // receive and send threads may still write to them (a deadlock at shutdown, seen with
   // NETWORK_LATENCY_TOPIC). disable_statistics_datawriter() first detaches each writer from
@@ -122,8 +125,7 @@ struct DdsParticipant::Entities {
   }
 
   fdds::DomainParticipant* participant = nullptr;
-  fdds::Publisher* publisher = nullptr;
-  fdds::Subscriber* subscriber = nullptr;
+  DdsOptions options;  // as created (the participant id it got)
   std::mutex topics_mutex;
   std::map<std::string, fdds::Topic*, std::less<>> topics;
   // The participant id this process holds (DdsOptions::participant_id < 0); released after
@@ -132,11 +134,11 @@ struct DdsParticipant::Entities {
   // The listener when the caller gives none and debug logging is on.
   std::unique_ptr<DiscoveryLog> discovery_log;
 
-  Entities() = default;
-  Entities(const Entities&) = delete;
-  Entities& operator=(const Entities&) = delete;
+  Domain() = default;
+  Domain(const Domain&) = delete;
+  Domain& operator=(const Domain&) = delete;
 
-  ~Entities() {
+  ~Domain() {
     if (participant == nullptr) {
       return;
     }
@@ -149,6 +151,29 @@ struct DdsParticipant::Entities {
         ReturnCode_t::RETCODE_OK) {
       spdlog::error("dds: delete_participant failed");
     }
+  }
+};
+
+// What one DdsParticipant owns: its Publisher and Subscriber (its partitions), on its Domain.
+struct DdsParticipant::Entities {
+  std::shared_ptr<Domain> domain;  // declared first: released last
+  fdds::Publisher* publisher = nullptr;
+  fdds::Subscriber* subscriber = nullptr;
+
+  Entities() = default;
+  Entities(const Entities&) = delete;
+  Entities& operator=(const Entities&) = delete;
+
+  // Every endpoint made from this object is gone (each holds keep_alive()): the Publisher and
+  // the Subscriber are empty. A Domain of this object alone deletes them with the rest.
+  ~Entities() {
+    if (!domain || domain->participant == nullptr) return;
+    if (publisher != nullptr && domain->participant->delete_publisher(publisher) !=
+                                    ReturnCode_t::RETCODE_OK)
+      spdlog::error("dds: delete_publisher failed");
+    if (subscriber != nullptr && domain->participant->delete_subscriber(subscriber) !=
+                                     ReturnCode_t::RETCODE_OK)
+      spdlog::error("dds: delete_subscriber failed");
   }
 };
 
@@ -334,12 +359,33 @@ void apply_deployment_environment(DdsOptions& options) {
   }
 }
 
-DdsParticipant::DdsParticipant(const DdsOptions& given) : entities_(std::make_shared<Entities>()) {
+namespace {
+
+// The key of a shared Domain: every setting that shapes the DomainParticipant.
+std::string share_key(const DdsOptions& o) {
+  std::string key = std::to_string(o.domain_id) + '\n' + o.profile_file + '\n' +
+                    o.participant_profile + '\n' + std::to_string(o.participant_id) + '\n' +
+                    o.discovery_servers + '\n' + o.security_dir + '\n' + o.security_identity +
+                    '\n' + (o.shared_memory ? "shm" : "udp");
+  for (const std::string& a : o.interface_whitelist) key += '\n' + a;
+  return key;
+}
+
+std::mutex g_shared_mutex;
+std::map<std::string, std::weak_ptr<void>> g_shared;  // share_key -> Domain
+
+}  // namespace
+
+std::shared_ptr<DdsParticipant::Domain> DdsParticipant::make_domain(const DdsOptions& given) {
+  // Links thread_id_cache.cpp's syscall() into the program (the thread id Fast DDS asks for).
+  if (!thread_id_cache_installed())
+    spdlog::debug("dds: syscall() is not thread_id_cache.cpp's: SYS_gettid is a system call");
+  auto domain = std::make_shared<Domain>();
   DdsOptions options = given;
   if (options.participant_id < 0) {
-    entities_->id_lease = ParticipantIdLease::acquire(options.domain_id);
-    if (entities_->id_lease) {
-      options.participant_id = entities_->id_lease->id();
+    domain->id_lease = ParticipantIdLease::acquire(options.domain_id);
+    if (domain->id_lease) {
+      options.participant_id = domain->id_lease->id();
     } else {
       spdlog::warn(
           "dds: every participant id 0 .. 119 of domain {} is held or has a stale "
@@ -355,27 +401,27 @@ DdsParticipant::DdsParticipant(const DdsOptions& given) : entities_(std::make_sh
 
   auto* factory = fdds::DomainParticipantFactory::get_instance();
   if (options.listener == nullptr && spdlog::should_log(spdlog::level::debug)) {
-    entities_->discovery_log = std::make_unique<DiscoveryLog>();
-    options.listener = entities_->discovery_log.get();
+    domain->discovery_log = std::make_unique<DiscoveryLog>();
+    options.listener = domain->discovery_log.get();
   }
   // Discovery callbacks reach the listener whatever the mask; no status callback is taken away
   // from the endpoints' own listeners.
-  entities_->participant =
+  domain->participant =
       factory->create_participant(static_cast<fdds::DomainId_t>(options.domain_id), qos,
                                   options.listener, fdds::StatusMask::none());
-  if (entities_->participant == nullptr && entities_->id_lease) {
+  if (domain->participant == nullptr && domain->id_lease) {
     // Fast DDS may hold the id for a participant of this process created outside a lease
     // (or one whose creation failed): not this id again, and once more with Fast DDS's own
     // choice. A participant refused for another reason (DDS Security) fails again below.
-    entities_->id_lease->give_up();
-    entities_->id_lease.reset();
+    domain->id_lease->give_up();
+    domain->id_lease.reset();
     options.participant_id = -1;
     const fdds::DomainParticipantQos retry = participant_qos(options);
-    entities_->participant =
+    domain->participant =
         factory->create_participant(static_cast<fdds::DomainId_t>(options.domain_id), retry,
                                     options.listener, fdds::StatusMask::none());
   }
-  if (entities_->participant == nullptr && !options.security_dir.empty()) {
+  if (domain->participant == nullptr && !options.security_dir.empty()) {
     const SecurityFiles f = security_files(options.security_dir, options.security_identity);
     throw std::runtime_error(
         "cannot create a secured DomainParticipant on domain " + std::to_string(options.domain_id) +
@@ -383,34 +429,54 @@ DdsParticipant::DdsParticipant(const DdsOptions& given) : entities_(std::make_sh
         f.certificate + "', permissions '" + f.permissions + "', governance '" + f.governance +
         "', CA '" + f.ca + "'; the Fast DDS log above says which check failed)");
   }
-  if (entities_->participant == nullptr) {
+  if (domain->participant == nullptr) {
     throw std::runtime_error("cannot create a DomainParticipant on domain " +
                              std::to_string(options.domain_id) + " with profile '" +
                              options.participant_profile + "'");
   }
-  register_idl_types(*entities_->participant);
+  register_idl_types(*domain->participant);
 
+  domain->options = options;
+  return domain;
+}
+
+DdsParticipant::DdsParticipant(const DdsOptions& given) : entities_(std::make_shared<Entities>()) {
+  if (given.share) {
+    std::lock_guard<std::mutex> lock(g_shared_mutex);  // one Domain per key, however many threads
+    std::weak_ptr<void>& slot = g_shared[share_key(given)];
+    entities_->domain = std::static_pointer_cast<Domain>(slot.lock());
+    if (!entities_->domain) {
+      entities_->domain = make_domain(given);
+      slot = entities_->domain;
+    }
+  } else {
+    entities_->domain = make_domain(given);
+  }
+  const DdsOptions& options = entities_->domain->options;
+  fdds::DomainParticipant* participant = entities_->domain->participant;
   fdds::PublisherQos publisher_qos = fdds::PUBLISHER_QOS_DEFAULT;
   fdds::SubscriberQos subscriber_qos = fdds::SUBSCRIBER_QOS_DEFAULT;
-  for (const std::string& p : options.partitions) {
+  for (const std::string& p : given.partitions) {
     publisher_qos.partition().push_back(p.c_str());
     subscriber_qos.partition().push_back(p.c_str());
   }
-  entities_->publisher = entities_->participant->create_publisher(publisher_qos);
+  entities_->publisher = participant->create_publisher(publisher_qos);
   if (entities_->publisher == nullptr) {
     throw std::runtime_error("cannot create a Publisher on domain " +
                              std::to_string(options.domain_id));
   }
-  entities_->subscriber = entities_->participant->create_subscriber(subscriber_qos);
+  entities_->subscriber = participant->create_subscriber(subscriber_qos);
   if (entities_->subscriber == nullptr) {
     throw std::runtime_error("cannot create a Subscriber on domain " +
                              std::to_string(options.domain_id));
   }
-  spdlog::debug("dds: participant '{}' on domain {}, profile '{}', participant id {}",
-                qos.name().to_string(), options.domain_id, options.participant_profile,
-                entities_->id_lease          ? std::to_string(options.participant_id) + " (leased)"
+  spdlog::debug("dds: participant '{}' on domain {}, profile '{}', participant id {}{}",
+                participant->get_qos().name().to_string(), options.domain_id,
+                options.participant_profile,
+                entities_->domain->id_lease ? std::to_string(options.participant_id) + " (leased)"
                 : options.participant_id < 0 ? std::string("chosen by Fast DDS")
-                                             : std::to_string(options.participant_id));
+                                             : std::to_string(options.participant_id),
+                entities_->domain.use_count() > 1 ? ", shared in this process" : "");
 }
 
 DdsParticipant::~DdsParticipant() = default;
@@ -421,25 +487,28 @@ fdds::Topic& DdsParticipant::topic(std::string_view name, std::string_view type_
     throw std::invalid_argument("topic '" + std::string(name) + "' carries " +
                                 std::string(spec->type_name) + ", not " + std::string(type_name));
   }
-  std::lock_guard<std::mutex> lock(entities_->topics_mutex);
-  if (auto it = entities_->topics.find(name); it != entities_->topics.end()) {
+  Domain& domain = *entities_->domain;
+  std::lock_guard<std::mutex> lock(domain.topics_mutex);
+  if (auto it = domain.topics.find(name); it != domain.topics.end()) {
     if (it->second->get_type_name() != type_name) {
       throw std::invalid_argument("topic '" + std::string(name) + "' already exists with type " +
                                   it->second->get_type_name() + ", not " + std::string(type_name));
     }
     return *it->second;
   }
-  fdds::Topic* topic = entities_->participant->create_topic(
+  fdds::Topic* topic = domain.participant->create_topic(
       std::string(name), std::string(type_name), fdds::TOPIC_QOS_DEFAULT);
   if (topic == nullptr) {
     throw std::runtime_error("cannot create topic '" + std::string(name) + "' of type " +
                              std::string(type_name));
   }
-  entities_->topics.emplace(std::string(name), topic);
+  domain.topics.emplace(std::string(name), topic);
   return *topic;
 }
 
-fdds::DomainParticipant& DdsParticipant::native() const noexcept { return *entities_->participant; }
+fdds::DomainParticipant& DdsParticipant::native() const noexcept {
+  return *entities_->domain->participant;
+}
 
 fdds::Publisher& DdsParticipant::publisher() const noexcept { return *entities_->publisher; }
 
@@ -448,7 +517,7 @@ fdds::Subscriber& DdsParticipant::subscriber() const noexcept { return *entities
 std::shared_ptr<void> DdsParticipant::keep_alive() const noexcept { return entities_; }
 
 int DdsParticipant::domain_id() const noexcept {
-  return static_cast<int>(entities_->participant->get_domain_id());
+  return static_cast<int>(entities_->domain->participant->get_domain_id());
 }
 
 bool DdsParticipant::wait_for_acknowledgments(std::chrono::milliseconds timeout) const noexcept {

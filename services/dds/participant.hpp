@@ -59,6 +59,13 @@ struct DdsOptions {
   // "plant-P" and the learner and the recorder, which serve every rig, in "plant-*", so that
   // a rig's samples reach its own controller and estimator only (docs/many-rigs.md).
   std::vector<std::string> partitions;
+  // true: the DdsParticipants of this process that share and have the same settings (domain,
+  // profiles, participant id, transports, discovery servers, security) are one
+  // DomainParticipant, one set of ports and threads, one shared-memory port; each adds its own
+  // Publisher and Subscriber (its partitions). A process that serves several rigs
+  // (node::runForPlants) has one participant for all of them. The first one's name and
+  // listener are the participant's.
+  bool share = false;
   // Receives the participant's discovery callbacks (participants, readers, writers) from the
   // moment it is enabled; must outlive the DdsParticipant. Null: none, or, when spdlog's
   // level is debug or lower, one that logs every discovery event at debug level.
@@ -99,7 +106,8 @@ void check_security_files(const SecurityFiles& files);
 // address.
 void apply_deployment_environment(DdsOptions& options);
 
-// RAII owner of a DomainParticipant. Non-copyable, non-movable.
+// RAII owner of a DomainParticipant (or, DdsOptions::share, of a share of one), with its own
+// Publisher and Subscriber. Non-copyable, non-movable.
 //
 // Writers and readers created from it share ownership of the underlying entities, so the
 // DomainParticipant is deleted (delete_contained_entities(), then delete_participant()) only
@@ -151,7 +159,9 @@ class DdsParticipant {
   bool wait_for_acknowledgments(std::chrono::milliseconds timeout) const noexcept;
 
  private:
+  struct Domain;
   struct Entities;
+  static std::shared_ptr<Domain> make_domain(const DdsOptions& options);
   std::shared_ptr<Entities> entities_;
 };
 

@@ -51,6 +51,11 @@ flexarm_service_test(participant_id_test DOMAIN 104 LABELS dds unit
   SOURCES dds/participant_id_test.cpp
   LIBS flexarm_dds GTest::gtest_main)
 
+# The SYS_gettid cache of Fast DDS's per-sample thread check (services/dds/thread_id_cache.hpp).
+flexarm_service_test(thread_id_cache_test DOMAIN 106 LABELS dds unit
+  SOURCES dds/thread_id_cache_test.cpp
+  LIBS flexarm_dds GTest::gtest_main)
+
 flexarm_service_test(pubsub_test DOMAIN 102 LABELS dds
   SOURCES dds/pubsub_test.cpp
   LIBS flexarm_dds GTest::gtest)

@@ -409,6 +409,47 @@ TEST(PubSub, DrainWithWritersNamesEachSamplesParticipant) {
   EXPECT_EQ(rest[0].writer, got[0].writer) << "the writer of the sample, not of the one popped";
 }
 
+// DdsOptions::share: the nodes of a process that serves several rigs are one participant, each
+// with its own partitions; a partition still keeps another rig's samples away.
+TEST(PubSub, SharedParticipantsAreOneParticipantAndKeepTheirPartitions) {
+  DdsOptions rig1 = loopback_options("shared");
+  rig1.share = true;
+  rig1.partitions = {"plant-1"};
+  DdsOptions rig2 = rig1;
+  rig2.partitions = {"plant-2"};
+  DdsParticipant a(rig1);
+  DdsParticipant b(rig2);
+  DdsParticipant other(loopback_options("not_shared"));
+  EXPECT_EQ(&a.native(), &b.native()) << "one DomainParticipant for both";
+  EXPECT_NE(&a.native(), &other.native());
+  EXPECT_NE(&a.publisher(), &b.publisher()) << "each its own publisher (its partitions)";
+  EXPECT_NE(&a.subscriber(), &b.subscriber());
+
+  DdsOptions loop1 = loopback_options("loop_side");
+  loop1.partitions = {"plant-1"};
+  DdsParticipant writer_side(loop1);
+  const std::string topic = test_topic("sensor");
+  Reader<ilc::SensorSample> reader1(a, topic, profile::kLoopReader, ReaderMode::Queue);
+  Reader<ilc::SensorSample> reader2(b, topic, profile::kLoopReader, ReaderMode::Queue);
+  Writer<ilc::SensorSample> writer(writer_side, topic, profile::kLoopWriter);
+  ASSERT_TRUE(reader1.wait_for_matched(1, kMatchTimeout));
+  ASSERT_TRUE(writer.wait_for_matched(1, kMatchTimeout));
+  ASSERT_TRUE(writer.write(sensor_sample(7)));
+  const std::vector<ilc::SensorSample> got = collect(reader1, 1, kDataTimeout);
+  ASSERT_EQ(got.size(), 1u);
+  EXPECT_EQ(got[0].index(), 7u);
+  std::this_thread::sleep_for(200ms);
+  EXPECT_EQ(reader2.matched(), 0u) << "partition plant-2 does not match plant-1's writer";
+  EXPECT_EQ(reader2.available(), 0u);
+
+  // The shared participant lives on as long as any of its shares does.
+  const std::uint64_t before = reader1.received();
+  { DdsParticipant gone(rig2); }
+  ASSERT_TRUE(writer.write(sensor_sample(8)));
+  EXPECT_EQ(collect(reader1, 1, kDataTimeout).size(), 1u);
+  EXPECT_EQ(reader1.received(), before + 1);
+}
+
 TEST(PubSub, LatestModeKeepsOnlyTheNewestSample) {
   DdsParticipant a(loopback_options("plant"));
   DdsParticipant b(loopback_options("controller"));
