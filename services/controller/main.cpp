@@ -9,7 +9,7 @@ int main(int argc, char** argv) {
   double stale_timeout = -1.0;  // < 0: the config's controller.stale_timeout
   std::string answer = "listener";
   int rt_priority = 0;
-  return flexarm::node::runService(
+  return flexarm::node::runRigService(
       argc, argv, "controller",
       [&](CLI::App& app) {
         app.add_option("--stale-timeout", stale_timeout,

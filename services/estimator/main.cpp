@@ -3,7 +3,7 @@
 #include "node/service_options.hpp"
 
 int main(int argc, char** argv) {
-  return flexarm::node::runService(argc, argv, "estimator", nullptr,
+  return flexarm::node::runRigService(argc, argv, "estimator", nullptr,
                                    [](const flexarm::node::ServiceOptions& opts) {
                                      flexarm::estimator::EstimatorNode node(opts);
                                      return node.run();

@@ -58,22 +58,6 @@ const char* toString(Disposition d) noexcept {
   return "?";
 }
 
-std::pair<std::uint32_t, std::string> parsePlantConfig(const std::string& text) {
-  const std::size_t eq = text.find('=');
-  if (eq == std::string::npos || eq + 1 == text.size())
-    throw std::invalid_argument("--plant-config '" + text + "': expected P=FILE");
-  const std::string id = text.substr(0, eq);
-  if (id.empty() || id.find_first_not_of("0123456789") != std::string::npos)
-    throw std::invalid_argument("--plant-config '" + text + "': expected one plant id before '='");
-  std::vector<std::uint32_t> ids;
-  try {
-    ids = protocol::parsePlantIds(id);
-  } catch (const std::invalid_argument& e) {
-    throw std::invalid_argument("--plant-config '" + text + "': " + e.what());
-  }
-  return {ids.front(), text.substr(eq + 1)};
-}
-
 std::string Outcome::reason() const {
   if (field.empty() && why.empty()) return {};
   return field + " = " + value + ": " + why;

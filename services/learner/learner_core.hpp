@@ -52,11 +52,8 @@ enum class Disposition {
 const char* toString(Disposition d) noexcept;
 
 using protocol::formatIndices;
+using protocol::parsePlantConfig;
 using protocol::parsePlantIds;
-
-// "P=FILE" of --plant-config: the plant id and the file. Throws std::invalid_argument naming
-// the text when there is no '=', the id is not a plant id or the file is empty.
-std::pair<std::uint32_t, std::string> parsePlantConfig(const std::string& text);
 
 struct Outcome {
   Disposition disposition = Disposition::kHeld;

@@ -1,12 +1,18 @@
 #include "node/service_options.hpp"
 
+#include <spdlog/pattern_formatter.h>
 #include <spdlog/sinks/stdout_color_sinks.h>
 #include <spdlog/spdlog.h>
 #include <fastdds/dds/log/Log.hpp>
 
+#include <algorithm>
 #include <csignal>
 #include <cstdlib>
 #include <exception>
+#include <map>
+#include <thread>
+
+#include "protocol/plant_ids.hpp"
 
 namespace flexarm::node {
 namespace {
@@ -14,6 +20,20 @@ namespace {
 std::atomic<bool> g_stop{false};
 
 extern "C" void onSignal(int) { g_stop.store(true); }
+
+thread_local std::string t_rig_tag;  // rigTag()
+
+// %* of the log pattern: the thread's rigTag().
+class RigTagFlag final : public spdlog::custom_flag_formatter {
+ public:
+  void format(const spdlog::details::log_msg&, const std::tm&,
+              spdlog::memory_buf_t& dest) override {
+    dest.append(t_rig_tag.data(), t_rig_tag.data() + t_rig_tag.size());
+  }
+  std::unique_ptr<custom_flag_formatter> clone() const override {
+    return std::make_unique<RigTagFlag>();
+  }
+};
 
 std::string envOr(const char* name, const std::string& fallback) {
   const char* v = std::getenv(name);
@@ -41,13 +61,14 @@ dds::DdsOptions ServiceOptions::ddsOptions() const {
   o.domain_id = domain_id;
   o.profile_file = profile_file;
   o.participant_profile = participant_profile;
-  o.name = "flexarm-" + service + "-" + std::to_string(plant_id);
+  o.name = "flexarm-" + service + "-" + (rigs.empty() ? std::to_string(plant_id) : rigs);
   dds::apply_deployment_environment(o);  // FLEXARM_INTERFACE, FLEXARM_DISCOVERY_SERVER
   o.security_dir = security_dir;
   o.security_identity = service;
   o.participant_id = participant_id;
   o.shared_memory = !udp_only;
   o.partitions = partitions;
+  o.share = shared_participant;
   return o;
 }
 
@@ -103,7 +124,9 @@ int runService(int argc, char** argv, const std::string& service,
   }
   auto logger = spdlog::stderr_color_mt(service);
   spdlog::set_default_logger(logger);
-  spdlog::set_pattern("%H:%M:%S.%e %n[%P] %^%l%$ %v");
+  auto formatter = std::make_unique<spdlog::pattern_formatter>();
+  formatter->add_flag<RigTagFlag>('*').set_pattern("%H:%M:%S.%e %n[%P] %^%l%$ %*%v");
+  spdlog::set_formatter(std::move(formatter));
   spdlog::set_level(spdlog::level::from_str(opts.log_level));
   // Fast DDS's own log (errors only by default) says more at debug and trace, or with
   // FLEXARM_DDS_LOG=warning: its warnings (a shared-memory port found unhealthy, a port
@@ -125,6 +148,81 @@ int runService(int argc, char** argv, const std::string& service,
     spdlog::critical("{} failed: {}", service, e.what());
     return 1;
   }
+}
+
+const std::string& rigTag() noexcept { return t_rig_tag; }
+
+int runRigService(int argc, char** argv, const std::string& service,
+                  const std::function<void(CLI::App&)>& extra,
+                  const std::function<int(const ServiceOptions&)>& body) {
+  std::string plant_ids;
+  std::vector<std::string> plant_configs;
+  bool rig_partitions = false;
+  const auto options = [&](CLI::App& app) {
+    app.add_option("--plant-ids", plant_ids,
+                   "serve these plants, e.g. 0-7 or 0,2,5: one node per plant, each in a "
+                   "thread, on one DDS participant (default: --plant-id)");
+    app.add_option("--plant-config", plant_configs,
+                   "P=FILE: plant P's experiment YAML (repeatable; default: --config)");
+    app.add_flag("--rig-partitions", rig_partitions,
+                 "plant P's node reads and writes in DDS partition plant-P (a lab of rigs)");
+    if (extra) extra(app);
+  };
+  return runService(argc, argv, service, options, [&](const ServiceOptions& given) {
+    std::vector<std::uint32_t> ids{given.plant_id};
+    std::map<std::uint32_t, std::string> config_of;
+    try {
+      if (!plant_ids.empty()) ids = protocol::parsePlantIds(plant_ids);
+      for (const std::string& text : plant_configs) {
+        const auto [plant, path] = protocol::parsePlantConfig(text);
+        if (std::find(ids.begin(), ids.end(), plant) == ids.end())
+          throw std::invalid_argument("--plant-config " + text + ": plant " +
+                                      std::to_string(plant) + " is not one of --plant-ids");
+        config_of[plant] = path;
+      }
+    } catch (const std::invalid_argument& e) {
+      spdlog::error("{}", e.what());
+      return 2;
+    }
+    std::vector<ServiceOptions> rigs;
+    for (const std::uint32_t id : ids) {
+      ServiceOptions o = given;
+      o.plant_id = id;
+      if (const auto it = config_of.find(id); it != config_of.end()) {
+        o.config_path = it->second;
+        try {
+          o.config = loadExperimentConfig(o.config_path);
+        } catch (const ConfigError& e) {
+          spdlog::error("plant {}: {}", id, e.what());
+          return 2;
+        }
+      }
+      if (rig_partitions) o.partitions.push_back("plant-" + std::to_string(id));
+      if (ids.size() > 1) {
+        o.shared_participant = true;
+        o.rigs = plant_ids;
+      }
+      rigs.push_back(std::move(o));
+    }
+    if (rigs.size() == 1) return body(rigs.front());
+    spdlog::info("serving plants {} in one process", protocol::formatIndices(ids));
+    std::vector<int> codes(rigs.size(), 0);
+    std::vector<std::thread> threads;
+    for (std::size_t i = 0; i < rigs.size(); ++i) {
+      threads.emplace_back([&, i] {
+        t_rig_tag = "[plant " + std::to_string(rigs[i].plant_id) + "] ";
+        try {
+          codes[i] = body(rigs[i]);
+        } catch (const std::exception& e) {
+          spdlog::critical("{} failed: {}", service, e.what());
+          codes[i] = 1;
+        }
+        if (codes[i] != 0 && !stopRequested()) requestStop();  // the others too
+      });
+    }
+    for (std::thread& t : threads) t.join();
+    return *std::max_element(codes.begin(), codes.end());
+  });
 }
 
 }  // namespace flexarm::node

@@ -37,6 +37,10 @@ struct ServiceOptions {
   int participant_id = -1;   ///< RTPS participant id; < 0: the first free one
   bool udp_only = false;     ///< --udp-only: no shared memory (dds::DdsOptions::shared_memory)
   std::vector<std::string> partitions;  ///< --partition NAME ... (dds::DdsOptions::partitions)
+  /// One of several plants this process serves (runRigService): its participant is shared
+  /// with the other plants' nodes (dds::DdsOptions::share); `rigs` names them all.
+  bool shared_participant = false;
+  std::string rigs;  ///< e.g. "0-7": the plants of this process (participant name), or empty
   ExperimentConfig config;  ///< loaded from config_path
 
   dds::DdsOptions ddsOptions() const;
@@ -68,5 +72,24 @@ void addCommonOptions(CLI::App& app, ServiceOptions& opts);
 int runService(int argc, char** argv, const std::string& service,
                const std::function<void(CLI::App&)>& extra,
                const std::function<int(const ServiceOptions&)>& body);
+
+/// runService for a service that can serve several rigs in one process (plant, estimator,
+/// controller, supervisor). Adds
+///   --plant-ids LIST       serve these plants (e.g. 0-7): one node per plant, each in a thread
+///                          of its own, all on one DDS participant (default: --plant-id alone)
+///   --plant-config P=FILE  plant P's experiment config (repeatable; default: --config)
+///   --rig-partitions       plant P's node reads and writes in DDS partition "plant-P" (a lab
+///                          of rigs, docs/many-rigs.md), besides any --partition
+/// and runs `body` once per plant with that plant's plant_id, config and partitions. With
+/// several plants, each plant's log lines begin with "[plant P] " (rigTag()), a body that
+/// throws is logged and asks the other plants to stop (exit 1), and the exit code is the
+/// largest of the plants'. A bad --plant-ids or --plant-config, or a config that does not
+/// load: exit 2 naming it.
+int runRigService(int argc, char** argv, const std::string& service,
+                  const std::function<void(CLI::App&)>& extra,
+                  const std::function<int(const ServiceOptions&)>& body);
+
+/// "[plant P] " in a thread of a runRigService process that serves several plants; else "".
+const std::string& rigTag() noexcept;
 
 }  // namespace flexarm::node

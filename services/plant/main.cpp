@@ -6,7 +6,7 @@
 
 int main(int argc, char** argv) {
   flexarm::plant::PlantOptions options;
-  return flexarm::node::runService(
+  return flexarm::node::runRigService(
       argc, argv, "plant", [&](CLI::App& app) { flexarm::plant::addPlantOptions(app, options); },
       [&](const flexarm::node::ServiceOptions& service) {
         return flexarm::plant::runPlant(service, options);

@@ -3,6 +3,7 @@
 #include <cstddef>
 #include <cstdint>
 #include <string>
+#include <utility>
 #include <vector>
 
 namespace flexarm::protocol {
@@ -12,6 +13,10 @@ namespace flexarm::protocol {
 // non-digits, a range whose end is below its start or that spans more than 65536 plants, ids
 // beyond 2^32 - 1).
 std::vector<std::uint32_t> parsePlantIds(const std::string& text);
+
+// "P=FILE" of --plant-config: the plant id and the file. Throws std::invalid_argument naming
+// the text when there is no '=', the id is not a plant id or the file is empty.
+std::pair<std::uint32_t, std::string> parsePlantConfig(const std::string& text);
 
 // "3, 17, 18" for a log line; after `max_listed` indices: ", ... (n more)".
 std::string formatIndices(const std::vector<std::uint32_t>& indices, std::size_t max_listed = 20);

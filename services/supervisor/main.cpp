@@ -6,7 +6,7 @@ int main(int argc, char** argv) {
   int iterations = -1;
   int max_repeats = 3;
   double start_delay = 0.0;
-  return flexarm::node::runService(
+  return flexarm::node::runRigService(
       argc, argv, "supervisor",
       [&](CLI::App& app) {
         app.add_option("--iterations", iterations, "learning trials (default: ilc.iterations)")

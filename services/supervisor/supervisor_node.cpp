@@ -46,9 +46,9 @@ void SupervisorNode::printTiming() {
     const ilc::PlantDiagnostics& d = it->second;
     const auto us = [](unsigned long long ns) { return static_cast<double>(ns) * 1e-3; };
     std::printf(
-        "  timing: %u samples at %.1f Hz; latency p50 %.0f us, p90 %.0f us, p99 %.0f us, max "
+        "%s  timing: %u samples at %.1f Hz; latency p50 %.0f us, p90 %.0f us, p99 %.0f us, max "
         "%.0f us; %u misses of %.0f us budget (longest run %u), %u late samples\n",
-        d.samples(), d.rate_hz(), us(d.latency_p50_ns()), us(d.latency_p90_ns()),
+        node::rigTag().c_str(), d.samples(), d.rate_hz(), us(d.latency_p50_ns()), us(d.latency_p90_ns()),
         us(d.latency_p99_ns()), us(d.latency_max_ns()), d.misses(), us(d.budget_ns()),
         d.longest_miss_run(), d.late_samples());
     std::fflush(stdout);
@@ -72,7 +72,7 @@ int SupervisorNode::run() {
       if (m.plant_id() == plant_id_ && m.trial_summary()) timing_[m.trial()] = m;
     const SupervisorCore::Action a = core_.step(nowSeconds());
     for (const std::string& line : a.log) {
-      std::printf("%s\n", line.c_str());
+      std::printf("%s%s\n", node::rigTag().c_str(), line.c_str());
       std::fflush(stdout);
     }
     if (a.progress) progress_through_ = std::max(progress_through_, a.progress->trial);
