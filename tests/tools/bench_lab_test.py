@@ -39,15 +39,31 @@ class BenchLab(unittest.TestCase):
         self.assertEqual(r.returncode, 2)
         self.assertIn("'1,two'", r.stderr)
 
-    def test_more_than_five_rigs_need_the_discovery_server(self):
+    def refused(self, *extra):
         with tempfile.TemporaryDirectory() as out:
-            r = subprocess.run([os.path.join(BUILD, "bin", "flexarm-run"), "--bin-dir",
-                                os.path.join(BUILD, "bin"), "--root", SOURCE, "--plants", "6",
-                                "--skip-identify", "--domain", DOMAIN, "--out", out],
-                               capture_output=True, text=True, timeout=60)
+            return subprocess.run([os.path.join(BUILD, "bin", "flexarm-run"), "--bin-dir",
+                                   os.path.join(BUILD, "bin"), "--root", SOURCE,
+                                   "--skip-identify", "--domain", DOMAIN, "--out", out, *extra],
+                                  capture_output=True, text=True, timeout=60)
+
+    def test_runs_beyond_the_participant_ids_of_simple_discovery_need_the_server(self):
+        # Shared estimator, controller and supervisor (the default): 2 N + 5 participants,
+        # 14 rigs are 33; one process per role and rig: 5 N + 2, 7 rigs are 37.
+        for extra, participants in ((("--plants", "14"), 33),
+                                    (("--plants", "7", "--shared-roles", "none"), 37)):
+            r = self.refused(*extra)
+            self.assertEqual(r.returncode, 2, r.stdout + r.stderr)
+            self.assertIn(f"--plants {extra[1]}", r.stderr)
+            self.assertIn(f"{participants} participants", r.stderr)
+            self.assertIn("flexarm_discovery_client", r.stderr)
+            self.assertEqual(bench_lab.participants_of(
+                int(extra[1]), [] if "none" in extra else list(bench_lab.SHAREABLE[1:])),
+                participants)
+
+    def test_an_unknown_shared_role_is_refused_naming_it(self):
+        r = self.refused("--plants", "2", "--shared-roles", "controller,learner")
         self.assertEqual(r.returncode, 2, r.stdout + r.stderr)
-        self.assertIn("--plants 6", r.stderr)
-        self.assertIn("flexarm_discovery_client", r.stderr)
+        self.assertIn("'learner' is not one of plant, estimator, controller, supervisor", r.stderr)
 
     def test_one_rig_with_both_discoveries(self):
         with tempfile.TemporaryDirectory() as out:

@@ -35,8 +35,16 @@ import time
 PUBLISHED = re.compile(r"published U\(\d+\) for plant \d+: ([0-9.]+) ms after receipt")
 LAG = re.compile(r"p50=([0-9.]+),p99=([0-9.]+),max=([0-9.]+),samples=(\d+)")
 ROW_TABLES = ("sensor", "command", "estimate", "applied_input")
-# flexarm-run: simple discovery on the loopback reaches 32 participant ids, 5 rigs.
-MAX_RIGS_SIMPLE = 5
+# flexarm-run: simple discovery on the loopback reaches 32 participant ids.
+SIMPLE_PARTICIPANTS = 32
+SHAREABLE = ("plant", "estimator", "controller", "supervisor")
+
+
+def participants_of(n, shared_roles):
+    """The participants flexarm-run counts for N rigs (main.cpp): per rig one for each role
+    not shared, identifier included, one per shared role, the learner and the recorder."""
+    shared = len(shared_roles) if n > 1 else 0
+    return n * (5 - shared) + shared + 2
 
 
 class BenchError(Exception):
@@ -148,7 +156,8 @@ def run_one(args, n, discovery):
     os.makedirs(out, exist_ok=True)
     cmd = [os.path.join(args.bin_dir, "flexarm-run"), "--bin-dir", args.bin_dir, "--root",
            args.root, "--domain", str(args.domain), "--out", out, "--plants", str(n),
-           "--iterations", str(args.iterations), "--timeout", str(args.timeout)]
+           "--iterations", str(args.iterations), "--timeout", str(args.timeout),
+           "--shared-roles", ",".join(args.shared_roles) or "none"]
     if not args.identify:
         cmd.append("--skip-identify")
     env = dict(os.environ)
@@ -167,7 +176,8 @@ def run_one(args, n, discovery):
             server[0].terminate()
             server[0].wait(timeout=10)
             server[1].close()
-    m = {"plants": n, "discovery": discovery, "status": status}
+    m = {"plants": n, "discovery": discovery, "shared_roles": list(args.shared_roles),
+         "status": status}
     m.update(measure(out))
     m["out"] = out
     return m
@@ -228,6 +238,9 @@ def main(argv=None):
     p.add_argument("--domain", type=int, default=226)
     p.add_argument("--timeout", type=float, default=600.0)
     p.add_argument("--out", default=None, help="run folders (default BUILD/bench_lab)")
+    p.add_argument("--shared-roles", default="estimator,controller,supervisor",
+                   help="flexarm-run --shared-roles: roles run as one process for every rig "
+                        "('none': one process per role and rig)")
     p.add_argument("--json", action="store_true")
     p.add_argument("--plot", default=None, metavar="PNG",
                    help="wall time, CPU time and memory against N, one line per discovery")
@@ -239,14 +252,19 @@ def main(argv=None):
     args.bin_dir = os.path.abspath(args.bin_dir)
     args.root = os.path.abspath(args.root)
     args.out = os.path.abspath(args.out or os.path.join(args.bin_dir, "..", "bench_lab"))
+    args.shared_roles = [] if args.shared_roles == "none" else args.shared_roles.split(",")
+    for role in args.shared_roles:
+        if role not in SHAREABLE:
+            p.error(f"--shared-roles: '{role}' is not one of {', '.join(SHAREABLE)} (or 'none')")
     modes = ("simple", "server") if args.discovery == "both" else (args.discovery,)
     runs = []
     try:
         for n in args.plants:
             for mode in modes:
-                if mode == "simple" and n > MAX_RIGS_SIMPLE:
-                    print(f"[bench-lab] {n} rigs: not with simple discovery (at most "
-                          f"{MAX_RIGS_SIMPLE} rigs fit its participant ids)", file=sys.stderr)
+                if mode == "simple" and participants_of(n, args.shared_roles) > SIMPLE_PARTICIPANTS:
+                    print(f"[bench-lab] {n} rigs: not with simple discovery "
+                          f"({participants_of(n, args.shared_roles)} participants, "
+                          f"{SIMPLE_PARTICIPANTS} ids)", file=sys.stderr)
                     continue
                 print(f"[bench-lab] {n} rig(s), {mode} discovery ...", file=sys.stderr, flush=True)
                 runs.append(run_one(args, n, mode))

@@ -63,6 +63,7 @@
 #include <memory>
 #include <nlohmann/json.hpp>
 #include <optional>
+#include <set>
 #include <thread>
 
 #include "cli/load_config.hpp"
@@ -93,6 +94,11 @@ const std::vector<std::string> kSupervisorFailures = {"giving up: ", "services n
 // recorder's and the learner's 32 plants).
 constexpr int kMaxRigs = 5;
 constexpr int kMaxRigsWithServer = 32;
+// The participant ids the loopback profile's simple discovery reaches.
+constexpr int kSimpleDiscoveryParticipants = 32;
+// The roles one process can serve every rig of (runRigService: --plant-ids).
+const std::vector<std::string> kShareableRoles = {"plant", "estimator", "controller",
+                                                  "supervisor"};
 
 bool discoveryServerClient(const std::string& participant_profile) {
   return participant_profile == "flexarm_discovery_client" ||
@@ -195,6 +201,7 @@ int main(int argc, char** argv) {
   double start_delay = 0.0;
   int max_restarts = 5;
   int plants = 1;
+  std::string shared_roles_text = "estimator,controller,supervisor";
   app.add_option("--bin-dir", bin_dir, "where the service binaries are")->required();
   app.add_option("--root", root, "source tree (default config, profiles, results/)")->required();
   app.add_option("--config", config_path, "experiment YAML (default deploy/config/paper.yaml)");
@@ -225,6 +232,12 @@ int main(int argc, char** argv) {
                  "simulated rigs, plant ids 0 .. N-1, each its own plant (simulator.spread), "
                  "identification and design; one learner and one recorder for all")
       ->check(CLI::Range(1, kMaxRigsWithServer))
+      ->capture_default_str();
+  app.add_option("--shared-roles", shared_roles_text,
+                 "with --plants N > 1: these roles (of plant, estimator, controller, "
+                 "supervisor; 'none': none) run as one process serving every rig, one node "
+                 "per rig on one participant; the others as one process per rig "
+                 "(docs/many-rigs.md)")
       ->capture_default_str();
   bool secure = false;
   std::string security_dir;
@@ -283,13 +296,37 @@ int main(int argc, char** argv) {
   if (config_path.empty()) config_path = root + "/deploy/config/paper.yaml";
   if (profile.empty()) profile = root + "/deploy/profiles/flexarm.xml";
   if (participant_profile.empty()) participant_profile = "flexarm_participant_loopback";
-  if (plants > kMaxRigs && !discoveryServerClient(participant_profile)) {
+  std::set<std::string> shared_roles;
+  if (shared_roles_text != "none") {
+    std::size_t begin = 0;
+    while (begin <= shared_roles_text.size()) {
+      const std::size_t end = std::min(shared_roles_text.find(',', begin), shared_roles_text.size());
+      const std::string role = shared_roles_text.substr(begin, end - begin);
+      if (std::find(kShareableRoles.begin(), kShareableRoles.end(), role) == kShareableRoles.end()) {
+        std::fprintf(stderr,
+                     "flexarm-run: --shared-roles '%s': '%s' is not one of plant, estimator, "
+                     "controller, supervisor (or 'none')\n",
+                     shared_roles_text.c_str(), role.c_str());
+        return 2;
+      }
+      shared_roles.insert(role);
+      begin = end + 1;
+    }
+  }
+  if (plants == 1) shared_roles.clear();
+  const auto shared = [&](const std::string& role) { return shared_roles.count(role) != 0; };
+  // Participants of the run: per rig one for each role not shared (the identifier always),
+  // one per shared role, the learner and the recorder.
+  const int participants = plants * (5 - static_cast<int>(shared_roles.size())) +
+                           static_cast<int>(shared_roles.size()) + 2;
+  if (participants > kSimpleDiscoveryParticipants && !discoveryServerClient(participant_profile)) {
     std::fprintf(stderr,
-                 "flexarm-run: --plants %d: with simple discovery (participant profile %s) at "
-                 "most %d rigs fit the 32 participant ids the loopback discovery reaches; more "
-                 "rigs need a discovery server (--participant-profile flexarm_discovery_client, "
-                 "FLEXARM_DISCOVERY_SERVER; docs/many-rigs.md)\n",
-                 plants, participant_profile.c_str(), kMaxRigs);
+                 "flexarm-run: --plants %d: with simple discovery (participant profile %s) %d "
+                 "participants do not fit the %d participant ids the loopback discovery "
+                 "reaches; more rigs need a discovery server (--participant-profile "
+                 "flexarm_discovery_client, FLEXARM_DISCOVERY_SERVER) or more --shared-roles "
+                 "(docs/many-rigs.md)\n",
+                 plants, participant_profile.c_str(), participants, kSimpleDiscoveryParticipants);
     return 2;
   }
   flexarm::ExperimentConfig cfg;
@@ -332,7 +369,9 @@ int main(int argc, char** argv) {
   };
   const auto logOf = [&](const std::string& name) { return out / "logs" / (name + ".log"); };
   // The process of `role` for rig `rig` (with --plant-id when the run has several rigs), or,
-  // rig < 0, the one process that serves every rig (learner, recorder).
+  // rig < 0, the one process that serves every rig: the learner, the recorder, and a shared
+  // role (--shared-roles: --plant-ids, --rig-partitions, each rig's design config).
+  const std::string all_plants = "0-" + std::to_string(plants - 1);
   auto spec = [&](const std::string& role, int rig, const fs::path& cfg_file,
                   std::vector<std::string> extra) {
     flexarm::run::ProcessSpec s;
@@ -342,8 +381,11 @@ int main(int argc, char** argv) {
     s.argv.insert(s.argv.end(), common.begin(), common.end());
     if (plants > 1 && rig >= 0) s.argv.insert(s.argv.end(), {"--plant-id", std::to_string(rig)});
     // Several rigs: a DDS partition per rig, so that a rig's loop samples reach its own
-    // controller and estimator only; the learner and the recorder serve every rig's.
-    if (plants > 1)
+    // controller and estimator only; the learner and the recorder serve every rig's. A shared
+    // role puts each rig's node in that rig's partition.
+    if (plants > 1 && rig < 0 && shared(role))
+      s.argv.insert(s.argv.end(), {"--plant-ids", all_plants, "--rig-partitions"});
+    else if (plants > 1)
       s.argv.insert(s.argv.end(),
                     {"--partition", rig >= 0 ? "plant-" + std::to_string(rig) : "plant-*"});
     s.argv.insert(s.argv.end(), extra.begin(), extra.end());
@@ -443,7 +485,7 @@ int main(int argc, char** argv) {
     // of the range, while services started without one lease ids from the bottom.
     flexarm::run::ProcessSpec again = spec_it->second;
     // At most 12, and only the ids above those of the run's 5 N + 2 services.
-    const int free_ids = std::max(0, std::min(12, 32 - (5 * plants + 2)));
+    const int free_ids = std::max(0, std::min(12, kSimpleDiscoveryParticipants - participants));
     if (restarts < free_ids) {
       again.argv.push_back("--participant-id");
       again.argv.push_back(std::to_string(31 - restarts));
@@ -493,8 +535,11 @@ int main(int argc, char** argv) {
     if (plants > 1)
       recorder_args.insert(recorder_args.end(), {"--plant-ids", "0-" + std::to_string(plants - 1)});
     launch(spec("recorder", -1, config_path, recorder_args));
-    for (int p = 0; p < plants; ++p)
-      launch(spec("plant", p, config_path, {"--clock", realtime ? "realtime" : "lockstep"}));
+    if (shared("plant"))
+      launch(spec("plant", -1, config_path, {"--clock", realtime ? "realtime" : "lockstep"}));
+    else
+      for (int p = 0; p < plants; ++p)
+        launch(spec("plant", p, config_path, {"--clock", realtime ? "realtime" : "lockstep"}));
   } catch (const std::exception& e) {
     std::fprintf(stderr, "flexarm-run: %s\n", e.what());
     return 1;
@@ -589,23 +634,40 @@ int main(int argc, char** argv) {
                                 std::chrono::steady_clock::now().time_since_epoch())
                                 .count();
       launch(spec("learner", -1, rigs[0].design_config, learner_args));
+      // A shared role's process gets each rig's design config (rig 0's is its --config).
+      std::vector<std::string> rig_configs;
+      for (int p = 1; p < plants; ++p)
+        rig_configs.insert(rig_configs.end(),
+                           {"--plant-config", std::to_string(p) + "=" +
+                                                  fs::absolute(rigs[p].design_config).string()});
+      const auto withRigConfigs = [&](std::vector<std::string> args) {
+        args.insert(args.end(), rig_configs.begin(), rig_configs.end());
+        return args;
+      };
+      // Realtime: the loop's two processes run SCHED_FIFO (the plant by default, the
+      // controller when asked); refused, they warn and go on.
+      const std::vector<std::string> controller_args =
+          realtime ? std::vector<std::string>{"--rt-priority", "80"} : std::vector<std::string>{};
+      const std::vector<std::string> supervisor_args{"--iterations", std::to_string(K),
+                                                     "--start-delay", std::to_string(start_delay)};
+      if (shared("estimator")) launch(spec("estimator", -1, rigs[0].design_config, withRigConfigs({})));
+      if (shared("controller"))
+        launch(spec("controller", -1, rigs[0].design_config, withRigConfigs(controller_args)));
       for (int p = 0; p < plants; ++p) {
         const fs::path& design = rigs[static_cast<std::size_t>(p)].design_config;
-        launch(spec("estimator", p, design, {}));
-        // Realtime: the loop's two processes run SCHED_FIFO (the plant by default, the
-        // controller when asked); refused, they warn and go on.
-        launch(spec("controller", p, design,
-                    realtime ? std::vector<std::string>{"--rt-priority", "80"}
-                             : std::vector<std::string>{}));
+        if (!shared("estimator")) launch(spec("estimator", p, design, {}));
+        if (!shared("controller")) launch(spec("controller", p, design, controller_args));
       }
-      for (int p = 0; p < plants; ++p) {
-        const std::string name = rigName("supervisor", p);
+      // A shared supervisor tags each rig's lines itself ("[plant P] ", node::rigTag()).
+      const int supervisors = shared("supervisor") ? 1 : plants;
+      for (int p = 0; p < supervisors; ++p) {
+        const int rig = shared("supervisor") ? -1 : p;
+        const std::string name = rigName("supervisor", rig);
         supervisor_output.push_back(std::make_unique<flexarm::run::LogRelay>(
             logOf(name), stdout, std::chrono::milliseconds(10),
-            plants > 1 ? "[plant " + std::to_string(p) + "] " : std::string()));
-        launch(spec(
-            "supervisor", p, rigs[static_cast<std::size_t>(p)].design_config,
-            {"--iterations", std::to_string(K), "--start-delay", std::to_string(start_delay)}));
+            plants > 1 && rig >= 0 ? "[plant " + std::to_string(p) + "] " : std::string()));
+        launch(spec("supervisor", rig, rigs[static_cast<std::size_t>(p)].design_config,
+                    rig < 0 ? withRigConfigs(supervisor_args) : supervisor_args));
       }
     } catch (const std::exception& e) {
       std::fprintf(stderr, "flexarm-run: %s\n", e.what());
@@ -628,7 +690,7 @@ int main(int argc, char** argv) {
         onExit(e);
       }
     }
-    if (static_cast<int>(supervisor_codes.size()) == plants) {
+    if (static_cast<int>(supervisor_codes.size()) == (shared("supervisor") ? 1 : plants)) {
       supervisor_code = 0;
       for (const auto& [name, code] : supervisor_codes) supervisor_code |= code;
     }
@@ -681,7 +743,8 @@ int main(int argc, char** argv) {
                              ? modelJson(estimateOf(rig.identification, cfg.model))
                              : nlohmann::json();
     for (const auto& [name, n] : restarts_of)
-      if (roleOf(name) != "learner" && roleOf(name) != "recorder" && rigOf(name) == p)
+      if (roleOf(name) != "learner" && roleOf(name) != "recorder" && !shared(roleOf(name)) &&
+          rigOf(name) == p)
         r.restarts += n;
     rig_summaries.push_back(std::move(r));
   }
