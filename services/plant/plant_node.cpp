@@ -147,7 +147,12 @@ PlantNode::PlantNode(const node::ServiceOptions& service, const PlantOptions& op
               windowSamples(service.config.sample_time)),
       command_(participant_, dds::topic::kCommand, readerProfile(dds::topic::kCommand),
                [this](const ilc::ActuatorCommand& c) {
-                 inbox_.push(c, node::monotonicNs());  // stamped as it is taken
+                 const std::uint64_t arrival = node::monotonicNs();  // stamped as it is taken
+                 if (options_.clock == ClockMode::Lockstep) {
+                   stepOnCommand(c, arrival);
+                   return;
+                 }
+                 inbox_.push(c, arrival);
                  notifier_->notify();
                }) {}
 
@@ -156,19 +161,25 @@ PlantNode::~PlantNode() { driver_->stop(); }
 int PlantNode::run() {
   spdlog::info("plant {}: {} clock, N = {}, T = {} s, {}", plant_id_, clockModeName(options_.clock),
                core_.settings().samples, sample_time_, driver_->describe());
+  std::unique_lock<std::mutex> lock(core_mutex_);
   reporter_.publish();
   while (!node::stopRequested()) {
     const std::uint64_t seen = notifier_->generation();
     serveControl();
     if (core_.experimentDone()) break;
     if (core_.running()) {
+      lock.unlock();
       runTrial();
+      lock.lock();
       continue;
     }
     serveCommands();
     reporter_.tick();
+    lock.unlock();
     notifier_->wait_for_change(seen, kIdleWait);
+    lock.lock();
   }
+  lock.unlock();
   driver_->stop();
   reporter_.publish();
   node::deliverBeforeExit(participant_);
@@ -210,6 +221,14 @@ void PlantNode::handleControl(const ilc::TrialControl& c) {
 void PlantNode::handleCommand(const ilc::ActuatorCommand& c, std::uint64_t arrival_ns) {
   const CommandResult r = core_.onCommand(c, arrival_ns);
   if (account(r.kind == CommandResult::Kind::kOtherPlant, r.rejection)) publish(r.out);
+}
+
+void PlantNode::stepOnCommand(const ilc::ActuatorCommand& c, std::uint64_t arrival_ns) {
+  std::lock_guard<std::mutex> lock(core_mutex_);
+  const bool was_running = core_.running();
+  handleCommand(c, arrival_ns);
+  if (core_.running() && core_.wantsSample()) publishSample(core_.nextSample(node::monotonicNs()));
+  if (was_running && !core_.running()) notifier_->notify();  // the trial ended: the loop goes on
 }
 
 bool PlantNode::account(bool other_plant, const std::optional<protocol::Rejection>& rejection) {
@@ -268,9 +287,11 @@ void PlantNode::waitForLoopPeers() {
     sensor_.wait_for_matched(1, milliseconds(20));
     command_.wait_for_matched(1, milliseconds(20));
   }
-  if (sensor_.matched() == 0 || command_.matched() == 0)
+  if (sensor_.matched() == 0 || command_.matched() == 0) {
+    std::lock_guard<std::mutex> lock(core_mutex_);
     spdlog::warn("plant {}: trial {} starts with {} sensor readers and {} command writers matched",
                  plant_id_, core_.trial(), sensor_.matched(), command_.matched());
+  }
 }
 
 void PlantNode::runTrial() {
@@ -284,38 +305,44 @@ void PlantNode::runTrial() {
 
 void PlantNode::runLockstep() {
   const auto timeout = nanoseconds(static_cast<std::int64_t>(options_.command_timeout * 1e9));
+  std::unique_lock<std::mutex> lock(core_mutex_);
   resent_ = 0;
   const std::int32_t trial = core_.trial();
+  // The listener thread publishes sample t + 1 as it takes the command for t; this thread
+  // publishes sample 0 and watches for progress (the index) at every wake-up.
+  std::uint32_t seen_index = core_.index();
+  auto progress_at = steady_clock::now();
+  auto resend_at = progress_at + kResendAfter;
   while (core_.running()) {
+    const std::uint64_t seen = notifier_->generation();
     if (abortOnStop()) break;
+    serveControl();
+    if (!core_.running()) break;
     if (core_.wantsSample()) {
       publishSample(core_.nextSample(node::monotonicNs()));
       continue;
     }
-    // Awaiting the command for index(): wait on the readers' Notifier.
-    const auto deadline = steady_clock::now() + timeout;
-    auto resend_at = steady_clock::now() + kResendAfter;
-    while (core_.awaitingCommand()) {
-      const std::uint64_t seen = notifier_->generation();
-      serveCommands();
-      if (!core_.awaitingCommand()) break;
-      serveControl();
-      if (!core_.awaitingCommand() || node::stopRequested()) break;
-      const auto now = steady_clock::now();
-      if (now >= deadline) {
-        publish(core_.commandTimeout(node::monotonicNs(), options_.command_timeout));
-        break;
-      }
-      if (now >= resend_at && last_sample_ && last_sample_->index() == core_.index() &&
-          last_sample_->stamp_ns() == core_.sampleStamp()) {
-        sensor_.write(*last_sample_);  // the same sample: the same stamp, the same command
-        reporter_.countOut();
-        ++resent_;
-        resend_at = now + kResendAfter;
-      }
-      notifier_->wait_until_change(seen, std::min({deadline, resend_at, now + kIdleWait}));
+    const auto now = steady_clock::now();
+    if (core_.index() != seen_index) {
+      seen_index = core_.index();
+      progress_at = now;
+      resend_at = now + kResendAfter;
+    }
+    if (now >= progress_at + timeout) {
+      publish(core_.commandTimeout(node::monotonicNs(), options_.command_timeout));
+      break;
+    }
+    if (now >= resend_at && last_sample_ && last_sample_->index() == core_.index() &&
+        last_sample_->stamp_ns() == core_.sampleStamp()) {
+      sensor_.write(*last_sample_);  // the same sample: the same stamp, the same command
+      reporter_.countOut();
+      ++resent_;
+      resend_at = now + kResendAfter;
     }
     reporter_.tick();
+    lock.unlock();
+    notifier_->wait_until_change(seen, std::min({progress_at + timeout, resend_at, now + kIdleWait}));
+    lock.lock();
   }
   if (resent_ > 0)
     spdlog::warn("plant {}: trial {}: {} samples published again (no command within {} ms)",

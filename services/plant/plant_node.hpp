@@ -16,12 +16,16 @@
 // while a trial runs.
 //
 // Clocks (see plant_driver.hpp for the contract with the driver):
-//   lockstep  sample t+1 is taken as soon as the command for t is accepted; waiting for a
-//             command costs one Notifier wait. The loop readers are best effort, so sample t
-//             or its command can be lost (a controller whose reader was not matched yet, a
-//             lossy network): without a command for kResendAfter the same sample (same stamp)
-//             is published again, and the controller answers it again with the same command.
-//             No command within --command-timeout: abort.
+//   lockstep  sample t+1 is taken as soon as the command for t is accepted, in the listener
+//             thread that took the command: no hand-over to the loop thread per sample (a
+//             process serving many rigs answers them all from one listener thread). The loop
+//             thread publishes sample 0, acts on trial control, and watches the trial: the
+//             loop readers are best effort, so sample t or its command can be lost (a
+//             controller whose reader was not matched yet, a lossy network): without a
+//             command for kResendAfter the same sample (same stamp) is published again, and
+//             the controller answers it again with the same command. No command within
+//             --command-timeout: abort. The core, the writers and the reporter are shared by
+//             the two threads under one mutex.
 //   realtime  samples at absolute deadlines t0 + t T (clock_nanosleep TIMER_ABSTIME on
 //             CLOCK_MONOTONIC) and applies the command at budget x T after the sample's
 //             publication (loop_timing.hpp); a command that had not arrived by then is a miss
@@ -32,6 +36,7 @@
 #include <chrono>
 #include <cstdint>
 #include <memory>
+#include <mutex>
 #include <optional>
 #include <string>
 
@@ -91,6 +96,8 @@ class PlantNode {
   void serveCommands();
   void handleControl(const ilc::TrialControl& control);
   void handleCommand(const ilc::ActuatorCommand& command, std::uint64_t arrival_ns);
+  // Lockstep, in the listener thread: the command, then the next sample if it completed one.
+  void stepOnCommand(const ilc::ActuatorCommand& command, std::uint64_t arrival_ns);
   // Counts a message of another plant (false: nothing more to do) or one of this plant, and
   // reports its rejection if any.
   bool account(bool other_plant, const std::optional<protocol::Rejection>& rejection);
@@ -109,6 +116,7 @@ class PlantNode {
   double sample_time_;
   std::unique_ptr<PlantDriver> driver_;
   PlantCore core_;
+  std::mutex core_mutex_;  // lockstep: the command listener and the loop share what follows
   dds::DdsParticipant participant_;
   std::shared_ptr<dds::Notifier> notifier_;
   dds::Writer<ilc::SensorSample> sensor_;

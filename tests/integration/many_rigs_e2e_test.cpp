@@ -125,37 +125,52 @@ TEST(ManyRigsE2E, FourRigsThatDifferAreEachIdentifiedDesignedAndLearnt) {
   EXPECT_NE(r.output.find("max|e| first [rad]"), std::string::npos) << r.output;
 }
 
-// One rig's plant killed (SIGKILL) 15 ms into its trial 4 (when its supervisor has printed
-// "trial 3 of", the test watches the plant's log for "trial 4 started": the supervisor may
-// wait for the recorder between trials): flexarm-run restarts it, its supervisor repeats
-// trial 4, and every rig still completes with every row stored; the other rigs ran each trial
-// once. No identification (--skip-identify): the fault is in the learning trials. Bound: 240 s.
+// One rig's plant killed (SIGKILL) inside its trial 4 or a later one, whatever the machine's
+// load: when its supervisor has printed "trial 3 of", the test waits for "trial k started" in
+// the plant's log, 15 ms, stops the plant (SIGSTOP) and, if trial k has not completed, kills it
+// (else lets it go on and tries k + 1). flexarm-run restarts it, its supervisor repeats trial
+// k, and every rig still completes with every row stored; the other rigs ran each trial once.
+// No identification (--skip-identify): the fault is in the learning trials. Bound: 240 s.
 TEST(ManyRigsE2E, ARigsPlantKilledIsRepeatedWithoutDisturbingTheOthers) {
   constexpr int kDomain = 231;
   constexpr int kVictim = 2;
   bool killed = false;
   int pkill_status = -1;
-  const std::string kill = std::string("pkill -KILL -f '^") + FLEXARM_BIN_DIR +
-                           "/flexarm-plant .*--domain " + std::to_string(kDomain) +
-                           " .*--plant-id " + std::to_string(kVictim) + "( |$)'";
+  int landed = -1;  // the trial the kill landed in
+  const auto signal = [&](const char* sig) {
+    const std::string cmd = std::string("pkill -") + sig + " -f '^" + FLEXARM_BIN_DIR +
+                            "/flexarm-plant .*--domain " + std::to_string(kDomain) +
+                            " .*--plant-id " + std::to_string(kVictim) + "( |$)'";
+    return std::system(cmd.c_str());
+  };
   const std::regex progress("^\\[plant " + std::to_string(kVictim) + "\\] trial 3 of ");
   const fs::path plant_log = fs::path(::testing::TempDir()) / "flexarm_many_rigs_kill" / "logs" /
                              ("plant-" + std::to_string(kVictim) + ".log");
-  const std::string started = "plant " + std::to_string(kVictim) + ": trial 4 started";
+  const std::string of_victim = "plant " + std::to_string(kVictim) + ": trial ";
   const RunResult r = flexarm::e2e::runFlexarm(
       "many_rigs_kill", kDomain, "--plants " + std::to_string(kRigs) + " --skip-identify", 240,
       [&](const std::string& line) {
         if (killed || !std::regex_search(line, progress)) return;
         const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(30);
-        while (flexarm::e2e::readFile(plant_log).find(started) == std::string::npos &&
-               std::chrono::steady_clock::now() < deadline)
-          std::this_thread::sleep_for(std::chrono::milliseconds(2));
-        std::this_thread::sleep_for(std::chrono::milliseconds(15));
-        pkill_status = std::system(kill.c_str());
+        for (int k = 4; landed < 0 && k < 20 && std::chrono::steady_clock::now() < deadline; ++k) {
+          const std::string started = of_victim + std::to_string(k) + " started";
+          const std::string ended = of_victim + std::to_string(k) + " completed";
+          while (flexarm::e2e::readFile(plant_log).find(started) == std::string::npos &&
+                 std::chrono::steady_clock::now() < deadline)
+            std::this_thread::sleep_for(std::chrono::milliseconds(2));
+          std::this_thread::sleep_for(std::chrono::milliseconds(15));
+          if (signal("STOP") != 0) break;
+          // The plant logs a trial's end after publishing its record: not in the log, not over.
+          if (flexarm::e2e::readFile(plant_log).find(ended) == std::string::npos) landed = k;
+          else signal("CONT");
+        }
+        pkill_status = landed >= 0 ? signal("KILL") : -1;
+        signal("CONT");
         killed = true;
       });
   ASSERT_TRUE(killed) << "the progress line of plant " << kVictim << " never came\n" << r.output;
-  ASSERT_EQ(pkill_status, 0) << kill;
+  ASSERT_GE(landed, 4) << "no trial of plant " << kVictim << " was caught running\n" << r.output;
+  ASSERT_EQ(pkill_status, 0);
   ASSERT_EQ(r.status, 0) << r.output;
   EXPECT_TRUE(r.summary["completed"].get<bool>()) << r.output;
   EXPECT_GE(r.summary["restarts"].get<int>(), 1);
@@ -171,10 +186,11 @@ TEST(ManyRigsE2E, ARigsPlantKilledIsRepeatedWithoutDisturbingTheOthers) {
         db.scalar("SELECT COUNT(*) FROM attempt WHERE plant_id = " + std::to_string(p));
     if (p == kVictim) {
       EXPECT_GE(db.scalar("SELECT COUNT(*) FROM attempt WHERE plant_id = " + std::to_string(p) +
-                          " AND trial = 4"),
+                          " AND trial = " + std::to_string(landed)),
                 2)
-          << "trial 4, which the plant lost, was repeated\n"
+          << "trial " << landed << ", which the plant lost, was repeated\n"
           << r.output;
+      EXPECT_EQ(attempts, K + 2) << "that trial only";
     } else {
       EXPECT_EQ(attempts, K + 1) << "another rig's trials ran once each";
     }
