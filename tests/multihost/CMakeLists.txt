@@ -2,7 +2,7 @@
 # /dev/shm (multihost_test.sh says how). Needs root (CI runs as root); elsewhere each test
 # reports itself skipped with the reason. One at a time (RESOURCE_LOCK): the bad-link case
 # compares wall times, and every case builds its own namespaces.
-set(multihost_cases multicast discovery_server bad_link late_restart)
+set(multihost_cases multicast discovery_server bad_link late_restart many_rigs)
 set(multihost_domain 160)
 foreach(case ${multihost_cases})
   add_test(NAME multihost_${case}

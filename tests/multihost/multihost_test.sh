@@ -14,6 +14,10 @@
 #                     has netem, delayed by 20 ms
 #   late_restart      the learner host starts 3 s after the rig, and the controller is killed
 #                     (SIGKILL) after trial 0 and started again
+#   many_rigs         a lab of 8 rigs through fast-discovery-server on the rig host: a plant
+#                     process per rig and one estimator, controller and supervisor serving all
+#                     eight (--plant-ids 0-7 --rig-partitions), as flexarm-run --plants 8 starts
+#                     them; one learner and one recorder for all on the learner host
 #
 # Every case first runs the same experiment with all six services on the rig alone (the
 # one-host reference, started the same way), then the two-host run, and passes when the
@@ -21,7 +25,9 @@
 # the same trial table, and veth packet counters showing that the learner host's traffic
 # crossed the link. bad_link also requires the run to finish within 3 times the reference's
 # time. Exit status 0 pass, 1 fail, 77 skipped (not root, or no ip netns/unshare/nsenter/nft/
-# tc on this machine). The namespaces are removed on every exit.
+# tc on this machine). The namespaces are removed on every exit. many_rigs has no one-host
+# reference: it passes when every rig completes with every trial, sample and input stored on
+# the learner host and the traffic crossed the link.
 set -uo pipefail
 
 CASE="${1:?case}"
@@ -45,7 +51,7 @@ fail() { say "FAIL: $*"; exit 1; }
 skip() { say "SKIPPED: $*"; exit 77; }
 
 case "$CASE" in
-  multicast | discovery_server | bad_link | late_restart) ;;
+  multicast | discovery_server | bad_link | late_restart | many_rigs) ;;
   *) echo "unknown case '$CASE'" >&2; exit 2 ;;
 esac
 
@@ -58,7 +64,8 @@ done
 for b in plant controller estimator learner recorder supervisor; do
   [ -x "$BIN/flexarm-$b" ] || fail "$BIN/flexarm-$b is not built"
 done
-if [ "$CASE" = discovery_server ] && ! command -v fast-discovery-server >/dev/null 2>&1; then
+if { [ "$CASE" = discovery_server ] || [ "$CASE" = many_rigs ]; } &&
+  ! command -v fast-discovery-server >/dev/null 2>&1; then
   skip "fast-discovery-server (Debian package fastdds-tools) is not installed"
 fi
 
@@ -133,22 +140,29 @@ start_host learner "$NS_LEARNER"
 # Services.
 PARTICIPANT_PROFILE=flexarm_multihost
 DISCOVERY_SERVER=""
-if [ "$CASE" = discovery_server ]; then
+if [ "$CASE" = discovery_server ] || [ "$CASE" = many_rigs ]; then
   PARTICIPANT_PROFILE=flexarm_discovery_client
   DISCOVERY_SERVER="$RIG_IP:11811"
 fi
 
-# start_service RUN HOST NAME [extra args...]
+# start_service RUN HOST NAME [extra args...]: plant 0 unless the arguments name plants; the
+# process is SVC_PID[NAME] and logs to NAME.log (NAME: flexarm-NAME, or with a suffix after
+# '@' for several processes of one kind: plant@3 is flexarm-plant, logging to plant-3.log).
 start_service() {
   local run="$1" host="$2" name="$3"
   shift 3
-  local logs="$WORK/$run/logs"
+  local logs="$WORK/$run/logs" binary
+  binary="${name%%@*}"
+  local log_name="$binary"
+  [ "$binary" != "$name" ] && log_name="$binary-${name#*@}"
   mkdir -p "$logs"
+  local plant_args=(--plant-id 0)
+  case " $* " in *" --plant-id "* | *" --plant-ids "*) plant_args=() ;; esac
   nsenter -t "${HOST_PID[$host]}" -n -m -- \
     env FLEXARM_INTERFACE="${HOST_IP[$host]}" FLEXARM_DISCOVERY_SERVER="$DISCOVERY_SERVER" \
-    "$BIN/flexarm-$name" --config "$CONFIG" --domain "$DOMAIN" --profile "$PROFILE" \
-    --participant-profile "$PARTICIPANT_PROFILE" --plant-id 0 "$@" \
-    >>"$logs/$name.log" 2>&1 &
+    "$BIN/flexarm-$binary" --config "$CONFIG" --domain "$DOMAIN" --profile "$PROFILE" \
+    --participant-profile "$PARTICIPANT_PROFILE" "${plant_args[@]}" "$@" \
+    >>"$logs/$log_name.log" 2>&1 &
   SVC_PID[$name]=$!
 }
 
@@ -221,6 +235,15 @@ run_experiment() {
     start_service "$run" rig controller --participant-id 31
   fi
 
+  await_run "$run" "$t0" plant controller estimator learner recorder
+}
+
+# await_run RUN T0 NAMES...: waits for the supervisor (the experiment), then for NAMES, which
+# stop by themselves on EXPERIMENT_DONE; fails with the end of the log of one that does not.
+# Sets ELAPSED_MS (from T0 to the supervisor's end).
+await_run() {
+  local run="$1" t0="$2"
+  shift 2
   local status
   wait_pid "${SVC_PID[supervisor]}" 120; status=$STATUS
   ELAPSED_MS=$(($(now_ms) - t0))
@@ -230,21 +253,23 @@ run_experiment() {
     fail "$run: the experiment did not complete"
   }
   # The others stop by themselves on EXPERIMENT_DONE (the recorder after flushing).
-  local name
-  for name in plant controller estimator learner recorder; do
+  local name log
+  for name in "$@"; do
+    log="${name%%@*}"
+    [ "$log" != "$name" ] && log="$log-${name#*@}"
     wait_pid "${SVC_PID[$name]}" 15; status=$STATUS
     if [ "$status" = timeout ] && command -v gdb >/dev/null 2>&1; then
-      gdb -batch -p "${SVC_PID[$name]}" -ex "thread apply all bt 12" >"$WORK/$run/logs/$name.stuck.txt" 2>&1
+      gdb -batch -p "${SVC_PID[$name]}" -ex "thread apply all bt 12" >"$WORK/$run/logs/$log.stuck.txt" 2>&1
     fi
     if [ "$status" != 0 ]; then
       # What CI shows is all there is to go on: the end of the log and, for a hang, the stacks.
       say "$run: $name ended with status $status; the end of its log:"
-      tail -n 25 "$WORK/$run/logs/$name.log"
-      if [ -f "$WORK/$run/logs/$name.stuck.txt" ]; then
+      tail -n 25 "$WORK/$run/logs/$log.log"
+      if [ -f "$WORK/$run/logs/$log.stuck.txt" ]; then
         say "$run: $name's threads (gdb):"
-        grep -E '^(Thread|#)' "$WORK/$run/logs/$name.stuck.txt" | head -n 80
+        grep -E '^(Thread|#)' "$WORK/$run/logs/$log.stuck.txt" | head -n 80
       fi
-      fail "$run: $name ended with status $status (log $WORK/$run/logs/$name.log)"
+      fail "$run: $name ended with status $status (log $WORK/$run/logs/$log.log)"
     fi
   done
   if [ -n "${SVC_PID[discovery_server]:-}" ]; then
@@ -263,6 +288,57 @@ dump_inputs() {
 dump_trials() {
   sqlite3 "$1" "SELECT iteration, samples, printf('%!.17g', max_error_encoder), printf('%!.17g', max_error_estimate), printf('%!.17g', rms_error_encoder) FROM trial WHERE plant_id = 0 ORDER BY iteration"
 }
+
+# ---------------------------------------------------------------------------------------------
+# many_rigs: the lab of RIGS rigs, then its verdict.
+RIGS=8
+if [ "$CASE" = many_rigs ]; then
+  ALL="0-$((RIGS - 1))"
+  RX0=$(counter "$NS_LEARNER" "$VETH_LEARNER" rx_bytes)
+  run=twohost
+  mkdir -p "$WORK/$run"
+  SVC_PID=()
+  start_discovery_server "$run"
+  say "$RIGS rigs on $RIG_IP (a plant process each; one estimator, controller and supervisor for all), learner and recorder on $LEARNER_IP, $ITERATIONS learning trials"
+  t0=$(now_ms)
+  PLANTS=()
+  for p in $(seq 0 $((RIGS - 1))); do
+    start_service "$run" rig "plant@$p" --plant-id "$p" --partition "plant-$p" --clock lockstep
+    PLANTS+=("plant@$p")
+  done
+  start_service "$run" rig controller --plant-ids "$ALL" --rig-partitions
+  start_service "$run" rig estimator --plant-ids "$ALL" --rig-partitions
+  start_service "$run" rig supervisor --plant-ids "$ALL" --rig-partitions --iterations "$ITERATIONS"
+  start_service "$run" learner recorder --plant-ids "$ALL" --partition 'plant-*' --udp-only \
+    --db "$WORK/$run/run.db" --iterations "$ITERATIONS"
+  start_service "$run" learner learner --plant-ids "$ALL" --partition 'plant-*'
+  await_run "$run" "$t0" "${PLANTS[@]}" controller estimator learner recorder
+  RX=$(($(counter "$NS_LEARNER" "$VETH_LEARNER" rx_bytes) - RX0))
+  say "$RIGS rigs completed in $((ELAPSED_MS / 1000)).$(printf '%03d' $((ELAPSED_MS % 1000))) s; the learner host received $RX bytes"
+  DB="$WORK/$run/run.db"
+  USED="(plant_id, trial, attempt) IN (SELECT plant_id, trial, attempt FROM attempt WHERE status = 'used')"
+  for p in $(seq 0 $((RIGS - 1))); do
+    TRIALS=$(sqlite3 "$DB" "SELECT COUNT(*) FROM trial WHERE plant_id = $p")
+    [ "$TRIALS" -eq $((ITERATIONS + 1)) ] || fail "plant $p: $TRIALS trials stored, expected $((ITERATIONS + 1))"
+    for k in $(seq 0 "$ITERATIONS"); do
+      W="WHERE plant_id = $p AND trial = $k AND $USED"
+      S=$(sqlite3 "$DB" "SELECT COUNT(DISTINCT idx) FROM sensor $W")
+      C=$(sqlite3 "$DB" "SELECT COUNT(*) FROM command $W")
+      E=$(sqlite3 "$DB" "SELECT COUNT(*) FROM estimate $W")
+      [ "$S" -eq 376 ] && [ "$C" -eq 375 ] && [ "$E" -eq 376 ] ||
+        fail "plant $p trial $k: $S sensor, $C command, $E estimate rows (expected 376, 375, 376)"
+    done
+    INPUTS=$(sqlite3 "$DB" "SELECT COUNT(DISTINCT iteration) FROM ilc_input WHERE plant_id = $p")
+    [ "$INPUTS" -eq $((ITERATIONS + 2)) ] || fail "plant $p: $INPUTS inputs stored, expected U(0) .. U($((ITERATIONS + 1)))"
+    say "plant $p: $TRIALS trials, every sample, command and estimate, U(0) .. U($((ITERATIONS + 1))); $(sqlite3 "$DB" "SELECT printf('%.2f %%', 100 * max_error_encoder / (SELECT max_error_encoder FROM trial WHERE plant_id = $p AND iteration = 0)) FROM trial WHERE plant_id = $p AND iteration = $ITERATIONS") of trial 0 after $ITERATIONS"
+  done
+  # Every rig's trial records (PlantTrial: 4 vectors of N + 1 doubles; EstimateTrial: 1)
+  # crossed the link: /dev/shm is private to each host.
+  MIN_RX=$((RIGS * (ITERATIONS + 1) * 5 * 376 * 8))
+  [ "$RX" -ge "$MIN_RX" ] || fail "the learner host received $RX bytes, less than the $MIN_RX bytes of the trial records"
+  say "PASS"
+  exit 0
+fi
 
 # ---------------------------------------------------------------------------------------------
 # 1. The one-host reference: every service on the rig.
