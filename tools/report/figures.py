@@ -326,10 +326,11 @@ def draw_all(run, outdir=None):
     """Draws every figure into outdir (default RUN/figures). Returns {name: (path, note)}:
     path None and a note saying why when a figure could not be drawn. A stale file of a
     figure that cannot be drawn is removed."""
-    outdir = outdir or run.path("figures")
+    outdir = outdir or run.rig_path("figures")
     os.makedirs(outdir, exist_ok=True)
     result = {}
-    for name, _ in FIGURES + (FIGURES_MANY_RIGS if len(run.plant_ids) > 1 else []):
+    many = len(run.plant_ids) > 1 and run.plant_id == run.plant_ids[0]  # the overview: once
+    for name, _ in FIGURES + (FIGURES_MANY_RIGS if many else []):
         path = os.path.join(outdir, name)
         try:
             fig = DRAW[name](run)

@@ -6,7 +6,10 @@ report.html embeds every figure (base64 PNG) and holds the configuration, the id
 parameters against the truth, the LQG gains and closed-loop poles, the ILC weights and its
 convergence certificate, the run against the report's headline, the per-trial table, the loop
 timing, the attempts that were not used (an aborted or repeated trial) and the run's
-provenance. Exit status: 0 when the report and every figure the run's data
+provenance. A run of several rigs (tools/lab run --plants N) gets this report of its first rig,
+with the overview of every rig, and one of the same for each other rig P in
+DIR/plants/P/report.html (its figures in DIR/plants/P/figures/). Exit status: 0 when the report
+and every figure the run's data
 allows were written, 1 when something could not be drawn (the report says what), 2 for a
 folder that is not a run.
 """
@@ -382,8 +385,27 @@ def section_provenance(run, summary):
     return "<h2>Provenance</h2>\n" + table(["", ""], rows, 2)
 
 
+def section_rigs(run, summary):
+    """The first rig's report of a lab: a line per rig, with the link to its own report."""
+    rigs = (summary or {}).get("plants") or []
+    if len(run.plant_ids) < 2 or run.plant_id != run.plant_ids[0] or not rigs:
+        return ""
+    rows = []
+    for rig in rigs:
+        p = rig.get("plant_id")
+        link = ("this report" if p == run.plant_id else
+                f'<a href="plants/{esc(p)}/report.html">plants/{esc(p)}/report.html</a>')
+        rows.append([esc(p), str(len(rig.get("trials") or [])), pct(rig.get("final_ratio")),
+                     esc(rig.get("restarts", "?")),
+                     "yes" if rig.get("completed") else "<span class='bad'>no</span>", link])
+    return ("<h2>Rigs</h2>\n<p>Every rig of the run, its own report (figures, tables, design) "
+            "linked; the overview figure <code>fig_rigs_convergence.png</code> is above.</p>\n"
+            + table(["plant", "trials", "final ratio", "restarts", "completed", "report"], rows))
+
+
 def write_report(run):
-    """Draws the figures and writes RUN/report.html. Returns (path, problems)."""
+    """Draws the figures and writes report.html of the run's rig (RUN/report.html for the
+    first rig, RUN/plants/P/report.html for rig P). Returns (path, problems)."""
     results = figures.draw_all(run)
     problems = [f"{n}: {note}" for n, (p, note) in results.items()
                 if p is None and not (n == "fig3_validation.png" and run.identification() is None)]
@@ -408,6 +430,7 @@ def write_report(run):
                      + "".join(f"<li>{esc(p)}</li>" for p in problems) + "</ul>")
     parts.append(section_headline(run, design, trials))
     parts.append(section_figures(results))
+    parts.append(section_rigs(run, summary))
     parts.append(section_trials(run, trials))
     parts.append(section_attempts(run))
     parts.append(section_parameters(run, design))
@@ -421,7 +444,8 @@ def write_report(run):
                      "the estimate and <code>simulator.model:</code> the true plant.</p>")
     parts.append(section_provenance(run, summary))
     parts.append("</body></html>\n")
-    path = run.path("report.html")
+    path = run.rig_path("report.html")
+    os.makedirs(os.path.dirname(path), exist_ok=True)
     with open(path, "w", encoding="utf-8") as f:
         f.write("\n".join(parts))
     return path, problems
@@ -432,9 +456,14 @@ def main(argv=None):
     if run is None:
         return 2
     path, problems = write_report(run)
+    print(f"report: {path} and {run.rig_path('figures')}/")
+    for plant in run.plant_ids[1:]:  # a lab of several rigs: each rig's own report
+        rig = run.for_rig(plant)
+        rig_path, rig_problems = write_report(rig)
+        problems += [f"plant {plant}: {p}" for p in rig_problems]
+        print(f"report: {rig_path} and {rig.rig_path('figures')}/")
     for p in problems:
         print(f"report: {p}", file=sys.stderr)
-    print(f"report: {path} and {run.path('figures')}/")
     return 1 if problems else 0
 
 

@@ -14,6 +14,7 @@ metric and the learner used.
 """
 
 import argparse
+import copy
 import hashlib
 import json
 import math
@@ -99,19 +100,49 @@ class Run:
         # tables of one rig are of the first.
         self.plant_ids = [int(i) for i in ids] or [0]
         self.plant_id = self.plant_ids[0]
+        # Where this rig's own files are (identification, design, figures, report.html): the
+        # run folder for the first rig, plants/P for rig P of several (tools/run/main.cpp).
+        self.rig_dir = self.folder
         self._design = None
         self._design_error = None
+
+    def for_rig(self, plant_id):
+        """The same run seen as rig plant_id: its rows, its files in plants/P, its summary."""
+        if plant_id not in self.plant_ids:
+            raise RunError(f"{self.db_path}: plant {plant_id} is not one of the run's plants "
+                           f"{self.plant_ids}")
+        rig = copy.copy(self)
+        rig.plant_id = plant_id
+        if plant_id != self.plant_ids[0]:
+            rig.rig_dir = os.path.join(self.folder, "plants", str(plant_id))
+        rig._design = None
+        rig._design_error = None
+        return rig
 
     # ---- files beside run.db ----
     def path(self, name):
         return os.path.join(self.folder, name)
 
+    def rig_path(self, name):
+        """A file of this rig: in the run folder for the first rig, in plants/P for another."""
+        return os.path.join(self.rig_dir, name)
+
     def summary(self):
+        """summary.json; seen as another rig than the first, with that rig's trials,
+        completed and restarts (its entry of "plants") in place of the first rig's."""
         p = self.path("summary.json")
         if not os.path.isfile(p):
             return None
         with open(p) as f:
-            return json.load(f)
+            s = json.load(f)
+        if self.plant_id != self.plant_ids[0]:
+            for rig in s.get("plants") or []:
+                if rig.get("plant_id") == self.plant_id:
+                    s = dict(s)
+                    for key in ("trials", "completed", "restarts"):
+                        if key in rig:
+                            s[key] = rig[key]
+        return s
 
     def config_text(self):
         p = self.path("config.yaml")
@@ -122,7 +153,7 @@ class Run:
 
     def identification(self):
         """identification.json of the identification stage, or None (e.g. --skip-identify)."""
-        p = self.path("identification.json")
+        p = self.rig_path("identification.json")
         if not os.path.isfile(p):
             return None
         with open(p) as f:
@@ -131,14 +162,14 @@ class Run:
     def design_config(self):
         """The config the services ran with: config_identified.yaml (model: the estimate,
         simulator.model: the true plant) after an identification, else config.yaml."""
-        ident = self.path("config_identified.yaml")
+        ident = self.rig_path("config_identified.yaml")
         return ident if os.path.isfile(ident) else self.path("config.yaml")
 
     def identification_validation(self):
         """(t, measured, simulated) theta_m on the validation half, means removed, from
         identification.json and identification.csv; None when either lacks them."""
         ident = self.identification()
-        csv_path = self.path("identification.csv")
+        csv_path = self.rig_path("identification.csv")
         if not ident or not os.path.isfile(csv_path):
             return None
         val = ident.get("validation") or {}
@@ -172,7 +203,7 @@ class Run:
             return self._design
         if self._design_error is not None:
             raise RunError(self._design_error)
-        cache = self.path("design.json")
+        cache = self.rig_path("design.json")
         cfg = self.design_config()
         tool = os.path.join(self.bin_dir, "flexarm-design")
         if not os.path.isfile(cfg):

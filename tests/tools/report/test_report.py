@@ -242,7 +242,8 @@ class Figures(RunFixture):
 
 class ManyRigs(RunFixture):
     """A run of two rigs (flexarm-run --plants 2): the overview figure of every rig's
-    convergence, in report.html too, drawn from each rig's trial rows."""
+    convergence, in report.html too, drawn from each rig's trial rows, and rig 1's own report
+    in plants/1/."""
 
     run_flags = ("--plants", "2", "--skip-identify")
 
@@ -274,6 +275,35 @@ class ManyRigs(RunFixture):
             self.assertEqual(list(ln.get_ydata()), [r[1] for r in rows])
         con.close()
         figures.plt.close(fig)
+
+
+    def test_each_other_rig_has_its_own_report_of_its_own_rows(self):
+        self.assertEqual(self.report.returncode, 0, self.report.stderr)
+        rig = os.path.join(self.run_dir, "plants", "1")
+        with open(os.path.join(rig, "report.html"), encoding="utf-8") as f:
+            text = f.read()
+        self.assertIn("; plant 1.</p>", text)
+        self.assertNotIn("<h2>Rigs</h2>", text)  # the list of rigs is in the first one's
+        for name in FIGURES[1:]:  # no identification: no Fig. 3
+            check_png(self, os.path.join(rig, "figures", name))
+        self.assertFalse(os.path.exists(os.path.join(rig, "figures", "fig_rigs_convergence.png")))
+        # Its trial table is rig 1's: its last trial's max error as the table prints it.
+        con = sqlite3.connect(os.path.join(self.run_dir, "run.db"))
+        (last,) = con.execute("SELECT max_error_encoder FROM trial WHERE plant_id = 1 "
+                              "ORDER BY iteration DESC LIMIT 1").fetchone()
+        con.close()
+        self.assertIn(f"{last:.4g}", text)
+        with open(os.path.join(self.run_dir, "report.html"), encoding="utf-8") as f:
+            first = f.read()
+        self.assertIn("<h2>Rigs</h2>", first)
+        self.assertIn('<a href="plants/1/report.html">', first)
+        sys.path.insert(0, REPORT)
+        from runio import Run, RunError
+        run = Run(self.run_dir, BIN)
+        self.assertEqual(run.for_rig(1).summary()["trials"],
+                         run.summary()["plants"][1]["trials"])
+        with self.assertRaises(RunError):
+            run.for_rig(7)
 
 
 class SkipIdentify(RunFixture):
