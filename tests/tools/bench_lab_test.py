@@ -47,18 +47,22 @@ class BenchLab(unittest.TestCase):
                                   capture_output=True, text=True, timeout=60)
 
     def test_runs_beyond_the_participant_ids_of_simple_discovery_need_the_server(self):
-        # Shared estimator, controller and supervisor (the default): 2 N + 5 participants,
-        # 14 rigs are 33; one process per role and rig: 5 N + 2, 7 rigs are 37.
-        for extra, participants in ((("--plants", "14"), 33),
-                                    (("--plants", "7", "--shared-roles", "none"), 37)):
+        # --skip-identify. Shared estimator, controller and supervisor (the default): N plants
+        # + 3 + learner and recorder, 28 rigs are 33; one process per role and rig: 4 N + 2,
+        # 8 rigs are 34; every role shared: N + 6 is fine (without identification).
+        for extra, shared, participants in (
+                (("--plants", "28"), bench_lab.SHAREABLE[1:], 33),
+                (("--plants", "8", "--shared-roles", "none"), (), 34)):
             r = self.refused(*extra)
             self.assertEqual(r.returncode, 2, r.stdout + r.stderr)
             self.assertIn(f"--plants {extra[1]}", r.stderr)
             self.assertIn(f"{participants} participants", r.stderr)
             self.assertIn("flexarm_discovery_client", r.stderr)
-            self.assertEqual(bench_lab.participants_of(
-                int(extra[1]), [] if "none" in extra else list(bench_lab.SHAREABLE[1:])),
-                participants)
+            self.assertEqual(bench_lab.participants_of(int(extra[1]), list(shared)), participants)
+        self.assertEqual(bench_lab.participants_of(32, list(bench_lab.SHAREABLE)), 6)
+        # Identifying: an identifier per rig beside the plants while it runs.
+        self.assertEqual(bench_lab.participants_of(32, list(bench_lab.SHAREABLE), True), 34)
+        self.assertEqual(bench_lab.participants_of(4, (), True), 18)
 
     def test_an_unknown_shared_role_is_refused_naming_it(self):
         r = self.refused("--plants", "2", "--shared-roles", "controller,learner")

@@ -40,11 +40,14 @@ SIMPLE_PARTICIPANTS = 32
 SHAREABLE = ("plant", "estimator", "controller", "supervisor")
 
 
-def participants_of(n, shared_roles):
-    """The participants flexarm-run counts for N rigs (main.cpp): per rig one for each role
-    not shared, identifier included, one per shared role, the learner and the recorder."""
-    shared = len(shared_roles) if n > 1 else 0
-    return n * (5 - shared) + shared + 2
+def participants_of(n, shared_roles, identify=False):
+    """The participants flexarm-run counts for N rigs (main.cpp): alive at once, the plants,
+    estimators, controllers and supervisors (one process per rig, or one for all of a shared
+    role), learner and recorder; while identifying, the plants, an identifier per rig and
+    the recorder."""
+    procs = {role: 1 if n > 1 and role in shared_roles else n for role in SHAREABLE}
+    learning = sum(procs.values()) + 2
+    return max(learning, procs["plant"] + n + 1) if identify else learning
 
 
 class BenchError(Exception):
@@ -261,9 +264,10 @@ def main(argv=None):
     try:
         for n in args.plants:
             for mode in modes:
-                if mode == "simple" and participants_of(n, args.shared_roles) > SIMPLE_PARTICIPANTS:
+                wanted = participants_of(n, args.shared_roles, args.identify)
+                if mode == "simple" and wanted > SIMPLE_PARTICIPANTS:
                     print(f"[bench-lab] {n} rigs: not with simple discovery "
-                          f"({participants_of(n, args.shared_roles)} participants, "
+                          f"({wanted} participants, "
                           f"{SIMPLE_PARTICIPANTS} ids)", file=sys.stderr)
                     continue
                 print(f"[bench-lab] {n} rig(s), {mode} discovery ...", file=sys.stderr, flush=True)

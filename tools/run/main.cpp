@@ -315,10 +315,15 @@ int main(int argc, char** argv) {
   }
   if (plants == 1) shared_roles.clear();
   const auto shared = [&](const std::string& role) { return shared_roles.count(role) != 0; };
-  // Participants of the run: per rig one for each role not shared (the identifier always),
-  // one per shared role, the learner and the recorder.
-  const int participants = plants * (5 - static_cast<int>(shared_roles.size())) +
-                           static_cast<int>(shared_roles.size()) + 2;
+  // Participants alive at once: during the identification the plants, an identifier per rig
+  // and the recorder; then the plants, estimators, controllers, supervisors (one process each
+  // per rig, or one for all of a shared role), the learner and the recorder.
+  const auto processes = [&](const std::string& role) { return shared(role) ? 1 : plants; };
+  const int learning_participants = processes("plant") + processes("estimator") +
+                                    processes("controller") + processes("supervisor") + 2;
+  const int participants =
+      skip_identify ? learning_participants
+                    : std::max(learning_participants, processes("plant") + plants + 1);
   if (participants > kSimpleDiscoveryParticipants && !discoveryServerClient(participant_profile)) {
     std::fprintf(stderr,
                  "flexarm-run: --plants %d: with simple discovery (participant profile %s) %d "
