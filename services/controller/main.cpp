@@ -1,4 +1,5 @@
-// flexarm-controller: the LQG feedback plus ILC feed-forward of one plant (protocol step 5).
+// flexarm-controller: the LQG feedback plus ILC feed-forward of one plant, or of several in one
+// process (--plant-ids, node::runRigService) (protocol step 5).
 #include <CLI/CLI.hpp>
 
 #include "controller/controller_node.hpp"

@@ -1,4 +1,5 @@
-// flexarm-estimator: the arm-angle estimate of one plant, live and per trial (protocol step 6).
+// flexarm-estimator: the arm-angle estimate of one plant (or of several: --plant-ids), live and
+// per trial (protocol step 6).
 #include "estimator/estimator_node.hpp"
 #include "node/service_options.hpp"
 

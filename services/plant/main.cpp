@@ -1,4 +1,5 @@
-// flexarm-plant: the rig (simulated) and its trial state machine (protocol steps 1, 3, 4).
+// flexarm-plant: the rig (simulated) and its trial state machine (protocol steps 1, 3, 4); several
+// simulated rigs in one process with --plant-ids.
 #include <CLI/CLI.hpp>
 
 #include "node/service_options.hpp"

@@ -1,4 +1,5 @@
-// flexarm-supervisor: sequences the experiment (trial 0 without ILC, then the learning trials).
+// flexarm-supervisor: sequences the experiment (trial 0 without ILC, then the learning trials) of
+// one plant, or of each of several on its own (--plant-ids).
 #include "node/service_options.hpp"
 #include "supervisor/supervisor_node.hpp"
 

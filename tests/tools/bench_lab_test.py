@@ -2,7 +2,7 @@
 trial, with simple discovery and with the discovery server (DDS domain from
 FLEXARM_TEST_DOMAIN, 127.0.0.1 only); the JSON keys docs/many-rigs.md names, each with a value
 that could only come from a real run. Also its percentile, its refusal of a bad --plants, and
-flexarm-run's refusal of more than 5 rigs with simple discovery."""
+flexarm-run's refusal of runs whose participants exceed what simple discovery reaches."""
 
 import json
 import os

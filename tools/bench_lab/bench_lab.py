@@ -2,16 +2,18 @@
 the Fast DDS discovery server, and one line (or JSON object) per run.
 
     bench_lab.py --bin-dir BUILD/bin --root SOURCE --plants 1,2,4 [--iterations K]
-                 [--discovery simple|server|both] [--identify] [--domain D] [--out DIR] [--json]
+                 [--discovery simple|server|both] [--shared-roles LIST] [--identify]
+                 [--domain D] [--out DIR] [--json] [--plot PNG]
 
-Simple discovery takes at most 5 rigs (the loopback profile's 32 participant ids); more are
-run with the discovery server only. Each run is a real flexarm-run (lockstep, --skip-identify unless --identify) into
+--shared-roles is flexarm-run's (default estimator,controller,supervisor; none: one process
+per role and rig). Simple discovery takes the runs whose participants fit the loopback
+profile's 32 ids (participants_of); larger ones run with the discovery server only. Each run is a real flexarm-run (lockstep, --skip-identify unless --identify) into
 OUT/<discovery>-<N>/ on DDS domain D, with the loopback participant profile (simple discovery)
 or flexarm_discovery_client against a fast-discovery-server this script starts on 127.0.0.1
 (every UDP transport whitelisted to 127.0.0.1: FLEXARM_INTERFACE). Per run, from its
 summary.json, run.db and the learner's log (docs/many-rigs.md#what-a-lab-costs):
 
-  plants, discovery, completed, wall_s, discovery_s, trial_rounds_per_s, learner_p50_ms,
+  plants, discovery, shared_roles, completed, wall_s, discovery_s, trial_rounds_per_s, learner_p50_ms,
   learner_p99_ms, recorder_lag_p50_ms, recorder_lag_ms (p99), recorder_rows_per_s,
   cpu_s (per process kind), rss_mb (per kind, the largest), rss_mb_total, participants,
   worst_final_ratio

@@ -88,11 +88,9 @@ const std::vector<std::string> kServices = {"recorder",  "plant",      "identifi
                                             "estimator", "controller", "supervisor"};
 // How the supervisor says it failed (supervisor_core.cpp prints these, not at an spdlog level).
 const std::vector<std::string> kSupervisorFailures = {"giving up: ", "services not up after "};
-// Rigs of one run: with simple discovery, one process per role and rig (5 per rig) plus
-// learner and recorder must fit the 32 participant ids the loopback profile's discovery
-// reaches (deploy/profiles); a discovery server has no such bound (kMaxRigsWithServer, the
-// recorder's and the learner's 32 plants).
-constexpr int kMaxRigs = 5;
+// Rigs of one run: at most the learner's and the recorder's 32 plants. With simple discovery
+// the run's participants must also fit the 32 participant ids the loopback profile's
+// discovery reaches (deploy/profiles; counted below, per --shared-roles).
 constexpr int kMaxRigsWithServer = 32;
 // The participant ids the loopback profile's simple discovery reaches.
 constexpr int kSimpleDiscoveryParticipants = 32;
@@ -489,7 +487,7 @@ int main(int argc, char** argv) {
     // (participant.hpp): 31, 30, ... (the loopback profile reaches ids up to 31), from the top
     // of the range, while services started without one lease ids from the bottom.
     flexarm::run::ProcessSpec again = spec_it->second;
-    // At most 12, and only the ids above those of the run's 5 N + 2 services.
+    // At most 12, and only the ids above those of the run's participants.
     const int free_ids = std::max(0, std::min(12, kSimpleDiscoveryParticipants - participants));
     if (restarts < free_ids) {
       again.argv.push_back("--participant-id");
