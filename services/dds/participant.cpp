@@ -257,6 +257,20 @@ void drop_shared_memory(const DdsOptions& options, fdds::DomainParticipantQos& q
   }
 }
 
+// Every shared-memory transport of the profile gets a segment of at least
+// options.shm_segment_size (copied first, as in apply_interface_whitelist).
+void apply_shm_segment_size(const DdsOptions& options, fdds::DomainParticipantQos& qos) {
+  if (options.shm_segment_size == 0) return;
+  for (auto& descriptor : qos.transport().user_transports) {
+    auto shm = std::dynamic_pointer_cast<eprosima::fastdds::rtps::SharedMemTransportDescriptor>(
+        descriptor);
+    if (!shm || shm->segment_size() >= options.shm_segment_size) continue;
+    auto copy = std::make_shared<eprosima::fastdds::rtps::SharedMemTransportDescriptor>(*shm);
+    copy->segment_size(options.shm_segment_size);
+    descriptor = copy;
+  }
+}
+
 void apply_discovery_servers(const DdsOptions& options, fdds::DomainParticipantQos& qos) {
   if (options.discovery_servers.empty()) {
     return;
@@ -327,6 +341,7 @@ fdds::DomainParticipantQos participant_qos(const DdsOptions& options) {
   if (options.participant_id >= 0) qos.wire_protocol().participant_id = options.participant_id;
   apply_interface_whitelist(options, qos);
   drop_shared_memory(options, qos);
+  apply_shm_segment_size(options, qos);
   apply_discovery_servers(options, qos);
   announce_physical_data(qos);
   apply_security(options, qos);
@@ -366,7 +381,8 @@ std::string share_key(const DdsOptions& o) {
   std::string key = std::to_string(o.domain_id) + '\n' + o.profile_file + '\n' +
                     o.participant_profile + '\n' + std::to_string(o.participant_id) + '\n' +
                     o.discovery_servers + '\n' + o.security_dir + '\n' + o.security_identity +
-                    '\n' + (o.shared_memory ? "shm" : "udp");
+                    '\n' + (o.shared_memory ? "shm" : "udp") + '\n' +
+                    std::to_string(o.shm_segment_size);
   for (const std::string& a : o.interface_whitelist) key += '\n' + a;
   return key;
 }

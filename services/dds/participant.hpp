@@ -6,6 +6,7 @@
 #pragma once
 
 #include <chrono>
+#include <cstdint>
 #include <memory>
 #include <string>
 #include <string_view>
@@ -66,6 +67,11 @@ struct DdsOptions {
   // (node::runForPlants) has one participant for all of them. The first one's name and
   // listener are the participant's.
   bool share = false;
+  // At least this many bytes for each shared-memory transport's segment (the buffers of what
+  // this participant writes; 0: the profile's). A participant that writes for many rigs needs
+  // more than one rig's: a segment that wraps while its buffers are still unread invalidates
+  // them, and their samples are lost ("segment_size may be insufficient").
+  std::uint32_t shm_segment_size = 0;
   // Receives the participant's discovery callbacks (participants, readers, writers) from the
   // moment it is enabled; must outlive the DdsParticipant. Null: none, or, when spdlog's
   // level is debug or lower, one that logs every discovery event at debug level.

@@ -69,6 +69,11 @@ dds::DdsOptions ServiceOptions::ddsOptions() const {
   o.shared_memory = !udp_only;
   o.partitions = partitions;
   o.share = shared_participant;
+  // 2 MiB of shared-memory segment per plant it writes for, 4 MiB (the profile's) to 64 MiB:
+  // 32 rigs' commands, estimates and records in one 4 MiB segment wrapped while they were
+  // still unread (seen: "segment_size may be insufficient", the samples lost).
+  if (rig_count > 2)
+    o.shm_segment_size = static_cast<std::uint32_t>(std::min<std::size_t>(rig_count, 32) << 21);
   return o;
 }
 
@@ -201,6 +206,7 @@ int runRigService(int argc, char** argv, const std::string& service,
       if (ids.size() > 1) {
         o.shared_participant = true;
         o.rigs = plant_ids;
+        o.rig_count = ids.size();
       }
       rigs.push_back(std::move(o));
     }

@@ -41,6 +41,9 @@ struct ServiceOptions {
   /// with the other plants' nodes (dds::DdsOptions::share); `rigs` names them all.
   bool shared_participant = false;
   std::string rigs;  ///< e.g. "0-7": the plants of this process (participant name), or empty
+  /// Plants on this process's shared participant: its shared-memory segment grows with them
+  /// (dds::DdsOptions::shm_segment_size).
+  std::size_t rig_count = 1;
   ExperimentConfig config;  ///< loaded from config_path
 
   dds::DdsOptions ddsOptions() const;

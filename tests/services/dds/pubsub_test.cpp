@@ -21,6 +21,8 @@
 #include <fastdds/dds/publisher/qos/DataWriterQos.hpp>
 #include <fastdds/dds/subscriber/Subscriber.hpp>
 #include <fastdds/dds/subscriber/qos/DataReaderQos.hpp>
+#include <fastdds/dds/domain/DomainParticipant.hpp>
+#include <fastdds/rtps/transport/shared_mem/SharedMemTransportDescriptor.h>
 
 #include <algorithm>
 #include <atomic>
@@ -448,6 +450,35 @@ TEST(PubSub, SharedParticipantsAreOneParticipantAndKeepTheirPartitions) {
   ASSERT_TRUE(writer.write(sensor_sample(8)));
   EXPECT_EQ(collect(reader1, 1, kDataTimeout).size(), 1u);
   EXPECT_EQ(reader1.received(), before + 1);
+}
+
+// DdsOptions::shm_segment_size: the shared-memory segment of a participant that writes for many
+// rigs is at least that large; a smaller request leaves the profile's 4 MiB.
+TEST(PubSub, SharedMemorySegmentGrowsToWhatIsAskedAndNeverShrinks) {
+  const auto segment = [](const DdsParticipant& p) -> std::uint32_t {
+    for (const auto& d : p.native().get_qos().transport().user_transports)
+      if (auto shm = std::dynamic_pointer_cast<
+              eprosima::fastdds::rtps::SharedMemTransportDescriptor>(d))
+        return shm->segment_size();
+    return 0;
+  };
+  DdsParticipant plain(loopback_options("plain"));
+  EXPECT_EQ(segment(plain), 4u << 20) << "the profile's flexarm_shm";
+  DdsOptions big = loopback_options("big");
+  big.shm_segment_size = 16u << 20;
+  DdsParticipant large(big);
+  EXPECT_EQ(segment(large), 16u << 20);
+  DdsOptions small = loopback_options("small");
+  small.shm_segment_size = 1u << 20;
+  DdsParticipant kept(small);
+  EXPECT_EQ(segment(kept), 4u << 20);
+  // The two still talk (the segment is the writer's own).
+  const std::string topic = test_topic("sensor");
+  Writer<ilc::SensorSample> writer(large, topic, profile::kLoopWriter);
+  Reader<ilc::SensorSample> reader(plain, topic, profile::kLoopReader, ReaderMode::Queue);
+  ASSERT_TRUE(writer.wait_for_matched(1, kMatchTimeout));
+  ASSERT_TRUE(writer.write(sensor_sample(3)));
+  EXPECT_EQ(collect(reader, 1, kDataTimeout).size(), 1u);
 }
 
 TEST(PubSub, LatestModeKeepsOnlyTheNewestSample) {
