@@ -112,3 +112,77 @@ TEST(MonitorE2E, RefusesABadConfig) {
 }
 
 }  // namespace
+
+// A lab of two rigs as flexarm-run --plants 2 starts it (a plant each in its partition
+// plant-P; one estimator, controller and supervisor for both with --rig-partitions; learner
+// and recorder in plant-*): flexarm-monitor --partition 'plant-*' sees both rigs' services
+// and their samples, and without it (the default partition) sees none of their statuses.
+TEST(MonitorE2E, APartitionedLabIsSeenThroughPlantStar) {
+  constexpr int kLabDomain = 166;
+  const fs::path work = fs::path(::testing::TempDir()) / "flexarm_monitor_e2e_lab";
+  fs::remove_all(work);
+  fs::create_directories(work);
+  const std::string profile = FLEXARM_SOURCE_DIR "/deploy/profiles/flexarm.xml";
+  const std::vector<std::string> common = {
+      "--config", FLEXARM_SOURCE_DIR "/deploy/config/paper.yaml", "--domain",
+      std::to_string(kLabDomain), "--profile", profile, "--participant-profile",
+      "flexarm_participant_loopback"};
+  flexarm::run::ProcessGroup group;
+  auto start = [&](const std::string& service, const std::string& name,
+                   std::vector<std::string> extra) {
+    flexarm::run::ProcessSpec s;
+    s.name = name;
+    s.argv = {FLEXARM_BIN_DIR "/flexarm-" + service};
+    s.argv.insert(s.argv.end(), common.begin(), common.end());
+    s.argv.insert(s.argv.end(), extra.begin(), extra.end());
+    s.log_file = (work / (name + ".log")).string();
+    group.start(s, {});
+  };
+  const std::vector<std::string> lab = {"--plant-ids", "0-1", "--partition", "plant-*"};
+  const std::vector<std::string> shared = {"--plant-ids", "0-1", "--rig-partitions"};
+  std::vector<std::string> recorder = lab;
+  recorder.insert(recorder.end(), {"--udp-only", "--db", (work / "run.db").string()});
+  start("recorder", "recorder", recorder);
+  start("learner", "learner", lab);
+  start("estimator", "estimator", shared);
+  start("controller", "controller", shared);
+  for (const char* p : {"0", "1"})
+    start("plant", std::string("plant-") + p,
+          {"--plant-id", p, "--partition", std::string("plant-") + p, "--clock", "realtime"});
+  std::vector<std::string> supervisor = shared;
+  supervisor.insert(supervisor.end(), {"--iterations", "3"});
+  start("supervisor", "supervisor", supervisor);
+
+  const auto monitor = [&](const std::string& partition, const std::string& err) {
+    const std::string out = capture(
+        "timeout -k 5 40 " FLEXARM_BIN_DIR "/flexarm-monitor --once --json --seconds 5 --domain " +
+        std::to_string(kLabDomain) + " --profile " + profile +
+        " --participant-profile flexarm_participant_loopback" + partition + " 2>" +
+        (work / err).string());
+    return nlohmann::json::parse(out, nullptr, false);
+  };
+  const nlohmann::json seen = monitor(" --partition 'plant-*'", "monitor_lab.err");
+  const nlohmann::json outside = monitor("", "monitor_default.err");
+  group.stopAll(std::chrono::milliseconds(3000));
+
+  ASSERT_TRUE(seen.is_object()) << "monitor printed: " << seen.dump();
+  std::set<std::pair<std::string, int>> services;
+  for (const auto& s : seen["services"])
+    services.insert({s["role"].get<std::string>(), s["plant_id"].get<int>()});
+  for (const char* role : {"plant", "controller", "estimator", "supervisor"})
+    for (int p : {0, 1})
+      EXPECT_EQ(services.count({role, p}), 1u) << role << " of plant " << p << " in "
+                                                << seen["services"].dump();
+  bool sensor = false;
+  for (const auto& t : seen["topics"]) {
+    if (t["name"] != "flexarm/sensor") continue;
+    sensor = true;
+    EXPECT_EQ(t["writers"].get<int>(), 2) << "each rig's plant";
+    EXPECT_GT(t["samples"].get<int>(), 0);
+  }
+  EXPECT_TRUE(sensor) << seen["topics"].dump();
+
+  ASSERT_TRUE(outside.is_object()) << "monitor printed: " << outside.dump();
+  EXPECT_TRUE(outside["services"].empty())
+      << "the default partition matches no rig's status writer: " << outside["services"].dump();
+}
