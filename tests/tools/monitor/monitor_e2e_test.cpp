@@ -1,7 +1,7 @@
 // flexarm-monitor on a running experiment: it discovers every service, sees the loop running
-// and the topics' rates. The six services run on their own domain (loopback profile), the
-// plant on the realtime clock so that trial 0 lasts its 6 s while the monitor looks; they are
-// stopped when the monitor has printed its view.
+// and the topics' rates; and a partitioned lab of two rigs, seen through --partition plant-*.
+// The services run on their own domain (loopback profile), the plants on the realtime clock so
+// that a trial lasts its 6 s while the monitor looks; they are stopped when it has printed.
 #include <gtest/gtest.h>
 
 #include <chrono>
@@ -31,40 +31,66 @@ std::string capture(const std::string& cmd) {
   return out;
 }
 
-TEST(MonitorE2E, DiscoversEveryServiceOfARunningExperiment) {
-  const fs::path work = fs::path(::testing::TempDir()) / "flexarm_monitor_e2e";
-  fs::remove_all(work);
-  fs::create_directories(work);
-  const std::string profile = FLEXARM_SOURCE_DIR "/deploy/profiles/flexarm.xml";
-  const std::vector<std::string> common = {
-      "--config", FLEXARM_SOURCE_DIR "/deploy/config/paper.yaml", "--domain",
-      std::to_string(kDomain), "--profile", profile, "--participant-profile",
-      "flexarm_participant_loopback"};
-  flexarm::run::ProcessGroup group;
-  auto start = [&](const std::string& name, std::vector<std::string> extra) {
+const std::string kProfile = FLEXARM_SOURCE_DIR "/deploy/profiles/flexarm.xml";
+
+// The services of one experiment on `domain` (loopback profile), each logging to WORK/NAME.log
+// in a fresh WORK under the test's temporary folder; the monitor's one JSON view of them.
+class Services {
+ public:
+  Services(const std::string& folder, int domain)
+      : work_(fs::path(::testing::TempDir()) / folder), domain_(domain) {
+    fs::remove_all(work_);
+    fs::create_directories(work_);
+  }
+  const fs::path& work() const { return work_; }
+
+  // flexarm-SERVICE as process NAME with the common options and `extra`.
+  void start(const std::string& service, const std::string& name,
+             const std::vector<std::string>& extra) {
     flexarm::run::ProcessSpec s;
     s.name = name;
-    s.argv = {FLEXARM_BIN_DIR "/flexarm-" + name};
-    s.argv.insert(s.argv.end(), common.begin(), common.end());
+    s.argv = {FLEXARM_BIN_DIR "/flexarm-" + service,
+              "--config",
+              FLEXARM_SOURCE_DIR "/deploy/config/paper.yaml",
+              "--domain",
+              std::to_string(domain_),
+              "--profile",
+              kProfile,
+              "--participant-profile",
+              "flexarm_participant_loopback"};
     s.argv.insert(s.argv.end(), extra.begin(), extra.end());
-    s.log_file = (work / (name + ".log")).string();
-    group.start(s, {});
-  };
-  start("recorder", {"--db", (work / "run.db").string()});
-  start("learner", {});
-  start("estimator", {});
-  start("controller", {});
-  start("plant", {"--clock", "realtime"});
-  start("supervisor", {"--iterations", "1"});
+    s.log_file = (work_ / (name + ".log")).string();
+    group_.start(s, {});
+  }
 
-  const std::string out = capture(
-      "timeout -k 5 40 " FLEXARM_BIN_DIR "/flexarm-monitor --once --json --seconds 5 --domain " +
-      std::to_string(kDomain) + " --profile " + profile +
-      " --participant-profile flexarm_participant_loopback 2>" + (work / "monitor.err").string());
-  group.stopAll(std::chrono::milliseconds(3000));
+  // flexarm-monitor --once --json --seconds 5 `options`; its stderr to WORK/ERR.
+  nlohmann::json monitor(const std::string& options, const std::string& err) {
+    const std::string out = capture(
+        "timeout -k 5 40 " FLEXARM_BIN_DIR "/flexarm-monitor --once --json --seconds 5 --domain " +
+        std::to_string(domain_) + " --profile " + kProfile +
+        " --participant-profile flexarm_participant_loopback" + options + " 2>" +
+        (work_ / err).string());
+    return nlohmann::json::parse(out, nullptr, false);
+  }
 
-  const nlohmann::json j = nlohmann::json::parse(out, nullptr, false);
-  ASSERT_TRUE(j.is_object()) << "monitor printed: " << out;
+  void stop() { group_.stopAll(std::chrono::milliseconds(3000)); }
+
+ private:
+  fs::path work_;
+  int domain_;
+  flexarm::run::ProcessGroup group_;
+};
+
+TEST(MonitorE2E, DiscoversEveryServiceOfARunningExperiment) {
+  Services run("flexarm_monitor_e2e", kDomain);
+  run.start("recorder", "recorder", {"--db", (run.work() / "run.db").string()});
+  for (const char* name : {"learner", "estimator", "controller"}) run.start(name, name, {});
+  run.start("plant", "plant", {"--clock", "realtime"});
+  run.start("supervisor", "supervisor", {"--iterations", "1"});
+  const nlohmann::json j = run.monitor("", "monitor.err");
+  run.stop();
+  ASSERT_TRUE(j.is_object()) << "monitor printed: " << j.dump();
+  const std::string out = j.dump();
 
   // Every service's participant, and the host they share.
   std::set<std::string> names;
@@ -118,52 +144,25 @@ TEST(MonitorE2E, RefusesABadConfig) {
 // and recorder in plant-*): flexarm-monitor --partition 'plant-*' sees both rigs' services
 // and their samples, and without it (the default partition) sees none of their statuses.
 TEST(MonitorE2E, APartitionedLabIsSeenThroughPlantStar) {
-  constexpr int kLabDomain = 166;
-  const fs::path work = fs::path(::testing::TempDir()) / "flexarm_monitor_e2e_lab";
-  fs::remove_all(work);
-  fs::create_directories(work);
-  const std::string profile = FLEXARM_SOURCE_DIR "/deploy/profiles/flexarm.xml";
-  const std::vector<std::string> common = {
-      "--config", FLEXARM_SOURCE_DIR "/deploy/config/paper.yaml", "--domain",
-      std::to_string(kLabDomain), "--profile", profile, "--participant-profile",
-      "flexarm_participant_loopback"};
-  flexarm::run::ProcessGroup group;
-  auto start = [&](const std::string& service, const std::string& name,
-                   std::vector<std::string> extra) {
-    flexarm::run::ProcessSpec s;
-    s.name = name;
-    s.argv = {FLEXARM_BIN_DIR "/flexarm-" + service};
-    s.argv.insert(s.argv.end(), common.begin(), common.end());
-    s.argv.insert(s.argv.end(), extra.begin(), extra.end());
-    s.log_file = (work / (name + ".log")).string();
-    group.start(s, {});
-  };
+  Services run("flexarm_monitor_e2e_lab", 166);
   const std::vector<std::string> lab = {"--plant-ids", "0-1", "--partition", "plant-*"};
   const std::vector<std::string> shared = {"--plant-ids", "0-1", "--rig-partitions"};
   std::vector<std::string> recorder = lab;
-  recorder.insert(recorder.end(), {"--udp-only", "--db", (work / "run.db").string()});
-  start("recorder", "recorder", recorder);
-  start("learner", "learner", lab);
-  start("estimator", "estimator", shared);
-  start("controller", "controller", shared);
+  recorder.insert(recorder.end(), {"--udp-only", "--db", (run.work() / "run.db").string()});
+  run.start("recorder", "recorder", recorder);
+  run.start("learner", "learner", lab);
+  run.start("estimator", "estimator", shared);
+  run.start("controller", "controller", shared);
   for (const char* p : {"0", "1"})
-    start("plant", std::string("plant-") + p,
-          {"--plant-id", p, "--partition", std::string("plant-") + p, "--clock", "realtime"});
+    run.start("plant", std::string("plant-") + p,
+              {"--plant-id", p, "--partition", std::string("plant-") + p, "--clock", "realtime"});
   std::vector<std::string> supervisor = shared;
   supervisor.insert(supervisor.end(), {"--iterations", "3"});
-  start("supervisor", "supervisor", supervisor);
+  run.start("supervisor", "supervisor", supervisor);
 
-  const auto monitor = [&](const std::string& partition, const std::string& err) {
-    const std::string out = capture(
-        "timeout -k 5 40 " FLEXARM_BIN_DIR "/flexarm-monitor --once --json --seconds 5 --domain " +
-        std::to_string(kLabDomain) + " --profile " + profile +
-        " --participant-profile flexarm_participant_loopback" + partition + " 2>" +
-        (work / err).string());
-    return nlohmann::json::parse(out, nullptr, false);
-  };
-  const nlohmann::json seen = monitor(" --partition 'plant-*'", "monitor_lab.err");
-  const nlohmann::json outside = monitor("", "monitor_default.err");
-  group.stopAll(std::chrono::milliseconds(3000));
+  const nlohmann::json seen = run.monitor(" --partition 'plant-*'", "monitor_lab.err");
+  const nlohmann::json outside = run.monitor("", "monitor_default.err");
+  run.stop();
 
   ASSERT_TRUE(seen.is_object()) << "monitor printed: " << seen.dump();
   std::set<std::pair<std::string, int>> services;
