@@ -68,7 +68,7 @@ dds::DdsOptions ServiceOptions::ddsOptions() const {
   o.participant_id = participant_id;
   o.shared_memory = !udp_only;
   o.partitions = partitions;
-  o.share = shared_participant;
+  o.share = rig_count > 1;
   // 2 MiB of shared-memory segment per plant it writes for, 4 MiB (the profile's) to 64 MiB:
   // 32 rigs' commands, estimates and records in one 4 MiB segment wrapped while they were
   // still unread (seen: "segment_size may be insufficient", the samples lost).
@@ -204,7 +204,6 @@ int runRigService(int argc, char** argv, const std::string& service,
       }
       if (rig_partitions) o.partitions.push_back("plant-" + std::to_string(id));
       if (ids.size() > 1) {
-        o.shared_participant = true;
         o.rigs = plant_ids;
         o.rig_count = ids.size();
       }

@@ -37,13 +37,11 @@ struct ServiceOptions {
   int participant_id = -1;   ///< RTPS participant id; < 0: the first free one
   bool udp_only = false;     ///< --udp-only: no shared memory (dds::DdsOptions::shared_memory)
   std::vector<std::string> partitions;  ///< --partition NAME ... (dds::DdsOptions::partitions)
-  /// One of several plants this process serves (runRigService): its participant is shared
-  /// with the other plants' nodes (dds::DdsOptions::share); `rigs` names them all.
-  bool shared_participant = false;
-  std::string rigs;  ///< e.g. "0-7": the plants of this process (participant name), or empty
-  /// Plants on this process's shared participant: its shared-memory segment grows with them
-  /// (dds::DdsOptions::shm_segment_size).
+  /// Plants this process serves (runRigService): with more than one, its participant is
+  /// shared by their nodes (dds::DdsOptions::share) and its shared-memory segment grows with
+  /// them (dds::DdsOptions::shm_segment_size); `rigs` names them all.
   std::size_t rig_count = 1;
+  std::string rigs;  ///< e.g. "0-7": the plants of this process (participant name), or empty
   ExperimentConfig config;  ///< loaded from config_path
 
   dds::DdsOptions ddsOptions() const;

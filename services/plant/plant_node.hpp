@@ -1,8 +1,8 @@
 #pragma once
 // PlantNode: the plant process's DDS side. Wires a PlantCore (and its PlantDriver) to
 //   flexarm/trial_control Reader<TrialControl>  control_reader, Queue
-//   flexarm/command       Reader<ActuatorCommand> loop_reader, Callback (stamped arrivals
-//                                               into a CommandInbox)
+//   flexarm/command       Reader<ActuatorCommand> loop_reader, Callback (lockstep: handled
+//                                               there; realtime: stamped into a CommandInbox)
 //   flexarm/sensor        Writer<SensorSample>  loop_writer
 //   flexarm/plant_trial   Writer<PlantTrial>    trial_writer
 //   flexarm/trial_state   Writer<TrialState>    the writer profile of the topic table
@@ -12,8 +12,8 @@
 // and a StatusReporter(ROLE_PLANT) whose ready_trial is the trial it was last reset for.
 // Both readers share one Notifier: the loop sleeps on it and wakes for a command or a control
 // message, never by polling. Commands are taken in the listener thread, stamped with their
-// arrival time and queued in a CommandInbox (no allocation). Sensor samples are published only
-// while a trial runs.
+// arrival time, and (realtime) queued in a CommandInbox (no allocation) or (lockstep) handled
+// at once, below. Sensor samples are published only while a trial runs.
 //
 // Clocks (see plant_driver.hpp for the contract with the driver):
 //   lockstep  sample t+1 is taken as soon as the command for t is accepted, in the listener
