@@ -41,19 +41,26 @@
         <segment_size>4194304</segment_size>
         <healthy_check_timeout_ms>5000</healthy_check_timeout_ms>
       </transport_descriptor>
-      <!-- UDPv4 on every interface: services on several hosts. -->
+      <!-- UDPv4 on every interface: services on several hosts. Receive buffer 4 MiB (the
+           kernel caps it at net.core.rmem_max): the recorder's one socket takes the live
+           samples of every rig, and with the default 208 KiB it overflowed whenever the
+           recorder was kept from running for some 30 ms (12 rigs on two cores: 0.9 million
+           datagrams dropped in one run of 40 s; none with 4 MiB, in 20 s). -->
       <transport_descriptor>
         <transport_id>flexarm_udp</transport_id>
         <type>UDPv4</type>
+        <receiveBufferSize>4194304</receiveBufferSize>
       </transport_descriptor>
       <!-- UDPv4 on 127.0.0.1 only. The whitelist alone is not enough (the default multicast
            discovery would still go out on every interface): the loopback participant profile
            also fixes its unicast locators and initial peer to 127.0.0.1. maxInitialPeersRange:
            the initial peer 127.0.0.1 is tried at the well-known ports of participant ids
-           0 .. 31, so up to 32 participants on the host find each other (default 4). -->
+           0 .. 31, so up to 32 participants on the host find each other (default 4). Receive
+         buffer as above. -->
       <transport_descriptor>
         <transport_id>flexarm_udp_loopback</transport_id>
         <type>UDPv4</type>
+        <receiveBufferSize>4194304</receiveBufferSize>
         <interfaceWhiteList>
           <address>127.0.0.1</address>
         </interfaceWhiteList>
@@ -260,11 +267,11 @@
     </participant>
 
     <!-- Loop topics (sensor, command, arm_estimate), one sample per control period.
-         The writer is RELIABLE with KEEP_LAST 256, VOLATILE; the real-time readers
-         (loop_reader) are BEST_EFFORT, so they never wait for a retransmission: a lost sample
-         is replaced by the next period's. The recorder's reader is RELIABLE and gets a lost
-         sample repaired from the writer's last 256 (a KEEP_LAST writer never blocks: it drops
-         its oldest sample when full). Heartbeat 50 ms: repairs arrive within a few periods.
+         The writer is RELIABLE with KEEP_LAST 256, VOLATILE, so that a reliable reader of
+         another tool matches it too; this project's readers (loop_reader, recorder_reader) are
+         all BEST_EFFORT: they never wait for a retransmission, and no writer repairs for them.
+         A lost sample is replaced by the next period's, and the recorder's rows of a lost one
+         are filled from the trial records. Heartbeat 50 ms, for a reliable reader.
          Keep last 256 also lets data-sharing (these types are plain and unkeyed) hold samples
          until a reader that fell behind has taken them. -->
     <data_writer profile_name="loop_writer">
@@ -320,10 +327,15 @@
       <historyMemoryPolicy>PREALLOCATED_WITH_REALLOC</historyMemoryPolicy>
     </data_reader>
 
-    <!-- Recorder on loop topics. RELIABLE (the loop writers are reliable): nothing is lost
-         on the way to the database. To keep up while the disk is busy it holds a deep history
-         (keep last 4096, about 4 s at 1 kHz) and turns data-sharing off, so samples are copied
-         into its own history instead of being read from the writer's 32-deep pool. -->
+    <!-- Recorder on loop topics. BEST_EFFORT: nothing is lost on the way to the database all
+         the same, because the trial records (PlantTrial, EstimateTrial, CommandTrial: reliable,
+         transient-local) carry every sample of their attempt and fill the rows that did not
+         arrive live (their stamp_ns is 0). RELIABLE made a recorder that fell behind draw
+         repairs from every loop writer while it could not keep up: at 32 rigs its socket
+         dropped 8 million datagrams, most of them repairs, and the run took 285 to 415 s
+         instead of 97 s (docs/many-rigs.md). To keep up while the disk is busy it holds a deep
+         history (keep last 4096, about 4 s at 1 kHz) and turns data-sharing off, so samples are
+         copied into its own history instead of being read from the writer's 32-deep pool. -->
     <data_reader profile_name="recorder_reader">
       <topic>
         <historyQos>
@@ -339,7 +351,7 @@
       </topic>
       <qos>
         <reliability>
-          <kind>RELIABLE</kind>
+          <kind>BEST_EFFORT</kind>
         </reliability>
         <durability>
           <kind>VOLATILE</kind>

@@ -22,6 +22,7 @@
 #include <fastdds/dds/subscriber/Subscriber.hpp>
 #include <fastdds/dds/subscriber/qos/DataReaderQos.hpp>
 #include <fastdds/dds/domain/DomainParticipant.hpp>
+#include <fastdds/rtps/transport/UDPv4TransportDescriptor.h>
 #include <fastdds/rtps/transport/shared_mem/SharedMemTransportDescriptor.h>
 
 #include <algorithm>
@@ -243,7 +244,9 @@ TEST(PubSub, ProfilesCarryTheDocumentedQos) {
   EXPECT_EQ(loop_r.history().depth, 32);
   EXPECT_EQ(loop_r.data_sharing().kind(), fdds::OFF);  // shared-memory transport instead
   const fdds::DataReaderQos recorder = reader_qos(profile::kRecorderReader);
-  EXPECT_EQ(recorder.reliability().kind, fdds::RELIABLE_RELIABILITY_QOS);
+  // Best effort: a recorder that falls behind loses live samples (the trial records fill
+  // them in) instead of drawing repairs from every writer while it cannot keep up.
+  EXPECT_EQ(recorder.reliability().kind, fdds::BEST_EFFORT_RELIABILITY_QOS);
   EXPECT_EQ(recorder.history().depth, 4096);
   EXPECT_EQ(recorder.resource_limits().max_samples, 4096);
   EXPECT_EQ(recorder.data_sharing().kind(), fdds::OFF);
@@ -315,6 +318,20 @@ TEST(PubSub, ParticipantProfilesAreAsDocumented) {
             ReturnCode_t::RETCODE_OK);
   EXPECT_FALSE(deployed.transport().use_builtin_transports);
   EXPECT_EQ(deployed.transport().user_transports.size(), 2u);
+
+  // Every UDPv4 transport asks for a 4 MiB receive buffer (the kernel caps it at
+  // net.core.rmem_max): the recorder's socket takes every rig's live samples.
+  int udp = 0;
+  for (const auto* qos : {&loopback, &deployed}) {
+    for (const auto& descriptor : qos->transport().user_transports) {
+      const auto* d =
+          dynamic_cast<const eprosima::fastdds::rtps::UDPv4TransportDescriptor*>(descriptor.get());
+      if (d == nullptr) continue;
+      ++udp;
+      EXPECT_EQ(d->receiveBufferSize, 4u * 1024 * 1024);
+    }
+  }
+  EXPECT_EQ(udp, 2);
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -347,11 +364,6 @@ TEST(PubSub, ThousandSensorSamplesArriveInOrder) {
                    static_cast<int>(got.size()));
     EXPECT_GE(got.size(), kSamples * 9 / 10);
     EXPECT_LE(got.size(), kSamples);
-    // The recorder's reader is reliable: it gets every sample (the burst of 50 is well within
-    // the writer's keep-last 256).
-    if (reader == &recorder) {
-      EXPECT_EQ(got.size(), kSamples);
-    }
     for (std::size_t k = 1; k < got.size(); ++k) {
       ASSERT_LT(got[k - 1].index(), got[k].index()) << "out of order or duplicated at " << k;
     }
