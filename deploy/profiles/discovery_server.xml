@@ -15,9 +15,30 @@
 -->
 <dds xmlns="http://www.eprosima.com/XMLSchemas/fastRTPS_Profiles">
   <profiles>
+    <!-- Shared memory for the clients of its own host, UDPv4 for every other, with a 4 MiB
+         receive buffer (the kernel caps it at net.core.rmem_max): at 32 rigs the discovery of
+         every client reaches the server at once, and its default 208 KiB socket dropped some
+         10 000 datagrams in a run, each one a retransmission and a second or more of
+         discovery. -->
+    <transport_descriptors>
+      <transport_descriptor>
+        <transport_id>flexarm_discovery_shm</transport_id>
+        <type>SHM</type>
+      </transport_descriptor>
+      <transport_descriptor>
+        <transport_id>flexarm_discovery_udp</transport_id>
+        <type>UDPv4</type>
+        <receiveBufferSize>4194304</receiveBufferSize>
+      </transport_descriptor>
+    </transport_descriptors>
     <participant profile_name="flexarm_discovery_server">
       <rtps>
         <name>flexarm_discovery_server</name>
+        <userTransports>
+          <transport_id>flexarm_discovery_shm</transport_id>
+          <transport_id>flexarm_discovery_udp</transport_id>
+        </userTransports>
+        <useBuiltinTransports>false</useBuiltinTransports>
         <prefix>44.53.00.5f.45.50.52.4f.53.49.4d.41</prefix>
         <builtin>
           <discovery_config>

@@ -7,6 +7,7 @@ int main(int argc, char** argv) {
   int iterations = -1;
   int max_repeats = 3;
   double start_delay = 0.0;
+  double ready_timeout = flexarm::supervisor::SupervisorSettings{}.ready_timeout;
   return flexarm::node::runRigService(
       argc, argv, "supervisor",
       [&](CLI::App& app) {
@@ -19,6 +20,11 @@ int main(int argc, char** argv) {
                        "seconds from all services up to trial 0 (discovery of late joiners)")
             ->check(CLI::NonNegativeNumber)
             ->capture_default_str();
+        app.add_option("--ready-timeout", ready_timeout,
+                       "seconds to wait for the services to be up, the plant READY and the "
+                       "inputs in hand before a trial, before giving up")
+            ->check(CLI::PositiveNumber)
+            ->capture_default_str();
       },
       [&](const flexarm::node::ServiceOptions& o) {
         flexarm::supervisor::SupervisorSettings s;
@@ -27,6 +33,7 @@ int main(int argc, char** argv) {
         s.samples = o.config.trialSamples();
         s.max_repeats = max_repeats;
         s.start_delay = start_delay;
+        s.ready_timeout = ready_timeout;
         flexarm::supervisor::SupervisorNode node(o, s);
         return node.run();
       });

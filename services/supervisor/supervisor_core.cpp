@@ -46,6 +46,9 @@ SupervisorCore::SupervisorCore(const SupervisorSettings& settings, Eigen::Vector
   if (settings_.iterations < 0)
     throw std::invalid_argument("SupervisorCore: iterations must be >= 0, got " +
                                 std::to_string(settings_.iterations));
+  if (!std::isfinite(settings_.ready_timeout) || settings_.ready_timeout <= 0.0)
+    throw std::invalid_argument("SupervisorCore: ready_timeout must be finite and > 0, got " +
+                                printed(settings_.ready_timeout));
   if (!std::isfinite(settings_.start_delay) || settings_.start_delay < 0.0)
     throw std::invalid_argument("SupervisorCore: start_delay must be finite and >= 0, got " +
                                 printed(settings_.start_delay));
@@ -215,7 +218,7 @@ SupervisorCore::Action SupervisorCore::step(double now) {
         enter(State::kResetting, now);
       } else if (waited > settings_.ready_timeout) {
         failure_ =
-            "services not up after " + std::to_string(settings_.ready_timeout) + " s: " + missing;
+            "services not up after " + printed(settings_.ready_timeout) + " s: " + missing;
         a.log.push_back(failure_);
         enter(State::kFailed, now);
       }

@@ -108,6 +108,10 @@ std::string rigName(const std::string& role, int rig) {
   return rig <= 0 ? role : role + "-" + std::to_string(rig);
 }
 
+// The supervisor's wait for the services to be up (and for each trial to be ready) [s]:
+// its default 30 s, or 2 s per rig for a lab of more than 15 rigs.
+int readyTimeoutFor(int plants) { return std::max(30, 2 * plants); }
+
 // "plant-1" -> "plant"; a name without a rig suffix is its own role.
 std::string roleOf(const std::string& name) {
   const std::size_t dash = name.rfind('-');
@@ -651,8 +655,11 @@ int main(int argc, char** argv) {
       // controller when asked); refused, they warn and go on.
       const std::vector<std::string> controller_args =
           realtime ? std::vector<std::string>{"--rt-priority", "80"} : std::vector<std::string>{};
-      const std::vector<std::string> supervisor_args{"--iterations", std::to_string(K),
-                                                     "--start-delay", std::to_string(start_delay)};
+      // Discovery grows with the rigs (about 13 s at 32 rigs through the discovery server,
+      // docs/many-rigs.md): the wait for the services to be up is 30 s, or 2 s per rig.
+      const std::vector<std::string> supervisor_args{
+          "--iterations", std::to_string(K), "--start-delay", std::to_string(start_delay),
+          "--ready-timeout", std::to_string(readyTimeoutFor(plants))};
       if (shared("estimator")) launch(spec("estimator", -1, rigs[0].design_config, withRigConfigs({})));
       if (shared("controller"))
         launch(spec("controller", -1, rigs[0].design_config, withRigConfigs(controller_args)));

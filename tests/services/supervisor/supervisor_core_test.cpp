@@ -327,6 +327,24 @@ TEST(SupervisorCore, StartDelayHoldsTrialZeroAfterTheServicesAreUp) {
   EXPECT_THROW(SupervisorCore(st, reference()), std::invalid_argument);
 }
 
+// The wait for every service to be up is ready_timeout (flexarm-run lengthens it for a large
+// lab, --ready-timeout): the supervisor gives up only past it, naming who is missing.
+TEST(SupervisorCore, GivesUpOnServicesNotUpOnlyAfterTheReadyTimeout) {
+  SupervisorSettings st = settings(1);
+  st.ready_timeout = 64.0;
+  SupervisorCore c(st, reference());
+  c.step(0.0);
+  EXPECT_FALSE(c.step(63.9).control);
+  EXPECT_TRUE(c.failure().empty());
+  c.step(64.1);
+  EXPECT_EQ(c.failure().rfind("services not up after 64 s: ", 0), 0u) << c.failure();
+
+  st.ready_timeout = 0.0;
+  EXPECT_THROW(SupervisorCore(st, reference()), std::invalid_argument);
+  st.ready_timeout = std::numeric_limits<double>::infinity();
+  EXPECT_THROW(SupervisorCore(st, reference()), std::invalid_argument);
+}
+
 // A service whose status stops for liveliness_timeout is away: the supervisor holds (no
 // timeout runs out) and goes on when it is back; a plant that comes back restarted (ready_trial
 // went back) has lost the trial, which is repeated.
