@@ -103,6 +103,12 @@ class BenchLab(unittest.TestCase):
                     self.assertEqual(sorted(run["cpu_s"]), ["controller", "estimator", "learner",
                                                             "plant", "recorder", "supervisor"])
                     self.assertGreater(run["recorder_rows_per_s"], 0.0)
+                    # The recorder takes the live samples over UDP (--udp-only): a trial's 1127
+                    # sensor, command and estimate samples, each a datagram of 50 bytes or more.
+                    self.assertGreaterEqual(run["udp_datagrams"], 2 * 1127)
+                    self.assertGreater(run["udp_bytes_per_trial"], 1127 * 50)
+                    self.assertEqual(run["udp_bytes_per_trial"], round(run["udp_bytes"] / 2))
+                    self.assertGreaterEqual(run["udp_dropped"], 0)
             # Two trials of 376 sensor, 375 command, 376 estimate and 375 applied rows each.
             wall = runs[0]["wall_s"]
             self.assertAlmostEqual(runs[0]["recorder_rows_per_s"] * wall, 2 * 1502, delta=2)

@@ -16,7 +16,12 @@ summary.json, run.db and the learner's log (docs/many-rigs.md#what-a-lab-costs):
   plants, discovery, shared_roles, completed, wall_s, discovery_s, trial_rounds_per_s, learner_p50_ms,
   learner_p99_ms, recorder_lag_p50_ms, recorder_lag_ms (p99), recorder_rows_per_s,
   cpu_s (per process kind), rss_mb (per kind, the largest), rss_mb_total, participants,
-  worst_final_ratio
+  worst_final_ratio, and from the kernel's counters of the loopback interface and of UDP
+  (/proc/net/dev, /proc/net/snmp; the whole host's, so other traffic meanwhile counts too):
+  udp_bytes and udp_datagrams sent over the loopback during the run, udp_bytes_per_trial
+  (over the trials of every rig), udp_dropped (datagrams a full socket dropped). That is what
+  goes over UDP: the recorder's live samples (--udp-only), discovery, statuses and records to
+  the recorder; what goes through shared memory no counter sees.
 
 Exit status 0 when every run completed, 1 when one did not (its line says so), 2 on a bad
 command line or a run folder that cannot be read.
@@ -40,6 +45,44 @@ ROW_TABLES = ("sensor", "command", "estimate", "applied_input")
 # flexarm-run: simple discovery on the loopback reaches 32 participant ids.
 SIMPLE_PARTICIPANTS = 32
 SHAREABLE = ("plant", "estimator", "controller", "supervisor")
+
+
+def loopback_counters():
+    """(bytes, datagrams) sent on the loopback interface, and UDP datagrams a full socket
+    dropped (RcvbufErrors), so far; None where the kernel does not say."""
+    sent = None
+    try:
+        with open("/proc/net/dev") as f:
+            for line in f:
+                name, _, rest = line.partition(":")
+                if name.strip() == "lo":
+                    fields = rest.split()
+                    sent = (int(fields[8]), int(fields[9]))  # transmit bytes, packets
+    except (OSError, ValueError, IndexError):
+        sent = None
+    dropped = None
+    try:
+        with open("/proc/net/snmp") as f:
+            udp = [line.split() for line in f if line.startswith("Udp:")]
+        if len(udp) >= 2 and "RcvbufErrors" in udp[0]:
+            dropped = int(udp[1][udp[0].index("RcvbufErrors")])
+    except (OSError, ValueError, IndexError):
+        dropped = None
+    return sent, dropped
+
+
+def traffic(before, after, trials):
+    """The udp_* keys of a run from loopback_counters() before and after it."""
+    (sent0, drop0), (sent1, drop1) = before, after
+    m = {"udp_bytes": None, "udp_datagrams": None, "udp_bytes_per_trial": None,
+         "udp_dropped": None}
+    if sent0 and sent1:
+        m["udp_bytes"] = sent1[0] - sent0[0]
+        m["udp_datagrams"] = sent1[1] - sent0[1]
+        m["udp_bytes_per_trial"] = round(m["udp_bytes"] / trials) if trials else None
+    if drop0 is not None and drop1 is not None:
+        m["udp_dropped"] = drop1 - drop0
+    return m
 
 
 def participants_of(n, shared_roles, identify=False):
@@ -116,7 +159,7 @@ def measure(out):
     m = {"completed": bool(s.get("completed")), "wall_s": round(wall, 3),
          "discovery_s": s.get("discovery_s"),
          "trial_rounds_per_s": round(trials / wall, 3) if wall > 0 else None,
-         "participants": s.get("participants")}
+         "participants": s.get("participants"), "trials": trials}
     ratios = [r.get("final_ratio") for r in rigs if r.get("final_ratio") is not None]
     m["worst_final_ratio"] = max(ratios) if ratios else None
 
@@ -173,9 +216,11 @@ def run_one(args, n, discovery):
         cmd += ["--participant-profile", "flexarm_discovery_client"]
         env["FLEXARM_DISCOVERY_SERVER"] = f"127.0.0.1:{port}"
         env["FLEXARM_INTERFACE"] = "127.0.0.1"
+    before = loopback_counters()
     try:
         with open(os.path.join(out, "flexarm-run.out"), "w") as log:
             status = subprocess.run(cmd, stdout=log, stderr=subprocess.STDOUT, env=env).returncode
+        after = loopback_counters()
     finally:
         if server:
             server[0].terminate()
@@ -184,13 +229,15 @@ def run_one(args, n, discovery):
     m = {"plants": n, "discovery": discovery, "shared_roles": list(args.shared_roles),
          "status": status}
     m.update(measure(out))
+    m.update(traffic(before, after, m.pop("trials")))
     m["out"] = out
     return m
 
 
 def table(runs):
     head = ("plants", "discovery", "wall_s", "discovery_s", "rounds/s", "learner_p99_ms",
-            "lag_p99_ms", "rows/s", "cpu_s", "rss_mb", "participants", "worst_ratio", "done")
+            "lag_p99_ms", "rows/s", "cpu_s", "rss_mb", "participants", "udp_kB/trial",
+            "worst_ratio", "done")
     fmt = lambda v, spec: "-" if v is None else spec % v
     rows = [head]
     for r in runs:
@@ -200,6 +247,8 @@ def table(runs):
             fmt(r["learner_p99_ms"], "%.3f"), fmt(r["recorder_lag_ms"], "%.2f"),
             fmt(r["recorder_rows_per_s"], "%.0f"), fmt(r["cpu_s_total"], "%.1f"),
             fmt(r["rss_mb_total"], "%.0f"), fmt(r["participants"], "%d"),
+            fmt(None if r["udp_bytes_per_trial"] is None else r["udp_bytes_per_trial"] / 1e3,
+                "%.0f"),
             fmt(None if r["worst_final_ratio"] is None else 100 * r["worst_final_ratio"], "%.2f%%"),
             "yes" if r["completed"] else "NO"))
     widths = [max(len(row[i]) for row in rows) for i in range(len(head))]
