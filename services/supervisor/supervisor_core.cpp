@@ -217,8 +217,7 @@ SupervisorCore::Action SupervisorCore::step(double now) {
         a.control = control(ilc::TRIAL_RESET);
         enter(State::kResetting, now);
       } else if (waited > settings_.ready_timeout) {
-        failure_ =
-            "services not up after " + printed(settings_.ready_timeout) + " s: " + missing;
+        failure_ = "services not up after " + printed(settings_.ready_timeout) + " s: " + missing;
         a.log.push_back(failure_);
         enter(State::kFailed, now);
       }

@@ -5,8 +5,9 @@
 //   a learner failing at every start (status 1) until its restarts are used up
 //   a learner killed mid-run with --max-restarts 0
 //   the supervisor giving up (every trial aborted by the plant)
+// and a run whose terminal closes (SIGHUP to flexarm-run) stops as Ctrl-C stops it.
 // The faults are made with --service-args (extra arguments for one service) and SIGKILL.
-// Domains 221-224.
+// Domains 220-224.
 #include <gtest/gtest.h>
 
 #include <chrono>
@@ -18,8 +19,8 @@
 
 namespace fs = std::filesystem;
 using flexarm::e2e::Db;
-using flexarm::e2e::RunResult;
 using flexarm::e2e::runFlexarm;
+using flexarm::e2e::RunResult;
 
 namespace {
 
@@ -40,8 +41,7 @@ int signalService(const std::string& service, int domain, const char* sig) {
 
 // True when no flexarm service of the domain runs any more.
 bool nothingLeft(int domain) {
-  return std::system(("pgrep -f " + processPattern("[a-z]*", domain) + " >/dev/null").c_str()) !=
-         0;
+  return std::system(("pgrep -f " + processPattern("[a-z]*", domain) + " >/dev/null").c_str()) != 0;
 }
 
 // The run's database is intact, and every trial it holds is complete.
@@ -195,6 +195,33 @@ TEST(RunFailureE2E, SupervisorGivingUpEndsTheRunWithItsReason) {
   // The supervisor's own output still reaches the terminal.
   EXPECT_NE(r.output.find("\n" + last + "\n"), std::string::npos) << r.output;
   EXPECT_EQ(r.summary["trials"].size(), 0u);
+  expectStoredIntact(r);
+  EXPECT_TRUE(nothingLeft(kDomain));
+}
+
+// A closed terminal (or ssh session) sends flexarm-run SIGHUP: it stops the experiment as
+// Ctrl-C does (every service stopped, the recorder last), exits 130, and what was stored is
+// intact. Bound: 20 s from the signal.
+TEST(RunFailureE2E, AClosedTerminalStopsTheRunAsCtrlCDoes) {
+  constexpr int kDomain = 220;
+  bool hung_up = false;
+  double hung_up_at = -1.0;
+  const auto t0 = std::chrono::steady_clock::now();
+  const std::string run_pattern =
+      "'^" FLEXARM_BIN_DIR "/flexarm-run .*--domain " + std::to_string(kDomain) + " '";
+  const RunResult r = runFlexarm(
+      "run_failure_hangup", kDomain, "--skip-identify --iterations 20 --timeout 120", 180,
+      [&](const std::string& line) {
+        if (hung_up || line.rfind("trial 2 of ", 0) != 0) return;
+        hung_up = std::system(("pkill -HUP -f " + run_pattern).c_str()) == 0;
+        hung_up_at = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+      });
+  ASSERT_TRUE(hung_up) << r.output;
+  EXPECT_LT(r.seconds - hung_up_at, 20.0) << r.output;
+  EXPECT_EQ(r.status, 130) << r.output;
+  ASSERT_TRUE(r.summary.is_object()) << r.output;
+  EXPECT_FALSE(r.summary["completed"].get<bool>());
+  EXPECT_LT(r.summary["trials"].size(), 21u) << r.output;
   expectStoredIntact(r);
   EXPECT_TRUE(nothingLeft(kDomain));
 }

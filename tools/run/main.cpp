@@ -41,8 +41,9 @@
 // rig); the printed trial tables are per rig up to 4 rigs, then one line per rig.
 // Exit status: 0 when the identification (unless skipped) and every trial completed and were
 // recorded; 3 when the run was stopped because a service could not go on (above); 2 for a bad
-// config or command line; 130 when interrupted; 1 otherwise (--timeout ran out, the
-// identification's results were not usable, trials missing from run.db).
+// config or command line; 130 when interrupted (SIGINT, SIGTERM, SIGHUP); 1 otherwise
+// (--timeout ran out, the identification's results were not usable, trials missing from
+// run.db).
 #include <sys/wait.h>
 #include <unistd.h>
 #include <CLI/CLI.hpp>
@@ -95,8 +96,7 @@ constexpr int kMaxRigsWithServer = 32;
 // The participant ids the loopback profile's simple discovery reaches.
 constexpr int kSimpleDiscoveryParticipants = 32;
 // The roles one process can serve every rig of (runRigService: --plant-ids).
-const std::vector<std::string> kShareableRoles = {"plant", "estimator", "controller",
-                                                  "supervisor"};
+const std::vector<std::string> kShareableRoles = {"plant", "estimator", "controller", "supervisor"};
 
 bool discoveryServerClient(const std::string& participant_profile) {
   return participant_profile == "flexarm_discovery_client" ||
@@ -302,9 +302,11 @@ int main(int argc, char** argv) {
   if (shared_roles_text != "none") {
     std::size_t begin = 0;
     while (begin <= shared_roles_text.size()) {
-      const std::size_t end = std::min(shared_roles_text.find(',', begin), shared_roles_text.size());
+      const std::size_t end =
+          std::min(shared_roles_text.find(',', begin), shared_roles_text.size());
       const std::string role = shared_roles_text.substr(begin, end - begin);
-      if (std::find(kShareableRoles.begin(), kShareableRoles.end(), role) == kShareableRoles.end()) {
+      if (std::find(kShareableRoles.begin(), kShareableRoles.end(), role) ==
+          kShareableRoles.end()) {
         std::fprintf(stderr,
                      "flexarm-run: --shared-roles '%s': '%s' is not one of plant, estimator, "
                      "controller, supervisor (or 'none')\n",
@@ -323,9 +325,9 @@ int main(int argc, char** argv) {
   const auto processes = [&](const std::string& role) { return shared(role) ? 1 : plants; };
   const int learning_participants = processes("plant") + processes("estimator") +
                                     processes("controller") + processes("supervisor") + 2;
-  const int participants =
-      skip_identify ? learning_participants
-                    : std::max(learning_participants, processes("plant") + plants + 1);
+  const int participants = skip_identify
+                               ? learning_participants
+                               : std::max(learning_participants, processes("plant") + plants + 1);
   if (participants > kSimpleDiscoveryParticipants && !discoveryServerClient(participant_profile)) {
     std::fprintf(stderr,
                  "flexarm-run: --plants %d: with simple discovery (participant profile %s) %d "
@@ -360,6 +362,7 @@ int main(int argc, char** argv) {
 
   std::signal(SIGINT, onSignal);
   std::signal(SIGTERM, onSignal);
+  std::signal(SIGHUP, onSignal);  // a closed terminal stops the run as Ctrl-C does
 
   auto commonFor = [&](const fs::path& cfg_file) {
     std::vector<std::string> args{"--config",
@@ -658,9 +661,11 @@ int main(int argc, char** argv) {
       // Discovery grows with the rigs (about 13 s at 32 rigs through the discovery server,
       // docs/many-rigs.md): the wait for the services to be up is 30 s, or 2 s per rig.
       const std::vector<std::string> supervisor_args{
-          "--iterations", std::to_string(K), "--start-delay", std::to_string(start_delay),
+          "--iterations",    std::to_string(K),
+          "--start-delay",   std::to_string(start_delay),
           "--ready-timeout", std::to_string(readyTimeoutFor(plants))};
-      if (shared("estimator")) launch(spec("estimator", -1, rigs[0].design_config, withRigConfigs({})));
+      if (shared("estimator"))
+        launch(spec("estimator", -1, rigs[0].design_config, withRigConfigs({})));
       if (shared("controller"))
         launch(spec("controller", -1, rigs[0].design_config, withRigConfigs(controller_args)));
       for (int p = 0; p < plants; ++p) {

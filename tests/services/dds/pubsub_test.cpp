@@ -12,7 +12,10 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <fastdds/rtps/transport/UDPv4TransportDescriptor.h>
+#include <fastdds/rtps/transport/shared_mem/SharedMemTransportDescriptor.h>
 #include <fastrtps/utils/IPLocator.h>
+#include <fastdds/dds/domain/DomainParticipant.hpp>
 #include <fastdds/dds/domain/DomainParticipantFactory.hpp>
 #include <fastdds/dds/domain/qos/DomainParticipantQos.hpp>
 #include <fastdds/dds/log/Log.hpp>
@@ -21,9 +24,6 @@
 #include <fastdds/dds/publisher/qos/DataWriterQos.hpp>
 #include <fastdds/dds/subscriber/Subscriber.hpp>
 #include <fastdds/dds/subscriber/qos/DataReaderQos.hpp>
-#include <fastdds/dds/domain/DomainParticipant.hpp>
-#include <fastdds/rtps/transport/UDPv4TransportDescriptor.h>
-#include <fastdds/rtps/transport/shared_mem/SharedMemTransportDescriptor.h>
 
 #include <algorithm>
 #include <atomic>
@@ -469,8 +469,8 @@ TEST(PubSub, SharedParticipantsAreOneParticipantAndKeepTheirPartitions) {
 TEST(PubSub, SharedMemorySegmentGrowsToWhatIsAskedAndNeverShrinks) {
   const auto segment = [](const DdsParticipant& p) -> std::uint32_t {
     for (const auto& d : p.native().get_qos().transport().user_transports)
-      if (auto shm = std::dynamic_pointer_cast<
-              eprosima::fastdds::rtps::SharedMemTransportDescriptor>(d))
+      if (auto shm =
+              std::dynamic_pointer_cast<eprosima::fastdds::rtps::SharedMemTransportDescriptor>(d))
         return shm->segment_size();
     return 0;
   };
