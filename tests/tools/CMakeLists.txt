@@ -32,6 +32,14 @@ set_tests_properties(lab_stdout PROPERTIES
   TIMEOUT 600
   ENVIRONMENT "FLEXARM_SOURCE_DIR=${PROJECT_SOURCE_DIR};FLEXARM_BUILD_DIR=${CMAKE_BINARY_DIR};FLEXARM_TEST_DOMAIN=171;FLEXARM_MONITOR_DOMAIN=172;FLEXARM_BENCHMARKS=$<BOOL:${FLEXARM_BUILD_BENCHMARKS}>")
 
+# tools/lab shm-clean: the data-sharing segments of killed processes go, live and new ones stay.
+add_test(NAME lab_shm_clean
+  COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/lab_shm_clean_test.py)
+set_tests_properties(lab_shm_clean PROPERTIES
+  LABELS unit
+  TIMEOUT 120
+  ENVIRONMENT "FLEXARM_SOURCE_DIR=${PROJECT_SOURCE_DIR};FLEXARM_BUILD_DIR=${CMAKE_BINARY_DIR}")
+
 # tools/lab bench-lab's script on this build: one rig, one learning trial, simple discovery and
 # the discovery server, on DDS domain 226 (127.0.0.1 only).
 add_test(NAME bench_lab
