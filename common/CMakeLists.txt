@@ -17,6 +17,8 @@ add_library(flexarm_common STATIC
   estimation/arm_angle_estimator.cpp
   ilc/lifted_ilc.cpp
   ilc/riccati_ilc.cpp
+  ilc/zero_phase_filter.cpp
+  ilc/heuristic_ilc.cpp
   ilc/trial_channel.cpp
   ilc/matrix_free_analysis.cpp
   ilc/trial_metrics.cpp

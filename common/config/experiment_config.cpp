@@ -67,7 +67,8 @@ const std::vector<SectionKeys>& keyTable() {
       {"reference", {"final_angle", "rest_before", "accel_time", "duration"}},
       {"lqg", {"Q", "R", "process_noise", "measurement_noise", "observer_sees_ilc"}},
       {"lqg.process_noise", {"motor_input", "arm_torque"}},
-      {"ilc", {"lambda", "rho", "iterations", "solver", "we", "wu"}},
+      {"ilc", {"lambda", "rho", "iterations", "solver", "law", "heuristic", "we", "wu"}},
+      {"ilc.heuristic", {"gain", "lead", "order", "cutoff_hz"}},
       {"ilc.we[]", window_keys},
       {"ilc.wu[]", window_keys},
       {"estimator", {"kind", "R1", "R2", "fa", "Ja", "k"}},
@@ -317,7 +318,24 @@ std::vector<WeightWindow> parseWindows(const YAML::Node& node, const std::string
   return out;
 }
 
-IlcSettings parseIlc(const YAML::Node& node, double duration) {
+HeuristicIlcSettings parseHeuristic(const YAML::Node& node, int samples, double sample_time) {
+  Section s(node, "ilc.heuristic");
+  HeuristicIlcSettings h;
+  h.gain = s.getNumber("gain", false, h.gain, positive, "> 0");
+  h.lead = static_cast<int>(s.getInteger("lead", false, h.lead, 0, samples - 1));
+  h.filter_order = static_cast<int>(s.getInteger("order", false, h.filter_order, 1, 8));
+  const double nyquist = 0.5 / sample_time;
+  std::ostringstream ok;
+  ok << "in (0, " << nyquist << ") Hz (below the Nyquist frequency 1 / (2 sample_time))";
+  const std::string range = ok.str();
+  h.cutoff_hz = s.getNumber(
+      "cutoff_hz", false, h.cutoff_hz, [nyquist](double v) { return v > 0.0 && v < nyquist; },
+      range.c_str());
+  s.finish();
+  return h;
+}
+
+IlcSettings parseIlc(const YAML::Node& node, double duration, int samples, double sample_time) {
   Section s(node, "ilc");
   IlcSettings i;
   i.lambda = s.getNumber("lambda", true, 0.0, positive, "> 0");
@@ -330,6 +348,20 @@ IlcSettings parseIlc(const YAML::Node& node, double duration) {
     i.solver = IlcSolver::kLifted;
   } else {
     fail("ilc.solver", "must be riccati or lifted, got '" + solver + "'");
+  }
+  const std::string law = s.getString("law", ilcLawName(i.law));
+  if (law == ilcLawName(IlcLaw::kNormOptimal)) {
+    i.law = IlcLaw::kNormOptimal;
+  } else if (law == ilcLawName(IlcLaw::kHeuristic)) {
+    i.law = IlcLaw::kHeuristic;
+  } else {
+    fail("ilc.law", "must be norm_optimal or heuristic, got '" + law + "'");
+  }
+  if (s.has("heuristic")) {
+    if (i.law != IlcLaw::kHeuristic)
+      fail("ilc.heuristic", "given, but ilc.law is " + law + " (the section is the heuristic "
+                            "law's: set ilc.law: heuristic, or remove it)");
+    i.heuristic = parseHeuristic(node["heuristic"], samples, sample_time);
   }
   if (s.has("we")) i.we = parseWindows(node["we"], "ilc.we", duration);
   if (s.has("wu")) i.wu = parseWindows(node["wu"], "ilc.wu", duration);
@@ -422,6 +454,16 @@ IdentificationSettings parseIdentification(const YAML::Node& node, double T) {
 
 }  // namespace
 
+const char* ilcLawName(IlcLaw law) noexcept {
+  switch (law) {
+    case IlcLaw::kNormOptimal:
+      return "norm_optimal";
+    case IlcLaw::kHeuristic:
+      return "heuristic";
+  }
+  return "norm_optimal";  // not reached: every enumerator is handled above
+}
+
 const char* ilcSolverName(IlcSolver solver) noexcept {
   switch (solver) {
     case IlcSolver::kRiccati:
@@ -487,7 +529,7 @@ ExperimentConfig parseExperimentConfig(const std::string& yaml_text) {
     fail("sample_time", msg.str());
   }
   cfg.lqg = parseLqg(top.required("lqg"));
-  cfg.ilc = parseIlc(top.required("ilc"), cfg.reference.duration);
+  cfg.ilc = parseIlc(top.required("ilc"), cfg.reference.duration, samples, cfg.sample_time);
   if (top.has("estimator")) cfg.estimator = parseEstimator(root["estimator"]);
   cfg.simulator.plant = cfg.model;
   if (top.has("simulator")) cfg.simulator = parseSimulator(root["simulator"], cfg.model);

@@ -30,6 +30,7 @@
 
 #include "control/lqg.hpp"
 #include "estimation/arm_angle_estimator.hpp"
+#include "ilc/heuristic_ilc.hpp"
 #include "model/flexible_joint.hpp"
 #include "model/rig_simulator.hpp"
 #include "reference/s_curve.hpp"
@@ -64,11 +65,24 @@ enum class IlcSolver {
 /// The config's spelling of `solver`: "riccati" or "lifted".
 const char* ilcSolverName(IlcSolver solver) noexcept;
 
+/// ilc.law: the learning law that computes U(k+1) from trial k (docs/ilc-update.md).
+enum class IlcLaw {
+  kNormOptimal,  ///< "norm_optimal": the quadratic criterion of eqs. (16)-(20), by ilc.solver
+  kHeuristic,    ///< "heuristic": U(k+1) = Q (U(k) + gamma E(k) led by delta), ilc.heuristic
+};
+
+/// The config's spelling of `law`: "norm_optimal" or "heuristic".
+const char* ilcLawName(IlcLaw law) noexcept;
+
 struct IlcSettings {
   double lambda = 0.0023713737056616554;
   double rho = 0.00023713737056616554;
   int iterations = 20;
-  IlcSolver solver = IlcSolver::kRiccati;
+  IlcSolver solver = IlcSolver::kRiccati;  ///< norm_optimal's
+  IlcLaw law = IlcLaw::kNormOptimal;
+  /// The heuristic law's gain, lead, Q filter order and cut-off (ilc.heuristic; only with
+  /// law: heuristic).
+  HeuristicIlcSettings heuristic;
   /// Per-sample weights of eq. (16). Empty: We = I, Wu = rho I. Given: each sample takes the
   /// value of the window that holds its time, 0 outside every window (windows do not overlap).
   /// Error sample e(t) sits at t T, t = 1 .. N; input sample u(t) at t T, t = 0 .. N-1.

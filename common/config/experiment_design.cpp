@@ -1,5 +1,7 @@
 #include "config/experiment_design.hpp"
 
+#include "ilc/heuristic_ilc.hpp"
+
 #include <cmath>
 #include <sstream>
 #include <stdexcept>
@@ -53,7 +55,10 @@ ExperimentDesign designExperiment(const ExperimentConfig& cfg, const DesignOptio
   if (!cfg.ilc.wu.empty())
     d.weights.wu = windowWeights(cfg.ilc.wu, d.N, cfg.sample_time, 0, cfg.ilc.rho);
 
-  d.lifted = options.lifted || cfg.ilc.solver == IlcSolver::kLifted;
+  d.law = cfg.ilc.law;
+  const bool lifted_solver =
+      cfg.ilc.law == IlcLaw::kNormOptimal && cfg.ilc.solver == IlcSolver::kLifted;
+  d.lifted = options.lifted || lifted_solver;
   if (d.lifted && d.N > kMaxLiftedSamples) {
     std::ostringstream msg;
     msg << "designExperiment: the lifted matrices of N = " << d.N << " samples would take "
@@ -66,7 +71,9 @@ ExperimentDesign designExperiment(const ExperimentConfig& cfg, const DesignOptio
     d.arm_estimate = liftClosedLoop(d.closed_loop, d.estimate_row, d.N);
     d.ilc = std::make_shared<const LiftedIlc>(d.arm.Tu, d.weights);
   }
-  if (cfg.ilc.solver == IlcSolver::kLifted) {
+  if (cfg.ilc.law == IlcLaw::kHeuristic) {
+    d.updater = std::make_shared<const HeuristicIlc>(d.N, cfg.sample_time, cfg.ilc.heuristic);
+  } else if (lifted_solver) {
     d.updater = d.ilc;
   } else {
     d.updater = std::make_shared<const RiccatiIlc>(d.closed_loop.A, d.closed_loop.B_ilc,
@@ -77,7 +84,7 @@ ExperimentDesign designExperiment(const ExperimentConfig& cfg, const DesignOptio
 
 IlcPrediction predictNominal(const ExperimentDesign& d, int iterations, bool learn_on_estimate,
                              const MatrixFreeOptions& options) {
-  if (d.lifted) {
+  if (d.lifted && d.law == IlcLaw::kNormOptimal) {
     const LiftedChannel& learn = learn_on_estimate ? d.arm_estimate : d.arm;
     IlcPlantChannels ch{learn.Tu, learn.Tr, d.arm.Tu, d.arm.Tr};
     return predictIlc(*d.ilc, ch, d.ref_in, d.ref_out, iterations);

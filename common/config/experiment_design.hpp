@@ -42,13 +42,14 @@ struct ExperimentDesign {
   ClosedLoop closed_loop;      ///< model as plant
   Eigen::RowVectorXd estimate_row;  ///< eq. (10) estimate with the nominal Ja/k, on z (8)
   IlcWeights weights;          ///< the per-sample We, Wu of the config (N entries each)
-  /// The ILC update of cfg.ilc.solver; what the learner runs.
+  IlcLaw law = IlcLaw::kNormOptimal;  ///< cfg.ilc.law
+  /// The ILC update of cfg.ilc.law (norm_optimal: by cfg.ilc.solver); what the learner runs.
   std::shared_ptr<const IlcUpdater> updater;
 
   bool lifted = false;         ///< the three members below are formed
   LiftedChannel arm;           ///< u_ilc, ref -> theta_a (N x N)
   LiftedChannel arm_estimate;  ///< u_ilc, ref -> eq. (10) estimate (N x N)
-  std::shared_ptr<const LiftedIlc> ilc;  ///< designed on `arm`
+  std::shared_ptr<const LiftedIlc> ilc;  ///< the norm-optimal update, designed on `arm`
 
   /// The arm and estimate channels as operators (always available, O(1) memory in N).
   TrialChannel armChannel() const;
@@ -67,7 +68,8 @@ Eigen::VectorXd windowWeights(const std::vector<WeightWindow>& windows, int N, d
 
 /// Predicted max|e_k| etc. with the model as the plant; the ILC measures theta_a itself
 /// (`learn_on_estimate` false) or the eq. (10) estimate (true); the error is judged on theta_a.
-/// Lifted (dense eigenvalues and SVD) when the design is lifted, else matrix-free with
+/// Lifted (dense eigenvalues and SVD) when the design is lifted and the law norm_optimal,
+/// else matrix-free (the updater's operators, whatever the law) with
 /// `options` (Krylov estimates of the spectral radius and the norm).
 IlcPrediction predictNominal(const ExperimentDesign& d, int iterations, bool learn_on_estimate,
                              const MatrixFreeOptions& options = {});

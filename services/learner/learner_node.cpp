@@ -42,11 +42,12 @@ LearnerNode::LearnerNode(const node::ServiceOptions& options, const PlantSelecti
                            dds::ReaderMode::Queue, notifier_);
   }
   spdlog::info(
-      "learner: N = {}, T = {} s, solver {} ({} kB), lambda = {}, rho = {}, u_max = {} V, "
+      "learner: N = {}, T = {} s, law {}, solver {} ({} kB), lambda = {}, rho = {}, u_max = {} V, "
       "plants {}{}",
-      core_.samples(), core_.sampleTime(), ilcSolverName(options.config.ilc.solver),
-      core_.updater().memoryBytes() / 1024, options.config.ilc.lambda, options.config.ilc.rho,
-      core_.inputLimit(), plants.ids.empty() ? std::string("-") : formatIndices(plants.ids, 64),
+      core_.samples(), core_.sampleTime(), ilcLawName(options.config.ilc.law),
+      ilcSolverName(options.config.ilc.solver), core_.updater().memoryBytes() / 1024,
+      options.config.ilc.lambda, options.config.ilc.rho, core_.inputLimit(),
+      plants.ids.empty() ? std::string("-") : formatIndices(plants.ids, 64),
       plants.all ? " and every plant seen" : "");
   for (const auto& [plant, path] : plants.configs) {
     // A plant with a config of its own (a rig designed on its own identified model).

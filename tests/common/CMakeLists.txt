@@ -11,6 +11,8 @@ flexarm_add_test(NAME common_tests
     estimation/arm_angle_estimator_test.cpp
     ilc/lifted_ilc_test.cpp
     ilc/riccati_ilc_test.cpp
+    ilc/zero_phase_filter_test.cpp
+    ilc/heuristic_ilc_test.cpp
     ilc/trial_channel_test.cpp
     ilc/matrix_free_analysis_test.cpp
     ilc/trial_metrics_test.cpp

@@ -129,6 +129,38 @@ TEST(ExperimentE2E, IdealRigMatchesTheDesignPrediction) {
   }
 }
 
+// The heuristic law (ilc.law: heuristic, its default gain, lead and Q filter) run by the
+// services on the ideal rig: the same max errors as the design predicts for it (1 %, as
+// above), and it learns: measured 0.67 % of trial 0 after 5 trials on the rig with its
+// imperfections, 0.5 % here on the ideal one (the bound: 2 %).
+TEST(ExperimentE2E, HeuristicLawOnTheIdealRigMatchesItsPrediction) {
+  const std::string cfg_path =
+      writeConfig("heuristic", "imperfections: true", "imperfections: false");
+  {
+    std::ifstream in(cfg_path);
+    std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    const std::string edited =
+        std::regex_replace(text, std::regex("iterations: 20\\}"), "iterations: 20, law: heuristic}");
+    ASSERT_NE(edited, text);
+    std::ofstream(cfg_path) << edited;
+  }
+  const flexarm::ExperimentConfig cfg = flexarm::loadExperimentConfig(cfg_path);
+  ASSERT_EQ(cfg.ilc.law, flexarm::IlcLaw::kHeuristic);
+  const RunResult r =
+      runExperiment("heuristic", 146, "--iterations 5 --skip-identify --config " + cfg_path);
+  ASSERT_EQ(r.status, 0) << r.output;
+  const flexarm::ExperimentDesign d = flexarm::designExperiment(cfg);
+  const flexarm::IlcPrediction p = flexarm::predictNominal(d, 5, /*learn_on_estimate=*/true);
+  ASSERT_EQ(r.summary["trials"].size(), 6u);
+  for (int k = 0; k <= 5; ++k) {
+    const double got = r.summary["trials"][k]["max_error_encoder"].get<double>();
+    EXPECT_NEAR(got / p.max_error(k), 1.0, 0.01) << "iteration " << k;
+  }
+  EXPECT_LE(r.summary["trials"][5]["ratio"].get<double>(), 0.02);
+  const std::string log = flexarm::e2e::readFile(r.out / "logs" / "learner.log");
+  EXPECT_NE(log.find("law heuristic"), std::string::npos) << log;
+}
+
 // The report's result on the simulated rig, designed on the config's model (the true plant;
 // --skip-identify): 21 trials, max|e5| <= 5 % and max|e20| <= 4 % of max|e0| on the arm
 // encoder, no divergence. (Its wall time is reported in summary.json as elapsed_s, not

@@ -58,10 +58,18 @@ void addReportKeys(json& j, const flexarm::ExperimentConfig& cfg,
   j["bode"] = {{"omega", vec(w)},
                {"model", bode(flexarm::bodeData(cfg.model, T, w))},
                {"true_plant", bode(flexarm::bodeData(cfg.simulator.plant, T, w))}};
-  j["ilc"] = {
-      {"lambda", cfg.ilc.lambda},         {"rho", cfg.ilc.rho},
-      {"iterations", cfg.ilc.iterations}, {"solver", flexarm::ilcSolverName(cfg.ilc.solver)},
-      {"we_windows", cfg.ilc.we.size()},  {"wu_windows", cfg.ilc.wu.size()}};
+  j["ilc"] = {{"lambda", cfg.ilc.lambda},
+              {"rho", cfg.ilc.rho},
+              {"iterations", cfg.ilc.iterations},
+              {"solver", flexarm::ilcSolverName(cfg.ilc.solver)},
+              {"we_windows", cfg.ilc.we.size()},
+              {"wu_windows", cfg.ilc.wu.size()},
+              {"law", flexarm::ilcLawName(cfg.ilc.law)}};
+  if (cfg.ilc.law == flexarm::IlcLaw::kHeuristic)
+    j["ilc"]["heuristic"] = {{"gain", cfg.ilc.heuristic.gain},
+                             {"lead", cfg.ilc.heuristic.lead},
+                             {"order", cfg.ilc.heuristic.filter_order},
+                             {"cutoff_hz", cfg.ilc.heuristic.cutoff_hz}};
   const flexarm::ArmEstimatorParams ep = flexarm::estimatorParams(cfg);
   j["estimator"] = {{"kind", cfg.estimator.kind},
                     {"Ja", ep.Ja},
@@ -150,7 +158,15 @@ int main(int argc, char** argv) {
     printMatrix("kalman_gain L (predictor)", d.lqg.L.transpose());
     std::printf("\nimpulse_u_to_arm h(1..%d):\n", nh);
     for (int i = 0; i < nh; ++i) std::printf("  h(%2d) = % .10e\n", i + 1, h(i));
-    std::printf("\nILC: lambda = %g, rho = %g\n", cfg.ilc.lambda, cfg.ilc.rho);
+    if (cfg.ilc.law == flexarm::IlcLaw::kHeuristic) {
+      const flexarm::HeuristicIlcSettings& h = cfg.ilc.heuristic;
+      std::printf(
+          "\nILC: heuristic law, gain = %g, lead = %d samples, Q: Butterworth order %d, "
+          "cut-off %g Hz, zero phase\n",
+          h.gain, h.lead, h.filter_order, h.cutoff_hz);
+    } else {
+      std::printf("\nILC: norm_optimal law, lambda = %g, rho = %g\n", cfg.ilc.lambda, cfg.ilc.rho);
+    }
     std::printf("spectral_radius rho(Q(I - L Tu)) = %.10f   ||Q(I - L Tu)||_2 = %.10f\n",
                 p.spectral_radius, p.norm2);
     if (p.matrix_free)

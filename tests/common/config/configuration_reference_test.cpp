@@ -193,6 +193,8 @@ TEST(ConfigurationReference, LoaderReadsEveryListedKey) {
   const YAML::Node bad = YAML::Load("{not_a_value: [1]}");
   for (const std::string& key : experimentConfigKeys()) {
     YAML::Node root = paperConfig();
+    // The heuristic law's section is read only with that law.
+    if (key.rfind("ilc.heuristic.", 0) == 0) root["ilc"]["law"] = "heuristic";
     setPath(root, key, bad);
     try {
       (void)parseExperimentConfig(emit(root));
@@ -216,8 +218,11 @@ TEST(ConfigurationReference, EverySectionParses) {
   setPath(root, "ilc.we[].from", YAML::Node(0.0));
   setPath(root, "ilc.wu[].from", YAML::Node(0.0));
   setPath(root, "estimator.fa", YAML::Node(0.09));
+  root["ilc"]["law"] = "heuristic";
+  setPath(root, "ilc.heuristic.gain", YAML::Node(3.0));
   try {
     const ExperimentConfig cfg = parseExperimentConfig(emit(root));
+    EXPECT_DOUBLE_EQ(cfg.ilc.heuristic.gain, 3.0);
     EXPECT_DOUBLE_EQ(cfg.simulator.plant.Ja, 0.1);
     EXPECT_EQ(cfg.ilc.we.size(), 1u);
     EXPECT_EQ(cfg.ilc.wu.size(), 1u);

@@ -133,6 +133,42 @@ TEST(ExperimentConfig, IlcSolverAndWeightWindows) {
               "ilc.we[1].from", "overlap");
 }
 
+// ilc.law (default norm_optimal) and the heuristic law's own section.
+TEST(ExperimentConfig, IlcLawAndTheHeuristicSection) {
+  const auto with = [](const std::string& extra) {
+    return edit("iterations: 20\\}", "iterations: 20" + extra + "}");
+  };
+  EXPECT_EQ(parseExperimentConfig(paperYaml()).ilc.law, IlcLaw::kNormOptimal);
+  EXPECT_STREQ(ilcLawName(IlcLaw::kNormOptimal), "norm_optimal");
+  EXPECT_STREQ(ilcLawName(IlcLaw::kHeuristic), "heuristic");
+  EXPECT_EQ(parseExperimentConfig(with(", law: norm_optimal")).ilc.law, IlcLaw::kNormOptimal);
+  const ExperimentConfig c = parseExperimentConfig(
+      with(", law: heuristic, heuristic: {gain: 4, lead: 7, order: 3, cutoff_hz: 6.5}"));
+  EXPECT_EQ(c.ilc.law, IlcLaw::kHeuristic);
+  EXPECT_EQ(c.ilc.heuristic.gain, 4.0);
+  EXPECT_EQ(c.ilc.heuristic.lead, 7);
+  EXPECT_EQ(c.ilc.heuristic.filter_order, 3);
+  EXPECT_EQ(c.ilc.heuristic.cutoff_hz, 6.5);
+  // Without the section, the defaults of HeuristicIlcSettings.
+  const ExperimentConfig d = parseExperimentConfig(with(", law: heuristic"));
+  EXPECT_EQ(d.ilc.heuristic.gain, HeuristicIlcSettings{}.gain);
+  EXPECT_EQ(d.ilc.heuristic.lead, HeuristicIlcSettings{}.lead);
+
+  expectError(with(", law: gradient"), "ilc.law", "'gradient'");
+  expectError(with(", heuristic: {gain: 1}"), "ilc.heuristic", "ilc.law is norm_optimal");
+  expectError(with(", law: heuristic, heuristic: {gain: 0}"), "ilc.heuristic.gain", "> 0");
+  // N = 375 samples: a lead of at most 374.
+  expectError(with(", law: heuristic, heuristic: {lead: 375}"), "ilc.heuristic.lead",
+              "[0, 374]");
+  expectError(with(", law: heuristic, heuristic: {lead: 1.5}"), "ilc.heuristic.lead", "integer");
+  expectError(with(", law: heuristic, heuristic: {order: 9}"), "ilc.heuristic.order", "[1, 8]");
+  // T = 0.016 s: Nyquist 31.25 Hz.
+  expectError(with(", law: heuristic, heuristic: {cutoff_hz: 31.25}"), "ilc.heuristic.cutoff_hz",
+              "(0, 31.25) Hz");
+  expectError(with(", law: heuristic, heuristic: {cut_off: 5}"), "ilc.heuristic.cut_off",
+              "unknown key");
+}
+
 TEST(ExperimentConfig, OptionalSectionsAreValidatedToo) {
   expectError(edit("kind: accelerometer", "kind: gyro"), "estimator.kind", "'gyro'");
   expectError(edit("accel_noise_std: 0.05", "accel_noise_std: -1"), "simulator.accel_noise_std",

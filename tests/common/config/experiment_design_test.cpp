@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include "ilc/heuristic_ilc.hpp"
 #include "ilc/riccati_ilc.hpp"
 
 namespace flexarm {
@@ -54,6 +55,35 @@ TEST(ExperimentDesign, LiftedSolverIsTheLiftedIlc) {
   EXPECT_TRUE(d.lifted);
   EXPECT_EQ(d.arm.Tu.rows(), 375);
   EXPECT_EQ(d.updater.get(), d.ilc.get());
+}
+
+// ilc.law: heuristic makes the updater a HeuristicIlc of the configured settings (ilc.solver
+// is the norm-optimal law's and changes nothing), and the prediction, lifted analysis asked
+// or not, is the matrix-free one of that updater: the same numbers both ways.
+TEST(ExperimentDesign, HeuristicLawIsTheUpdaterAndItsPrediction) {
+  ExperimentConfig cfg;
+  cfg.ilc.law = IlcLaw::kHeuristic;
+  cfg.ilc.solver = IlcSolver::kLifted;
+  const ExperimentDesign d = designExperiment(cfg);
+  EXPECT_EQ(d.law, IlcLaw::kHeuristic);
+  EXPECT_FALSE(d.lifted);
+  const auto* h = dynamic_cast<const HeuristicIlc*>(d.updater.get());
+  ASSERT_NE(h, nullptr);
+  EXPECT_EQ(h->samples(), 375);
+  EXPECT_EQ(h->settings().lead, cfg.ilc.heuristic.lead);
+  const IlcPrediction p = predictNominal(d, 5, /*learn_on_estimate=*/false);
+  const ExperimentDesign dl = designExperiment(cfg, DesignOptions{/*lifted=*/true});
+  EXPECT_TRUE(dl.lifted);
+  const IlcPrediction pl = predictNominal(dl, 5, false);
+  for (int k = 0; k <= 5; ++k) EXPECT_DOUBLE_EQ(pl.max_error(k), p.max_error(k)) << k;
+  // The defaults learn on the report's rig: below 2 % of trial 0 after 5 trials (predicted
+  // 0.46 % with the estimate, docs/ilc-update.md).
+  EXPECT_LT(p.max_error(5), 0.02 * p.max_error(0));
+  // No lead and a high gain: the law diverges, and the analysis says so.
+  cfg.ilc.heuristic.lead = 0;
+  cfg.ilc.heuristic.gain = 20.0;
+  const IlcPrediction bad = predictNominal(designExperiment(cfg), 5, false);
+  EXPECT_GT(bad.spectral_radius, 1.0);
 }
 
 // windowWeights: samples at (first + i) T; [from, to) with the last sample included when `to`
