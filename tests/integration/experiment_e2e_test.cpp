@@ -14,6 +14,8 @@
 #include <regex>
 #include <set>
 #include <string>
+#include <utility>
+#include <vector>
 
 #include "config/experiment_config.hpp"
 #include "config/experiment_design.hpp"
@@ -32,14 +34,35 @@ RunResult runExperiment(const std::string& name, int domain, const std::string& 
   return flexarm::e2e::runFlexarm("e2e_" + name, domain, extra, timeout_s);
 }
 
-std::string writeConfig(const std::string& name, const std::string& from, const std::string& to) {
+// paper.yaml with each (regex, replacement) of `edits` applied, as TempDir()/name.yaml.
+std::string writeConfig(const std::string& name,
+                        const std::vector<std::pair<std::string, std::string>>& edits) {
   std::ifstream in(FLEXARM_SOURCE_DIR "/deploy/config/paper.yaml");
   std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-  const std::string edited = std::regex_replace(text, std::regex(from), to);
-  EXPECT_NE(edited, text) << from;
+  for (const auto& [from, to] : edits) {
+    const std::string edited = std::regex_replace(text, std::regex(from), to);
+    EXPECT_NE(edited, text) << from;
+    text = edited;
+  }
   const fs::path p = fs::path(::testing::TempDir()) / (name + ".yaml");
-  std::ofstream(p) << edited;
+  std::ofstream(p) << text;
   return p.string();
+}
+
+std::string writeConfig(const std::string& name, const std::string& from, const std::string& to) {
+  return writeConfig(name, {{from, to}});
+}
+
+// A run of 5 learning trials with `cfg` on the ideal rig: max|e_k|, k = 0 .. 5, within 1 % of
+// what the design predicts (model = plant, the ILC learning on the eq. (10) estimate).
+void expectThePrediction(const RunResult& r, const flexarm::ExperimentConfig& cfg) {
+  const flexarm::ExperimentDesign d = flexarm::designExperiment(cfg);
+  const flexarm::IlcPrediction p = flexarm::predictNominal(d, 5, /*learn_on_estimate=*/true);
+  ASSERT_EQ(r.summary["trials"].size(), 6u);
+  for (int k = 0; k <= 5; ++k) {
+    const double got = r.summary["trials"][k]["max_error_encoder"].get<double>();
+    EXPECT_NEAR(got / p.max_error(k), 1.0, 0.01) << "iteration " << k;
+  }
 }
 
 // A short experiment: every trial stored completely, errors decreasing. (On the config's
@@ -119,14 +142,7 @@ TEST(ExperimentE2E, IdealRigMatchesTheDesignPrediction) {
   const RunResult r =
       runExperiment("ideal", 142, "--iterations 5 --skip-identify --config " + cfg_path);
   ASSERT_EQ(r.status, 0) << r.output;
-  const flexarm::ExperimentConfig cfg = flexarm::loadExperimentConfig(cfg_path);
-  const flexarm::ExperimentDesign d = flexarm::designExperiment(cfg);
-  const flexarm::IlcPrediction p = flexarm::predictNominal(d, 5, /*learn_on_estimate=*/true);
-  ASSERT_EQ(r.summary["trials"].size(), 6u);
-  for (int k = 0; k <= 5; ++k) {
-    const double got = r.summary["trials"][k]["max_error_encoder"].get<double>();
-    EXPECT_NEAR(got / p.max_error(k), 1.0, 0.01) << "iteration " << k;
-  }
+  expectThePrediction(r, flexarm::loadExperimentConfig(cfg_path));
 }
 
 // The heuristic law (ilc.law: heuristic, its default gain, lead and Q filter) run by the
@@ -135,27 +151,14 @@ TEST(ExperimentE2E, IdealRigMatchesTheDesignPrediction) {
 // imperfections, 0.5 % here on the ideal one (the bound: 2 %).
 TEST(ExperimentE2E, HeuristicLawOnTheIdealRigMatchesItsPrediction) {
   const std::string cfg_path =
-      writeConfig("heuristic", "imperfections: true", "imperfections: false");
-  {
-    std::ifstream in(cfg_path);
-    std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-    const std::string edited =
-        std::regex_replace(text, std::regex("iterations: 20\\}"), "iterations: 20, law: heuristic}");
-    ASSERT_NE(edited, text);
-    std::ofstream(cfg_path) << edited;
-  }
+      writeConfig("heuristic", {{"imperfections: true", "imperfections: false"},
+                                {"iterations: 20\\}", "iterations: 20, law: heuristic}"}});
   const flexarm::ExperimentConfig cfg = flexarm::loadExperimentConfig(cfg_path);
   ASSERT_EQ(cfg.ilc.law, flexarm::IlcLaw::kHeuristic);
   const RunResult r =
       runExperiment("heuristic", 146, "--iterations 5 --skip-identify --config " + cfg_path);
   ASSERT_EQ(r.status, 0) << r.output;
-  const flexarm::ExperimentDesign d = flexarm::designExperiment(cfg);
-  const flexarm::IlcPrediction p = flexarm::predictNominal(d, 5, /*learn_on_estimate=*/true);
-  ASSERT_EQ(r.summary["trials"].size(), 6u);
-  for (int k = 0; k <= 5; ++k) {
-    const double got = r.summary["trials"][k]["max_error_encoder"].get<double>();
-    EXPECT_NEAR(got / p.max_error(k), 1.0, 0.01) << "iteration " << k;
-  }
+  expectThePrediction(r, cfg);
   EXPECT_LE(r.summary["trials"][5]["ratio"].get<double>(), 0.02);
   const std::string log = flexarm::e2e::readFile(r.out / "logs" / "learner.log");
   EXPECT_NE(log.find("law heuristic"), std::string::npos) << log;
