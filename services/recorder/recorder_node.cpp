@@ -162,8 +162,27 @@ void RecorderNode::logAttempts(std::uint32_t plant) {
 
 std::size_t RecorderNode::drainAll() {
   std::size_t n = 0;
-  // Trial-level records first, then control, then the loop samples (any order would do: every
-  // message names its attempt).
+  // The loop samples first, then the trial-level records, then control. Every message names
+  // its attempt, so the rows do not depend on the order; but a CommandTrial is checked against
+  // the live samples of its attempt stored so far (RecorderCore::onCommandTrial), so the
+  // samples that came before a record must be stored before it is looked at: a forged record
+  // sent just after an attempt's first sample (flexarm-inject's no_such_attempt) was taken
+  // for the attempt's commands when it was handled first.
+  const std::uint64_t taken_ns = node::monotonicNs();
+  for (const auto& m : sensor_.drain()) {
+    if (m.stamp_ns() > 0 && m.stamp_ns() <= taken_ns)
+      sensor_lag_ns_.push_back(taken_ns - m.stamp_ns());
+    handle(core_.onSensor(m), "sensor");
+    ++n;
+  }
+  for (const auto& m : command_.drain()) {
+    handle(core_.onCommand(m), "command");
+    ++n;
+  }
+  for (const auto& m : estimate_.drain()) {
+    handle(core_.onArmEstimate(m), "arm_estimate");
+    ++n;
+  }
   for (const auto& m : ilc_input_.drain()) {
     handle(core_.onIlcInput(m), "ilc_input");
     ++n;
@@ -196,21 +215,6 @@ std::size_t RecorderNode::drainAll() {
   }
   for (const auto& m : trial_state_.drain()) {
     handle(core_.onTrialState(m, node::monotonicNs()), "trial_state");
-    ++n;
-  }
-  const std::uint64_t taken_ns = node::monotonicNs();
-  for (const auto& m : sensor_.drain()) {
-    if (m.stamp_ns() > 0 && m.stamp_ns() <= taken_ns)
-      sensor_lag_ns_.push_back(taken_ns - m.stamp_ns());
-    handle(core_.onSensor(m), "sensor");
-    ++n;
-  }
-  for (const auto& m : command_.drain()) {
-    handle(core_.onCommand(m), "command");
-    ++n;
-  }
-  for (const auto& m : estimate_.drain()) {
-    handle(core_.onArmEstimate(m), "arm_estimate");
     ++n;
   }
   for (const auto& [m, writer] : status_.drain_with_writers()) {
