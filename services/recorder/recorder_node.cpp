@@ -170,9 +170,12 @@ std::size_t RecorderNode::drainAll() {
   // for the attempt's commands when it was handled first.
   const std::uint64_t taken_ns = node::monotonicNs();
   for (const auto& m : sensor_.drain()) {
-    if (m.stamp_ns() > 0 && m.stamp_ns() <= taken_ns)
+    const Received r = core_.onSensor(m);
+    // The lag of the samples stored: a sample the plant published again (no command within
+    // 200 ms, a loaded machine) is the same sample, not one more.
+    if (r.verdict == Verdict::kStored && m.stamp_ns() > 0 && m.stamp_ns() <= taken_ns)
       sensor_lag_ns_.push_back(taken_ns - m.stamp_ns());
-    handle(core_.onSensor(m), "sensor");
+    handle(r, "sensor");
     ++n;
   }
   for (const auto& m : command_.drain()) {
