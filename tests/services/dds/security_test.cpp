@@ -69,12 +69,19 @@ ilc::ActuatorCommand command(std::uint32_t index, double u) {
   return c;
 }
 
-// Waits until `reader` has received `n` samples or `timeout` passed.
-template <class T>
-bool receivedAtLeast(const Reader<T>& reader, std::uint64_t n, std::chrono::milliseconds timeout) {
+// The readers here are the recorder's, best effort: a sample sent while the secure match is
+// still being completed on the reader's side (its crypto tokens for the writer) is lost and
+// not repaired. So the writer keeps sending make(0), make(1), .. one every 20 ms,
+// until `n` have arrived or `timeout` has passed.
+template <typename Make>
+bool sendUntilReceived(Writer<ilc::ActuatorCommand>& writer,
+                       const Reader<ilc::ActuatorCommand>& reader, std::uint64_t n,
+                       std::chrono::milliseconds timeout, Make make) {
   const auto until = std::chrono::steady_clock::now() + timeout;
-  while (reader.received() < n && std::chrono::steady_clock::now() < until) {
-    std::this_thread::sleep_for(10ms);
+  for (std::uint32_t t = 0; reader.received() < n && std::chrono::steady_clock::now() < until;
+       ++t) {
+    if (!writer.write(make(t))) return false;
+    std::this_thread::sleep_for(20ms);
   }
   return reader.received() >= n;
 }
@@ -97,8 +104,9 @@ TEST(Security, ParticipantWithoutIdentitySeesNothingAndCannotInject) {
   // The authenticated pair matches (PKI-DH handshake, then the encrypted endpoint discovery).
   ASSERT_TRUE(real.wait_for_matched(1, 20s)) << "controller and plant never matched";
   ASSERT_TRUE(plant_in.wait_for_matched(1, 5s));
-  for (std::uint32_t t = 0; t < 20; ++t) ASSERT_TRUE(real.write(command(t, 1.0)));
-  ASSERT_TRUE(receivedAtLeast(plant_in, 20, 5s)) << "got " << plant_in.received();
+  ASSERT_TRUE(sendUntilReceived(real, plant_in, 20, 10s, [](std::uint32_t t) {
+    return command(t, 1.0);
+  })) << "got " << plant_in.received();
 
   for (std::uint32_t t = 0; t < 20; ++t) inject.write(command(1000 + t, 9.0));
   std::this_thread::sleep_for(2s);  // long enough for discovery and delivery had they matched
@@ -141,8 +149,10 @@ TEST(Security, IdentityWithoutPermissionCannotWriteCommands) {
   Reader<ilc::ActuatorCommand> watch(monitor, topic::kCommand, profile::kRecorderReader,
                                      ReaderMode::Queue);
   ASSERT_TRUE(real.wait_for_matched(1, 20s));
-  for (std::uint32_t t = 0; t < 5; ++t) ASSERT_TRUE(real.write(command(t, 0.5)));
-  EXPECT_TRUE(receivedAtLeast(watch, 5, 5s)) << "got " << watch.received();
+  ASSERT_TRUE(watch.wait_for_matched(1, 20s));
+  EXPECT_TRUE(sendUntilReceived(real, watch, 5, 10s, [](std::uint32_t t) {
+    return command(t, 0.5);
+  })) << "got " << watch.received();
   // And the controller may not read what it does not subscribe to (flexarm/estimate_trial).
   EXPECT_THROW(Reader<ilc::EstimateTrial>(controller, topic::kEstimateTrial,
                                           profile::kTrialReader, ReaderMode::Queue),
