@@ -19,6 +19,8 @@ add_library(flexarm_common STATIC
   ilc/riccati_ilc.cpp
   ilc/zero_phase_filter.cpp
   ilc/heuristic_ilc.cpp
+  ilc/gradient_ilc.cpp
+  ilc/frequency_condition.cpp
   ilc/trial_channel.cpp
   ilc/matrix_free_analysis.cpp
   ilc/trial_metrics.cpp

@@ -67,8 +67,10 @@ const std::vector<SectionKeys>& keyTable() {
       {"reference", {"final_angle", "rest_before", "accel_time", "duration"}},
       {"lqg", {"Q", "R", "process_noise", "measurement_noise", "observer_sees_ilc"}},
       {"lqg.process_noise", {"motor_input", "arm_torque"}},
-      {"ilc", {"lambda", "rho", "iterations", "solver", "law", "heuristic", "we", "wu"}},
+      {"ilc", {"lambda", "rho", "iterations", "solver", "law", "heuristic", "gradient", "we",
+               "wu"}},
       {"ilc.heuristic", {"gain", "lead", "order", "cutoff_hz"}},
+      {"ilc.gradient", {"step"}},
       {"ilc.we[]", window_keys},
       {"ilc.wu[]", window_keys},
       {"estimator", {"kind", "R1", "R2", "fa", "Ja", "k"}},
@@ -318,6 +320,14 @@ std::vector<WeightWindow> parseWindows(const YAML::Node& node, const std::string
   return out;
 }
 
+// A law's own section is refused under another law: it would be ignored.
+void requireLaw(IlcLaw law, IlcLaw owner, const std::string& key) {
+  if (law == owner) return;
+  fail(key, std::string("given, but ilc.law is ") + ilcLawName(law) + " (the section is the " +
+                ilcLawName(owner) + " law's: set ilc.law: " + ilcLawName(owner) +
+                ", or remove it)");
+}
+
 HeuristicIlcSettings parseHeuristic(const YAML::Node& node, int samples, double sample_time) {
   Section s(node, "ilc.heuristic");
   HeuristicIlcSettings h;
@@ -354,14 +364,21 @@ IlcSettings parseIlc(const YAML::Node& node, double duration, int samples, doubl
     i.law = IlcLaw::kNormOptimal;
   } else if (law == ilcLawName(IlcLaw::kHeuristic)) {
     i.law = IlcLaw::kHeuristic;
+  } else if (law == ilcLawName(IlcLaw::kGradient)) {
+    i.law = IlcLaw::kGradient;
   } else {
-    fail("ilc.law", "must be norm_optimal or heuristic, got '" + law + "'");
+    fail("ilc.law", "must be norm_optimal, heuristic or gradient, got '" + law + "'");
   }
   if (s.has("heuristic")) {
-    if (i.law != IlcLaw::kHeuristic)
-      fail("ilc.heuristic", "given, but ilc.law is " + law + " (the section is the heuristic "
-                            "law's: set ilc.law: heuristic, or remove it)");
+    requireLaw(i.law, IlcLaw::kHeuristic, "ilc.heuristic");
     i.heuristic = parseHeuristic(node["heuristic"], samples, sample_time);
+  }
+  if (s.has("gradient")) {
+    requireLaw(i.law, IlcLaw::kGradient, "ilc.gradient");
+    Section g(node["gradient"], "ilc.gradient");
+    i.gradient.step = g.getNumber("step", false, i.gradient.step, non_negative,
+                                  ">= 0 (0: 1 / lambda_max of the criterion's Hessian)");
+    g.finish();
   }
   if (s.has("we")) i.we = parseWindows(node["we"], "ilc.we", duration);
   if (s.has("wu")) i.wu = parseWindows(node["wu"], "ilc.wu", duration);
@@ -460,6 +477,8 @@ const char* ilcLawName(IlcLaw law) noexcept {
       return "norm_optimal";
     case IlcLaw::kHeuristic:
       return "heuristic";
+    case IlcLaw::kGradient:
+      return "gradient";
   }
   return "norm_optimal";  // not reached: every enumerator is handled above
 }

@@ -30,6 +30,7 @@
 
 #include "control/lqg.hpp"
 #include "estimation/arm_angle_estimator.hpp"
+#include "ilc/gradient_ilc.hpp"
 #include "ilc/heuristic_ilc.hpp"
 #include "model/flexible_joint.hpp"
 #include "model/rig_simulator.hpp"
@@ -69,9 +70,10 @@ const char* ilcSolverName(IlcSolver solver) noexcept;
 enum class IlcLaw {
   kNormOptimal,  ///< "norm_optimal": the quadratic criterion of eqs. (16)-(20), by ilc.solver
   kHeuristic,    ///< "heuristic": U(k+1) = Q (U(k) + gamma E(k) led by delta), ilc.heuristic
+  kGradient,     ///< "gradient": U(k+1) = U(k) + beta (Tu^T We E(k) - Wu U(k)), ilc.gradient
 };
 
-/// The config's spelling of `law`: "norm_optimal" or "heuristic".
+/// The config's spelling of `law`: "norm_optimal", "heuristic" or "gradient".
 const char* ilcLawName(IlcLaw law) noexcept;
 
 struct IlcSettings {
@@ -83,6 +85,9 @@ struct IlcSettings {
   /// The heuristic law's gain, lead, Q filter order and cut-off (ilc.heuristic; only with
   /// law: heuristic).
   HeuristicIlcSettings heuristic;
+  /// The gradient law's step (ilc.gradient; only with law: gradient). Its We and Wu are the
+  /// ones below (and rho), the criterion the norm-optimal law minimises.
+  GradientIlcSettings gradient;
   /// Per-sample weights of eq. (16). Empty: We = I, Wu = rho I. Given: each sample takes the
   /// value of the window that holds its time, 0 outside every window (windows do not overlap).
   /// Error sample e(t) sits at t T, t = 1 .. N; input sample u(t) at t T, t = 0 .. N-1.

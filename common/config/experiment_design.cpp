@@ -1,5 +1,6 @@
 #include "config/experiment_design.hpp"
 
+#include "ilc/gradient_ilc.hpp"
 #include "ilc/heuristic_ilc.hpp"
 
 #include <cmath>
@@ -73,6 +74,8 @@ ExperimentDesign designExperiment(const ExperimentConfig& cfg, const DesignOptio
   }
   if (cfg.ilc.law == IlcLaw::kHeuristic) {
     d.updater = std::make_shared<const HeuristicIlc>(d.N, cfg.sample_time, cfg.ilc.heuristic);
+  } else if (cfg.ilc.law == IlcLaw::kGradient) {
+    d.updater = std::make_shared<const GradientIlc>(d.armChannel(), d.weights, cfg.ilc.gradient);
   } else if (lifted_solver) {
     d.updater = d.ilc;
   } else {
@@ -80,6 +83,25 @@ ExperimentDesign designExperiment(const ExperimentConfig& cfg, const DesignOptio
                                                    d.closed_loop.C_arm, d.N, d.weights);
   }
   return d;
+}
+
+LawFrequencyResponse lawFrequencyResponse(const ExperimentDesign& d, const ExperimentConfig& cfg,
+                                          const Eigen::Ref<const Eigen::VectorXcd>& G_model,
+                                          const Eigen::Ref<const Eigen::VectorXd>& w) {
+  switch (d.law) {
+    case IlcLaw::kHeuristic:
+      return heuristicFrequencyResponse(cfg.ilc.heuristic, cfg.sample_time, w);
+    case IlcLaw::kGradient: {
+      const auto* g = dynamic_cast<const GradientIlc*>(d.updater.get());
+      if (g == nullptr)
+        throw std::invalid_argument(
+            "lawFrequencyResponse: the gradient law's updater is not a GradientIlc");
+      return gradientFrequencyResponse(G_model, g->step(), cfg.ilc.rho);
+    }
+    case IlcLaw::kNormOptimal:
+      break;
+  }
+  return normOptimalFrequencyResponse(G_model, cfg.ilc.lambda, cfg.ilc.rho);
 }
 
 IlcPrediction predictNominal(const ExperimentDesign& d, int iterations, bool learn_on_estimate,

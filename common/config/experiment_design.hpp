@@ -16,6 +16,7 @@
 #include "config/experiment_config.hpp"
 #include "control/closed_loop.hpp"
 #include "control/lqg.hpp"
+#include "ilc/frequency_condition.hpp"
 #include "ilc/ilc_updater.hpp"
 #include "ilc/lifted_ilc.hpp"
 #include "ilc/matrix_free_analysis.hpp"
@@ -65,6 +66,14 @@ ExperimentDesign designExperiment(const ExperimentConfig& cfg, const DesignOptio
 /// (first + i) T, i = 0 .. N-1; `fallback` everywhere when `windows` is empty.
 Eigen::VectorXd windowWeights(const std::vector<WeightWindow>& windows, int N, double T, int first,
                               double fallback);
+
+/// The law's Q(e^{iw}) and R(e^{iw}) of frequency_condition.hpp at the normalised frequencies
+/// w = omega T, designed on the model's lifted response G_model (d.closed_loop, theta_a).
+/// The per-sample windows ilc.we / ilc.wu have no frequency response: the norm-optimal and
+/// gradient laws are taken with We = 1 and Wu = rho. Throws what frequency_condition.hpp throws.
+LawFrequencyResponse lawFrequencyResponse(const ExperimentDesign& d, const ExperimentConfig& cfg,
+                                          const Eigen::Ref<const Eigen::VectorXcd>& G_model,
+                                          const Eigen::Ref<const Eigen::VectorXd>& w);
 
 /// Predicted max|e_k| etc. with the model as the plant; the ILC measures theta_a itself
 /// (`learn_on_estimate` false) or the eq. (10) estimate (true); the error is judged on theta_a.

@@ -13,6 +13,8 @@ flexarm_add_test(NAME common_tests
     ilc/riccati_ilc_test.cpp
     ilc/zero_phase_filter_test.cpp
     ilc/heuristic_ilc_test.cpp
+    ilc/gradient_ilc_test.cpp
+    ilc/frequency_condition_test.cpp
     ilc/trial_channel_test.cpp
     ilc/matrix_free_analysis_test.cpp
     ilc/trial_metrics_test.cpp

@@ -164,6 +164,24 @@ TEST(ExperimentE2E, HeuristicLawOnTheIdealRigMatchesItsPrediction) {
   EXPECT_NE(log.find("law heuristic"), std::string::npos) << log;
 }
 
+// The gradient law (ilc.law: gradient, the automatic step 1 / lambda_max) run by the services
+// on the ideal rig: the design's prediction within 1 %, as above, and it learns (predicted
+// 4.1 % of trial 0 after 5 trials; the bound: 6 %).
+TEST(ExperimentE2E, GradientLawOnTheIdealRigMatchesItsPrediction) {
+  const std::string cfg_path =
+      writeConfig("gradient", {{"imperfections: true", "imperfections: false"},
+                               {"iterations: 20\\}", "iterations: 20, law: gradient}"}});
+  const flexarm::ExperimentConfig cfg = flexarm::loadExperimentConfig(cfg_path);
+  ASSERT_EQ(cfg.ilc.law, flexarm::IlcLaw::kGradient);
+  const RunResult r =
+      runExperiment("gradient", 227, "--iterations 5 --skip-identify --config " + cfg_path);
+  ASSERT_EQ(r.status, 0) << r.output;
+  expectThePrediction(r, cfg);
+  EXPECT_LE(r.summary["trials"][5]["ratio"].get<double>(), 0.06);
+  const std::string log = flexarm::e2e::readFile(r.out / "logs" / "learner.log");
+  EXPECT_NE(log.find("law gradient"), std::string::npos) << log;
+}
+
 // The report's result on the simulated rig, designed on the config's model (the true plant;
 // --skip-identify): 21 trials, max|e5| <= 5 % and max|e20| <= 4 % of max|e0| on the arm
 // encoder, no divergence. (Its wall time is reported in summary.json as elapsed_s, not

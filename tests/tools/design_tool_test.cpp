@@ -62,6 +62,62 @@ TEST(DesignTool, TableIsReadable) {
   EXPECT_NE(r.out.find("3.929%"), std::string::npos) << r.out;  // ratio at k = 5
 }
 
+std::string editedPaper(const std::string& name, const std::string& from, const std::string& to) {
+  const std::string path = ::testing::TempDir() + "/" + name + ".yaml";
+  std::ifstream in(kPaper);
+  std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  const std::size_t at = text.find(from);
+  if (at == std::string::npos) ADD_FAILURE() << "'" << from << "' not in paper.yaml";
+  else text.replace(at, from.size(), to);
+  std::ofstream(path) << text;
+  return path;
+}
+
+// The frequency-domain condition of the law. For the report's norm-optimal law on the model
+// the factor is lambda / (rho + lambda + |G|^2) (frequency_condition.hpp), whose supremum
+// lambda / (rho + lambda) = 1 / 1.1 (paper.yaml has rho = lambda / 10) is approached where |G|
+// is smallest, at the Nyquist frequency 31.25 Hz. Tolerance 1e-4: |G|^2 there is 4e-6 of
+// lambda. The gradient law's keys, and a true plant that differs from the model.
+TEST(DesignTool, JsonHasTheFrequencyCondition) {
+  Result r = runTool("--json --config " + kPaper);
+  ASSERT_EQ(r.status, 0) << r.out;
+  nlohmann::json j = nlohmann::json::parse(r.out);
+  const nlohmann::json& fc = j["frequency_condition"];
+  ASSERT_TRUE(fc.is_object()) << r.out.substr(0, 2000);
+  EXPECT_EQ(fc["frequency_hz"].size(), fc["model"]["factor"].size());
+  EXPECT_NEAR(fc["model"]["max"].get<double>(), 1.0 / 1.1, 1e-4);
+  EXPECT_GT(fc["model"]["at_hz"].get<double>(), 25.0);
+  EXPECT_TRUE(fc["model"]["holds"].get<bool>());
+  EXPECT_EQ(fc["true_plant"]["factor"], fc["model"]["factor"]);  // paper.yaml: plant = model
+  // A stiffer true arm (k 30 against the model's): the same law, another G, another factor.
+  r = runTool("--json --config " +
+              editedPaper("stiff", "\nsimulator:\n", "\nsimulator:\n  model: {k: 30.0}\n"));
+  ASSERT_EQ(r.status, 0) << r.out;
+  j = nlohmann::json::parse(r.out);
+  EXPECT_NE(j["frequency_condition"]["true_plant"]["factor"],
+            j["frequency_condition"]["model"]["factor"]);
+
+  r = runTool("--json --config " +
+              editedPaper("gradient", "iterations: 20}", "iterations: 20, law: gradient}"));
+  ASSERT_EQ(r.status, 0) << r.out;
+  j = nlohmann::json::parse(r.out);
+  const nlohmann::json& g = j["ilc"]["gradient"];
+  EXPECT_TRUE(g["automatic"].get<bool>());
+  EXPECT_DOUBLE_EQ(g["step"].get<double>(), 1.0 / g["hessian_lambda_max"].get<double>());
+  EXPECT_DOUBLE_EQ(g["monotone_bound"].get<double>(), 2.0 * g["step"].get<double>());
+  EXPECT_TRUE(j["frequency_condition"]["model"]["holds"].get<bool>());
+
+  // The heuristic law without lead and with a high gain: violated (the design test's
+  // divergent case), and the table says so.
+  const std::string bad = editedPaper("heuristic_bad", "iterations: 20}",
+                                      "iterations: 20, law: heuristic, heuristic: {lead: 0, gain: 20}}");
+  r = runTool("--json --config " + bad);
+  ASSERT_EQ(r.status, 0) << r.out;
+  EXPECT_FALSE(nlohmann::json::parse(r.out)["frequency_condition"]["model"]["holds"].get<bool>());
+  r = runTool("--config " + bad);
+  EXPECT_NE(r.out.find("VIOLATED"), std::string::npos) << r.out;
+}
+
 TEST(DesignTool, BadConfigExitsWithTwoNamingTheKey) {
   const std::string path = ::testing::TempDir() + "/bad_design.yaml";
   {

@@ -9,6 +9,9 @@
 #include "config/experiment_config.hpp"
 #include "config/experiment_design.hpp"
 #include "identification/model_validation.hpp"
+#include "control/closed_loop.hpp"
+#include "ilc/frequency_condition.hpp"
+#include "ilc/gradient_ilc.hpp"
 
 namespace {
 
@@ -70,6 +73,11 @@ void addReportKeys(json& j, const flexarm::ExperimentConfig& cfg,
                              {"lead", cfg.ilc.heuristic.lead},
                              {"order", cfg.ilc.heuristic.filter_order},
                              {"cutoff_hz", cfg.ilc.heuristic.cutoff_hz}};
+  if (const auto* g = dynamic_cast<const flexarm::GradientIlc*>(d.updater.get()))
+    j["ilc"]["gradient"] = {{"step", g->step()},
+                            {"automatic", cfg.ilc.gradient.step == 0.0},
+                            {"monotone_bound", g->monotoneBound()},
+                            {"hessian_lambda_max", g->hessianNorm()}};
   const flexarm::ArmEstimatorParams ep = flexarm::estimatorParams(cfg);
   j["estimator"] = {{"kind", cfg.estimator.kind},
                     {"Ja", ep.Ja},
@@ -77,6 +85,37 @@ void addReportKeys(json& j, const flexarm::ExperimentConfig& cfg,
                     {"fa", ep.fa},
                     {"R1", ep.R1},
                     {"R2", ep.R2}};
+}
+
+// |Q(1 - L G)| over frequency for the law of the design, with G of the model it was designed
+// on and of the simulator's true plant (frequency_condition.hpp), on the Bode grid.
+struct FrequencyView {
+  Eigen::VectorXd omega;  // [rad/s]
+  flexarm::ConvergenceCondition model, true_plant;
+};
+
+FrequencyView frequencyView(const flexarm::ExperimentConfig& cfg,
+                            const flexarm::ExperimentDesign& d) {
+  const double T = cfg.sample_time;
+  FrequencyView v;
+  v.omega = flexarm::logFrequencyGrid(0.05, 3.14159265358979323846 / T, 400);
+  const Eigen::VectorXd w = v.omega * T;
+  const flexarm::ClosedLoop& cl = d.closed_loop;
+  const Eigen::VectorXcd G = flexarm::liftedFrequencyResponse(cl.A, cl.B_ilc, cl.C_arm, w);
+  const flexarm::ClosedLoop truth = flexarm::composeClosedLoop(cfg.simulator.plant, T, d.lqg);
+  const Eigen::VectorXcd Gt =
+      flexarm::liftedFrequencyResponse(truth.A, truth.B_ilc, truth.C_arm, w);
+  const flexarm::LawFrequencyResponse law = flexarm::lawFrequencyResponse(d, cfg, G, w);
+  v.model = flexarm::convergenceCondition(law, G);
+  v.true_plant = flexarm::convergenceCondition(law, Gt);
+  return v;
+}
+
+json conditionJson(const flexarm::ConvergenceCondition& c, const Eigen::VectorXd& omega) {
+  return {{"factor", vec(c.factor)},
+          {"max", c.max_factor},
+          {"at_hz", omega(c.at) / (2.0 * 3.14159265358979323846)},
+          {"holds", c.holds()}};
 }
 
 void printMatrix(const char* name, const Eigen::MatrixXd& m) {
@@ -145,6 +184,13 @@ int main(int argc, char** argv) {
       j["predicted_max_error_estimate_driven"] = vec(pe.max_error);
       j["spectral_radius_estimate_driven"] = pe.spectral_radius;
       addReportKeys(j, cfg, d);
+      const FrequencyView fv = frequencyView(cfg, d);
+      j["frequency_condition"] = {
+          {"omega", vec(fv.omega)},
+          {"frequency_hz", vec(fv.omega / (2.0 * 3.14159265358979323846))},
+          {"model", conditionJson(fv.model, fv.omega)},
+          {"true_plant", conditionJson(fv.true_plant, fv.omega)},
+          {"weights_as_rho", !cfg.ilc.we.empty() || !cfg.ilc.wu.empty()}};
       std::cout << j.dump(2) << "\n";
       return 0;
     }
@@ -164,6 +210,12 @@ int main(int argc, char** argv) {
           "\nILC: heuristic law, gain = %g, lead = %d samples, Q: Butterworth order %d, "
           "cut-off %g Hz, zero phase\n",
           h.gain, h.lead, h.filter_order, h.cutoff_hz);
+    } else if (const auto* g = dynamic_cast<const flexarm::GradientIlc*>(d.updater.get())) {
+      std::printf(
+          "\nILC: gradient law, step beta = %.6g (%s), monotone for beta < 2 / lambda_max = "
+          "%.6g, rho = %g\n",
+          g->step(), cfg.ilc.gradient.step == 0.0 ? "automatic: 1 / lambda_max" : "given",
+          g->monotoneBound(), cfg.ilc.rho);
     } else {
       std::printf("\nILC: norm_optimal law, lambda = %g, rho = %g\n", cfg.ilc.lambda, cfg.ilc.rho);
     }
@@ -171,8 +223,20 @@ int main(int argc, char** argv) {
                 p.spectral_radius, p.norm2);
     if (p.matrix_free)
       std::printf("  (matrix-free analysis: Krylov estimates from below, about 5 digits)\n");
-    std::printf("  (eq. 10 estimate driving the ILC: spectral radius %.10f)\n\n",
+    std::printf("  (eq. 10 estimate driving the ILC: spectral radius %.10f)\n",
                 pe.spectral_radius);
+    const FrequencyView fv = frequencyView(cfg, d);
+    const auto hz = [&](const flexarm::ConvergenceCondition& c) {
+      return fv.omega(c.at) / (2.0 * 3.14159265358979323846);
+    };
+    std::printf(
+        "frequency condition max |Q(1 - L G)| (long trial, theta_a): %.6f at %.3g Hz with the "
+        "model's G (%s), %.6f at %.3g Hz with the simulator's true plant (%s)\n",
+        fv.model.max_factor, hz(fv.model), fv.model.holds() ? "< 1" : "VIOLATED",
+        fv.true_plant.max_factor, hz(fv.true_plant), fv.true_plant.holds() ? "< 1" : "VIOLATED");
+    if (!cfg.ilc.we.empty() || !cfg.ilc.wu.empty())
+      std::printf("  (the we / wu windows have no frequency response: taken as We = 1, Wu = rho)\n");
+    std::printf("\n");
     std::printf("%4s  %14s  %9s  %20s\n", "k", "max|e_k| [rad]", "ratio", "estimate-driven");
     for (int k = 0; k <= K; ++k)
       std::printf("%4d  %14.6e  %8.3f%%  %20.6e\n", k, p.max_error(k), 100.0 * ratio(k),

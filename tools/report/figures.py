@@ -17,6 +17,10 @@ writes DIR/figures/:
   fig8_final_error.png  e(t) = r(t) - theta_a(t) after the last iteration
   fig_ilc_input.png     the ILC input u_k(t) of every trial that ran, and the motor voltage
                         the actuator applied
+  fig_frequency_condition.png
+                        |Q(1 - L G)| of the run's learning law against frequency, with G of
+                        the model it was designed on and of the simulated rig's true plant,
+                        and the unit line (the condition for monotone convergence)
 Every trial's data is that of its used attempt (runio.USED): an aborted or replaced attempt of a
 repeated trial is not drawn.
 """
@@ -42,6 +46,8 @@ FIGURES = [
     ("fig7_convergence.png", "Fig. 7: max|e_k| as a function of the iteration"),
     ("fig8_final_error.png", "Fig. 8: the error after the last iteration"),
     ("fig_ilc_input.png", "The ILC input u_k(t) per iteration"),
+    ("fig_frequency_condition.png",
+     "The learning law's convergence condition |Q(1 - L G)| < 1 over frequency"),
 ]
 
 # Drawn only for a run of several rigs (tools/lab run --plants N).
@@ -310,6 +316,33 @@ def fig_rigs_convergence(run):
     return fig
 
 
+def fig_frequency_condition(run):
+    """|Q(e^{iw}) (1 - L(e^{iw}) G(e^{iw}))| of flexarm-design --json's frequency_condition:
+    the law designed on the model, G of the model and of the true plant; below 1 everywhere
+    is the long-trial condition for monotone convergence (docs/ilc-update.md)."""
+    design = run.design()
+    fc = design.get("frequency_condition")
+    if not fc:
+        raise Unavailable("flexarm-design --json has no 'frequency_condition' key")
+    law = (design.get("ilc") or {}).get("law", "norm_optimal")
+    fig, ax = _new(f"Convergence condition of the {law} law (long trial, on the arm angle)")
+    f = fc["frequency_hz"]
+    same = design.get("true_plant") == design.get("model")
+    for key, label, style, lw in (
+            ("model", "G of the model the law was designed on", "-", 1.6),
+            ("true_plant", "G of the true plant (simulated rig" +
+             (", = model)" if same else ")"), ":", 2.0)):
+        c = fc[key]
+        ax.loglog(f, c["factor"], style, lw=lw,
+                  label=f"{label}: max {c['max']:.3f} at {c['at_hz']:.3g} Hz")
+    ax.axhline(1.0, color="k", lw=0.8, ls="--", label="1 (the bound)")
+    ax.set_xlabel("frequency [Hz]")
+    ax.set_ylabel(r"$|Q\,(1 - L\,G)|$")
+    ax.grid(True, which="both", alpha=0.3)
+    ax.legend(loc="lower left", fontsize=8)
+    return fig
+
+
 DRAW = {
     "fig3_validation.png": fig3_validation,
     "fig4_bode.png": fig4_bode,
@@ -318,6 +351,7 @@ DRAW = {
     "fig7_convergence.png": fig7_convergence,
     "fig8_final_error.png": fig8_final_error,
     "fig_ilc_input.png": fig_ilc_input,
+    "fig_frequency_condition.png": fig_frequency_condition,
     "fig_rigs_convergence.png": fig_rigs_convergence,
 }
 

@@ -193,8 +193,9 @@ TEST(ConfigurationReference, LoaderReadsEveryListedKey) {
   const YAML::Node bad = YAML::Load("{not_a_value: [1]}");
   for (const std::string& key : experimentConfigKeys()) {
     YAML::Node root = paperConfig();
-    // The heuristic law's section is read only with that law.
+    // A law's own section is read only with that law.
     if (key.rfind("ilc.heuristic.", 0) == 0) root["ilc"]["law"] = "heuristic";
+    if (key.rfind("ilc.gradient.", 0) == 0) root["ilc"]["law"] = "gradient";
     setPath(root, key, bad);
     try {
       (void)parseExperimentConfig(emit(root));
@@ -226,6 +227,15 @@ TEST(ConfigurationReference, EverySectionParses) {
     EXPECT_DOUBLE_EQ(cfg.simulator.plant.Ja, 0.1);
     EXPECT_EQ(cfg.ilc.we.size(), 1u);
     EXPECT_EQ(cfg.ilc.wu.size(), 1u);
+  } catch (const std::exception& e) {
+    FAIL() << e.what();
+  }
+  // Each law's section goes with its law only: the gradient law's on its own.
+  YAML::Node gradient = paperConfig();
+  gradient["ilc"]["law"] = "gradient";
+  setPath(gradient, "ilc.gradient.step", YAML::Node(0.5));
+  try {
+    EXPECT_DOUBLE_EQ(parseExperimentConfig(emit(gradient)).ilc.gradient.step, 0.5);
   } catch (const std::exception& e) {
     FAIL() << e.what();
   }

@@ -154,7 +154,7 @@ TEST(ExperimentConfig, IlcLawAndTheHeuristicSection) {
   EXPECT_EQ(d.ilc.heuristic.gain, HeuristicIlcSettings{}.gain);
   EXPECT_EQ(d.ilc.heuristic.lead, HeuristicIlcSettings{}.lead);
 
-  expectError(with(", law: gradient"), "ilc.law", "'gradient'");
+  expectError(with(", law: model_free"), "ilc.law", "'model_free'");
   expectError(with(", heuristic: {gain: 1}"), "ilc.heuristic", "ilc.law is norm_optimal");
   expectError(with(", law: heuristic, heuristic: {gain: 0}"), "ilc.heuristic.gain", "> 0");
   // N = 375 samples: a lead of at most 374.
@@ -167,6 +167,23 @@ TEST(ExperimentConfig, IlcLawAndTheHeuristicSection) {
               "(0, 31.25) Hz");
   expectError(with(", law: heuristic, heuristic: {cut_off: 5}"), "ilc.heuristic.cut_off",
               "unknown key");
+}
+
+// The gradient law's section: its step (default 0, automatic), refused under another law.
+TEST(ExperimentConfig, TheGradientSection) {
+  const auto with = [](const std::string& extra) {
+    return edit("iterations: 20\\}", "iterations: 20" + extra + "}");
+  };
+  EXPECT_STREQ(ilcLawName(IlcLaw::kGradient), "gradient");
+  const ExperimentConfig c = parseExperimentConfig(with(", law: gradient, gradient: {step: 0.4}"));
+  EXPECT_EQ(c.ilc.law, IlcLaw::kGradient);
+  EXPECT_EQ(c.ilc.gradient.step, 0.4);
+  EXPECT_EQ(parseExperimentConfig(with(", law: gradient")).ilc.gradient.step, 0.0);
+  expectError(with(", law: gradient, gradient: {step: -1}"), "ilc.gradient.step", ">= 0");
+  expectError(with(", law: gradient, gradient: {beta: 1}"), "ilc.gradient.beta", "unknown key");
+  expectError(with(", gradient: {step: 1}"), "ilc.gradient", "ilc.law is norm_optimal");
+  expectError(with(", law: gradient, heuristic: {gain: 1}"), "ilc.heuristic",
+              "ilc.law is gradient");
 }
 
 TEST(ExperimentConfig, OptionalSectionsAreValidatedToo) {

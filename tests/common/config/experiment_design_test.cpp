@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include "ilc/gradient_ilc.hpp"
 #include "ilc/heuristic_ilc.hpp"
 #include "ilc/riccati_ilc.hpp"
 
@@ -84,6 +85,27 @@ TEST(ExperimentDesign, HeuristicLawIsTheUpdaterAndItsPrediction) {
   cfg.ilc.heuristic.gain = 20.0;
   const IlcPrediction bad = predictNominal(designExperiment(cfg), 5, false);
   EXPECT_GT(bad.spectral_radius, 1.0);
+}
+
+// ilc.law: gradient makes the updater a GradientIlc on the design model's arm channel with the
+// config's weights; its prediction is the matrix-free one, the same with the lifted analysis.
+// On the report's rig it learns about as the norm-optimal law does (predicted 4.1 % of trial
+// 0 after 5 trials, docs/ilc-update.md), and a step past the monotone bound diverges.
+TEST(ExperimentDesign, GradientLawIsTheUpdaterAndItsPrediction) {
+  ExperimentConfig cfg;
+  cfg.ilc.law = IlcLaw::kGradient;
+  const ExperimentDesign d = designExperiment(cfg);
+  const auto* g = dynamic_cast<const GradientIlc*>(d.updater.get());
+  ASSERT_NE(g, nullptr);
+  EXPECT_EQ(g->samples(), 375);
+  EXPECT_DOUBLE_EQ(g->step(), 1.0 / g->hessianNorm());
+  const IlcPrediction p = predictNominal(d, 5, false);
+  const IlcPrediction pl = predictNominal(designExperiment(cfg, DesignOptions{true}), 5, false);
+  for (int k = 0; k <= 5; ++k) EXPECT_DOUBLE_EQ(pl.max_error(k), p.max_error(k)) << k;
+  EXPECT_LT(p.spectral_radius, 1.0);
+  EXPECT_LT(p.max_error(5), 0.05 * p.max_error(0));
+  cfg.ilc.gradient.step = 1.5 * g->monotoneBound();
+  EXPECT_GT(predictNominal(designExperiment(cfg), 5, false).spectral_radius, 1.0);
 }
 
 // windowWeights: samples at (first + i) T; [from, to) with the last sample included when `to`

@@ -32,7 +32,7 @@ REPORT = os.path.join(SRC, "tools", "report")
 
 FIGURES = ["fig3_validation.png", "fig4_bode.png", "fig5_reference.png",
            "fig6_arm_estimate.png", "fig7_convergence.png", "fig8_final_error.png",
-           "fig_ilc_input.png"]
+           "fig_ilc_input.png", "fig_frequency_condition.png"]
 
 
 def make_run(out, iterations=2, domain=DOMAIN, extra=()):
@@ -168,6 +168,8 @@ class Figures(RunFixture):
             ("fig_ilc_input.png", lambda: db_change(
                 f"UPDATE ilc_input SET u = 2 * u WHERE iteration = {last}")),
             ("fig5_reference.png", lambda: cfg_change(r"final_angle: 1\.5", "final_angle: 1.2")),
+            ("fig_frequency_condition.png",
+             lambda: cfg_change(r"lambda: [0-9.e-]+", "lambda: 0.01")),
         ]
         if self.has_identification(base):
             # The true plant is simulator.model of config_identified.yaml.
