@@ -21,6 +21,7 @@ add_library(flexarm_common STATIC
   ilc/heuristic_ilc.cpp
   ilc/gradient_ilc.cpp
   ilc/frequency_condition.cpp
+  ilc/heuristic_design.cpp
   ilc/trial_channel.cpp
   ilc/matrix_free_analysis.cpp
   ilc/trial_metrics.cpp

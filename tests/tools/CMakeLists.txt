@@ -14,6 +14,7 @@ add_dependencies(identify_tool_tests flexarm-identify)
 
 add_subdirectory(report)
 add_subdirectory(study)
+add_subdirectory(compare_laws)
 add_subdirectory(monitor)
 
 # flexarm-bench-loop's statistics and the plant's timing log.

@@ -109,13 +109,38 @@ TEST(DesignTool, JsonHasTheFrequencyCondition) {
 
   // The heuristic law without lead and with a high gain: violated (the design test's
   // divergent case), and the table says so.
-  const std::string bad = editedPaper("heuristic_bad", "iterations: 20}",
-                                      "iterations: 20, law: heuristic, heuristic: {lead: 0, gain: 20}}");
+  const std::string bad =
+      editedPaper("heuristic_bad", "iterations: 20}",
+                  "iterations: 20, law: heuristic, heuristic: {lead: 0, gain: 20}}");
   r = runTool("--json --config " + bad);
   ASSERT_EQ(r.status, 0) << r.out;
   EXPECT_FALSE(nlohmann::json::parse(r.out)["frequency_condition"]["model"]["holds"].get<bool>());
   r = runTool("--config " + bad);
   EXPECT_NE(r.out.find("VIOLATED"), std::string::npos) << r.out;
+}
+
+// The heuristic-law helper (heuristic_design.hpp) on the report's model: a pick that meets
+// the margin (its factor checked by the helper's own test against frequency_condition.hpp),
+// and none for a margin the grid cannot meet. The pick, measured: gain 14, lead 12, 4 Hz.
+TEST(DesignTool, SuggestsAHeuristicLawWithTheMargin) {
+  Result r = runTool("--json --config " + kPaper);
+  ASSERT_EQ(r.status, 0) << r.out;
+  const nlohmann::json s = nlohmann::json::parse(r.out)["heuristic_suggestion"];
+  ASSERT_TRUE(s["found"].get<bool>()) << s.dump();
+  EXPECT_DOUBLE_EQ(s["margin"].get<double>(), 0.1);
+  EXPECT_LE(s["max_factor"].get<double>(), 0.9);
+  EXPECT_GT(s["bandwidth_hz"].get<double>(), 0.0);
+  EXPECT_LT(s["bandwidth_hz"].get<double>(), s["cutoff_hz"].get<double>());
+  EXPECT_EQ(s["order"].get<int>(), 2);
+  r = runTool("--json --margin 0.95 --config " + kPaper);
+  ASSERT_EQ(r.status, 0) << r.out;
+  const nlohmann::json none = nlohmann::json::parse(r.out)["heuristic_suggestion"];
+  EXPECT_FALSE(none["found"].get<bool>());
+  EXPECT_GT(none["best_max_factor"].get<double>(), 0.05);
+  r = runTool("--margin 0.3 --config " + kPaper);
+  EXPECT_NE(r.out.find("heuristic law for this model, margin 0.3: ilc: {law: heuristic"),
+            std::string::npos)
+      << r.out;
 }
 
 TEST(DesignTool, BadConfigExitsWithTwoNamingTheKey) {

@@ -1,6 +1,7 @@
 // flexarm-design: the controller and ILC design of an experiment, purely by computation.
-//   flexarm-design [--config FILE] [--json]
+//   flexarm-design [--config FILE] [--json] [--analysis A] [--margin M]
 #include <CLI/CLI.hpp>
+#include <algorithm>
 #include <cstdio>
 #include <iostream>
 #include <nlohmann/json.hpp>
@@ -12,6 +13,7 @@
 #include "control/closed_loop.hpp"
 #include "ilc/frequency_condition.hpp"
 #include "ilc/gradient_ilc.hpp"
+#include "ilc/heuristic_design.hpp"
 
 namespace {
 
@@ -92,10 +94,11 @@ void addReportKeys(json& j, const flexarm::ExperimentConfig& cfg,
 struct FrequencyView {
   Eigen::VectorXd omega;  // [rad/s]
   flexarm::ConvergenceCondition model, true_plant;
+  flexarm::HeuristicDesign heuristic;  // the helper's pick for the model (heuristic_design.hpp)
 };
 
 FrequencyView frequencyView(const flexarm::ExperimentConfig& cfg,
-                            const flexarm::ExperimentDesign& d) {
+                            const flexarm::ExperimentDesign& d, double margin) {
   const double T = cfg.sample_time;
   FrequencyView v;
   v.omega = flexarm::logFrequencyGrid(0.05, 3.14159265358979323846 / T, 400);
@@ -108,7 +111,33 @@ FrequencyView frequencyView(const flexarm::ExperimentConfig& cfg,
   const flexarm::LawFrequencyResponse law = flexarm::lawFrequencyResponse(d, cfg, G, w);
   v.model = flexarm::convergenceCondition(law, G);
   v.true_plant = flexarm::convergenceCondition(law, Gt);
+  flexarm::HeuristicDesignOptions ho;
+  ho.margin = margin;
+  ho.filter_order = cfg.ilc.heuristic.filter_order;
+  ho.max_lead = std::min(ho.max_lead, d.N - 1);
+  const double nyquist = 0.5 / T;
+  ho.cutoffs_hz.erase(std::remove_if(ho.cutoffs_hz.begin(), ho.cutoffs_hz.end(),
+                                     [nyquist](double f) { return f >= nyquist; }),
+                      ho.cutoffs_hz.end());
+  if (!ho.cutoffs_hz.empty()) v.heuristic = flexarm::designHeuristic(G, w, T, ho);
   return v;
+}
+
+json suggestionJson(const flexarm::HeuristicDesign& h, double margin, double T) {
+  const double to_hz = 1.0 / (2.0 * 3.14159265358979323846 * T);
+  json j = {{"found", h.found}, {"margin", margin}, {"candidates", h.candidates}};
+  if (h.found) {
+    j["gain"] = h.settings.gain;
+    j["lead"] = h.settings.lead;
+    j["order"] = h.settings.filter_order;
+    j["cutoff_hz"] = h.settings.cutoff_hz;
+    j["max_factor"] = h.max_factor;
+    j["at_hz"] = h.max_factor_at_w * to_hz;
+    j["bandwidth_hz"] = h.bandwidth_w * to_hz;
+  } else {
+    j["best_max_factor"] = h.best_max_factor;
+  }
+  return j;
 }
 
 json conditionJson(const flexarm::ConvergenceCondition& c, const Eigen::VectorXd& omega) {
@@ -140,6 +169,12 @@ int main(int argc, char** argv) {
                  "lifted (dense N x N eigenvalues and SVD), matrix-free (Krylov estimates, "
                  "O(N) memory) or auto (lifted up to N = 1000 samples)")
       ->check(CLI::IsMember({"auto", "lifted", "matrix-free"}))
+      ->capture_default_str();
+  double margin = 0.1;
+  app.add_option("--margin", margin,
+                 "the heuristic-law helper's margin: it picks gain, lead and cut-off with "
+                 "max |Q(1 - L G)| <= 1 - margin on the model")
+      ->check(CLI::Range(1e-6, 1.0 - 1e-6))
       ->capture_default_str();
   CLI11_PARSE(app, argc, argv);
 
@@ -184,7 +219,8 @@ int main(int argc, char** argv) {
       j["predicted_max_error_estimate_driven"] = vec(pe.max_error);
       j["spectral_radius_estimate_driven"] = pe.spectral_radius;
       addReportKeys(j, cfg, d);
-      const FrequencyView fv = frequencyView(cfg, d);
+      const FrequencyView fv = frequencyView(cfg, d, margin);
+      j["heuristic_suggestion"] = suggestionJson(fv.heuristic, margin, cfg.sample_time);
       j["frequency_condition"] = {
           {"omega", vec(fv.omega)},
           {"frequency_hz", vec(fv.omega / (2.0 * 3.14159265358979323846))},
@@ -225,7 +261,7 @@ int main(int argc, char** argv) {
       std::printf("  (matrix-free analysis: Krylov estimates from below, about 5 digits)\n");
     std::printf("  (eq. 10 estimate driving the ILC: spectral radius %.10f)\n",
                 pe.spectral_radius);
-    const FrequencyView fv = frequencyView(cfg, d);
+    const FrequencyView fv = frequencyView(cfg, d, margin);
     const auto hz = [&](const flexarm::ConvergenceCondition& c) {
       return fv.omega(c.at) / (2.0 * 3.14159265358979323846);
     };
@@ -235,7 +271,23 @@ int main(int argc, char** argv) {
         fv.model.max_factor, hz(fv.model), fv.model.holds() ? "< 1" : "VIOLATED",
         fv.true_plant.max_factor, hz(fv.true_plant), fv.true_plant.holds() ? "< 1" : "VIOLATED");
     if (!cfg.ilc.we.empty() || !cfg.ilc.wu.empty())
-      std::printf("  (the we / wu windows have no frequency response: taken as We = 1, Wu = rho)\n");
+      std::printf(
+          "  (the we / wu windows have no frequency response: taken as We = 1, Wu = rho)\n");
+    const flexarm::HeuristicDesign& hs = fv.heuristic;
+    const double to_hz = 1.0 / (2.0 * 3.14159265358979323846 * cfg.sample_time);
+    if (hs.found) {
+      std::printf(
+          "heuristic law for this model, margin %g: ilc: {law: heuristic, heuristic: {gain: %g, "
+          "lead: %d, order: %d, cutoff_hz: %g}}\n  max |Q(1 - L G)| %.4f at %.3g Hz, learns "
+          "the error up to %.3g Hz (%d candidates)\n",
+          margin, hs.settings.gain, hs.settings.lead, hs.settings.filter_order,
+          hs.settings.cutoff_hz, hs.max_factor, hs.max_factor_at_w * to_hz,
+          hs.bandwidth_w * to_hz, hs.candidates);
+    } else {
+      std::printf("heuristic law for this model: none of %d candidates meets the margin %g "
+                  "(best largest factor %.4f)\n",
+                  hs.candidates, margin, hs.best_max_factor);
+    }
     std::printf("\n");
     std::printf("%4s  %14s  %9s  %20s\n", "k", "max|e_k| [rad]", "ratio", "estimate-driven");
     for (int k = 0; k <= K; ++k)

@@ -69,7 +69,9 @@ StudyCaseResult runStudyCase(const ExperimentConfig& cfg, const ExperimentDesign
       theta_hat(t) = estimator->step({m.theta_m, m.arm_acc, m.theta_a_encoder});
       if (t < N) {
         const LqgController::Step s = lqg.step(m.theta_m, ref(t), U(t));
-        rig.apply(std::clamp(s.u_fb + U(t), -u_max, u_max));
+        const double u = std::clamp(s.u_fb + U(t), -u_max, u_max);
+        res.max_abs_u = std::max(res.max_abs_u, std::abs(u));
+        rig.apply(u);
       }
     }
     const Eigen::VectorXd e = ref.tail(N) - theta_a.tail(N);

@@ -44,6 +44,7 @@ struct StudyCaseResult {
   Eigen::VectorXd max_error_estimate; ///< k = 0 .. K, against the estimate
   Eigen::VectorXd rms_error;          ///< k = 0 .. K, rms_{t=1..N} (r - theta_a)
   Eigen::VectorXd estimate_rms_error; ///< k = 0 .. K
+  double max_abs_u = 0.0;             ///< max |u(t)| applied (after the clamp), every trial
   bool has_prediction = false;        ///< accelerometer cases
   Eigen::VectorXd predicted_max_error;  ///< k = 0 .. K (linear, noise-free)
   double predicted_spectral_radius = 0.0;  ///< rho(Q (I - L Tu_learn)), Krylov estimate

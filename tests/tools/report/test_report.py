@@ -662,5 +662,41 @@ class Study(unittest.TestCase):
             shutil.rmtree(tmp, ignore_errors=True)
 
 
+class CompareLaws(unittest.TestCase):
+    def test_compare_laws_writes_json_figures_and_table(self):
+        tmp = tempfile.mkdtemp(prefix="flexarm_compare_")
+        try:
+            script = os.path.join(REPORT, "compare_laws.py")
+            p = subprocess.run([PY, script, "--bin-dir", BIN, "--iterations", "3",
+                                "--scales", "0.5,1.5", "--out", tmp],
+                               capture_output=True, text=True, timeout=600)
+            self.assertEqual(p.returncode, 0, p.stderr)
+            with open(os.path.join(tmp, "compare_laws.json")) as f:
+                result = json.load(f)
+            self.assertEqual([law["law"] for law in result["laws"]],
+                             ["norm_optimal", "heuristic", "gradient"])
+            for law in result["laws"]:
+                for key in ("converged", "iterations_to_converge", "final_ratio", "final_rms",
+                            "max_abs_u", "trials_used", "mismatch"):
+                    self.assertIn(key, law)
+                self.assertEqual([m["scale"] for m in law["mismatch"]], [0.5, 1.5])
+                self.assertIn(law["law"], p.stdout)
+            check_png(self, os.path.join(tmp, "fig_laws_convergence.png"))
+            check_png(self, os.path.join(tmp, "fig_laws_mismatch.png"))
+            # --json: the JSON alone on stdout.
+            p = subprocess.run([PY, script, "--bin-dir", BIN, "--iterations", "1",
+                                "--laws", "gradient", "--scales", "1", "--json", "--out", tmp],
+                               capture_output=True, text=True, timeout=600)
+            self.assertEqual(p.returncode, 0, p.stderr)
+            self.assertEqual([law["law"] for law in json.loads(p.stdout)["laws"]], ["gradient"])
+            # A bad option: the tool's exit status 2, naming it.
+            p = subprocess.run([PY, script, "--bin-dir", BIN, "--laws", "newton", "--out", tmp],
+                               capture_output=True, text=True, timeout=600)
+            self.assertEqual(p.returncode, 2)
+            self.assertIn("newton", p.stderr)
+        finally:
+            shutil.rmtree(tmp, ignore_errors=True)
+
+
 if __name__ == "__main__":
     unittest.main(verbosity=2)

@@ -1,0 +1,90 @@
+#include "compare_laws/law_comparison.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <limits>
+
+#include "config/experiment_design.hpp"
+#include "study/estimator_study.hpp"
+
+namespace flexarm::compare {
+namespace {
+
+Eigen::VectorXd v(std::initializer_list<double> x) {
+  Eigen::VectorXd out(static_cast<Eigen::Index>(x.size()));
+  Eigen::Index i = 0;
+  for (double d : x) out(i++) = d;
+  return out;
+}
+
+// The definitions of the header, case by case.
+TEST(JudgeConvergence, FollowsItsDefinitions) {
+  const Eigen::VectorXd rms = Eigen::VectorXd::Ones(6);
+  // Settles at 0.05: within 10 % of the final value from k = 3 on.
+  Convergence c = judgeConvergence(v({1.0, 0.3, 0.1, 0.054, 0.05, 0.05}), rms);
+  EXPECT_TRUE(c.converged);
+  EXPECT_EQ(c.iterations_to_converge, 3);
+  EXPECT_DOUBLE_EQ(c.final_ratio, 0.05);
+  // At a noise floor that wanders by 20 %: converged, within 10 % only from the last trial.
+  c = judgeConvergence(v({1.0, 0.1, 0.02, 0.024, 0.02, 0.023}), rms);
+  EXPECT_TRUE(c.converged);
+  EXPECT_EQ(c.iterations_to_converge, 5);
+  // Went back up to more than twice its best: not converged, though below trial 0.
+  c = judgeConvergence(v({1.0, 0.1, 0.02, 0.05, 0.2, 0.5}), rms);
+  EXPECT_FALSE(c.converged);
+  EXPECT_EQ(c.iterations_to_converge, -1);
+  // Grew: not converged.
+  EXPECT_FALSE(judgeConvergence(v({1.0, 2.0, 4.0, 8.0, 16.0, 32.0}), rms).converged);
+  // Not finite, no learning trial: not converged.
+  EXPECT_FALSE(
+      judgeConvergence(v({1.0, std::numeric_limits<double>::infinity()}), Eigen::VectorXd::Ones(2))
+          .converged);
+  EXPECT_FALSE(judgeConvergence(v({1.0}), Eigen::VectorXd::Ones(1)).converged);
+  EXPECT_THROW(judgeConvergence(v({1.0, 0.5}), rms), std::invalid_argument);
+}
+
+// The design model scaled, the rig not; a bad scale is refused naming it.
+TEST(LawComparison, ScalingTouchesTheDesignModelOnly) {
+  ExperimentConfig cfg;
+  const ExperimentConfig s = withDesignModelScaled(cfg, 0.5);
+  EXPECT_DOUBLE_EQ(s.model.Ja, 0.5 * cfg.model.Ja);
+  EXPECT_DOUBLE_EQ(s.model.k, 0.5 * cfg.model.k);
+  EXPECT_DOUBLE_EQ(s.model.b, cfg.model.b);
+  EXPECT_DOUBLE_EQ(s.simulator.plant.Ja, cfg.simulator.plant.Ja);
+  EXPECT_DOUBLE_EQ(s.simulator.plant.k, cfg.simulator.plant.k);
+  try {
+    (void)withDesignModelScaled(cfg, -1.0);
+    ADD_FAILURE() << "no exception";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("got -1"), std::string::npos) << e.what();
+  }
+}
+
+// A law's nominal case is the estimator study's experiment of that law (the same simulator,
+// noise and update), so the numbers are the study's to the last bit; scale 1 of the sweep is
+// the nominal case again. The paper's law converges on the rig (the report: about 4 % after 5
+// trials; here the true arm angle, bound 6 %).
+TEST(LawComparison, NominalCaseIsTheStudysExperimentOfTheLaw) {
+  ExperimentConfig cfg;
+  cfg.ilc.law = IlcLaw::kGradient;
+  const LawResult r = compareLaw(cfg, IlcLaw::kGradient, 5, {1.0, 1.5});
+  const study::StudyCaseResult s =
+      study::runStudyCase(cfg, designExperiment(cfg), study::StudyCase{}, 5);
+  EXPECT_EQ(r.max_error, s.max_error);
+  EXPECT_EQ(r.max_abs_u, s.max_abs_u);
+  EXPECT_EQ(r.trials_used, 6);
+  ASSERT_EQ(r.mismatch.size(), 2u);
+  EXPECT_EQ(r.mismatch[0].final_ratio, r.convergence.final_ratio);
+  EXPECT_NE(r.mismatch[1].final_ratio, r.convergence.final_ratio);
+
+  const LawResult n = compareLaw(ExperimentConfig{}, IlcLaw::kNormOptimal, 5, {});
+  EXPECT_TRUE(n.convergence.converged);
+  EXPECT_LT(n.convergence.final_ratio, 0.06);
+  EXPECT_GT(n.max_abs_u, 0.0);
+  EXPECT_LE(n.max_abs_u, ExperimentConfig{}.controller.u_max);
+  EXPECT_THROW(compareLaw(cfg, IlcLaw::kGradient, -1, {}), std::invalid_argument);
+}
+
+}  // namespace
+}  // namespace flexarm::compare

@@ -1,0 +1,151 @@
+// flexarm-compare-laws: every learning law on the simulated rig, with the same noise, and a
+// sweep of the design model's Ja and k (law_comparison.hpp). One process: the rig simulator
+// and the law, as the estimator study; each law also runs through the services
+// (tools/lab run, ExperimentE2E.*Law*).
+//   flexarm-compare-laws [--config FILE] [--laws LIST] [--iterations K] [--scales LIST]
+//                        [--json] [--out FILE]
+// Exit status: 0; 2 for a bad config or option (naming it); 1 on a failure.
+#include <CLI/CLI.hpp>
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <iostream>
+#include <nlohmann/json.hpp>
+#include <sstream>
+
+#include "cli/load_config.hpp"
+#include "compare_laws/law_comparison.hpp"
+#include "config/experiment_config.hpp"
+
+namespace {
+
+using flexarm::IlcLaw;
+using flexarm::compare::LawResult;
+using nlohmann::json;
+
+json vec(const Eigen::VectorXd& v) {
+  return json(std::vector<double>(v.data(), v.data() + v.size()));
+}
+
+json lawJson(const LawResult& r) {
+  json j;
+  j["law"] = flexarm::ilcLawName(r.law);
+  j["converged"] = r.convergence.converged;
+  j["iterations_to_converge"] = r.convergence.iterations_to_converge >= 0
+                                    ? json(r.convergence.iterations_to_converge)
+                                    : json(nullptr);
+  j["final_ratio"] = r.convergence.final_ratio;
+  j["final_rms"] = r.convergence.final_rms;
+  j["max_abs_u"] = r.max_abs_u;
+  j["trials_used"] = r.trials_used;
+  j["max_error"] = vec(r.max_error);
+  j["rms_error"] = vec(r.rms_error);
+  j["mismatch"] = json::array();
+  for (const auto& m : r.mismatch)
+    j["mismatch"].push_back(
+        {{"scale", m.scale}, {"final_ratio", m.final_ratio}, {"converged", m.converged}});
+  return j;
+}
+
+bool parseLaw(const std::string& name, IlcLaw& law) {
+  for (IlcLaw l : {IlcLaw::kNormOptimal, IlcLaw::kHeuristic, IlcLaw::kGradient}) {
+    if (name == flexarm::ilcLawName(l)) {
+      law = l;
+      return true;
+    }
+  }
+  return false;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"flexarm-compare-laws: the learning laws on the simulated rig, with model error"};
+  std::string config_path = FLEXARM_DEFAULT_CONFIG;
+  std::vector<std::string> law_names = {"norm_optimal", "heuristic", "gradient"};
+  std::vector<double> scales = {0.5, 0.75, 1.0, 1.25, 1.5};
+  std::string out_path;
+  int iterations = -1;
+  bool as_json = false;
+  app.add_option("--config", config_path, "experiment YAML (each law's section is read)")
+      ->capture_default_str();
+  app.add_option("--laws", law_names, "laws to compare: norm_optimal, heuristic, gradient")
+      ->delimiter(',');
+  app.add_option("--iterations", iterations, "learning trials per case (default ilc.iterations)")
+      ->check(CLI::NonNegativeNumber);
+  app.add_option("--scales", scales, "design-model scales of Ja and k for the mismatch sweep")
+      ->delimiter(',');
+  app.add_option("--out", out_path, "also write the JSON to this file");
+  app.add_flag("--json", as_json, "JSON on stdout instead of the table");
+  CLI11_PARSE(app, argc, argv);
+
+  std::vector<IlcLaw> laws;
+  for (const std::string& name : law_names) {
+    IlcLaw law{};
+    if (!parseLaw(name, law)) {
+      std::fprintf(stderr,
+                   "flexarm-compare-laws: --laws: unknown law '%s' (norm_optimal, heuristic, "
+                   "gradient)\n",
+                   name.c_str());
+      return 2;
+    }
+    laws.push_back(law);
+  }
+  for (double s : scales) {
+    if (!(s > 0.0) || !std::isfinite(s)) {
+      std::fprintf(stderr, "flexarm-compare-laws: --scales: must be finite and > 0, got %g\n", s);
+      return 2;
+    }
+  }
+  flexarm::ExperimentConfig cfg;
+  if (!flexarm::cli::loadConfigOrReport(config_path, cfg)) return 2;
+  try {
+    const int K = iterations >= 0 ? iterations : cfg.ilc.iterations;
+    json j;
+    j["config"] = config_path;
+    j["iterations"] = K;
+    j["samples"] = cfg.trialSamples();
+    j["measure"] = "true arm angle (simulator state); one process: rig simulator and law";
+    j["scales"] = scales;
+    j["laws"] = json::array();
+    std::vector<LawResult> results;
+    for (IlcLaw law : laws) {
+      results.push_back(flexarm::compare::compareLaw(cfg, law, K, scales));
+      j["laws"].push_back(lawJson(results.back()));
+    }
+    if (!out_path.empty()) {
+      std::ofstream out(out_path);
+      out << j.dump(2) << "\n";
+      if (!out) throw std::runtime_error("cannot write " + out_path);
+    }
+    if (as_json) {
+      std::cout << j.dump(2) << "\n";
+      return 0;
+    }
+    std::printf(
+        "flexarm-compare-laws  config %s, %d learning trials, same noise for every case\n\n",
+        config_path.c_str(), K);
+    std::printf("%-13s %9s %11s %12s %12s %10s %7s", "law", "converged", "iterations",
+                "final ratio", "final rms", "max|u| [V]", "trials");
+    for (double s : scales) std::printf("  x%-7g", s);
+    std::printf("\n");
+    for (const LawResult& r : results) {
+      char it[16] = "-";
+      if (r.convergence.iterations_to_converge >= 0)
+        std::snprintf(it, sizeof it, "%d", r.convergence.iterations_to_converge);
+      std::printf("%-13s %9s %11s %11.3f%% %12.3e %10.3f %7d", flexarm::ilcLawName(r.law),
+                  r.convergence.converged ? "yes" : "NO", it, 100.0 * r.convergence.final_ratio,
+                  r.convergence.final_rms, r.max_abs_u, r.trials_used);
+      for (const auto& m : r.mismatch)
+        std::printf("  %6.2f%%%c", 100.0 * m.final_ratio, m.converged ? ' ' : '!');
+      std::printf("\n");
+    }
+    std::printf(
+        "\nx s: final ratio with the design model's Ja and k times s (! = did not "
+        "converge); the rig is simulator.model.\n");
+    return 0;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "flexarm-compare-laws: %s\n", e.what());
+    return 1;
+  }
+}
