@@ -33,9 +33,13 @@ add_library(flexarm_common STATIC
   identification/model_validation.cpp
   identification/identify_flexible_joint.cpp
   identification/io_data.cpp
+  identification/frequency_response_estimate.cpp
 )
 target_include_directories(flexarm_common PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+# FFTW (Debian's libfftw3-dev) for the nonparametric frequency response estimate.
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(FFTW3 REQUIRED IMPORTED_TARGET fftw3)
 target_link_libraries(flexarm_common
   PUBLIC Eigen3::Eigen
-  PRIVATE yaml-cpp flexarm_warnings)
+  PRIVATE yaml-cpp PkgConfig::FFTW3 flexarm_warnings)
 set_target_properties(flexarm_common PROPERTIES POSITION_INDEPENDENT_CODE ON)

@@ -1,6 +1,7 @@
 #include "control/closed_loop.hpp"
 
 #include <cmath>
+#include <complex>
 #include <sstream>
 #include <stdexcept>
 
@@ -101,6 +102,71 @@ Eigen::VectorXd simulateClosedLoop(const ClosedLoop& cl,
     y(t) = C.dot(z);
   }
   return y;
+}
+
+Eigen::VectorXcd transferFunctionResponse(const Eigen::Ref<const Eigen::MatrixXd>& A,
+                                          const Eigen::Ref<const Eigen::VectorXd>& B,
+                                          const Eigen::Ref<const Eigen::RowVectorXd>& C,
+                                          const Eigen::Ref<const Eigen::VectorXd>& w) {
+  const Eigen::Index n = A.rows();
+  if (n < 1 || A.cols() != n || B.size() != n || C.size() != n) {
+    std::ostringstream msg;
+    msg << "transferFunctionResponse: need A n x n, B n, C 1 x n; got A " << A.rows() << "x"
+        << A.cols() << ", B " << B.size() << ", C " << C.size();
+    throw std::invalid_argument(msg.str());
+  }
+  if (!w.allFinite()) throw std::invalid_argument("transferFunctionResponse: w is not finite");
+  const Eigen::MatrixXcd Ac = A.cast<std::complex<double>>();
+  const Eigen::VectorXcd Bc = B.cast<std::complex<double>>();
+  const Eigen::RowVectorXcd Cc = C.cast<std::complex<double>>();
+  Eigen::VectorXcd G(w.size());
+  for (Eigen::Index i = 0; i < w.size(); ++i) {
+    const Eigen::MatrixXcd zI = std::polar(1.0, w(i)) * Eigen::MatrixXcd::Identity(n, n);
+    const Eigen::FullPivLU<Eigen::MatrixXcd> lu(zI - Ac);
+    if (!lu.isInvertible()) {
+      std::ostringstream msg;
+      msg << "transferFunctionResponse: zI - A is singular at w = " << w(i)
+          << " rad (a pole on the unit circle)";
+      throw std::runtime_error(msg.str());
+    }
+    G(i) = (Cc * lu.solve(Bc))(0);
+  }
+  return G;
+}
+
+PlantResponse plantFrequencyResponse(const FlexibleJointParams& plant, double T,
+                                     const Eigen::Ref<const Eigen::VectorXd>& w) {
+  const FlexibleJointModel cont = flexibleJointModel(plant);
+  const DiscreteModel d = c2dZoh(cont.A, cont.B, T);
+  return PlantResponse{transferFunctionResponse(d.Ad, d.Bd, cont.C_motor, w),
+                       transferFunctionResponse(d.Ad, d.Bd, cont.C_arm, w)};
+}
+
+Eigen::VectorXcd ilcChannelResponse(const LqgDesign& lqg,
+                                    const Eigen::Ref<const Eigen::VectorXcd>& P_motor,
+                                    const Eigen::Ref<const Eigen::VectorXcd>& P_arm,
+                                    const Eigen::Ref<const Eigen::VectorXd>& w) {
+  if (P_motor.size() != w.size() || P_arm.size() != w.size()) {
+    std::ostringstream msg;
+    msg << "ilcChannelResponse: P_motor, P_arm and w need one length, got " << P_motor.size()
+        << ", " << P_arm.size() << ", " << w.size();
+    throw std::invalid_argument(msg.str());
+  }
+  const Eigen::Matrix4d F = lqg.Ad - lqg.Bd * lqg.K - lqg.L * lqg.C;
+  const Eigen::VectorXcd Cy = transferFunctionResponse(F, lqg.L, lqg.K, w);
+  const Eigen::VectorXcd Cb = transferFunctionResponse(F, lqg.Bd, lqg.K, w);
+  const double s = lqg.observer_sees_ilc ? 1.0 : 0.0;
+  Eigen::VectorXcd G(w.size());
+  for (Eigen::Index i = 0; i < w.size(); ++i) {
+    const std::complex<double> den = 1.0 + Cy(i) * P_motor(i);
+    if (std::abs(den) == 0.0) {
+      std::ostringstream msg;
+      msg << "ilcChannelResponse: 1 + C_y P_motor is 0 at w = " << w(i);
+      throw std::runtime_error(msg.str());
+    }
+    G(i) = std::polar(1.0, w(i)) * P_arm(i) * (1.0 - s * Cb(i)) / den;
+  }
+  return G;
 }
 
 }  // namespace flexarm

@@ -58,6 +58,37 @@ struct LiftedChannel {
 LiftedChannel liftClosedLoop(const ClosedLoop& cl, const Eigen::Ref<const Eigen::RowVectorXd>& C,
                              int N);
 
+/// C (zI - A)^{-1} B at z = e^{iw} for each normalised frequency w [rad/sample] (A n x n,
+/// B n, C 1 x n). Throws std::invalid_argument on inconsistent sizes or a non-finite w,
+/// std::runtime_error when zI - A is singular at one of them (a pole on the unit circle).
+Eigen::VectorXcd transferFunctionResponse(const Eigen::Ref<const Eigen::MatrixXd>& A,
+                                          const Eigen::Ref<const Eigen::VectorXd>& B,
+                                          const Eigen::Ref<const Eigen::RowVectorXd>& C,
+                                          const Eigen::Ref<const Eigen::VectorXd>& w);
+
+/// The plant's own responses u -> theta_m and u -> theta_a (ZOH at T), as
+/// transferFunctionResponse. Throws as it does and for invalid params or T.
+struct PlantResponse {
+  Eigen::VectorXcd motor;
+  Eigen::VectorXcd arm;
+};
+PlantResponse plantFrequencyResponse(const FlexibleJointParams& plant, double T,
+                                     const Eigen::Ref<const Eigen::VectorXd>& w);
+
+/// The lifted response u_ilc -> theta_a (E(t) = e(t + 1): the transfer function times e^{iw})
+/// of the loop that `lqg` closes around a plant known only by its responses P_motor =
+/// theta_m / u and P_arm = theta_a / u at the frequencies w (measured, or a model's):
+///   G = e^{iw} P_arm (1 - s C_b) / (1 + C_y P_motor),
+///   C_y = K (zI - F)^{-1} L,  C_b = K (zI - F)^{-1} Bd,  F = Ad - Bd K - L C,
+/// the LQG's predictor form (u_fb = -K xhat), s = observer_sees_ilc. For a state-space plant
+/// it equals the lifted response of composeClosedLoop's u_ilc -> theta_a. Throws
+/// std::invalid_argument when the lengths differ, std::runtime_error as
+/// transferFunctionResponse, or when 1 + C_y P_motor is 0 at some w.
+Eigen::VectorXcd ilcChannelResponse(const LqgDesign& lqg,
+                                    const Eigen::Ref<const Eigen::VectorXcd>& P_motor,
+                                    const Eigen::Ref<const Eigen::VectorXcd>& P_arm,
+                                    const Eigen::Ref<const Eigen::VectorXd>& w);
+
 /// Time-domain simulation from z(0) = 0: returns y(1) .. y(N) for ref(0 .. N-1) and
 /// u_ilc(0 .. N-1). Sizes: ref and u_ilc of length N (>= 1), C of size 8.
 /// Throws std::invalid_argument on mismatched sizes.

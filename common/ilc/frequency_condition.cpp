@@ -5,6 +5,7 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "control/closed_loop.hpp"
 #include "ilc/zero_phase_filter.hpp"
 
 namespace flexarm {
@@ -17,29 +18,8 @@ Eigen::VectorXcd liftedFrequencyResponse(const Eigen::Ref<const Eigen::MatrixXd>
                                          const Eigen::Ref<const Eigen::VectorXd>& B,
                                          const Eigen::Ref<const Eigen::RowVectorXd>& C,
                                          const Eigen::Ref<const Eigen::VectorXd>& w) {
-  const Index n = A.rows();
-  if (n < 1 || A.cols() != n || B.size() != n || C.size() != n) {
-    std::ostringstream msg;
-    msg << "liftedFrequencyResponse: need A n x n, B n, C 1 x n; got A " << A.rows() << "x"
-        << A.cols() << ", B " << B.size() << ", C " << C.size();
-    throw std::invalid_argument(msg.str());
-  }
-  if (!w.allFinite()) throw std::invalid_argument("liftedFrequencyResponse: w is not finite");
-  const Eigen::MatrixXcd Ac = A.cast<cd>();
-  const VectorXcd Bc = B.cast<cd>();
-  const Eigen::RowVectorXcd Cc = C.cast<cd>();
-  const Eigen::MatrixXcd I = Eigen::MatrixXcd::Identity(n, n);
-  VectorXcd G(w.size());
-  for (Index i = 0; i < w.size(); ++i) {
-    const Eigen::FullPivLU<Eigen::MatrixXcd> lu(I - Ac * std::polar(1.0, -w(i)));
-    if (!lu.isInvertible()) {
-      std::ostringstream msg;
-      msg << "liftedFrequencyResponse: I - A e^{-iw} is singular at w = " << w(i)
-          << " rad (a pole on the unit circle)";
-      throw std::runtime_error(msg.str());
-    }
-    G(i) = (Cc * lu.solve(Bc))(0);
-  }
+  VectorXcd G = transferFunctionResponse(A, B, C, w);  // C (zI - A)^{-1} B
+  for (Index i = 0; i < w.size(); ++i) G(i) *= std::polar(1.0, w(i));
   return G;
 }
 

@@ -20,9 +20,10 @@
 
 namespace flexarm {
 
-/// G(w) of (A, B, C) at each entry of `w` (A n x n, B n, C 1 x n). Throws
-/// std::invalid_argument on inconsistent sizes or non-finite w, std::runtime_error when
-/// I - A e^{-iw} is singular (a pole of the loop on the unit circle) at one of them.
+/// G(w) of (A, B, C) at each entry of `w` (A n x n, B n, C 1 x n): e^{iw} times
+/// transferFunctionResponse (closed_loop.hpp). Throws std::invalid_argument on inconsistent
+/// sizes or non-finite w, std::runtime_error when zI - A is singular (a pole of the loop on
+/// the unit circle) at one of them.
 Eigen::VectorXcd liftedFrequencyResponse(const Eigen::Ref<const Eigen::MatrixXd>& A,
                                          const Eigen::Ref<const Eigen::VectorXd>& B,
                                          const Eigen::Ref<const Eigen::RowVectorXd>& C,

@@ -1,7 +1,7 @@
 # The design tool as a user runs it.
 flexarm_add_test(NAME design_tool_tests
   SOURCES design_tool_test.cpp
-  LIBS Eigen3::Eigen flexarm_e2e_support
+  LIBS flexarm_common flexarm_e2e_support
   LABELS unit)
 add_dependencies(design_tool_tests flexarm-design)
 

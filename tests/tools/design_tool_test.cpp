@@ -11,6 +11,10 @@
 #include <memory>
 #include <string>
 
+#include "config/experiment_config.hpp"
+#include "identification/io_data.hpp"
+#include "identification/prbs_signal.hpp"
+#include "model/rig_simulator.hpp"
 #include "reference_data.hpp"
 
 namespace flexarm {
@@ -141,6 +145,61 @@ TEST(DesignTool, SuggestsAHeuristicLawWithTheMargin) {
   EXPECT_NE(r.out.find("heuristic law for this model, margin 0.3: ilc: {law: heuristic"),
             std::string::npos)
       << r.out;
+}
+
+// 100 s of paper.yaml's identification experiment on the simulated rig (its imperfections),
+// written as the identifier writes identification.csv.
+std::string recordCsv(const std::string& name, double T) {
+  const std::string path = ::testing::TempDir() + "/" + name + ".csv";
+  const ExperimentConfig cfg = loadExperimentConfig(kPaper);
+  RigSimulator sim(cfg.simulator, cfg.sample_time);
+  sim.reset(kIdentificationTrial);
+  PrbsSignal prbs(PrbsSpec{cfg.identification.amplitude, cfg.identification.change_probability,
+                           cfg.identification.seed});
+  IdentificationData d;
+  d.T = T;
+  d.u.resize(6250);
+  d.y.resize(6250);
+  for (int t = 0; t < 6250; ++t) {
+    d.y(t) = sim.measure().theta_m;
+    d.u(t) = sim.apply(prbs.next());
+  }
+  std::ofstream out(path);
+  writeIdentificationCsv(out, d);
+  return path;
+}
+
+// --identification: the condition also with G measured from a record (Welch, the arm from
+// the model, frequency_response_estimate.hpp). paper.yaml's rig is its model, so the measured
+// condition of the heuristic law is the model's within 0.01 (measured 0.76265 against 0.76008);
+// 6250 samples give 23 segments of 512. A record of another sample time, or a malformed one,
+// exits with 2 naming it.
+TEST(DesignTool, FrequencyConditionWithGMeasuredFromARecord) {
+  const std::string csv = recordCsv("design_record", 0.016);
+  const std::string heuristic =
+      editedPaper("heuristic_measured", "iterations: 20}", "iterations: 20, law: heuristic}");
+  Result r = runTool("--json --config " + heuristic + " --identification " + csv);
+  ASSERT_EQ(r.status, 0) << r.out;
+  const nlohmann::json fc = nlohmann::json::parse(r.out)["frequency_condition"];
+  const nlohmann::json& m = fc["measured"];
+  ASSERT_TRUE(m.is_object()) << fc.dump().substr(0, 1000);
+  EXPECT_EQ(m["segments"].get<int>(), 23);
+  EXPECT_GT(m["coherent_bins"].get<int>(), 100);
+  EXPECT_EQ(m["factor"].size(), 256u);
+  EXPECT_EQ(m["coherence"].size(), 256u);
+  EXPECT_TRUE(m["holds"].get<bool>());
+  EXPECT_NEAR(m["max"].get<double>(), fc["model"]["max"].get<double>(), 0.01);
+  r = runTool("--config " + heuristic + " --identification " + csv);
+  EXPECT_NE(r.out.find("with G from the identification record"), std::string::npos) << r.out;
+
+  r = runTool("--json --config " + kPaper + " --identification " + recordCsv("slow", 0.032));
+  EXPECT_EQ(r.status, 2) << r.out;
+  EXPECT_NE(r.out.find("sampled at T = 0.032 s"), std::string::npos) << r.out;
+  const std::string bad = ::testing::TempDir() + "/bad_record.csv";
+  std::ofstream(bad) << "t,u,theta_m\n0,1,0\n0.016,x,0\n";
+  r = runTool("--json --config " + kPaper + " --identification " + bad);
+  EXPECT_EQ(r.status, 2) << r.out;
+  EXPECT_NE(r.out.find("bad_record.csv:3"), std::string::npos) << r.out;
 }
 
 TEST(DesignTool, BadConfigExitsWithTwoNamingTheKey) {

@@ -1,7 +1,8 @@
 // flexarm-design: the controller and ILC design of an experiment, purely by computation.
-//   flexarm-design [--config FILE] [--json] [--analysis A] [--margin M]
+//   flexarm-design [--config FILE] [--json] [--analysis A] [--margin M] [--identification F]
 #include <CLI/CLI.hpp>
 #include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <iostream>
 #include <nlohmann/json.hpp>
@@ -11,6 +12,8 @@
 #include "config/experiment_design.hpp"
 #include "identification/model_validation.hpp"
 #include "control/closed_loop.hpp"
+#include "identification/frequency_response_estimate.hpp"
+#include "identification/io_data.hpp"
 #include "ilc/frequency_condition.hpp"
 #include "ilc/gradient_ilc.hpp"
 #include "ilc/heuristic_design.hpp"
@@ -97,6 +100,53 @@ struct FrequencyView {
   flexarm::HeuristicDesign heuristic;  // the helper's pick for the model (heuristic_design.hpp)
 };
 
+// The condition with G from an identification record: theta_m / u estimated by Welch
+// (frequency_response_estimate.hpp, the differenced angle), theta_a / u as that times the
+// model's theta_a / theta_m, the loop closed by the design's LQG (ilcChannelResponse). Judged
+// where the estimate's coherence is at least kCoherent.
+constexpr double kCoherent = 0.9;
+
+struct MeasuredView {
+  Eigen::VectorXd omega;      // [rad/s], the estimate's bins
+  Eigen::VectorXd coherence;  // of u -> theta_m
+  Eigen::VectorXd factor;     // |Q(1 - L G)| with the measured G, every bin
+  Eigen::Index coherent = 0;  // bins with coherence >= kCoherent
+  double max = 0.0;           // the largest factor over those
+  double at_omega = 0.0;
+  int segments = 0;
+};
+
+MeasuredView measuredView(const flexarm::ExperimentConfig& cfg, const flexarm::ExperimentDesign& d,
+                          const flexarm::IdentificationData& rec) {
+  const double T = cfg.sample_time;
+  flexarm::SpectralOptions so;
+  so.segment = static_cast<int>(std::min<Eigen::Index>(512, rec.size() - 1));
+  so.integrating = true;
+  const flexarm::FrequencyResponseEstimate e =
+      flexarm::estimateFrequencyResponse(rec.u, rec.y, so);
+  const flexarm::PlantResponse model = flexarm::plantFrequencyResponse(cfg.model, T, e.w);
+  const Eigen::VectorXcd P_arm = e.response.cwiseProduct(model.arm.cwiseQuotient(model.motor));
+  const Eigen::VectorXcd G = flexarm::ilcChannelResponse(d.lqg, e.response, P_arm, e.w);
+  const flexarm::ClosedLoop& cl = d.closed_loop;
+  const Eigen::VectorXcd Gm = flexarm::liftedFrequencyResponse(cl.A, cl.B_ilc, cl.C_arm, e.w);
+  const flexarm::ConvergenceCondition c =
+      flexarm::convergenceCondition(flexarm::lawFrequencyResponse(d, cfg, Gm, e.w), G);
+  MeasuredView v;
+  v.omega = e.w / T;
+  v.coherence = e.coherence;
+  v.factor = c.factor;
+  v.segments = e.segments;
+  for (Eigen::Index i = 0; i < e.w.size(); ++i) {
+    if (e.coherence(i) < kCoherent) continue;
+    ++v.coherent;
+    if (c.factor(i) > v.max) {
+      v.max = c.factor(i);
+      v.at_omega = v.omega(i);
+    }
+  }
+  return v;
+}
+
 FrequencyView frequencyView(const flexarm::ExperimentConfig& cfg,
                             const flexarm::ExperimentDesign& d, double margin) {
   const double T = cfg.sample_time;
@@ -176,10 +226,30 @@ int main(int argc, char** argv) {
                  "max |Q(1 - L G)| <= 1 - margin on the model")
       ->check(CLI::Range(1e-6, 1.0 - 1e-6))
       ->capture_default_str();
+  std::string identification_csv;
+  app.add_option("--identification", identification_csv,
+                 "an identification record (CSV t,u,theta_m, e.g. a run's identification.csv): "
+                 "the frequency condition also with G estimated from it");
   CLI11_PARSE(app, argc, argv);
 
   flexarm::ExperimentConfig cfg;
   if (!flexarm::cli::loadConfigOrReport(config_path, cfg)) return 2;
+  flexarm::IdentificationData record;
+  if (!identification_csv.empty()) {
+    try {
+      record = flexarm::readIdentificationCsv(identification_csv);
+    } catch (const flexarm::DataError& e) {
+      std::fprintf(stderr, "flexarm-design: --identification: %s\n", e.what());
+      return 2;
+    }
+    if (std::abs(record.T / cfg.sample_time - 1.0) > 1e-3) {
+      std::fprintf(stderr,
+                   "flexarm-design: --identification: %s is sampled at T = %g s, the config at "
+                   "sample_time = %g s\n",
+                   identification_csv.c_str(), record.T, cfg.sample_time);
+      return 2;
+    }
+  }
   try {
     // The lifted analysis needs N x N matrices: O(N^2) memory, O(N^3) time.
     constexpr int kLiftedAnalysisMaxSamples = 1000;
@@ -227,6 +297,21 @@ int main(int argc, char** argv) {
           {"model", conditionJson(fv.model, fv.omega)},
           {"true_plant", conditionJson(fv.true_plant, fv.omega)},
           {"weights_as_rho", !cfg.ilc.we.empty() || !cfg.ilc.wu.empty()}};
+      if (record.size() > 0) {
+        const MeasuredView mv = measuredView(cfg, d, record);
+        j["frequency_condition"]["measured"] = {
+            {"record", identification_csv},
+            {"omega", vec(mv.omega)},
+            {"frequency_hz", vec(mv.omega / (2.0 * 3.14159265358979323846))},
+            {"coherence", vec(mv.coherence)},
+            {"factor", vec(mv.factor)},
+            {"coherence_min", kCoherent},
+            {"coherent_bins", mv.coherent},
+            {"segments", mv.segments},
+            {"max", mv.max},
+            {"at_hz", mv.at_omega / (2.0 * 3.14159265358979323846)},
+            {"holds", mv.coherent > 0 && mv.max < 1.0}};
+      }
       std::cout << j.dump(2) << "\n";
       return 0;
     }
@@ -273,6 +358,15 @@ int main(int argc, char** argv) {
     if (!cfg.ilc.we.empty() || !cfg.ilc.wu.empty())
       std::printf(
           "  (the we / wu windows have no frequency response: taken as We = 1, Wu = rho)\n");
+    if (record.size() > 0) {
+      const MeasuredView mv = measuredView(cfg, d, record);
+      std::printf(
+          "  with G from the identification record %s (theta_m / u by Welch, %d segments; the "
+          "arm from the model): %.6f at %.3g Hz over %ld bins of coherence >= %g (%s)\n",
+          identification_csv.c_str(), mv.segments, mv.max,
+          mv.at_omega / (2.0 * 3.14159265358979323846), static_cast<long>(mv.coherent),
+          kCoherent, mv.coherent > 0 && mv.max < 1.0 ? "< 1" : "VIOLATED or no coherent bin");
+    }
     const flexarm::HeuristicDesign& hs = fv.heuristic;
     const double to_hz = 1.0 / (2.0 * 3.14159265358979323846 * cfg.sample_time);
     if (hs.found) {

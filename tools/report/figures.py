@@ -19,8 +19,9 @@ writes DIR/figures/:
                         the actuator applied
   fig_frequency_condition.png
                         |Q(1 - L G)| of the run's learning law against frequency, with G of
-                        the model it was designed on and of the simulated rig's true plant,
-                        and the unit line (the condition for monotone convergence)
+                        the model it was designed on, of the simulated rig's true plant and,
+                        after an identification, measured from its record; and the unit line
+                        (the condition for monotone convergence)
 Every trial's data is that of its used attempt (runio.USED): an aborted or replaced attempt of a
 repeated trial is not drawn.
 """
@@ -335,11 +336,18 @@ def fig_frequency_condition(run):
         c = fc[key]
         ax.loglog(f, c["factor"], style, lw=lw,
                   label=f"{label}: max {c['max']:.3f} at {c['at_hz']:.3g} Hz")
+    m = fc.get("measured")
+    if m:
+        keep = [i for i, c in enumerate(m["coherence"]) if c >= m["coherence_min"]]
+        ax.loglog([m["frequency_hz"][i] for i in keep], [m["factor"][i] for i in keep], ".",
+                  ms=4, color="C2",
+                  label=f"G measured (identification record, coherence >= "
+                        f"{m['coherence_min']:g}): max {m['max']:.3f} at {m['at_hz']:.3g} Hz")
     ax.axhline(1.0, color="k", lw=0.8, ls="--", label="1 (the bound)")
     ax.set_xlabel("frequency [Hz]")
     ax.set_ylabel(r"$|Q\,(1 - L\,G)|$")
     ax.grid(True, which="both", alpha=0.3)
-    ax.legend(loc="lower left", fontsize=8)
+    ax.legend(loc="best", fontsize=8)
     return fig
 
 

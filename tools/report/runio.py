@@ -209,8 +209,15 @@ class Run:
         if not os.path.isfile(cfg):
             self._design_error = f"{cfg}: no such file (needed by flexarm-design)"
             raise RunError(self._design_error)
-        with open(cfg, "rb") as f:
-            digest = hashlib.sha256(f.read()).hexdigest()
+        # The identification record, when the run has one, gives the frequency condition
+        # with a measured G too (flexarm-design --identification).
+        record = self.rig_path("identification.csv")
+        extra = ["--identification", record] if os.path.isfile(record) else []
+        h = hashlib.sha256()
+        for path in [cfg] + extra[1:]:
+            with open(path, "rb") as f:
+                h.update(f.read())
+        digest = h.hexdigest()
         if os.path.isfile(cache):
             try:
                 with open(cache) as f:
@@ -223,7 +230,8 @@ class Run:
         if not os.access(tool, os.X_OK):
             self._design_error = f"{tool}: not built (tools/lab build)"
             raise RunError(self._design_error)
-        p = subprocess.run([tool, "--json", "--config", cfg], capture_output=True, text=True)
+        p = subprocess.run([tool, "--json", "--config", cfg] + extra, capture_output=True,
+                           text=True)
         if p.returncode != 0:
             self._design_error = (f"flexarm-design --config {cfg} exited with status "
                                   f"{p.returncode}: {p.stderr.strip()[:400]}")

@@ -2,6 +2,8 @@
 
 #include <gtest/gtest.h>
 
+#include <complex>
+
 #include "reference/s_curve.hpp"
 #include "reference_data.hpp"
 
@@ -84,6 +86,38 @@ TEST(ClosedLoop, SeparationPrinciple) {
   std::sort(got.data(), got.data() + 8);
   std::sort(want.data(), want.data() + 8);
   EXPECT_LT((got - want).cwiseAbs().maxCoeff(), 1e-9);
+}
+
+// The ILC channel from plant responses alone is the closed loop's own transfer function: with
+// the model's P_motor and P_arm, e^{iw} P_arm (1 - s C_b) / (1 + C_y P_motor) equals
+// e^{iw} C_arm (zI - A)^{-1} B_ilc of composeClosedLoop, with the observer seeing the ILC
+// input or not, and for a true plant that differs from the model (1e-9 relative: rounding of
+// 4 x 4 and 8 x 8 solves). The impulse response's DTFT is checked in frequency_condition_test.
+TEST(ClosedLoop, IlcChannelFromPlantResponsesIsTheClosedLoops) {
+  const FlexibleJointParams model;
+  FlexibleJointParams truth = model;
+  truth.Ja *= 1.3;
+  truth.k *= 0.8;
+  const Eigen::VectorXd w = Eigen::VectorXd::LinSpaced(50, 0.01, 3.14159265358979323846);
+  for (bool sees : {false, true}) {
+    for (const FlexibleJointParams& plant : {model, truth}) {
+      LqgWeights lw;
+      lw.observer_sees_ilc = sees;
+      const LqgDesign lqg = designLqg(model, 0.016, lw);
+      const ClosedLoop cl = composeClosedLoop(plant, 0.016, lqg);
+      const PlantResponse p = plantFrequencyResponse(plant, 0.016, w);
+      const Eigen::VectorXcd got = ilcChannelResponse(lqg, p.motor, p.arm, w);
+      const Eigen::VectorXcd tf = transferFunctionResponse(cl.A, cl.B_ilc, cl.C_arm, w);
+      for (Eigen::Index i = 0; i < w.size(); ++i) {
+        const std::complex<double> want = std::polar(1.0, w(i)) * tf(i);
+        EXPECT_LT(std::abs(got(i) - want), 1e-9 * std::abs(want))
+            << "w = " << w(i) << ", observer sees ilc " << sees;
+      }
+    }
+  }
+  EXPECT_THROW(ilcChannelResponse(designLqg(model, 0.016, LqgWeights{}),
+                                  Eigen::VectorXcd::Zero(3), Eigen::VectorXcd::Zero(50), w),
+               std::invalid_argument);
 }
 
 TEST(ClosedLoop, RejectsWrongOutputRow) {

@@ -7,5 +7,6 @@ flexarm_add_test(NAME identification_tests
     model_validation_test.cpp
     identify_flexible_joint_test.cpp
     io_data_test.cpp
+    frequency_response_estimate_test.cpp
   LIBS flexarm_common
   LABELS unit)
