@@ -145,41 +145,35 @@ TEST(ExperimentE2E, IdealRigMatchesTheDesignPrediction) {
   expectThePrediction(r, flexarm::loadExperimentConfig(cfg_path));
 }
 
-// The heuristic law (ilc.law: heuristic, its default gain, lead and Q filter) run by the
-// services on the ideal rig: the same max errors as the design predicts for it (1 %, as
-// above), and it learns: measured 0.67 % of trial 0 after 5 trials on the rig with its
-// imperfections, 0.5 % here on the ideal one (the bound: 2 %).
-TEST(ExperimentE2E, HeuristicLawOnTheIdealRigMatchesItsPrediction) {
+// A law other than the report's, with its defaults, run by the services on the ideal rig
+// (domain `domain`, 5 learning trials): the max errors the design predicts for it (1 %, as
+// above), trial 5 at most `bound` of trial 0, and the learner says which law it runs.
+void expectLawOnTheIdealRig(flexarm::IlcLaw law, int domain, double bound) {
+  const std::string name = flexarm::ilcLawName(law);
   const std::string cfg_path =
-      writeConfig("heuristic", {{"imperfections: true", "imperfections: false"},
-                                {"iterations: 20\\}", "iterations: 20, law: heuristic}"}});
+      writeConfig(name, {{"imperfections: true", "imperfections: false"},
+                         {"iterations: 20\\}", "iterations: 20, law: " + name + "}"}});
   const flexarm::ExperimentConfig cfg = flexarm::loadExperimentConfig(cfg_path);
-  ASSERT_EQ(cfg.ilc.law, flexarm::IlcLaw::kHeuristic);
+  ASSERT_EQ(cfg.ilc.law, law);
   const RunResult r =
-      runExperiment("heuristic", 146, "--iterations 5 --skip-identify --config " + cfg_path);
+      runExperiment(name, domain, "--iterations 5 --skip-identify --config " + cfg_path);
   ASSERT_EQ(r.status, 0) << r.output;
   expectThePrediction(r, cfg);
-  EXPECT_LE(r.summary["trials"][5]["ratio"].get<double>(), 0.02);
+  EXPECT_LE(r.summary["trials"][5]["ratio"].get<double>(), bound);
   const std::string log = flexarm::e2e::readFile(r.out / "logs" / "learner.log");
-  EXPECT_NE(log.find("law heuristic"), std::string::npos) << log;
+  EXPECT_NE(log.find("law " + name), std::string::npos) << log;
 }
 
-// The gradient law (ilc.law: gradient, the automatic step 1 / lambda_max) run by the services
-// on the ideal rig: the design's prediction within 1 %, as above, and it learns (predicted
-// 4.1 % of trial 0 after 5 trials; the bound: 6 %).
+// The heuristic law (its default gain, lead and Q filter): measured 0.67 % of trial 0 after
+// 5 trials on the rig with its imperfections, 0.5 % here on the ideal one (the bound: 2 %).
+TEST(ExperimentE2E, HeuristicLawOnTheIdealRigMatchesItsPrediction) {
+  expectLawOnTheIdealRig(flexarm::IlcLaw::kHeuristic, 146, 0.02);
+}
+
+// The gradient law (the automatic step 1 / lambda_max): predicted 4.1 % of trial 0 after 5
+// trials (the bound: 6 %).
 TEST(ExperimentE2E, GradientLawOnTheIdealRigMatchesItsPrediction) {
-  const std::string cfg_path =
-      writeConfig("gradient", {{"imperfections: true", "imperfections: false"},
-                               {"iterations: 20\\}", "iterations: 20, law: gradient}"}});
-  const flexarm::ExperimentConfig cfg = flexarm::loadExperimentConfig(cfg_path);
-  ASSERT_EQ(cfg.ilc.law, flexarm::IlcLaw::kGradient);
-  const RunResult r =
-      runExperiment("gradient", 227, "--iterations 5 --skip-identify --config " + cfg_path);
-  ASSERT_EQ(r.status, 0) << r.output;
-  expectThePrediction(r, cfg);
-  EXPECT_LE(r.summary["trials"][5]["ratio"].get<double>(), 0.06);
-  const std::string log = flexarm::e2e::readFile(r.out / "logs" / "learner.log");
-  EXPECT_NE(log.find("law gradient"), std::string::npos) << log;
+  expectLawOnTheIdealRig(flexarm::IlcLaw::kGradient, 227, 0.06);
 }
 
 // The report's result on the simulated rig, designed on the config's model (the true plant;

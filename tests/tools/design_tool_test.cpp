@@ -13,8 +13,7 @@
 
 #include "config/experiment_config.hpp"
 #include "identification/io_data.hpp"
-#include "identification/prbs_signal.hpp"
-#include "model/rig_simulator.hpp"
+#include "../common/identification/rig_data.hpp"
 #include "reference_data.hpp"
 
 namespace flexarm {
@@ -152,18 +151,11 @@ TEST(DesignTool, SuggestsAHeuristicLawWithTheMargin) {
 std::string recordCsv(const std::string& name, double T) {
   const std::string path = ::testing::TempDir() + "/" + name + ".csv";
   const ExperimentConfig cfg = loadExperimentConfig(kPaper);
-  RigSimulator sim(cfg.simulator, cfg.sample_time);
-  sim.reset(kIdentificationTrial);
-  PrbsSignal prbs(PrbsSpec{cfg.identification.amplitude, cfg.identification.change_probability,
-                           cfg.identification.seed});
-  IdentificationData d;
-  d.T = T;
-  d.u.resize(6250);
-  d.y.resize(6250);
-  for (int t = 0; t < 6250; ++t) {
-    d.y(t) = sim.measure().theta_m;
-    d.u(t) = sim.apply(prbs.next());
-  }
+  IdentificationData d = testing::rigRecord(
+      cfg.simulator, cfg.sample_time, 6250,
+      PrbsSpec{cfg.identification.amplitude, cfg.identification.change_probability,
+               cfg.identification.seed});
+  d.T = T;  // as written: another T makes a record of another sample time
   std::ofstream out(path);
   writeIdentificationCsv(out, d);
   return path;

@@ -13,10 +13,8 @@ JSON alone. Exit status: the tool's (0, 2 for a bad config or option, 1 on a fai
 """
 
 import argparse
-import datetime
 import json
 import os
-import subprocess
 import sys
 
 import matplotlib
@@ -26,7 +24,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 import matplotlib.ticker  # noqa: E402
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from runio import ROOT, default_bin_dir  # noqa: E402
+from runio import run_json_tool  # noqa: E402
 
 
 def plot_convergence(result, path):
@@ -100,26 +98,18 @@ def main(argv=None):
     ap.add_argument("--out", help="output folder (default results/compare-laws-<time>)")
     ap.add_argument("--bin-dir", help="where flexarm-compare-laws is (default build/bin)")
     args = ap.parse_args(argv)
-    tool = os.path.join(args.bin_dir or default_bin_dir(), "flexarm-compare-laws")
-    if not os.access(tool, os.X_OK):
-        print(f"compare-laws: --bin-dir: {tool} is not built (tools/lab build)", file=sys.stderr)
-        return 2
-    out = args.out or os.path.join(
-        ROOT, "results", "compare-laws-" + datetime.datetime.now().strftime("%Y%m%d-%H%M%S"))
-    os.makedirs(out, exist_ok=True)
-    js = os.path.join(out, "compare_laws.json")
-    cmd = [tool, "--json", "--out", js]
+    extra = []
     for flag, value in (("--config", args.config), ("--laws", args.laws),
                         ("--scales", args.scales)):
         if value:
-            cmd += [flag, value]
+            extra += [flag, value]
     if args.iterations is not None:
-        cmd += ["--iterations", str(args.iterations)]
-    p = subprocess.run(cmd, stdout=subprocess.DEVNULL)
-    if p.returncode != 0:
-        return p.returncode
-    with open(js) as f:
-        result = json.load(f)
+        extra += ["--iterations", str(args.iterations)]
+    status, result, out = run_json_tool(args.bin_dir, "flexarm-compare-laws", "compare-laws",
+                                        args.out, "compare-laws", "compare_laws.json", extra)
+    if status != 0:
+        return status
+    js = os.path.join(out, "compare_laws.json")
     conv = os.path.join(out, "fig_laws_convergence.png")
     mism = os.path.join(out, "fig_laws_mismatch.png")
     plot_convergence(result, conv)

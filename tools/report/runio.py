@@ -15,6 +15,7 @@ metric and the learner used.
 
 import argparse
 import copy
+import datetime
 import hashlib
 import json
 import math
@@ -58,6 +59,26 @@ def run_from_command_line(prog, description, argv=None):
 def default_bin_dir():
     build = os.environ.get("FLEXARM_BUILD_DIR", os.path.join(ROOT, "build"))
     return os.path.join(build, "bin")
+
+
+def run_json_tool(bin_dir, tool_name, who, out, prefix, json_name, args):
+    """Runs BIN_DIR/TOOL_NAME --json --out OUT/JSON_NAME ARGS (stdout discarded; its errors go
+    to stderr) into OUT, default results/PREFIX-<timestamp>/. Returns (status, document, out):
+    status 2 with a message on stderr when the tool is not built, the tool's status when it
+    fails (document None), else 0 and the JSON it wrote."""
+    tool = os.path.join(bin_dir or default_bin_dir(), tool_name)
+    if not os.access(tool, os.X_OK):
+        print(f"{who}: --bin-dir: {tool} is not built (tools/lab build)", file=sys.stderr)
+        return 2, None, out
+    out = out or os.path.join(
+        ROOT, "results", prefix + "-" + datetime.datetime.now().strftime("%Y%m%d-%H%M%S"))
+    os.makedirs(out, exist_ok=True)
+    js = os.path.join(out, json_name)
+    p = subprocess.run([tool, "--json", "--out", js] + list(args), stdout=subprocess.DEVNULL)
+    if p.returncode != 0:
+        return p.returncode, None, out
+    with open(js) as f:
+        return 0, json.load(f), out
 
 
 def connect(db_path, readonly=True):

@@ -11,10 +11,7 @@ tool's (0, 2 for a bad config or option, 1 on a failure).
 """
 
 import argparse
-import datetime
-import json
 import os
-import subprocess
 import sys
 
 import matplotlib
@@ -23,7 +20,7 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from runio import ROOT, default_bin_dir  # noqa: E402
+from runio import run_json_tool  # noqa: E402
 
 LABELS = {"accelerometer": "eq. (10)", "kalman": "Kalman (configured R2)",
           "model": "model only (R2 -> inf)"}
@@ -77,24 +74,16 @@ def main(argv=None):
     ap.add_argument("--out", help="output folder (default results/study-estimator-<time>)")
     ap.add_argument("--bin-dir", help="where flexarm-study-estimator is (default build/bin)")
     args = ap.parse_args(argv)
-    tool = os.path.join(args.bin_dir or default_bin_dir(), "flexarm-study-estimator")
-    if not os.access(tool, os.X_OK):
-        print(f"study: --bin-dir: {tool} is not built (tools/lab build)", file=sys.stderr)
-        return 2
-    out = args.out or os.path.join(
-        ROOT, "results", "study-estimator-" + datetime.datetime.now().strftime("%Y%m%d-%H%M%S"))
-    os.makedirs(out, exist_ok=True)
-    js = os.path.join(out, "study.json")
-    cmd = [tool, "--json", "--out", js]
+    extra = []
     if args.config:
-        cmd += ["--config", args.config]
+        extra += ["--config", args.config]
     if args.iterations is not None:
-        cmd += ["--iterations", str(args.iterations)]
-    p = subprocess.run(cmd, stdout=subprocess.DEVNULL)
-    if p.returncode != 0:
-        return p.returncode
-    with open(js) as f:
-        study = json.load(f)
+        extra += ["--iterations", str(args.iterations)]
+    status, study, out = run_json_tool(args.bin_dir, "flexarm-study-estimator", "study", args.out,
+                                       "study-estimator", "study.json", extra)
+    if status != 0:
+        return status
+    js = os.path.join(out, "study.json")
     png = os.path.join(out, "fig_estimator_study.png")
     plot(study, png)
     text = "\n".join([study["verdict"], study["verdict_kalman"], study["verdict_model"]])

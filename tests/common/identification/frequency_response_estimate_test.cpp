@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <complex>
 #include <cstdio>
@@ -19,18 +20,29 @@ namespace {
 using Eigen::VectorXd;
 using testing::kT;
 
-// The largest relative error of the estimate against `truth` over the bins with w in
-// [w_lo, w_hi] and coherence >= `coherent`; the number of such bins in `count`.
-double worstError(const FrequencyResponseEstimate& e, const Eigen::VectorXcd& truth, double w_lo,
-                  double w_hi, double coherent, int& count) {
+// The estimate of theta_m / u from the record (segments of 512, the differenced angle) against
+// the exact response of `plant`: the largest relative error over the bins between 0.5 and
+// 15 rad/s whose coherence is >= 0.9, and how many bins that is, printed under `label`.
+struct Agreement {
   double worst = 0.0;
-  count = 0;
+  int bins = 0;
+};
+
+Agreement agreement(const VectorXd& u, const VectorXd& y, const FlexibleJointParams& plant,
+                    const char* label) {
+  SpectralOptions o;
+  o.segment = 512;
+  o.integrating = true;
+  const FrequencyResponseEstimate e = estimateFrequencyResponse(u, y, o);
+  const Eigen::VectorXcd truth = plantFrequencyResponse(plant, kT, e.w).motor;
+  Agreement a;
   for (Eigen::Index i = 0; i < e.w.size(); ++i) {
-    if (e.w(i) < w_lo || e.w(i) > w_hi || e.coherence(i) < coherent) continue;
-    worst = std::max(worst, std::abs(e.response(i) / truth(i) - 1.0));
-    ++count;
+    if (e.w(i) < 0.5 * kT || e.w(i) > 15.0 * kT || e.coherence(i) < 0.9) continue;
+    a.worst = std::max(a.worst, std::abs(e.response(i) / truth(i) - 1.0));
+    ++a.bins;
   }
-  return worst;
+  std::printf("%s: %d coherent bins, worst relative error %.4f\n", label, a.bins, a.worst);
+  return a;
 }
 
 // A pure one-sample delay, y(t) = u(t - 1), of white noise: P = e^{-iw}, coherence 1. The
@@ -70,16 +82,9 @@ TEST(FrequencyResponseEstimate, PaperPlantUnderThePrbsIsItsModelsResponse) {
   std::mt19937 rng(5);
   std::normal_distribution<double> g(0.0, 1e-3);
   for (int t = 0; t < n; ++t) y(t) += g(rng);
-  SpectralOptions o;
-  o.segment = 512;
-  o.integrating = true;
-  const FrequencyResponseEstimate e = estimateFrequencyResponse(u, y, o);
-  const Eigen::VectorXcd truth = plantFrequencyResponse(cfg.model, kT, e.w).motor;
-  int count = 0;
-  const double worst = worstError(e, truth, 0.5 * kT, 15.0 * kT, 0.9, count);
-  std::printf("linear model: %d coherent bins, worst relative error %.4f\n", count, worst);
-  EXPECT_EQ(count, 19);
-  EXPECT_LT(worst, 0.05);
+  const Agreement a = agreement(u, y, cfg.model, "linear model");
+  EXPECT_EQ(a.bins, 19);
+  EXPECT_LT(a.worst, 0.05);
 }
 
 // The same experiment on the rig simulator with its imperfections (encoder quantisation,
@@ -89,16 +94,9 @@ TEST(FrequencyResponseEstimate, PaperPlantUnderThePrbsIsItsModelsResponse) {
 TEST(FrequencyResponseEstimate, RigSimulatorRecordIsCloseToTheTruePlant) {
   const ExperimentConfig cfg;
   const IdentificationData d = testing::rigRecord(cfg.simulator, kT, 6250, PrbsSpec{3.0, 0.1, 1});
-  SpectralOptions o;
-  o.segment = 512;
-  o.integrating = true;
-  const FrequencyResponseEstimate e = estimateFrequencyResponse(d.u, d.y, o);
-  const Eigen::VectorXcd truth = plantFrequencyResponse(cfg.simulator.plant, kT, e.w).motor;
-  int count = 0;
-  const double worst = worstError(e, truth, 0.5 * kT, 15.0 * kT, 0.9, count);
-  std::printf("rig simulator: %d coherent bins, worst relative error %.4f\n", count, worst);
-  EXPECT_GE(count, 15);
-  EXPECT_LT(worst, 0.10);
+  const Agreement a = agreement(d.u, d.y, cfg.simulator.plant, "rig simulator");
+  EXPECT_GE(a.bins, 15);
+  EXPECT_LT(a.worst, 0.10);
 }
 
 TEST(FrequencyResponseEstimate, RefusesBadInputNamingIt) {
