@@ -70,7 +70,7 @@ const std::vector<SectionKeys>& keyTable() {
       {"ilc", {"lambda", "rho", "iterations", "solver", "law", "heuristic", "gradient", "we",
                "wu"}},
       {"ilc.heuristic", {"gain", "lead", "order", "cutoff_hz"}},
-      {"ilc.gradient", {"step"}},
+      {"ilc.gradient", {"step", "rho"}},
       {"ilc.we[]", window_keys},
       {"ilc.wu[]", window_keys},
       {"estimator", {"kind", "R1", "R2", "fa", "Ja", "k"}},
@@ -378,6 +378,8 @@ IlcSettings parseIlc(const YAML::Node& node, double duration, int samples, doubl
     Section g(node["gradient"], "ilc.gradient");
     i.gradient.step = g.getNumber("step", false, i.gradient.step, non_negative,
                                   ">= 0 (0: 1 / lambda_max of the criterion's Hessian)");
+    if (g.has("rho"))
+      i.gradient.rho = g.getNumber("rho", true, 0.0, non_negative, ">= 0 (0: no input term)");
     g.finish();
   }
   if (s.has("we")) i.we = parseWindows(node["we"], "ilc.we", duration);

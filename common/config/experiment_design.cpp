@@ -96,7 +96,8 @@ LawFrequencyResponse lawFrequencyResponse(const ExperimentDesign& d, const Exper
       if (g == nullptr)
         throw std::invalid_argument(
             "lawFrequencyResponse: the gradient law's updater is not a GradientIlc");
-      return gradientFrequencyResponse(G_model, g->step(), cfg.ilc.rho);
+      const double rho = cfg.ilc.gradient.rho >= 0.0 ? cfg.ilc.gradient.rho : cfg.ilc.rho;
+      return gradientFrequencyResponse(G_model, g->step(), rho);
     }
     case IlcLaw::kNormOptimal:
       break;

@@ -39,12 +39,15 @@ GradientIlc::GradientIlc(TrialChannel channel, const IlcWeights& weights,
         << " and " << channel_.outputs();
   } else if (!std::isfinite(settings.step) || settings.step < 0.0) {
     msg << "GradientIlc: step must be finite and >= 0 (0: automatic), got " << settings.step;
+  } else if (!std::isfinite(settings.rho)) {
+    msg << "GradientIlc: rho must be finite (< 0: the criterion's Wu), got " << settings.rho;
   } else if (!std::isfinite(weights.rho) || weights.rho < 0.0) {
     msg << "GradientIlc: rho must be finite and >= 0, got " << weights.rho;
   }
   if (!msg.str().empty()) throw std::invalid_argument(msg.str());
   we_ = checkedWeights(weights.we, N, 1.0, "we");
-  wu_ = checkedWeights(weights.wu, N, weights.rho, "wu");
+  wu_ = settings.rho >= 0.0 ? VectorXd::Constant(N, settings.rho)
+                            : checkedWeights(weights.wu, N, weights.rho, "wu");
 
   const LinearOperator hessian = [this](const VectorXd& x) -> VectorXd {
     VectorXd y = channel_.applyTuTranspose(we_.cwiseProduct(channel_.applyTu(x)));

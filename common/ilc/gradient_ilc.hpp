@@ -27,6 +27,9 @@ namespace flexarm {
 
 struct GradientIlcSettings {
   double step = 0.0;  ///< beta > 0; 0: 1 / lambda_max(Tu^T We Tu + Wu)
+  /// Wu = rho I for this law alone, >= 0 (0: no input term, the law minimises ||E||_We);
+  /// < 0: the criterion's Wu (IlcWeights::wu, or rho when that is empty).
+  double rho = -1.0;
 };
 
 class GradientIlc final : public IlcUpdater {
@@ -35,7 +38,8 @@ class GradientIlc final : public IlcUpdater {
   /// samples). `weights.we` / `weights.wu`: N entries >= 0 each, or empty (all 1 / all rho).
   /// Throws std::invalid_argument naming the value: a channel with more than one input or
   /// output, weights of another length or negative or non-finite, step < 0 or not finite;
-  /// std::runtime_error when the estimate of lambda_max(H) fails or is not > 0.
+  /// std::runtime_error when the estimate of lambda_max(H) fails or is not > 0. A
+  /// settings.rho >= 0 replaces the weights' Wu.
   GradientIlc(TrialChannel channel, const IlcWeights& weights, const GradientIlcSettings& settings);
 
   int samples() const noexcept override { return channel_.samples(); }

@@ -82,7 +82,9 @@ void addReportKeys(json& j, const flexarm::ExperimentConfig& cfg,
     j["ilc"]["gradient"] = {{"step", g->step()},
                             {"automatic", cfg.ilc.gradient.step == 0.0},
                             {"monotone_bound", g->monotoneBound()},
-                            {"hessian_lambda_max", g->hessianNorm()}};
+                            {"hessian_lambda_max", g->hessianNorm()},
+                            {"rho", cfg.ilc.gradient.rho >= 0.0 ? cfg.ilc.gradient.rho
+                                                                : cfg.ilc.rho}};
   const flexarm::ArmEstimatorParams ep = flexarm::estimatorParams(cfg);
   j["estimator"] = {{"kind", cfg.estimator.kind},
                     {"Ja", ep.Ja},
@@ -336,7 +338,8 @@ int main(int argc, char** argv) {
           "\nILC: gradient law, step beta = %.6g (%s), monotone for beta < 2 / lambda_max = "
           "%.6g, rho = %g\n",
           g->step(), cfg.ilc.gradient.step == 0.0 ? "automatic: 1 / lambda_max" : "given",
-          g->monotoneBound(), cfg.ilc.rho);
+          g->monotoneBound(),
+          cfg.ilc.gradient.rho >= 0.0 ? cfg.ilc.gradient.rho : cfg.ilc.rho);
     } else {
       std::printf("\nILC: norm_optimal law, lambda = %g, rho = %g\n", cfg.ilc.lambda, cfg.ilc.rho);
     }

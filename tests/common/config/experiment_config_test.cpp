@@ -179,6 +179,10 @@ TEST(ExperimentConfig, TheGradientSection) {
   EXPECT_EQ(c.ilc.law, IlcLaw::kGradient);
   EXPECT_EQ(c.ilc.gradient.step, 0.4);
   EXPECT_EQ(parseExperimentConfig(with(", law: gradient")).ilc.gradient.step, 0.0);
+  EXPECT_LT(parseExperimentConfig(with(", law: gradient")).ilc.gradient.rho, 0.0);  // ilc.rho's
+  EXPECT_EQ(parseExperimentConfig(with(", law: gradient, gradient: {rho: 0}")).ilc.gradient.rho,
+            0.0);
+  expectError(with(", law: gradient, gradient: {rho: -1}"), "ilc.gradient.rho", ">= 0");
   expectError(with(", law: gradient, gradient: {step: -1}"), "ilc.gradient.step", ">= 0");
   expectError(with(", law: gradient, gradient: {beta: 1}"), "ilc.gradient.beta", "unknown key");
   expectError(with(", gradient: {step: 1}"), "ilc.gradient", "ilc.law is norm_optimal");

@@ -106,6 +106,15 @@ TEST(ExperimentDesign, GradientLawIsTheUpdaterAndItsPrediction) {
   EXPECT_LT(p.max_error(5), 0.05 * p.max_error(0));
   cfg.ilc.gradient.step = 1.5 * g->monotoneBound();
   EXPECT_GT(predictNominal(designExperiment(cfg), 5, false).spectral_radius, 1.0);
+
+  // Without the input term (ilc.gradient.rho: 0) the law minimises ||E|| alone: on the model
+  // it goes far below the report's 4 %. Reference: 0.17 % of max|e_0| after 20 trials for
+  // beta = 1 / sigma_max(Tu)^2, computed independently (issue 16); asserted 0.15 .. 0.19 %.
+  cfg.ilc.gradient = GradientIlcSettings{};
+  cfg.ilc.gradient.rho = 0.0;
+  const IlcPrediction free = predictNominal(designExperiment(cfg), 20, false);
+  EXPECT_GT(free.max_error(20), 0.0015 * free.max_error(0));
+  EXPECT_LT(free.max_error(20), 0.0019 * free.max_error(0));
 }
 
 // windowWeights: samples at (first + i) T; [from, to) with the last sample included when `to`

@@ -79,6 +79,13 @@ TEST(GradientIlc, UpdateAdjointAndStepAreTheDenseFormulas) {
   EXPECT_LT((qt - (y - beta * w.wu.asDiagonal() * y)).norm(), 1e-12 * y.norm());
   EXPECT_LT((rt - beta * w.we.asDiagonal() * l.Tu * y).norm(), 1e-11 * y.norm());
 
+  // rho of the settings replaces the weights' Wu: 0 drops the input term.
+  GradientIlcSettings no_input;
+  no_input.rho = 0.0;
+  const GradientIlc g0(l.d.armChannel(), w, no_input);
+  const VectorXd want0 = U + g0.step() * (l.Tu.transpose() * w.we.asDiagonal() * E);
+  EXPECT_LT((g0.update(U, E) - want0).norm(), 1e-11 * want0.norm());
+
   // A given step is used as it is.
   GradientIlcSettings s;
   s.step = 0.25 * beta;
