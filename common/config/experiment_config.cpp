@@ -61,26 +61,30 @@ const std::vector<SectionKeys>& keyTable() {
   static const std::vector<std::string> model_keys = {"Ja", "k", "b", "f", "ktau", "Jm", "r"};
   static const std::vector<std::string> window_keys = {"from", "to", "value"};
   static const std::vector<SectionKeys> table = {
-      {"", {"model", "sample_time", "reference", "lqg", "ilc", "estimator", "simulator",
-            "controller", "identification"}},
+      {"",
+       {"model", "sample_time", "reference", "lqg", "ilc", "estimator", "simulator", "controller",
+        "identification"}},
       {"model", model_keys},
       {"reference", {"final_angle", "rest_before", "accel_time", "duration"}},
       {"lqg", {"Q", "R", "process_noise", "measurement_noise", "observer_sees_ilc"}},
       {"lqg.process_noise", {"motor_input", "arm_torque"}},
-      {"ilc", {"lambda", "rho", "iterations", "solver", "law", "heuristic", "gradient", "we",
-               "wu"}},
+      {"ilc",
+       {"lambda", "rho", "iterations", "solver", "law", "heuristic", "gradient", "constrained",
+        "we", "wu"}},
       {"ilc.heuristic", {"gain", "lead", "order", "cutoff_hz"}},
       {"ilc.gradient", {"step", "rho"}},
+      {"ilc.constrained", {"margin", "max_iterations", "tolerance"}},
       {"ilc.we[]", window_keys},
       {"ilc.wu[]", window_keys},
       {"estimator", {"kind", "R1", "R2", "fa", "Ja", "k"}},
-      {"simulator", {"model", "imperfections", "motor_counts_per_rev", "arm_counts_per_rev",
-                     "accel_noise_std", "accel_bias", "u_max", "coulomb_friction", "seed",
-                     "spread"}},
+      {"simulator",
+       {"model", "imperfections", "motor_counts_per_rev", "arm_counts_per_rev", "accel_noise_std",
+        "accel_bias", "u_max", "coulomb_friction", "seed", "spread"}},
       {"simulator.model", model_keys},
-      {"controller", {"u_max", "stale_timeout", "du_max"}},
-      {"identification", {"duration", "amplitude", "change_probability", "seed", "mode", "kp",
-                          "focus", "initial_guess_scale"}},
+      {"controller", {"u_max", "stale_timeout", "du_max", "ilc_max"}},
+      {"identification",
+       {"duration", "amplitude", "change_probability", "seed", "mode", "kp", "focus",
+        "initial_guess_scale"}},
   };
   return table;
 }
@@ -131,11 +135,13 @@ class Section {
  public:
   Section(const YAML::Node& node, std::string path)
       : node_(node), path_(std::move(path)), keys_(&sectionKeys(path_)) {
-    if (!node_.IsMap()) fail(path_.empty() ? "document" : path_, "expected a mapping, got " +
-                                                                     describe(node_));
+    if (!node_.IsMap())
+      fail(path_.empty() ? "document" : path_, "expected a mapping, got " + describe(node_));
   }
 
-  std::string key(const std::string& name) const { return path_.empty() ? name : path_ + "." + name; }
+  std::string key(const std::string& name) const {
+    return path_.empty() ? name : path_ + "." + name;
+  }
 
   bool has(const std::string& name) {
     if (std::find(keys_->begin(), keys_->end(), name) == keys_->end())
@@ -175,8 +181,8 @@ class Section {
     return v;
   }
 
-  long long getInteger(const std::string& name, bool required_key, long long fallback,
-                       long long lo, long long hi) {
+  long long getInteger(const std::string& name, bool required_key, long long fallback, long long lo,
+                       long long hi) {
     if (!has(name)) {
       if (required_key) fail(key(name), "required key is missing");
       return fallback;
@@ -215,8 +221,8 @@ class Section {
     for (const auto& kv : node_) {
       // A key that is itself a list or a map ({[a]: 1}) is no key of ours.
       if (!kv.first.IsScalar())
-        fail(path_.empty() ? "(top level)" : path_, "a key must be a name, got " +
-                                                        describe(kv.first));
+        fail(path_.empty() ? "(top level)" : path_,
+             "a key must be a name, got " + describe(kv.first));
       const std::string k = kv.first.Scalar();
       if (!known_.count(k)) fail(key(printable(k)), "unknown key");
     }
@@ -251,8 +257,8 @@ FlexibleJointParams parseModel(const YAML::Node& node, const std::string& path, 
 SCurveSpec parseReference(const YAML::Node& node) {
   Section s(node, "reference");
   SCurveSpec r;
-  r.final_angle =
-      s.getNumber("final_angle", true, 0.0, [](double v) { return v != 0.0; }, "non-zero");
+  r.final_angle = s.getNumber(
+      "final_angle", true, 0.0, [](double v) { return v != 0.0; }, "non-zero");
   r.rest_before = s.getNumber("rest_before", true, 0.0, non_negative, ">= 0");
   r.accel_time = s.getNumber("accel_time", true, 0.0, positive, "> 0");
   r.duration = s.getNumber("duration", true, 0.0, positive, "> 0");
@@ -300,8 +306,9 @@ std::vector<WeightWindow> parseWindows(const YAML::Node& node, const std::string
     Section w(node[i], key);
     WeightWindow win;
     win.from = w.getNumber("from", true, 0.0, non_negative, ">= 0 [s]");
-    win.to = w.getNumber("to", true, 0.0, [duration](double v) { return v <= duration; },
-                         "<= reference.duration [s]");
+    win.to = w.getNumber(
+        "to", true, 0.0, [duration](double v) { return v <= duration; },
+        "<= reference.duration [s]");
     win.value = w.getNumber("value", true, 0.0, non_negative, ">= 0");
     w.finish();
     if (win.to <= win.from) {
@@ -366,8 +373,10 @@ IlcSettings parseIlc(const YAML::Node& node, double duration, int samples, doubl
     i.law = IlcLaw::kHeuristic;
   } else if (law == ilcLawName(IlcLaw::kGradient)) {
     i.law = IlcLaw::kGradient;
+  } else if (law == ilcLawName(IlcLaw::kConstrained)) {
+    i.law = IlcLaw::kConstrained;
   } else {
-    fail("ilc.law", "must be norm_optimal, heuristic or gradient, got '" + law + "'");
+    fail("ilc.law", "must be norm_optimal, heuristic, gradient or constrained, got '" + law + "'");
   }
   if (s.has("heuristic")) {
     requireLaw(i.law, IlcLaw::kHeuristic, "ilc.heuristic");
@@ -381,6 +390,19 @@ IlcSettings parseIlc(const YAML::Node& node, double duration, int samples, doubl
     if (g.has("rho"))
       i.gradient.rho = g.getNumber("rho", true, 0.0, non_negative, ">= 0 (0: no input term)");
     g.finish();
+  }
+  if (s.has("constrained")) {
+    requireLaw(i.law, IlcLaw::kConstrained, "ilc.constrained");
+    Section c(node["constrained"], "ilc.constrained");
+    i.constrained.margin = c.getNumber(
+        "margin", false, i.constrained.margin, [](double v) { return v >= 0.0 && v < 0.5; },
+        "in [0, 0.5) (the law keeps |u| <= (1 - margin) controller.u_max)");
+    i.constrained.max_iterations = static_cast<int>(
+        c.getInteger("max_iterations", false, i.constrained.max_iterations, 1, 1000000));
+    i.constrained.tolerance = c.getNumber(
+        "tolerance", false, i.constrained.tolerance, [](double v) { return v > 0.0 && v <= 0.1; },
+        "in (0, 0.1]");
+    c.finish();
   }
   if (s.has("we")) i.we = parseWindows(node["we"], "ilc.we", duration);
   if (s.has("wu")) i.wu = parseWindows(node["wu"], "ilc.wu", duration);
@@ -412,7 +434,8 @@ SimulatorSettings parseSimulator(const YAML::Node& node, const FlexibleJointPara
       s.getInteger("motor_counts_per_rev", false, sim.motor_counts_per_rev, 1, 1LL << 30));
   sim.arm_counts_per_rev = static_cast<int>(
       s.getInteger("arm_counts_per_rev", false, sim.arm_counts_per_rev, 1, 1LL << 30));
-  sim.accel_noise_std = s.getNumber("accel_noise_std", false, sim.accel_noise_std, non_negative, ">= 0");
+  sim.accel_noise_std =
+      s.getNumber("accel_noise_std", false, sim.accel_noise_std, non_negative, ">= 0");
   sim.accel_bias = s.getNumber("accel_bias", false, sim.accel_bias, any, "finite");
   sim.u_max = s.getNumber("u_max", false, sim.u_max, positive, "> 0");
   sim.coulomb_friction =
@@ -431,6 +454,7 @@ ControllerSettings parseController(const YAML::Node& node) {
   c.u_max = s.getNumber("u_max", false, c.u_max, positive, "> 0");
   c.stale_timeout = s.getNumber("stale_timeout", false, c.stale_timeout, positive, "> 0");
   c.du_max = s.getNumber("du_max", false, c.du_max, positive, "> 0");
+  if (s.has("ilc_max")) c.ilc_max = s.getNumber("ilc_max", true, 0.0, positive, "> 0");
   s.finish();
   return c;
 }
@@ -440,9 +464,9 @@ IdentificationSettings parseIdentification(const YAML::Node& node, double T) {
   IdentificationSettings id;
   id.duration = s.getNumber("duration", false, id.duration, positive, "> 0 [s]");
   id.amplitude = s.getNumber("amplitude", false, id.amplitude, positive, "> 0 [V]");
-  id.change_probability =
-      s.getNumber("change_probability", false, id.change_probability,
-                  [](double v) { return v > 0.0 && v <= 1.0; }, "in (0, 1]");
+  id.change_probability = s.getNumber(
+      "change_probability", false, id.change_probability,
+      [](double v) { return v > 0.0 && v <= 1.0; }, "in (0, 1]");
   id.seed = static_cast<std::uint64_t>(
       s.getInteger("seed", false, static_cast<long long>(id.seed), 0, 1LL << 53));
   id.mode = s.getString("mode", id.mode);
@@ -481,6 +505,8 @@ const char* ilcLawName(IlcLaw law) noexcept {
       return "heuristic";
     case IlcLaw::kGradient:
       return "gradient";
+    case IlcLaw::kConstrained:
+      return "constrained";
   }
   return "norm_optimal";  // not reached: every enumerator is handled above
 }
@@ -525,8 +551,8 @@ ExperimentConfig parseExperimentConfig(const std::string& yaml_text) {
     root = YAML::Load(yaml_text);
   } catch (const YAML::Exception& e) {
     std::ostringstream msg;
-    msg << "not valid YAML at line " << e.mark.line + 1 << ", column " << e.mark.column + 1
-        << ": " << e.msg;
+    msg << "not valid YAML at line " << e.mark.line + 1 << ", column " << e.mark.column + 1 << ": "
+        << e.msg;
     fail("document", msg.str());
   }
   Section top(root, "");

@@ -30,6 +30,7 @@
 
 #include "control/lqg.hpp"
 #include "estimation/arm_angle_estimator.hpp"
+#include "ilc/constrained_ilc.hpp"
 #include "ilc/gradient_ilc.hpp"
 #include "ilc/heuristic_ilc.hpp"
 #include "model/flexible_joint.hpp"
@@ -71,9 +72,10 @@ enum class IlcLaw {
   kNormOptimal,  ///< "norm_optimal": the quadratic criterion of eqs. (16)-(20), by ilc.solver
   kHeuristic,    ///< "heuristic": U(k+1) = Q (U(k) + gamma E(k) led by delta), ilc.heuristic
   kGradient,     ///< "gradient": U(k+1) = U(k) + beta (Tu^T We E(k) - Wu U(k)), ilc.gradient
+  kConstrained,  ///< "constrained": norm_optimal's criterion under controller.u_max, du_max
 };
 
-/// The config's spelling of `law`: "norm_optimal", "heuristic" or "gradient".
+/// The config's spelling of `law`: "norm_optimal", "heuristic", "gradient" or "constrained".
 const char* ilcLawName(IlcLaw law) noexcept;
 
 struct IlcSettings {
@@ -88,6 +90,9 @@ struct IlcSettings {
   /// The gradient law's step (ilc.gradient; only with law: gradient). Its We and Wu are the
   /// ones below (and rho), the criterion the norm-optimal law minimises.
   GradientIlcSettings gradient;
+  /// The constrained law's margin and dual solver (ilc.constrained; only with law:
+  /// constrained). Its criterion is norm_optimal's; its limits are controller.u_max, du_max.
+  ConstrainedIlcSettings constrained;
   /// Per-sample weights of eq. (16). Empty: We = I, Wu = rho I. Given: each sample takes the
   /// value of the window that holds its time, 0 outside every window (windows do not overlap).
   /// Error sample e(t) sits at t T, t = 1 .. N; input sample u(t) at t T, t = 0 .. N-1.
@@ -97,19 +102,27 @@ struct IlcSettings {
 
 struct EstimatorSettings {
   std::string kind = "accelerometer";  ///< accelerometer | kalman | model | encoder
-  double R1 = 1.0;     ///< arm-torque process noise variance [(N m)^2]
-  double R2 = 1e-2;    ///< accelerometer noise variance [(rad/s^2)^2]
-  double fa = -1.0;    ///< arm friction in eq. (7) [N m s / rad]; < 0: the model's b
-  double Ja = 0.0;     ///< Ja_hat; 0: the model's
-  double k = 0.0;      ///< k_hat; 0: the model's
+  double R1 = 1.0;                     ///< arm-torque process noise variance [(N m)^2]
+  double R2 = 1e-2;                    ///< accelerometer noise variance [(rad/s^2)^2]
+  double fa = -1.0;  ///< arm friction in eq. (7) [N m s / rad]; < 0: the model's b
+  double Ja = 0.0;   ///< Ja_hat; 0: the model's
+  double k = 0.0;    ///< k_hat; 0: the model's
 };
 
 struct ControllerSettings {
-  double u_max = 10.0;          ///< command clamp [V]
-  double stale_timeout = 0.1;   ///< [s] without sensor data: command 0 V
+  double u_max = 10.0;         ///< command clamp [V]
+  double stale_timeout = 0.1;  ///< [s] without sensor data: command 0 V
   /// Rate limit [V per sample]: |u(t) - u(t-1)| <= du_max, u(-1) = 0 (the rig at rest).
   /// The paper experiment's largest step is 0.032 V, the identification PRBS's 2 amplitude.
   double du_max = 5.0;
+  /// The largest feed-forward |u_ilc(t)| the learner, the controller and the recorder accept
+  /// in an IlcInput [V]; 0: u_max. A sanity bound on the message, not an actuator limit: the
+  /// constrained law may need a feed-forward beyond u_max that the feedback takes back.
+  double ilc_max = 0.0;
+  double ilcLimit() const noexcept { return ilc_max > 0.0 ? ilc_max : u_max; }
+  const char* ilcLimitKey() const noexcept {
+    return ilc_max > 0.0 ? "controller.ilc_max" : "controller.u_max";
+  }
 };
 
 /// The identification experiment (report §3) that precedes the learning trials: a PRBS
@@ -121,10 +134,10 @@ struct IdentificationSettings {
   double amplitude = 3.0;           ///< PRBS level [V], > 0
   double change_probability = 0.1;  ///< PRBS switching probability per sample, in (0, 1]
   std::uint64_t seed = 1;           ///< PRBS seed
-  std::string mode = "open_loop";   ///< open_loop: u = u_prbs | closed_loop: u = u_prbs - kp theta_m
-  double kp = 1.0;                  ///< closed_loop feedback gain [V/rad], > 0 there
-  std::string focus = "prediction"; ///< prediction (K estimated) | simulation (output error)
-  double initial_guess_scale = 1.5; ///< start of the estimate: model x this, > 0
+  std::string mode = "open_loop";  ///< open_loop: u = u_prbs | closed_loop: u = u_prbs - kp theta_m
+  double kp = 1.0;                 ///< closed_loop feedback gain [V/rad], > 0 there
+  std::string focus = "prediction";  ///< prediction (K estimated) | simulation (output error)
+  double initial_guess_scale = 1.5;  ///< start of the estimate: model x this, > 0
 };
 
 /// The trial number of the identification experiment on the DDS topics. Its records have

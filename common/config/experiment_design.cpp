@@ -72,16 +72,26 @@ ExperimentDesign designExperiment(const ExperimentConfig& cfg, const DesignOptio
     d.arm_estimate = liftClosedLoop(d.closed_loop, d.estimate_row, d.N);
     d.ilc = std::make_shared<const LiftedIlc>(d.arm.Tu, d.weights);
   }
+  d.applied_input = appliedInputModel(d.closed_loop, d.lqg, d.ref_in);
   if (cfg.ilc.law == IlcLaw::kHeuristic) {
     d.updater = std::make_shared<const HeuristicIlc>(d.N, cfg.sample_time, cfg.ilc.heuristic);
   } else if (cfg.ilc.law == IlcLaw::kGradient) {
     d.updater = std::make_shared<const GradientIlc>(d.armChannel(), d.weights, cfg.ilc.gradient);
+  } else if (cfg.ilc.law == IlcLaw::kConstrained) {
+    auto criterion = std::make_shared<const RiccatiIlc>(d.closed_loop.A, d.closed_loop.B_ilc,
+                                                        d.closed_loop.C_arm, d.N, d.weights);
+    d.learning_law = std::make_shared<const ConstrainedIlc>(
+        std::move(criterion), d.applied_input,
+        ActuatorLimits{cfg.controller.u_max, cfg.controller.du_max, cfg.controller.ilcLimit()},
+        cfg.ilc.constrained);
+    return d;
   } else if (lifted_solver) {
     d.updater = d.ilc;
   } else {
     d.updater = std::make_shared<const RiccatiIlc>(d.closed_loop.A, d.closed_loop.B_ilc,
                                                    d.closed_loop.C_arm, d.N, d.weights);
   }
+  d.learning_law = std::make_shared<const LinearLaw>(d.updater);
   return d;
 }
 
@@ -99,14 +109,44 @@ LawFrequencyResponse lawFrequencyResponse(const ExperimentDesign& d, const Exper
       const double rho = cfg.ilc.gradient.rho >= 0.0 ? cfg.ilc.gradient.rho : cfg.ilc.rho;
       return gradientFrequencyResponse(G_model, g->step(), rho);
     }
+    case IlcLaw::kConstrained:
+      throw std::invalid_argument(
+          "lawFrequencyResponse: the constrained law is not linear: it has no frequency response");
     case IlcLaw::kNormOptimal:
       break;
   }
   return normOptimalFrequencyResponse(G_model, cfg.ilc.lambda, cfg.ilc.rho);
 }
 
+AppliedInputModel appliedInputModel(const ClosedLoop& cl, const LqgDesign& lqg,
+                                    const Eigen::Ref<const Eigen::VectorXd>& ref_in) {
+  const Eigen::Index n = cl.A.rows();
+  if (lqg.K.size() != n / 2 || n != 8) {
+    std::ostringstream msg;
+    msg << "appliedInputModel: the closed loop has " << n << " states and the LQG gain "
+        << lqg.K.size() << " entries; expected 8 and 4";
+    throw std::invalid_argument(msg.str());
+  }
+  AppliedInputModel m;
+  m.A = cl.A;
+  m.B = cl.B_ilc;
+  m.C = Eigen::RowVectorXd::Zero(n);
+  m.C.tail(4) = -lqg.K;  // u_fb = -K xhat + Nbar r ref, xhat the last four states
+  const double nr = lqg.Nbar * lqg.r;
+  m.offset.resize(ref_in.size());
+  Eigen::VectorXd z = Eigen::VectorXd::Zero(n);
+  for (Eigen::Index t = 0; t < ref_in.size(); ++t) {
+    m.offset(t) = m.C.dot(z) + nr * ref_in(t);
+    z = cl.A * z + cl.B_ref * ref_in(t);
+  }
+  return m;
+}
+
 IlcPrediction predictNominal(const ExperimentDesign& d, int iterations, bool learn_on_estimate,
                              const MatrixFreeOptions& options) {
+  if (!d.updater)
+    throw std::invalid_argument(std::string("predictNominal: the ") + ilcLawName(d.law) +
+                                " law is not linear: it has no operator to analyse");
   if (d.lifted && d.law == IlcLaw::kNormOptimal) {
     const LiftedChannel& learn = learn_on_estimate ? d.arm_estimate : d.arm;
     IlcPlantChannels ch{learn.Tu, learn.Tr, d.arm.Tu, d.arm.Tr};

@@ -16,8 +16,10 @@
 #include "config/experiment_config.hpp"
 #include "control/closed_loop.hpp"
 #include "control/lqg.hpp"
+#include "ilc/constrained_ilc.hpp"
 #include "ilc/frequency_condition.hpp"
 #include "ilc/ilc_updater.hpp"
+#include "ilc/learning_law.hpp"
 #include "ilc/lifted_ilc.hpp"
 #include "ilc/matrix_free_analysis.hpp"
 #include "ilc/trial_channel.hpp"
@@ -35,27 +37,39 @@ struct DesignOptions {
 };
 
 struct ExperimentDesign {
-  int N = 0;                   ///< samples after t = 0
+  int N = 0;  ///< samples after t = 0
   LqgDesign lqg;
-  SCurve reference;            ///< N + 1 samples
-  Eigen::VectorXd ref_in;      ///< r(0) .. r(N-1)
-  Eigen::VectorXd ref_out;     ///< r(1) .. r(N)
-  ClosedLoop closed_loop;      ///< model as plant
-  Eigen::RowVectorXd estimate_row;  ///< eq. (10) estimate with the nominal Ja/k, on z (8)
-  IlcWeights weights;          ///< the per-sample We, Wu of the config (N entries each)
+  SCurve reference;                   ///< N + 1 samples
+  Eigen::VectorXd ref_in;             ///< r(0) .. r(N-1)
+  Eigen::VectorXd ref_out;            ///< r(1) .. r(N)
+  ClosedLoop closed_loop;             ///< model as plant
+  Eigen::RowVectorXd estimate_row;    ///< eq. (10) estimate with the nominal Ja/k, on z (8)
+  IlcWeights weights;                 ///< the per-sample We, Wu of the config (N entries each)
   IlcLaw law = IlcLaw::kNormOptimal;  ///< cfg.ilc.law
-  /// The ILC update of cfg.ilc.law (norm_optimal: by cfg.ilc.solver); what the learner runs.
+  /// The learning law of cfg.ilc.law (norm_optimal: by cfg.ilc.solver); what the learner runs.
+  std::shared_ptr<const LearningLaw> learning_law;
+  /// Its linear operator (= learning_law->linearOperator()); null for a nonlinear law
+  /// (constrained), which has none: the analysis of the linear laws does not apply to it.
   std::shared_ptr<const IlcUpdater> updater;
+  /// The applied input (feedback plus feed-forward) of the design's closed loop as a function
+  /// of the feed-forward (constrained_ilc.hpp); always formed, O(N) memory.
+  AppliedInputModel applied_input;
 
-  bool lifted = false;         ///< the three members below are formed
-  LiftedChannel arm;           ///< u_ilc, ref -> theta_a (N x N)
-  LiftedChannel arm_estimate;  ///< u_ilc, ref -> eq. (10) estimate (N x N)
+  bool lifted = false;                   ///< the three members below are formed
+  LiftedChannel arm;                     ///< u_ilc, ref -> theta_a (N x N)
+  LiftedChannel arm_estimate;            ///< u_ilc, ref -> eq. (10) estimate (N x N)
   std::shared_ptr<const LiftedIlc> ilc;  ///< the norm-optimal update, designed on `arm`
 
   /// The arm and estimate channels as operators (always available, O(1) memory in N).
   TrialChannel armChannel() const;
   TrialChannel estimateChannel() const;
 };
+
+/// The closed loop's applied input u(t) = u_fb(t) + u_ilc(t), t = 0 .. N-1, as
+/// offset + Ta U_ilc: u_fb(t) = -K xhat(t) + Nbar r ref(t) of the LQG (lqg.hpp), with the
+/// reference's part in `offset` (ref_in of N samples).
+AppliedInputModel appliedInputModel(const ClosedLoop& cl, const LqgDesign& lqg,
+                                    const Eigen::Ref<const Eigen::VectorXd>& ref_in);
 
 /// Throws ConfigError-free exceptions of the numerics: std::invalid_argument for inconsistent
 /// values or lifted matrices asked for a trial longer than kMaxLiftedSamples,
@@ -79,7 +93,8 @@ LawFrequencyResponse lawFrequencyResponse(const ExperimentDesign& d, const Exper
 /// (`learn_on_estimate` false) or the eq. (10) estimate (true); the error is judged on theta_a.
 /// Lifted (dense eigenvalues and SVD) when the design is lifted and the law norm_optimal,
 /// else matrix-free (the updater's operators, whatever the law) with
-/// `options` (Krylov estimates of the spectral radius and the norm).
+/// `options` (Krylov estimates of the spectral radius and the norm). Throws
+/// std::invalid_argument for a law without a linear operator (constrained).
 IlcPrediction predictNominal(const ExperimentDesign& d, int iterations, bool learn_on_estimate,
                              const MatrixFreeOptions& options = {});
 

@@ -12,7 +12,6 @@
 namespace flexarm::controller {
 namespace {
 
-
 template <class Int>
 std::string text(Int v) {
   return std::to_string(v);
@@ -30,6 +29,8 @@ ControllerCore::ControllerCore(const ExperimentConfig& cfg, std::uint32_t plant_
       sample_time_(cfg.sample_time),
       u_max_(cfg.controller.u_max),
       du_max_(cfg.controller.du_max),
+      ilc_max_(cfg.controller.ilcLimit()),
+      ilc_max_key_(cfg.controller.ilcLimitKey()),
       stale_ns_(toNs(cfg.controller.stale_timeout)),
       lqg_(designLqg(cfg.model, cfg.sample_time, cfg.lqg)),
       ref_(sampleSCurve(cfg.reference, cfg.sample_time).angle),
@@ -201,7 +202,7 @@ Disposition ControllerCore::onIlcInput(const ilc::IlcInput& input) {
     ignore();
     return last_;
   }
-  if (auto bad = protocol::checkIlcInput(input, n_, sample_time_, u_max_)) {
+  if (auto bad = protocol::checkIlcInput(input, n_, sample_time_, ilc_max_, ilc_max_key_)) {
     reject(std::move(bad->field), std::move(bad->value), std::move(bad->why));
     return last_;
   }

@@ -18,8 +18,9 @@
 // stale (ignored, counted). An attempt whose first sample here is not sample 0 is not answered
 // (a controller restarted while it ran: the observer has not seen its start); a lockstep
 // plant sends an unanswered sample 0 again. Within an attempt an index below the next
-// expected one (duplicate, out of order) is rejected. An index above it means samples were lost on the way: the observer is advanced
-// through the missing samples with its own prediction (zero innovation,
+// expected one (duplicate, out of order) is rejected. An index above it means samples were lost on
+// the way: the observer is advanced through the missing samples with its own prediction (zero
+// innovation,
 //   xhat(j+1) = Ad xhat(j) + Bd u_fb(j)  [+ Bd u_k(j) if the observer sees the ILC])
 // and then the sample is answered. Sample N ends the trial and is not answered. The sample
 // answered last, received again unchanged (a lockstep plant that got no command for it
@@ -58,12 +59,12 @@ using Rejection = protocol::Rejection;
 struct TrialSummary {
   std::int32_t trial = -1;
   std::uint32_t attempt = 0;
-  std::uint32_t answered = 0;  // commands produced from samples
-  std::uint32_t lost = 0;      // samples 0 .. N never received (coasted over or skipped)
-  std::uint32_t clamped = 0;   // commands where |u_fb + u_ilc| > u_max
-  std::uint32_t rate_limited = 0;  // commands where |u - u(t-1)| would have exceeded du_max
+  std::uint32_t answered = 0;        // commands produced from samples
+  std::uint32_t lost = 0;            // samples 0 .. N never received (coasted over or skipped)
+  std::uint32_t clamped = 0;         // commands where |u_fb + u_ilc| > u_max
+  std::uint32_t rate_limited = 0;    // commands where |u - u(t-1)| would have exceeded du_max
   std::uint32_t answered_again = 0;  // samples that came again (lockstep re-send): same command
-  bool zero_input = false;     // ran with zeros because no IlcInput was held
+  bool zero_input = false;           // ran with zeros because no IlcInput was held
 };
 
 class ControllerCore {
@@ -173,6 +174,8 @@ class ControllerCore {
   double sample_time_;
   double u_max_;
   double du_max_;
+  double ilc_max_;  // the feed-forward limit of IlcInput (controller.ilc_max)
+  const char* ilc_max_key_;
   std::uint64_t stale_ns_;  // 0: no stale command
   LqgController lqg_;
   Eigen::VectorXd ref_;  // N + 1

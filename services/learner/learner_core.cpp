@@ -68,8 +68,9 @@ std::shared_ptr<const LearnerCore::Design> LearnerCore::design(const ExperimentC
   auto out = std::make_shared<Design>();
   out->N = d.N;
   out->T = cfg.sample_time;
-  out->u_max = cfg.controller.u_max;
-  out->updater = d.updater;
+  out->u_max = cfg.controller.ilcLimit();
+  out->u_max_key = cfg.controller.ilcLimitKey();
+  out->law = d.learning_law;
   out->ref_out = d.ref_out;
   return out;
 }
@@ -122,9 +123,10 @@ ilc::IlcInput LearnerCore::resume(std::uint32_t plant, std::int32_t iteration,
                                 " values, expected N = " + std::to_string(N_));
   for (Eigen::Index t = 0; t < U.size(); ++t) {
     if (!std::isfinite(U(t)) || std::abs(U(t)) > designOf(plant).u_max)
-      throw std::invalid_argument(
-          "learner resume: u[" + std::to_string(t) + "] = " + std::to_string(U(t)) +
-          ": not finite or beyond u_max = " + std::to_string(designOf(plant).u_max));
+      throw std::invalid_argument("learner resume: u[" + std::to_string(t) +
+                                  "] = " + std::to_string(U(t)) + ": not finite or beyond " +
+                                  designOf(plant).u_max_key + " = " +
+                                  std::to_string(designOf(plant).u_max));
   }
   PlantState& s = plants_[plant];
   s = PlantState{};
@@ -256,6 +258,11 @@ Outcome LearnerCore::tryUpdate(std::uint32_t plant, PlantState& s,
   // newer attempt; a record of this one again is stale).
   const ilc::EstimateTrial estimate = std::move(*s.estimate_trial);
   const std::uint64_t trial_end_ns = s.plant_trial->end_ns();
+  const std::vector<double>& applied = s.plant_trial->u();  // N values, checked on arrival
+  TrialData data;
+  data.U = s.U;
+  data.applied =
+      Eigen::Map<const Eigen::VectorXd>(applied.data(), static_cast<Eigen::Index>(applied.size()));
   s.plant_trial.reset();
   s.estimate_trial.reset();
   s.consumed_attempt = s.held_attempt;
@@ -266,8 +273,8 @@ Outcome LearnerCore::tryUpdate(std::uint32_t plant, PlantState& s,
   // E_k(t) = r(t) - theta_a_hat(t), t = 1 .. N  (hat has N + 1 entries, checked on arrival).
   const Design& d = designOf(plant);
   const Eigen::Map<const Eigen::VectorXd> hat_out(hat.data() + 1, N_);
-  const Eigen::VectorXd E = d.ref_out - hat_out;
-  const Eigen::VectorXd next = d.updater->update(s.U, E);
+  data.E = d.ref_out - hat_out;
+  const Eigen::VectorXd next = d.law->next(data);
 
   auto refuse = [&missing](std::string field, std::string value, std::string why) {
     Outcome r = refusal(std::move(field), std::move(value), std::move(why));
@@ -284,7 +291,7 @@ Outcome LearnerCore::tryUpdate(std::uint32_t plant, PlantState& s,
     }
     if (std::abs(next(i)) > d.u_max) {
       return refuse("u_next[" + std::to_string(i) + "]", printed(next(i)),
-                    "|u| exceeds controller.u_max = " + printed(d.u_max));
+                    std::string("|u| exceeds ") + d.u_max_key + " = " + printed(d.u_max));
     }
   }
 

@@ -8,8 +8,8 @@
 // trial < k (history replayed after a restart). When it holds both PlantTrial and
 // EstimateTrial of the same (k, attempt), in either order, it computes
 //   E_k     = [r(1) .. r(N)] - theta_a_hat[1 .. N]
-//   U_{k+1} = Q (U_k + L E_k)        (the IlcUpdater of ilc.solver: RiccatiIlc, O(N) per
-//                                     update, or LiftedIlc)
+//   U_{k+1} = the learning law of ilc.law on TrialData{U_k, E_k, PlantTrial.u}
+//             (norm_optimal: Q (U_k + L E_k) by RiccatiIlc, O(N) per update, or LiftedIlc)
 // and returns IlcInput{plant, k+1, T, U_{k+1}} to publish. A malformed record (what
 // protocol::checkPlantTrial / checkEstimateTrial refuse) is rejected: dropped, and
 // whatever the learner holds stays (a stranger's bad message cannot discard a good record).
@@ -30,7 +30,7 @@
 
 #include "config/experiment_config.hpp"
 #include "flexarm_idl/flexarm.h"
-#include "ilc/ilc_updater.hpp"
+#include "ilc/learning_law.hpp"
 #include "protocol/plant_ids.hpp"
 
 namespace flexarm::learner {
@@ -120,9 +120,9 @@ class LearnerCore {
   double sampleTime() const noexcept { return T_; }
   // The constructor's design (that of every plant without one of its own).
   double inputLimit() const noexcept { return design_->u_max; }
-  const IlcUpdater& updater() const noexcept { return *design_->updater; }
+  const LearningLaw& law() const noexcept { return *design_->law; }
   // The design `plant` learns with.
-  const IlcUpdater& updater(std::uint32_t plant) const noexcept { return *designOf(plant).updater; }
+  const LearningLaw& law(std::uint32_t plant) const noexcept { return *designOf(plant).law; }
   double inputLimit(std::uint32_t plant) const noexcept { return designOf(plant).u_max; }
   // The plants served, in increasing order.
   std::vector<std::uint32_t> plants() const;
@@ -136,8 +136,9 @@ class LearnerCore {
   struct Design {
     int N = 0;
     double T = 0.0;
-    double u_max = 0.0;
-    std::shared_ptr<const IlcUpdater> updater;
+    double u_max = 0.0;  // the feed-forward limit: controller.ilc_max, or u_max
+    const char* u_max_key = "controller.u_max";
+    std::shared_ptr<const LearningLaw> law;
     Eigen::VectorXd ref_out;
   };
   static std::shared_ptr<const Design> design(const ExperimentConfig& cfg);

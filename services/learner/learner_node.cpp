@@ -42,10 +42,10 @@ LearnerNode::LearnerNode(const node::ServiceOptions& options, const PlantSelecti
                            dds::ReaderMode::Queue, notifier_);
   }
   spdlog::info(
-      "learner: N = {}, T = {} s, law {}, solver {} ({} kB), lambda = {}, rho = {}, u_max = {} V, "
+      "learner: N = {}, T = {} s, law {}, solver {} ({} kB), lambda = {}, rho = {}, feed-forward limit {} V, "
       "plants {}{}",
       core_.samples(), core_.sampleTime(), ilcLawName(options.config.ilc.law),
-      ilcSolverName(options.config.ilc.solver), core_.updater().memoryBytes() / 1024,
+      ilcSolverName(options.config.ilc.solver), core_.law().memoryBytes() / 1024,
       options.config.ilc.lambda, options.config.ilc.rho, core_.inputLimit(),
       plants.ids.empty() ? std::string("-") : formatIndices(plants.ids, 64),
       plants.all ? " and every plant seen" : "");
@@ -60,7 +60,7 @@ LearnerNode::LearnerNode(const node::ServiceOptions& options, const PlantSelecti
     }
     core_.addDesign(plant, cfg);
     spdlog::info("plant {}: ILC designed on its own config {} ({} kB)", plant, path,
-                 core_.updater(plant).memoryBytes() / 1024);
+                 core_.law(plant).memoryBytes() / 1024);
   }
   std::vector<std::uint32_t> ids = plants.ids;
   for (const auto& entry : plants.configs) ids.push_back(entry.first);

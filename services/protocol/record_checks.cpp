@@ -150,7 +150,7 @@ std::optional<Rejection> checkCommandTrial(const ilc::CommandTrial& m, std::uint
 }
 
 std::optional<Rejection> checkIlcInput(const ilc::IlcInput& m, std::uint32_t n, double T,
-                                       double u_max) {
+                                       double u_max, const char* limit_key) {
   const char* topic = topic::kIlcInput;
   if (m.iteration() < 0) {
     return rejection(topic, "iteration", std::to_string(m.iteration()), "must be >= 0");
@@ -163,7 +163,7 @@ std::optional<Rejection> checkIlcInput(const ilc::IlcInput& m, std::uint32_t n, 
   for (std::size_t t = 0; t < m.u().size(); ++t) {
     if (std::abs(m.u()[t]) > u_max) {
       return rejection(topic, indexed("u", t), printed(m.u()[t]),
-                       "exceeds controller.u_max = " + printed(u_max));
+                       std::string("exceeds ") + limit_key + " = " + printed(u_max));
     }
   }
   return std::nullopt;

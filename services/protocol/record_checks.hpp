@@ -42,9 +42,10 @@ std::optional<Rejection> checkEstimateTrial(const ilc::EstimateTrial& m, std::ui
 // non-zero stamps increasing (0: no command answered that sample).
 std::optional<Rejection> checkCommandTrial(const ilc::CommandTrial& m, std::uint32_t n);
 
-// iteration >= 0; |sample_time - T| <= 1e-12; u N values, finite, |u| <= u_max.
+// iteration >= 0; |sample_time - T| <= 1e-12; u N values, finite, |u| <= u_max (the
+// feed-forward limit, ControllerSettings::ilcLimit(); `limit_key` names it in the rejection).
 std::optional<Rejection> checkIlcInput(const ilc::IlcInput& m, std::uint32_t n, double T,
-                                       double u_max);
+                                       double u_max, const char* limit_key = "controller.u_max");
 
 // Loop samples: attempt >= 1, index <= N (a command: index < N, sample N has none), every
 // double finite. A command's sensor_stamp_ns is not checked: 0 is the controller's

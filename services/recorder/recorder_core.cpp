@@ -45,7 +45,8 @@ RecorderCore::RecorderCore(recorder_db::RunDatabase& db, const ExperimentConfig&
     : db_(db),
       bounds_(boundsOf(cfg, iterations)),
       T_(cfg.sample_time),
-      u_max_(cfg.controller.u_max),
+      u_max_(cfg.controller.ilcLimit()),
+      u_max_key_(cfg.controller.ilcLimitKey()),
       reference_(sampleSCurve(cfg.reference, cfg.sample_time).angle) {
   for (const std::uint32_t p : plants) {
     auto source = [this, p](const protocol::AttemptId& id, AttemptBook::Series which) {
@@ -202,7 +203,8 @@ Received RecorderCore::onIlcInput(const ilc::IlcInput& m) {
   PlantState* s = served(m.plant_id(), r);
   if (s == nullptr) return r;
   if (auto why = checkIteration(bounds_, m.iteration())) return reject(*why);
-  if (auto why = protocol::checkIlcInput(m, bounds_.samples, T_, u_max_)) return reject(*why);
+  if (auto why = protocol::checkIlcInput(m, bounds_.samples, T_, u_max_, u_max_key_))
+    return reject(*why);
   bool written = false;
   for (std::size_t t = 0; t < m.u().size(); ++t) {
     written |= db_.insert(recorder_db::IlcInputRow{m.plant_id(), m.iteration(),

@@ -176,7 +176,8 @@ class RecorderCore {
   recorder_db::RunDatabase& db_;
   TrialBounds bounds_;
   double T_ = 0.0;
-  double u_max_ = 0.0;
+  double u_max_ = 0.0;  // the feed-forward limit of IlcInput (controller.ilc_max, or u_max)
+  const char* u_max_key_ = "controller.u_max";
   Eigen::VectorXd reference_;  // r(0) .. r(N)
   std::map<std::uint32_t, PlantState> plants_;
   LiveOrder live_;

@@ -14,6 +14,7 @@ flexarm_add_test(NAME common_tests
     ilc/zero_phase_filter_test.cpp
     ilc/heuristic_ilc_test.cpp
     ilc/gradient_ilc_test.cpp
+    ilc/constrained_ilc_test.cpp
     ilc/frequency_condition_test.cpp
     ilc/heuristic_design_test.cpp
     ilc/trial_channel_test.cpp

@@ -176,6 +176,61 @@ TEST(ExperimentE2E, GradientLawOnTheIdealRigMatchesItsPrediction) {
   expectLawOnTheIdealRig(flexarm::IlcLaw::kGradient, 227, 0.06);
 }
 
+// The constrained law on the simulated rig (imperfections on, --skip-identify, 20 learning
+// trials) with controller.u_max at 80 % of the 2.16 V the norm-optimal law applies there
+// (1.728 V; the feedback alone needs about 2.09 V in trial 0, so trial 0 clamps whatever the
+// law): the controller clamps no sample of any learning trial (k >= 1), and the final error is
+// below the norm-optimal law's under the same limit (run the same way on another domain, 10
+// trials: see below). The
+// feed-forward may reach twice u_max (controller.ilc_max): the feedback takes it back.
+TEST(ExperimentE2E, ConstrainedLawKeepsTheActuatorLimitAndBeatsNormOptimalUnderIt) {
+  const std::string limit = "controller:   {u_max: 1.728, ilc_max: 3.456,";
+  const std::string c_path =
+      writeConfig("constrained", {{"controller:   \\{u_max: 10.0,", limit},
+                                  {"iterations: 20\\}", "iterations: 20, law: constrained}"}});
+  // The norm-optimal law winds up: while the controller clamps, its feed-forward grows by about
+  // 0.5 V a trial (measured: 1.96 V at trial 1, 7.36 V at 10, beyond 10 V after 15, where the
+  // learner refuses it) and its error stays at 34 %. It gets 10 V of room and 10 trials.
+  const std::string n_path = writeConfig(
+      "norm_optimal_limited",
+      {{"controller:   \\{u_max: 10.0,", "controller:   {u_max: 1.728, ilc_max: 10.0,"}});
+  ASSERT_EQ(flexarm::loadExperimentConfig(c_path).controller.u_max, 1.728);
+  ASSERT_EQ(flexarm::loadExperimentConfig(c_path).controller.ilcLimit(), 3.456);
+  const RunResult c = runExperiment("constrained", 229, "--skip-identify --config " + c_path);
+  ASSERT_EQ(c.status, 0) << c.output;
+  const RunResult n =
+      runExperiment("norm_limited", 148, "--iterations 10 --skip-identify --config " + n_path);
+  ASSERT_EQ(n.status, 0) << n.output;
+  ASSERT_EQ(c.summary["trials"].size(), 21u);
+  ASSERT_EQ(n.summary["trials"].size(), 11u);
+  Db db(c.out / "run.db");
+  const std::string used = " AND " + flexarm::e2e::usedAttempt();
+  const std::string clamped =
+      "SELECT COUNT(*) FROM command WHERE plant_id = 0 AND "
+      "ABS(u - (u_fb + u_ilc)) > 1e-9" +
+      used;
+  EXPECT_GT(db.scalar(clamped + " AND trial = 0"), 0.0);  // the limit binds
+  EXPECT_EQ(db.scalar(clamped + " AND trial >= 1"), 0.0);
+  EXPECT_LE(db.scalar("SELECT MAX(ABS(u)) FROM command WHERE trial >= 1" + used), 1.728);
+  EXPECT_LE(db.scalar("SELECT MAX(ABS(u)) FROM ilc_input"), 3.456);
+  EXPECT_EQ(db.scalar("SELECT COUNT(*) FROM command WHERE trial >= 1" + used), 20.0 * 375);
+  Db ndb(n.out / "run.db");
+  EXPECT_GT(ndb.scalar("SELECT COUNT(*) FROM command WHERE plant_id = 0 AND "
+                       "ABS(u - (u_fb + u_ilc)) > 1e-9 AND trial >= 1" +
+                       used),
+            0.0);  // the norm-optimal law asks for more than the actuator gives
+  EXPECT_GT(ndb.scalar("SELECT MAX(ABS(u)) FROM ilc_input WHERE iteration = 10"), 2 * 1.728);
+  const double c20 = c.summary["trials"][20]["ratio"].get<double>();
+  const double n20 = n.summary["trials"][10]["ratio"].get<double>();
+  EXPECT_LT(c20, n20);
+  EXPECT_LT(c.summary["trials"][10]["ratio"].get<double>(), n20);
+  const std::string log = flexarm::e2e::readFile(c.out / "logs" / "learner.log");
+  EXPECT_NE(log.find("law constrained"), std::string::npos) << log;
+  RecordProperty("ratio20_constrained", std::to_string(c20));
+  RecordProperty("ratio20_norm_optimal", std::to_string(n20));
+  std::printf("u_max 1.728 V: ratio(20) constrained %.4f, ratio(10) norm_optimal %.4f\n", c20, n20);
+}
+
 // The report's result on the simulated rig, designed on the config's model (the true plant;
 // --skip-identify): 21 trials, max|e5| <= 5 % and max|e20| <= 4 % of max|e0| on the arm
 // encoder, no divergence. (Its wall time is reported in summary.json as elapsed_s, not

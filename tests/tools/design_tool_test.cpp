@@ -11,9 +11,9 @@
 #include <memory>
 #include <string>
 
+#include "../common/identification/rig_data.hpp"
 #include "config/experiment_config.hpp"
 #include "identification/io_data.hpp"
-#include "../common/identification/rig_data.hpp"
 #include "reference_data.hpp"
 
 namespace flexarm {
@@ -70,8 +70,10 @@ std::string editedPaper(const std::string& name, const std::string& from, const 
   std::ifstream in(kPaper);
   std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
   const std::size_t at = text.find(from);
-  if (at == std::string::npos) ADD_FAILURE() << "'" << from << "' not in paper.yaml";
-  else text.replace(at, from.size(), to);
+  if (at == std::string::npos)
+    ADD_FAILURE() << "'" << from << "' not in paper.yaml";
+  else
+    text.replace(at, from.size(), to);
   std::ofstream(path) << text;
   return path;
 }
@@ -109,6 +111,19 @@ TEST(DesignTool, JsonHasTheFrequencyCondition) {
   EXPECT_DOUBLE_EQ(g["step"].get<double>(), 1.0 / g["hessian_lambda_max"].get<double>());
   EXPECT_DOUBLE_EQ(g["monotone_bound"].get<double>(), 2.0 * g["step"].get<double>());
   EXPECT_TRUE(j["frequency_condition"]["model"]["holds"].get<bool>());
+
+  // The constrained law: no operator; the analysis is its criterion's (norm_optimal), said so.
+  const std::string constrained =
+      editedPaper("constrained", "iterations: 20}", "iterations: 20, law: constrained}");
+  r = runTool("--json --config " + constrained);
+  ASSERT_EQ(r.status, 0) << r.out;
+  j = nlohmann::json::parse(r.out);
+  EXPECT_FALSE(j["linear_operator"].get<bool>());
+  EXPECT_EQ(j["analysis_law"], "norm_optimal");
+  EXPECT_DOUBLE_EQ(j["ilc"]["constrained"]["u_limit"].get<double>(), 0.97 * 10.0);
+  EXPECT_DOUBLE_EQ(j["ilc"]["constrained"]["ilc_limit"].get<double>(), 0.97 * 10.0);
+  r = runTool("--config " + constrained);
+  EXPECT_NE(r.out.find("nonlinear: no operator"), std::string::npos) << r.out;
 
   // The heuristic law without lead and with a high gain: violated (the design test's
   // divergent case), and the table says so.
@@ -151,10 +166,10 @@ TEST(DesignTool, SuggestsAHeuristicLawWithTheMargin) {
 std::string recordCsv(const std::string& name, double T) {
   const std::string path = ::testing::TempDir() + "/" + name + ".csv";
   const ExperimentConfig cfg = loadExperimentConfig(kPaper);
-  IdentificationData d = testing::rigRecord(
-      cfg.simulator, cfg.sample_time, 6250,
-      PrbsSpec{cfg.identification.amplitude, cfg.identification.change_probability,
-               cfg.identification.seed});
+  IdentificationData d =
+      testing::rigRecord(cfg.simulator, cfg.sample_time, 6250,
+                         PrbsSpec{cfg.identification.amplitude,
+                                  cfg.identification.change_probability, cfg.identification.seed});
   d.T = T;  // as written: another T makes a record of another sample time
   std::ofstream out(path);
   writeIdentificationCsv(out, d);

@@ -181,7 +181,7 @@ void BM_LearnerUpdate(benchmark::State& state) {
     state.SkipWithError("an update was refused");
   state.counters["updates_per_s"] = benchmark::Counter(
       static_cast<double>(plants), benchmark::Counter::kIsIterationInvariantRate);
-  memoryCounters(state, core.updater().memoryBytes());
+  memoryCounters(state, core.law().memoryBytes());
 }
 
 }  // namespace

@@ -68,6 +68,8 @@ LawResult compareLaw(const ExperimentConfig& cfg, IlcLaw law, int iterations,
   r.rms_error = nominal.rms_error;
   r.convergence = judgeConvergence(r.max_error, r.rms_error);
   r.max_abs_u = nominal.max_abs_u;
+  r.clamped_learning =
+      nominal.clamped.size() > 1 ? nominal.clamped.tail(nominal.clamped.size() - 1).sum() : 0;
   r.trials_used = iterations + 1;
   for (double s : scales) {
     const study::StudyCaseResult c = runCase(withDesignModelScaled(base, s), iterations);

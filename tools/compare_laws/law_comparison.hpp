@@ -49,6 +49,9 @@ struct LawResult {
   Convergence convergence;
   double max_abs_u = 0.0;  ///< the largest |u| applied over every trial [V]
   int trials_used = 0;     ///< K + 1 (no law here asks for extra trials)
+  /// Samples the controller's limits changed in the learning trials k >= 1 (trial 0 has no
+  /// feed-forward: what it clamps no law can help).
+  int clamped_learning = 0;
   std::vector<MismatchPoint> mismatch;
 };
 

@@ -38,6 +38,7 @@ json lawJson(const LawResult& r) {
   j["final_rms"] = r.convergence.final_rms;
   j["max_abs_u"] = r.max_abs_u;
   j["trials_used"] = r.trials_used;
+  j["clamped_learning"] = r.clamped_learning;
   j["max_error"] = vec(r.max_error);
   j["rms_error"] = vec(r.rms_error);
   j["mismatch"] = json::array();
@@ -48,7 +49,8 @@ json lawJson(const LawResult& r) {
 }
 
 bool parseLaw(const std::string& name, IlcLaw& law) {
-  for (IlcLaw l : {IlcLaw::kNormOptimal, IlcLaw::kHeuristic, IlcLaw::kGradient}) {
+  for (IlcLaw l :
+       {IlcLaw::kNormOptimal, IlcLaw::kHeuristic, IlcLaw::kGradient, IlcLaw::kConstrained}) {
     if (name == flexarm::ilcLawName(l)) {
       law = l;
       return true;
@@ -62,14 +64,15 @@ bool parseLaw(const std::string& name, IlcLaw& law) {
 int main(int argc, char** argv) {
   CLI::App app{"flexarm-compare-laws: the learning laws on the simulated rig, with model error"};
   std::string config_path = FLEXARM_DEFAULT_CONFIG;
-  std::vector<std::string> law_names = {"norm_optimal", "heuristic", "gradient"};
+  std::vector<std::string> law_names = {"norm_optimal", "heuristic", "gradient", "constrained"};
   std::vector<double> scales = {0.5, 0.75, 1.0, 1.25, 1.5};
   std::string out_path;
   int iterations = -1;
   bool as_json = false;
   app.add_option("--config", config_path, "experiment YAML (each law's section is read)")
       ->capture_default_str();
-  app.add_option("--laws", law_names, "laws to compare: norm_optimal, heuristic, gradient")
+  app.add_option("--laws", law_names,
+                 "laws to compare: norm_optimal, heuristic, gradient, constrained")
       ->delimiter(',');
   app.add_option("--iterations", iterations, "learning trials per case (default ilc.iterations)")
       ->check(CLI::NonNegativeNumber);
@@ -125,24 +128,25 @@ int main(int argc, char** argv) {
     std::printf(
         "flexarm-compare-laws  config %s, %d learning trials, same noise for every case\n\n",
         config_path.c_str(), K);
-    std::printf("%-13s %9s %11s %12s %12s %10s %7s", "law", "converged", "iterations",
-                "final ratio", "final rms", "max|u| [V]", "trials");
+    std::printf("%-13s %9s %11s %12s %12s %10s %7s %8s", "law", "converged", "iterations",
+                "final ratio", "final rms", "max|u| [V]", "trials", "clamped");
     for (double s : scales) std::printf("  x%-7g", s);
     std::printf("\n");
     for (const LawResult& r : results) {
       char it[16] = "-";
       if (r.convergence.iterations_to_converge >= 0)
         std::snprintf(it, sizeof it, "%d", r.convergence.iterations_to_converge);
-      std::printf("%-13s %9s %11s %11.3f%% %12.3e %10.3f %7d", flexarm::ilcLawName(r.law),
+      std::printf("%-13s %9s %11s %11.3f%% %12.3e %10.3f %7d %8d", flexarm::ilcLawName(r.law),
                   r.convergence.converged ? "yes" : "NO", it, 100.0 * r.convergence.final_ratio,
-                  r.convergence.final_rms, r.max_abs_u, r.trials_used);
+                  r.convergence.final_rms, r.max_abs_u, r.trials_used, r.clamped_learning);
       for (const auto& m : r.mismatch)
         std::printf("  %6.2f%%%c", 100.0 * m.final_ratio, m.converged ? ' ' : '!');
       std::printf("\n");
     }
     std::printf(
         "\nx s: final ratio with the design model's Ja and k times s (! = did not "
-        "converge); the rig is simulator.model.\n");
+        "converge); the rig is simulator.model. clamped: samples of the learning trials the "
+        "controller's limits changed.\n");
     return 0;
   } catch (const std::exception& e) {
     std::fprintf(stderr, "flexarm-compare-laws: %s\n", e.what());

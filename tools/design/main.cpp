@@ -10,10 +10,10 @@
 #include "cli/load_config.hpp"
 #include "config/experiment_config.hpp"
 #include "config/experiment_design.hpp"
-#include "identification/model_validation.hpp"
 #include "control/closed_loop.hpp"
 #include "identification/frequency_response_estimate.hpp"
 #include "identification/io_data.hpp"
+#include "identification/model_validation.hpp"
 #include "ilc/frequency_condition.hpp"
 #include "ilc/gradient_ilc.hpp"
 #include "ilc/heuristic_design.hpp"
@@ -79,12 +79,12 @@ void addReportKeys(json& j, const flexarm::ExperimentConfig& cfg,
                              {"order", cfg.ilc.heuristic.filter_order},
                              {"cutoff_hz", cfg.ilc.heuristic.cutoff_hz}};
   if (const auto* g = dynamic_cast<const flexarm::GradientIlc*>(d.updater.get()))
-    j["ilc"]["gradient"] = {{"step", g->step()},
-                            {"automatic", cfg.ilc.gradient.step == 0.0},
-                            {"monotone_bound", g->monotoneBound()},
-                            {"hessian_lambda_max", g->hessianNorm()},
-                            {"rho", cfg.ilc.gradient.rho >= 0.0 ? cfg.ilc.gradient.rho
-                                                                : cfg.ilc.rho}};
+    j["ilc"]["gradient"] = {
+        {"step", g->step()},
+        {"automatic", cfg.ilc.gradient.step == 0.0},
+        {"monotone_bound", g->monotoneBound()},
+        {"hessian_lambda_max", g->hessianNorm()},
+        {"rho", cfg.ilc.gradient.rho >= 0.0 ? cfg.ilc.gradient.rho : cfg.ilc.rho}};
   const flexarm::ArmEstimatorParams ep = flexarm::estimatorParams(cfg);
   j["estimator"] = {{"kind", cfg.estimator.kind},
                     {"Ja", ep.Ja},
@@ -124,8 +124,7 @@ MeasuredView measuredView(const flexarm::ExperimentConfig& cfg, const flexarm::E
   flexarm::SpectralOptions so;
   so.segment = static_cast<int>(std::min<Eigen::Index>(512, rec.size() - 1));
   so.integrating = true;
-  const flexarm::FrequencyResponseEstimate e =
-      flexarm::estimateFrequencyResponse(rec.u, rec.y, so);
+  const flexarm::FrequencyResponseEstimate e = flexarm::estimateFrequencyResponse(rec.u, rec.y, so);
   const flexarm::PlantResponse model = flexarm::plantFrequencyResponse(cfg.model, T, e.w);
   const Eigen::VectorXcd P_arm = e.response.cwiseProduct(model.arm.cwiseQuotient(model.motor));
   const Eigen::VectorXcd G = flexarm::ilcChannelResponse(d.lqg, e.response, P_arm, e.w);
@@ -259,11 +258,20 @@ int main(int argc, char** argv) {
                         (analysis == "auto" && cfg.trialSamples() <= kLiftedAnalysisMaxSamples);
     const flexarm::ExperimentDesign d =
         flexarm::designExperiment(cfg, flexarm::DesignOptions{lifted});
+    // A nonlinear law (constrained) has no operator to analyse: what follows is the analysis
+    // of its criterion without the limits, the norm-optimal law (said so in both outputs).
+    const bool linear = d.updater != nullptr;
+    flexarm::ExperimentConfig acfg = cfg;
+    if (!linear) acfg.ilc.law = flexarm::IlcLaw::kNormOptimal;
+    const flexarm::ExperimentDesign da =
+        linear ? flexarm::ExperimentDesign{}
+               : flexarm::designExperiment(acfg, flexarm::DesignOptions{lifted});
+    const flexarm::ExperimentDesign& a = linear ? d : da;
     const int K = cfg.ilc.iterations;
-    const flexarm::IlcPrediction p = flexarm::predictNominal(d, K, false);
+    const flexarm::IlcPrediction p = flexarm::predictNominal(a, K, false);
     flexarm::MatrixFreeOptions estimate_only;  // the estimate-driven norm is not reported
     estimate_only.norm2 = false;
-    const flexarm::IlcPrediction pe = flexarm::predictNominal(d, K, true, estimate_only);
+    const flexarm::IlcPrediction pe = flexarm::predictNominal(a, K, true, estimate_only);
     const int nh = std::min(20, d.N);
     const Eigen::VectorXd h =
         flexarm::impulseResponse(d.closed_loop.A, d.closed_loop.B_ilc, d.closed_loop.C_arm, nh);
@@ -291,16 +299,25 @@ int main(int argc, char** argv) {
       j["predicted_max_error_estimate_driven"] = vec(pe.max_error);
       j["spectral_radius_estimate_driven"] = pe.spectral_radius;
       addReportKeys(j, cfg, d);
-      const FrequencyView fv = frequencyView(cfg, d, margin);
+      j["linear_operator"] = linear;
+      j["analysis_law"] = flexarm::ilcLawName(acfg.ilc.law);
+      if (const auto* c = dynamic_cast<const flexarm::ConstrainedIlc*>(d.learning_law.get()))
+        j["ilc"]["constrained"] = {{"margin", cfg.ilc.constrained.margin},
+                                   {"max_iterations", cfg.ilc.constrained.max_iterations},
+                                   {"tolerance", cfg.ilc.constrained.tolerance},
+                                   {"u_limit", c->inputLimit()},
+                                   {"du_limit", c->rateLimit()},
+                                   {"ilc_limit", c->feedForwardLimit()},
+                                   {"lipschitz", c->lipschitz()}};
+      const FrequencyView fv = frequencyView(acfg, a, margin);
       j["heuristic_suggestion"] = suggestionJson(fv.heuristic, margin, cfg.sample_time);
-      j["frequency_condition"] = {
-          {"omega", vec(fv.omega)},
-          {"frequency_hz", vec(fv.omega / (2.0 * 3.14159265358979323846))},
-          {"model", conditionJson(fv.model, fv.omega)},
-          {"true_plant", conditionJson(fv.true_plant, fv.omega)},
-          {"weights_as_rho", !cfg.ilc.we.empty() || !cfg.ilc.wu.empty()}};
+      j["frequency_condition"] = {{"omega", vec(fv.omega)},
+                                  {"frequency_hz", vec(fv.omega / (2.0 * 3.14159265358979323846))},
+                                  {"model", conditionJson(fv.model, fv.omega)},
+                                  {"true_plant", conditionJson(fv.true_plant, fv.omega)},
+                                  {"weights_as_rho", !cfg.ilc.we.empty() || !cfg.ilc.wu.empty()}};
       if (record.size() > 0) {
-        const MeasuredView mv = measuredView(cfg, d, record);
+        const MeasuredView mv = measuredView(acfg, a, record);
         j["frequency_condition"]["measured"] = {
             {"record", identification_csv},
             {"omega", vec(mv.omega)},
@@ -338,8 +355,16 @@ int main(int argc, char** argv) {
           "\nILC: gradient law, step beta = %.6g (%s), monotone for beta < 2 / lambda_max = "
           "%.6g, rho = %g\n",
           g->step(), cfg.ilc.gradient.step == 0.0 ? "automatic: 1 / lambda_max" : "given",
-          g->monotoneBound(),
-          cfg.ilc.gradient.rho >= 0.0 ? cfg.ilc.gradient.rho : cfg.ilc.rho);
+          g->monotoneBound(), cfg.ilc.gradient.rho >= 0.0 ? cfg.ilc.gradient.rho : cfg.ilc.rho);
+    } else if (const auto* c = dynamic_cast<const flexarm::ConstrainedIlc*>(d.learning_law.get())) {
+      std::printf(
+          "\nILC: constrained law, lambda = %g, rho = %g, applied |u| <= %.6g V and |du| <= "
+          "%.6g V per sample, feed-forward |u_ilc| <= %.6g V (controller.u_max, du_max, "
+          "ilc_max less the margin %g)\n  nonlinear: no "
+          "operator; the analysis below is that of its criterion without the limits "
+          "(norm_optimal)\n",
+          cfg.ilc.lambda, cfg.ilc.rho, c->inputLimit(), c->rateLimit(), c->feedForwardLimit(),
+          cfg.ilc.constrained.margin);
     } else {
       std::printf("\nILC: norm_optimal law, lambda = %g, rho = %g\n", cfg.ilc.lambda, cfg.ilc.rho);
     }
@@ -347,9 +372,8 @@ int main(int argc, char** argv) {
                 p.spectral_radius, p.norm2);
     if (p.matrix_free)
       std::printf("  (matrix-free analysis: Krylov estimates from below, about 5 digits)\n");
-    std::printf("  (eq. 10 estimate driving the ILC: spectral radius %.10f)\n",
-                pe.spectral_radius);
-    const FrequencyView fv = frequencyView(cfg, d, margin);
+    std::printf("  (eq. 10 estimate driving the ILC: spectral radius %.10f)\n", pe.spectral_radius);
+    const FrequencyView fv = frequencyView(acfg, a, margin);
     const auto hz = [&](const flexarm::ConvergenceCondition& c) {
       return fv.omega(c.at) / (2.0 * 3.14159265358979323846);
     };
@@ -362,13 +386,13 @@ int main(int argc, char** argv) {
       std::printf(
           "  (the we / wu windows have no frequency response: taken as We = 1, Wu = rho)\n");
     if (record.size() > 0) {
-      const MeasuredView mv = measuredView(cfg, d, record);
+      const MeasuredView mv = measuredView(acfg, a, record);
       std::printf(
           "  with G from the identification record %s (theta_m / u by Welch, %d segments; the "
           "arm from the model): %.6f at %.3g Hz over %ld bins of coherence >= %g (%s)\n",
           identification_csv.c_str(), mv.segments, mv.max,
-          mv.at_omega / (2.0 * 3.14159265358979323846), static_cast<long>(mv.coherent),
-          kCoherent, mv.coherent > 0 && mv.max < 1.0 ? "< 1" : "VIOLATED or no coherent bin");
+          mv.at_omega / (2.0 * 3.14159265358979323846), static_cast<long>(mv.coherent), kCoherent,
+          mv.coherent > 0 && mv.max < 1.0 ? "< 1" : "VIOLATED or no coherent bin");
     }
     const flexarm::HeuristicDesign& hs = fv.heuristic;
     const double to_hz = 1.0 / (2.0 * 3.14159265358979323846 * cfg.sample_time);
@@ -378,12 +402,13 @@ int main(int argc, char** argv) {
           "lead: %d, order: %d, cutoff_hz: %g}}\n  max |Q(1 - L G)| %.4f at %.3g Hz, learns "
           "the error up to %.3g Hz (%d candidates)\n",
           margin, hs.settings.gain, hs.settings.lead, hs.settings.filter_order,
-          hs.settings.cutoff_hz, hs.max_factor, hs.max_factor_at_w * to_hz,
-          hs.bandwidth_w * to_hz, hs.candidates);
+          hs.settings.cutoff_hz, hs.max_factor, hs.max_factor_at_w * to_hz, hs.bandwidth_w * to_hz,
+          hs.candidates);
     } else {
-      std::printf("heuristic law for this model: none of %d candidates meets the margin %g "
-                  "(best largest factor %.4f)\n",
-                  hs.candidates, margin, hs.best_max_factor);
+      std::printf(
+          "heuristic law for this model: none of %d candidates meets the margin %g "
+          "(best largest factor %.4f)\n",
+          hs.candidates, margin, hs.best_max_factor);
     }
     std::printf("\n");
     std::printf("%4s  %14s  %9s  %20s\n", "k", "max|e_k| [rad]", "ratio", "estimate-driven");

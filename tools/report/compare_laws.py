@@ -6,7 +6,8 @@
 
 writes DIR (default results/compare-laws-<timestamp>/): compare_laws.json (the tool's output:
 {"laws": [{"law", "converged", "iterations_to_converge", "final_ratio", "final_rms",
-"max_abs_u", "trials_used", "mismatch": [{"scale", "final_ratio", "converged"}], ...}]}),
+"max_abs_u", "trials_used", "clamped_learning", "mismatch": [{"scale", "final_ratio",
+"converged"}], ...}]}),
 fig_laws_convergence.png (max|e_k| against k per law) and fig_laws_mismatch.png (the final
 ratio against the design model's Ja, k scale per law); prints the table, or with --json the
 JSON alone. Exit status: the tool's (0, 2 for a bad config or option, 1 on a failure).
@@ -73,25 +74,27 @@ def table(result):
     lines = [f"compare-laws: {result['iterations']} learning trials, same noise for every case "
              "(one process: the rig simulator and the law)",
              f"{'law':<13} {'converged':>9} {'iterations':>10} {'final ratio':>12} "
-             f"{'final rms':>10} {'max|u| [V]':>10} {'trials':>6}  " +
+             f"{'final rms':>10} {'max|u| [V]':>10} {'trials':>6} {'clamped':>7}  " +
              "  ".join(f"x{s:<7g}" for s in scales)]
     for law in result["laws"]:
         it = law["iterations_to_converge"]
         lines.append(
             f"{law['law']:<13} {'yes' if law['converged'] else 'NO':>9} "
             f"{'-' if it is None else it:>10} {100 * law['final_ratio']:>11.3f}% "
-            f"{law['final_rms']:>10.3e} {law['max_abs_u']:>10.3f} {law['trials_used']:>6}  " +
+            f"{law['final_rms']:>10.3e} {law['max_abs_u']:>10.3f} {law['trials_used']:>6} "
+            f"{law.get('clamped_learning', 0):>7}  " +
             "  ".join(f"{100 * m['final_ratio']:>7.2f}%{' ' if m['converged'] else '!'}"[:9]
                       for m in law["mismatch"]))
     lines.append("x s: final ratio with the design model's Ja and k times s (!: did not "
-                 "converge); the rig is simulator.model")
+                 "converge); the rig is simulator.model; clamped: samples of the learning "
+                 "trials the controller's limits changed")
     return "\n".join(lines)
 
 
 def main(argv=None):
     ap = argparse.ArgumentParser(description="The learning laws compared, run and plotted.")
     ap.add_argument("--config", help="experiment YAML (default deploy/config/paper.yaml)")
-    ap.add_argument("--laws", help="comma-separated: norm_optimal, heuristic, gradient")
+    ap.add_argument("--laws", help="comma-separated: norm_optimal, heuristic, gradient, constrained")
     ap.add_argument("--iterations", type=int, help="learning trials per case")
     ap.add_argument("--scales", help="comma-separated design-model scales of Ja and k")
     ap.add_argument("--json", action="store_true", help="print the JSON alone")

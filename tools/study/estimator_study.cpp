@@ -57,19 +57,29 @@ StudyCaseResult runStudyCase(const ExperimentConfig& cfg, const ExperimentDesign
   LqgController lqg(d.lqg);
   const Eigen::VectorXd& ref = d.reference.angle;  // r(0 .. N)
   const double u_max = cfg.controller.u_max;
+  const double du_max = cfg.controller.du_max;
+  res.clamped = Eigen::VectorXi::Zero(K + 1);
   Eigen::VectorXd U = Eigen::VectorXd::Zero(N);
+  Eigen::VectorXd applied(N);
   Eigen::VectorXd theta_a(N + 1), theta_hat(N + 1);
   for (int k = 0; k <= K; ++k) {
     rig.reset(k);
     lqg.reset();
     estimator->reset();
+    double last_u = 0.0;  // u(-1): the rig at rest, as the controller starts
     for (int t = 0; t <= N; ++t) {
       const RigMeasurement m = rig.measure();
       theta_a(t) = rig.state()(0);
       theta_hat(t) = estimator->step({m.theta_m, m.arm_acc, m.theta_a_encoder});
       if (t < N) {
         const LqgController::Step s = lqg.step(m.theta_m, ref(t), U(t));
-        const double u = std::clamp(s.u_fb + U(t), -u_max, u_max);
+        // The controller's limits (services/controller/controller_core.cpp).
+        const double wanted = s.u_fb + U(t);
+        const double bounded = std::clamp(wanted, -u_max, u_max);
+        const double u = std::clamp(bounded, last_u - du_max, last_u + du_max);
+        if (u != wanted) ++res.clamped(k);
+        last_u = u;
+        applied(t) = u;
         res.max_abs_u = std::max(res.max_abs_u, std::abs(u));
         rig.apply(u);
       }
@@ -81,13 +91,13 @@ StudyCaseResult runStudyCase(const ExperimentConfig& cfg, const ExperimentDesign
     res.max_error_estimate(k) = e_hat.cwiseAbs().maxCoeff();
     res.estimate_rms_error(k) = std::sqrt((theta_hat - theta_a).squaredNorm() / (N + 1));
     if (k < K) {
-      Eigen::VectorXd next = d.updater->update(U, e_hat);
+      Eigen::VectorXd next = d.learning_law->next(TrialData{U, e_hat, applied});
       if (next.size() != N) throw std::runtime_error("estimator study: the ILC update failed");
       U = std::move(next);
     }
   }
 
-  if (c.estimator == "accelerometer") {
+  if (c.estimator == "accelerometer" && d.updater) {
     const ClosedLoop truth = composeClosedLoop(cfg.simulator.plant, cfg.sample_time, d.lqg);
     const TrialChannel learn = TrialChannel::fromClosedLoop(
         truth, accelerometerEstimateRow(truth, ep.r, ja_over_k_nominal * (1.0 + c.ja_over_k_error)),

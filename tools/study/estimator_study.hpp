@@ -39,14 +39,17 @@ struct StudyCase {
 
 struct StudyCaseResult {
   StudyCase c;
-  double R2 = 0.0;                    ///< the R2 used (kalman), else the config's
-  Eigen::VectorXd max_error;          ///< k = 0 .. K, true theta_a
-  Eigen::VectorXd max_error_estimate; ///< k = 0 .. K, against the estimate
-  Eigen::VectorXd rms_error;          ///< k = 0 .. K, rms_{t=1..N} (r - theta_a)
-  Eigen::VectorXd estimate_rms_error; ///< k = 0 .. K
-  double max_abs_u = 0.0;             ///< max |u(t)| applied (after the clamp), every trial
-  bool has_prediction = false;        ///< accelerometer cases
-  Eigen::VectorXd predicted_max_error;  ///< k = 0 .. K (linear, noise-free)
+  double R2 = 0.0;                     ///< the R2 used (kalman), else the config's
+  Eigen::VectorXd max_error;           ///< k = 0 .. K, true theta_a
+  Eigen::VectorXd max_error_estimate;  ///< k = 0 .. K, against the estimate
+  Eigen::VectorXd rms_error;           ///< k = 0 .. K, rms_{t=1..N} (r - theta_a)
+  Eigen::VectorXd estimate_rms_error;  ///< k = 0 .. K
+  double max_abs_u = 0.0;              ///< max |u(t)| applied (after the clamp), every trial
+  /// k = 0 .. K: samples of trial k the controller's limits changed (|u_fb + u_ilc| beyond
+  /// controller.u_max, or a step beyond du_max), as the controller counts them.
+  Eigen::VectorXi clamped;
+  bool has_prediction = false;             ///< accelerometer cases
+  Eigen::VectorXd predicted_max_error;     ///< k = 0 .. K (linear, noise-free; linear laws only)
   double predicted_spectral_radius = 0.0;  ///< rho(Q (I - L Tu_learn)), Krylov estimate
 };
 
@@ -59,13 +62,13 @@ StudyCaseResult runStudyCase(const ExperimentConfig& cfg, const ExperimentDesign
                              const StudyCase& c, int iterations);
 
 struct StudyVerdict {
-  double factor = 1.5;                  ///< the bound on the final error's worst / nominal
-  double final_error_ratio = 0.0;       ///< worst max_error(K) over the nominal's
-  double estimate_rms_ratio = 0.0;      ///< worst estimate_rms_error(0) over the nominal's
-  double estimate_rms_increase = 0.0;   ///< worst estimate_rms_error(0) - the nominal's [rad]
-  double nominal_final_rms_error = 0.0; ///< the nominal case's rms_error(K) [rad]
-  bool converged = false;               ///< every case: max_error(K) < max_error(0)
-  bool holds = false;                   ///< see judgeSweep
+  double factor = 1.5;                   ///< the bound on the final error's worst / nominal
+  double final_error_ratio = 0.0;        ///< worst max_error(K) over the nominal's
+  double estimate_rms_ratio = 0.0;       ///< worst estimate_rms_error(0) over the nominal's
+  double estimate_rms_increase = 0.0;    ///< worst estimate_rms_error(0) - the nominal's [rad]
+  double nominal_final_rms_error = 0.0;  ///< the nominal case's rms_error(K) [rad]
+  bool converged = false;                ///< every case: max_error(K) < max_error(0)
+  bool holds = false;                    ///< see judgeSweep
 };
 
 /// The report's claim for one estimator's Ja/k sweep `cases` (all of one estimator; one must

@@ -196,6 +196,7 @@ TEST(ConfigurationReference, LoaderReadsEveryListedKey) {
     // A law's own section is read only with that law.
     if (key.rfind("ilc.heuristic.", 0) == 0) root["ilc"]["law"] = "heuristic";
     if (key.rfind("ilc.gradient.", 0) == 0) root["ilc"]["law"] = "gradient";
+    if (key.rfind("ilc.constrained.", 0) == 0) root["ilc"]["law"] = "constrained";
     setPath(root, key, bad);
     try {
       (void)parseExperimentConfig(emit(root));
@@ -236,6 +237,14 @@ TEST(ConfigurationReference, EverySectionParses) {
   setPath(gradient, "ilc.gradient.step", YAML::Node(0.5));
   try {
     EXPECT_DOUBLE_EQ(parseExperimentConfig(emit(gradient)).ilc.gradient.step, 0.5);
+  } catch (const std::exception& e) {
+    FAIL() << e.what();
+  }
+  YAML::Node constrained = paperConfig();
+  constrained["ilc"]["law"] = "constrained";
+  setPath(constrained, "ilc.constrained.margin", YAML::Node(0.1));
+  try {
+    EXPECT_DOUBLE_EQ(parseExperimentConfig(emit(constrained)).ilc.constrained.margin, 0.1);
   } catch (const std::exception& e) {
     FAIL() << e.what();
   }

@@ -158,8 +158,7 @@ TEST(ExperimentConfig, IlcLawAndTheHeuristicSection) {
   expectError(with(", heuristic: {gain: 1}"), "ilc.heuristic", "ilc.law is norm_optimal");
   expectError(with(", law: heuristic, heuristic: {gain: 0}"), "ilc.heuristic.gain", "> 0");
   // N = 375 samples: a lead of at most 374.
-  expectError(with(", law: heuristic, heuristic: {lead: 375}"), "ilc.heuristic.lead",
-              "[0, 374]");
+  expectError(with(", law: heuristic, heuristic: {lead: 375}"), "ilc.heuristic.lead", "[0, 374]");
   expectError(with(", law: heuristic, heuristic: {lead: 1.5}"), "ilc.heuristic.lead", "integer");
   expectError(with(", law: heuristic, heuristic: {order: 9}"), "ilc.heuristic.order", "[1, 8]");
   // T = 0.016 s: Nyquist 31.25 Hz.
@@ -188,6 +187,38 @@ TEST(ExperimentConfig, TheGradientSection) {
   expectError(with(", gradient: {step: 1}"), "ilc.gradient", "ilc.law is norm_optimal");
   expectError(with(", law: gradient, heuristic: {gain: 1}"), "ilc.heuristic",
               "ilc.law is gradient");
+}
+
+// The constrained law's section: margin, max_iterations, tolerance; refused under another law.
+TEST(ExperimentConfig, TheConstrainedSection) {
+  const auto with = [](const std::string& extra) {
+    return edit("iterations: 20\\}", "iterations: 20" + extra + "}");
+  };
+  EXPECT_STREQ(ilcLawName(IlcLaw::kConstrained), "constrained");
+  const ExperimentConfig c = parseExperimentConfig(with(
+      ", law: constrained, constrained: {margin: 0.05, max_iterations: 100, tolerance: 1e-5}"));
+  EXPECT_EQ(c.ilc.law, IlcLaw::kConstrained);
+  EXPECT_EQ(c.ilc.constrained.margin, 0.05);
+  EXPECT_EQ(c.ilc.constrained.max_iterations, 100);
+  EXPECT_EQ(c.ilc.constrained.tolerance, 1e-5);
+  EXPECT_EQ(parseExperimentConfig(with(", law: constrained")).ilc.constrained.margin, 0.03);
+  expectError(with(", law: constrained, constrained: {margin: 0.5}"), "ilc.constrained.margin",
+              "[0, 0.5)");
+  expectError(with(", law: constrained, constrained: {max_iterations: 0}"),
+              "ilc.constrained.max_iterations", "[1, 1000000]");
+  expectError(with(", law: constrained, constrained: {tolerance: 0}"), "ilc.constrained.tolerance",
+              "(0, 0.1]");
+  expectError(with(", law: constrained, constrained: {rho: 1}"), "ilc.constrained.rho",
+              "unknown key");
+  expectError(with(", constrained: {margin: 0.1}"), "ilc.constrained", "ilc.law is norm_optimal");
+  expectError(with(", law: lasso"), "ilc.law", "constrained");
+  // The feed-forward's bound in the protocol: u_max unless controller.ilc_max says otherwise.
+  EXPECT_EQ(parseExperimentConfig(paperYaml()).controller.ilcLimit(), 10.0);
+  const ExperimentConfig wide =
+      parseExperimentConfig(edit("du_max: 5.0", "du_max: 5.0, ilc_max: 12"));
+  EXPECT_EQ(wide.controller.ilcLimit(), 12.0);
+  EXPECT_STREQ(wide.controller.ilcLimitKey(), "controller.ilc_max");
+  expectError(edit("du_max: 5.0", "du_max: 5.0, ilc_max: 0"), "controller.ilc_max", "> 0");
 }
 
 TEST(ExperimentConfig, OptionalSectionsAreValidatedToo) {

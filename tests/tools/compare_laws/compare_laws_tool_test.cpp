@@ -18,17 +18,18 @@ TEST(CompareLawsTool, JsonHasEveryKeyOfEveryLaw) {
   const Result r = runTool("--json --iterations 5 --scales 0.5,1.5");
   ASSERT_EQ(r.status, 0) << r.out;
   const nlohmann::json j = nlohmann::json::parse(r.out);
-  ASSERT_EQ(j["laws"].size(), 3u);
-  const char* names[] = {"norm_optimal", "heuristic", "gradient"};
-  for (std::size_t i = 0; i < 3; ++i) {
+  ASSERT_EQ(j["laws"].size(), 4u);
+  const char* names[] = {"norm_optimal", "heuristic", "gradient", "constrained"};
+  for (std::size_t i = 0; i < 4; ++i) {
     const nlohmann::json& l = j["laws"][i];
     SCOPED_TRACE(names[i]);
     EXPECT_EQ(l["law"], names[i]);
     for (const char* key : {"converged", "iterations_to_converge", "final_ratio", "final_rms",
-                            "max_abs_u", "trials_used", "mismatch"})
+                            "max_abs_u", "trials_used", "mismatch", "clamped_learning"})
       EXPECT_TRUE(l.contains(key)) << key;
     EXPECT_TRUE(l["converged"].get<bool>());
     EXPECT_EQ(l["trials_used"].get<int>(), 6);
+    EXPECT_EQ(l["clamped_learning"].get<int>(), 0);  // paper.yaml's 10 V never binds
     EXPECT_EQ(l["max_error"].size(), 6u);
     ASSERT_EQ(l["mismatch"].size(), 2u);
     EXPECT_DOUBLE_EQ(l["mismatch"][1]["scale"].get<double>(), 1.5);

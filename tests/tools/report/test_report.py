@@ -674,7 +674,7 @@ class CompareLaws(unittest.TestCase):
             with open(os.path.join(tmp, "compare_laws.json")) as f:
                 result = json.load(f)
             self.assertEqual([law["law"] for law in result["laws"]],
-                             ["norm_optimal", "heuristic", "gradient"])
+                             ["norm_optimal", "heuristic", "gradient", "constrained"])
             for law in result["laws"]:
                 for key in ("converged", "iterations_to_converge", "final_ratio", "final_rms",
                             "max_abs_u", "trials_used", "mismatch"):
