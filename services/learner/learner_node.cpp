@@ -42,7 +42,8 @@ LearnerNode::LearnerNode(const node::ServiceOptions& options, const PlantSelecti
                            dds::ReaderMode::Queue, notifier_);
   }
   spdlog::info(
-      "learner: N = {}, T = {} s, law {}, solver {} ({} kB), lambda = {}, rho = {}, feed-forward limit {} V, "
+      "learner: N = {}, T = {} s, law {}, solver {} ({} kB), lambda = {}, rho = {}, feed-forward "
+      "limit {} V, "
       "plants {}{}",
       core_.samples(), core_.sampleTime(), ilcLawName(options.config.ilc.law),
       ilcSolverName(options.config.ilc.solver), core_.law().memoryBytes() / 1024,

@@ -231,6 +231,29 @@ TEST(ExperimentE2E, ConstrainedLawKeepsTheActuatorLimitAndBeatsNormOptimalUnderI
   std::printf("u_max 1.728 V: ratio(20) constrained %.4f, ratio(10) norm_optimal %.4f\n", c20, n20);
 }
 
+// Beyond the report: the heuristic law as the design helper picks it for the report's model
+// (tools/lab design: gain 14, lead 12, order 2, cut-off 4 Hz) on the simulated rig with its
+// imperfections, 20 learning trials: max|e_20| <= 2 % of max|e_0| on the arm encoder (the
+// report's design stops near 4 %). Measured: 0.67 % (docs/ilc-update.md#beyond-the-report).
+TEST(ExperimentE2E, HeuristicLawByTheHelperBeatsTheReportOnTheArmEncoder) {
+  const std::string cfg_path = writeConfig(
+      "helper_heuristic", {{"iterations: 20\\}",
+                            "iterations: 20, law: heuristic, heuristic: {gain: 14, lead: 12, "
+                            "order: 2, cutoff_hz: 4}}"}});
+  const RunResult r =
+      runExperiment("helper_heuristic", 153, "--skip-identify --config " + cfg_path);
+  ASSERT_EQ(r.status, 0) << r.output;
+  const auto& t = r.summary["trials"];
+  ASSERT_EQ(t.size(), 21u);
+  const double e0 = t[0]["max_error_encoder"].get<double>();
+  const double e20 = t[20]["max_error_encoder"].get<double>();
+  EXPECT_LE(e20 / e0, 0.02);
+  EXPECT_DOUBLE_EQ(t[20]["ratio"].get<double>(), e20 / e0);
+  RecordProperty("ratio20_encoder", std::to_string(e20 / e0));
+  std::printf("heuristic (helper's pick): ratio(5) %.4f, ratio(20) %.4f on the arm encoder\n",
+              t[5]["ratio"].get<double>(), e20 / e0);
+}
+
 // The report's result on the simulated rig, designed on the config's model (the true plant;
 // --skip-identify): 21 trials, max|e5| <= 5 % and max|e20| <= 4 % of max|e0| on the arm
 // encoder, no divergence. (Its wall time is reported in summary.json as elapsed_s, not
