@@ -5,6 +5,8 @@
 #include <stdexcept>
 
 #include "config/experiment_design.hpp"
+#include "identification/model_validation.hpp"
+#include "ilc/frequency_condition.hpp"
 #include "study/estimator_study.hpp"
 
 namespace flexarm::compare {
@@ -45,9 +47,27 @@ ExperimentConfig withDesignModelScaled(const ExperimentConfig& cfg, double scale
 
 namespace {
 
-study::StudyCaseResult runCase(const ExperimentConfig& cfg, int iterations) {
+struct Case {
+  study::StudyCaseResult run;
+  bool has_verdict = false;
+  ConvergenceCondition verdict;
+};
+
+Case runCase(const ExperimentConfig& cfg, int iterations) {
   const ExperimentDesign d = designExperiment(cfg);
-  return study::runStudyCase(cfg, d, study::StudyCase{"accelerometer", 0.0, 0.0}, iterations);
+  Case c;
+  c.run = study::runStudyCase(cfg, d, study::StudyCase{"accelerometer", 0.0, 0.0}, iterations);
+  if (d.updater) {
+    const double T = cfg.sample_time;
+    const Eigen::VectorXd w = logFrequencyGrid(0.05, 3.14159265358979323846 / T, 400) * T;
+    const ClosedLoop& cl = d.closed_loop;
+    const Eigen::VectorXcd G = liftedFrequencyResponse(cl.A, cl.B_ilc, cl.C_arm, w);
+    const ClosedLoop truth = composeClosedLoop(cfg.simulator.plant, T, d.lqg);
+    const Eigen::VectorXcd Gt = liftedFrequencyResponse(truth.A, truth.B_ilc, truth.C_arm, w);
+    c.verdict = convergenceCondition(lawFrequencyResponse(d, cfg, G, w), Gt);
+    c.has_verdict = true;
+  }
+  return c;
 }
 
 }  // namespace
@@ -63,7 +83,7 @@ LawResult compareLaw(const ExperimentConfig& cfg, IlcLaw law, int iterations,
   base.ilc.law = law;
   LawResult r;
   r.law = law;
-  const study::StudyCaseResult nominal = runCase(base, iterations);
+  const study::StudyCaseResult nominal = runCase(base, iterations).run;
   r.max_error = nominal.max_error;
   r.rms_error = nominal.rms_error;
   r.convergence = judgeConvergence(r.max_error, r.rms_error);
@@ -72,9 +92,19 @@ LawResult compareLaw(const ExperimentConfig& cfg, IlcLaw law, int iterations,
       nominal.clamped.size() > 1 ? nominal.clamped.tail(nominal.clamped.size() - 1).sum() : 0;
   r.trials_used = iterations + 1;
   for (double s : scales) {
-    const study::StudyCaseResult c = runCase(withDesignModelScaled(base, s), iterations);
-    const Convergence cv = judgeConvergence(c.max_error, c.rms_error);
-    r.mismatch.push_back(MismatchPoint{s, cv.final_ratio, cv.converged});
+    const Case c = runCase(withDesignModelScaled(base, s), iterations);
+    const Convergence cv = judgeConvergence(c.run.max_error, c.run.rms_error);
+    MismatchPoint m;
+    m.scale = s;
+    m.final_ratio = cv.final_ratio;
+    m.converged = cv.converged;
+    if (c.has_verdict) {
+      m.has_verdict = true;
+      m.frequency_max_factor = c.verdict.max_factor;
+      m.frequency_holds = c.verdict.holds();
+      m.agrees = m.frequency_holds == m.converged;
+    }
+    r.mismatch.push_back(m);
   }
   return r;
 }

@@ -40,6 +40,16 @@ struct MismatchPoint {
   double scale = 1.0;  ///< Ja and k of the design model times this
   double final_ratio = 0.0;
   bool converged = false;
+  /// The frequency-domain verdict (frequency_condition.hpp) of the law designed on the scaled
+  /// model, with G of the simulator's true plant closed by that design's LQG, on 400
+  /// frequencies up to Nyquist: only for a linear law (has_verdict).
+  bool has_verdict = false;
+  double frequency_max_factor = 0.0;  ///< max |Q - R G_true|
+  bool frequency_holds = false;       ///< < 1: monotone convergence predicted
+  /// The verdict and the run say the same: holds and converged, or violated and not converged
+  /// (a violated verdict with a converged run is flagged: it may diverge later). True without
+  /// a verdict.
+  bool agrees = true;
 };
 
 struct LawResult {

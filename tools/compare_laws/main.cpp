@@ -42,9 +42,13 @@ json lawJson(const LawResult& r) {
   j["max_error"] = vec(r.max_error);
   j["rms_error"] = vec(r.rms_error);
   j["mismatch"] = json::array();
-  for (const auto& m : r.mismatch)
-    j["mismatch"].push_back(
-        {{"scale", m.scale}, {"final_ratio", m.final_ratio}, {"converged", m.converged}});
+  for (const auto& m : r.mismatch) {
+    json p = {{"scale", m.scale}, {"final_ratio", m.final_ratio}, {"converged", m.converged}};
+    p["frequency_max_factor"] = m.has_verdict ? json(m.frequency_max_factor) : json(nullptr);
+    p["frequency_holds"] = m.has_verdict ? json(m.frequency_holds) : json(nullptr);
+    p["verdict_agrees"] = m.agrees;
+    j["mismatch"].push_back(p);
+  }
   return j;
 }
 
@@ -140,12 +144,14 @@ int main(int argc, char** argv) {
                   r.convergence.converged ? "yes" : "NO", it, 100.0 * r.convergence.final_ratio,
                   r.convergence.final_rms, r.max_abs_u, r.trials_used, r.clamped_learning);
       for (const auto& m : r.mismatch)
-        std::printf("  %6.2f%%%c", 100.0 * m.final_ratio, m.converged ? ' ' : '!');
+        std::printf("  %6.2f%%%c", 100.0 * m.final_ratio,
+                    !m.agrees ? '?' : (m.converged ? ' ' : '!'));
       std::printf("\n");
     }
     std::printf(
         "\nx s: final ratio with the design model's Ja and k times s (! = did not "
-        "converge); the rig is simulator.model. clamped: samples of the learning trials the "
+        "converge, as the frequency condition says; ? = the condition and the run disagree); "
+        "the rig is simulator.model. clamped: samples of the learning trials the "
         "controller's limits changed.\n");
     return 0;
   } catch (const std::exception& e) {

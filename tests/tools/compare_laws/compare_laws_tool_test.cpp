@@ -35,6 +35,9 @@ TEST(CompareLawsTool, JsonHasEveryKeyOfEveryLaw) {
     EXPECT_DOUBLE_EQ(l["mismatch"][1]["scale"].get<double>(), 1.5);
     EXPECT_TRUE(l["mismatch"][1].contains("final_ratio"));
     EXPECT_TRUE(l["mismatch"][1].contains("converged"));
+    EXPECT_TRUE(l["mismatch"][1]["verdict_agrees"].get<bool>());
+    // A verdict for the linear laws; none for the constrained one (null).
+    EXPECT_EQ(l["mismatch"][1]["frequency_holds"].is_null(), i == 3);
   }
 }
 

@@ -86,5 +86,35 @@ TEST(LawComparison, NominalCaseIsTheStudysExperimentOfTheLaw) {
   EXPECT_THROW(compareLaw(cfg, IlcLaw::kGradient, -1, {}), std::invalid_argument);
 }
 
+// The frequency-domain verdict against the runs of the mismatch sweep: every linear law of the
+// report's rig is called convergent at every scale and converges; a heuristic law without lead
+// and with a high gain (the design test's divergent case) is called divergent and does not
+// converge; the constrained law, nonlinear, has no verdict.
+TEST(LawComparison, FrequencyVerdictAgreesWithTheRuns) {
+  const ExperimentConfig cfg;
+  for (IlcLaw law : {IlcLaw::kNormOptimal, IlcLaw::kHeuristic, IlcLaw::kGradient}) {
+    SCOPED_TRACE(ilcLawName(law));
+    const LawResult r = compareLaw(cfg, law, 10, {0.5, 1.0, 1.5});
+    for (const MismatchPoint& m : r.mismatch) {
+      SCOPED_TRACE("scale " + std::to_string(m.scale));
+      ASSERT_TRUE(m.has_verdict);
+      EXPECT_TRUE(m.frequency_holds) << m.frequency_max_factor;
+      EXPECT_TRUE(m.converged);
+      EXPECT_TRUE(m.agrees);
+    }
+  }
+  ExperimentConfig bad = cfg;
+  bad.ilc.heuristic.lead = 0;
+  bad.ilc.heuristic.gain = 20.0;
+  const LawResult d = compareLaw(bad, IlcLaw::kHeuristic, 10, {1.0});
+  ASSERT_TRUE(d.mismatch[0].has_verdict);
+  EXPECT_FALSE(d.mismatch[0].frequency_holds) << d.mismatch[0].frequency_max_factor;
+  EXPECT_FALSE(d.mismatch[0].converged);
+  EXPECT_TRUE(d.mismatch[0].agrees);
+  const LawResult c = compareLaw(cfg, IlcLaw::kConstrained, 2, {1.0});
+  EXPECT_FALSE(c.mismatch[0].has_verdict);
+  EXPECT_TRUE(c.mismatch[0].agrees);
+}
+
 }  // namespace
 }  // namespace flexarm::compare
