@@ -13,20 +13,13 @@
 #include "control/lqg.hpp"
 #include "model/discretize.hpp"
 #include "model/flexible_joint.hpp"
+#include "random_vector.hpp"
 
 namespace flexarm {
 namespace {
 
 using Eigen::MatrixXd;
 using Eigen::VectorXd;
-
-VectorXd randomVector(int n, unsigned seed) {
-  std::mt19937 rng(seed);
-  std::normal_distribution<double> g;
-  VectorXd v(n);
-  for (int i = 0; i < n; ++i) v(i) = g(rng);
-  return v;
-}
 
 // The report's set-up (ExperimentConfig defaults = deploy/config/paper.yaml: N = 375), its
 // norm-optimal criterion by the Riccati recursion and the no-ILC error of the model E0.

@@ -9,20 +9,13 @@
 #include "config/experiment_config.hpp"
 #include "config/experiment_design.hpp"
 #include "control/closed_loop.hpp"
+#include "random_vector.hpp"
 
 namespace flexarm {
 namespace {
 
 using Eigen::MatrixXd;
 using Eigen::VectorXd;
-
-VectorXd randomVector(int n, unsigned seed) {
-  std::mt19937 rng(seed);
-  std::normal_distribution<double> g;
-  VectorXd v(n);
-  for (int i = 0; i < n; ++i) v(i) = g(rng);
-  return v;
-}
 
 // The report's closed loop (deploy/config defaults, T = 0.016 s) over a trial of N samples,
 // with its lifted Tu formed here for the dense references.

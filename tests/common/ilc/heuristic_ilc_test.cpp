@@ -4,19 +4,12 @@
 
 #include <random>
 #include <string>
+#include "random_vector.hpp"
 
 namespace flexarm {
 namespace {
 
 constexpr double kT = 0.016;
-
-Eigen::VectorXd randomVector(int n, unsigned seed) {
-  std::mt19937 rng(seed);
-  std::normal_distribution<double> g;
-  Eigen::VectorXd v(n);
-  for (int i = 0; i < n; ++i) v(i) = g(rng);
-  return v;
-}
 
 // The law written out with lifted matrices built here: F column by column from the filter,
 // S_delta as its entries, U(k+1) = F (U + gamma S E).
