@@ -2,8 +2,8 @@
 # ILC, identification) and the experiment configuration. Plain C++ over Eigen: no DDS, no logging.
 # Layers, bottom to top; a folder includes only its own and lower ones
 # (tests/common/layering_test.py): model/ (plant model, ZOH, rig simulator), control/ (Riccati,
-# LQR/Kalman, LQG and its closed loop), reference/, estimation/, identification/, ilc/, config/
-# (the YAML loader and the experiment's design from it).
+# LQR/Kalman, LQG and its closed loop, products with its lifted Tu), reference/, estimation/,
+# identification/, ilc/, config/ (the YAML loader and the experiment's design from it).
 add_library(flexarm_common STATIC
   model/flexible_joint.cpp
   model/discretize.cpp
@@ -13,6 +13,8 @@ add_library(flexarm_common STATIC
   control/lqr.cpp
   control/lqg.cpp
   control/closed_loop.cpp
+  control/lower_toeplitz.cpp
+  control/spd_inverse.cpp
   reference/s_curve.cpp
   estimation/arm_angle_estimator.cpp
   ilc/lifted_ilc.cpp
@@ -36,7 +38,8 @@ add_library(flexarm_common STATIC
   identification/frequency_response_estimate.cpp
 )
 target_include_directories(flexarm_common PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-# FFTW (Debian's libfftw3-dev) for the nonparametric frequency response estimate.
+# FFTW (Debian's libfftw3-dev) for the nonparametric frequency response estimate and the
+# products with the lifted Tu (control/lower_toeplitz.hpp).
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(FFTW3 REQUIRED IMPORTED_TARGET fftw3)
 target_link_libraries(flexarm_common

@@ -6,8 +6,11 @@
 #include <cmath>
 #include <complex>
 #include <memory>
+#include <mutex>
 #include <sstream>
 #include <stdexcept>
+
+#include "control/fftw_planner.hpp"
 
 namespace flexarm {
 
@@ -22,7 +25,10 @@ class RealFft {
       : L_(L),
         in_(static_cast<double*>(fftw_malloc(sizeof(double) * L))),
         out_(static_cast<fftw_complex*>(fftw_malloc(sizeof(fftw_complex) * (L / 2 + 1)))) {
-    if (in_ && out_) plan_ = fftw_plan_dft_r2c_1d(L_, in_, out_, FFTW_ESTIMATE);
+    if (in_ && out_) {
+      const std::lock_guard<std::mutex> lock(fftwPlannerMutex());
+      plan_ = fftw_plan_dft_r2c_1d(L_, in_, out_, FFTW_ESTIMATE);
+    }
     if (!plan_) {
       release();
       throw std::runtime_error("estimateFrequencyResponse: FFTW could not plan a transform of " +
@@ -44,7 +50,10 @@ class RealFft {
 
  private:
   void release() {
-    if (plan_) fftw_destroy_plan(plan_);
+    if (plan_) {
+      const std::lock_guard<std::mutex> lock(fftwPlannerMutex());
+      fftw_destroy_plan(plan_);
+    }
     if (in_) fftw_free(in_);
     if (out_) fftw_free(out_);
     plan_ = nullptr;

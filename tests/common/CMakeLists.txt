@@ -7,6 +7,8 @@ flexarm_add_test(NAME common_tests
     control/dare_test.cpp
     control/lqg_test.cpp
     control/closed_loop_test.cpp
+    control/lower_toeplitz_test.cpp
+    control/spd_inverse_test.cpp
     reference/s_curve_test.cpp
     estimation/arm_angle_estimator_test.cpp
     ilc/lifted_ilc_test.cpp
