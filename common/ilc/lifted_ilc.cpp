@@ -1,11 +1,18 @@
 #include "ilc/lifted_ilc.hpp"
 
 #include <cmath>
+#include <optional>
 #include <sstream>
 #include <stdexcept>
+#include <utility>
+
+#include "control/lower_toeplitz.hpp"
+#include "control/spd_inverse.hpp"
 
 namespace flexarm {
 namespace {
+
+constexpr Eigen::Index kToeplitzMinSamples = 128;
 
 Eigen::VectorXd weightVector(const Eigen::VectorXd& w, Eigen::Index N, double fill,
                              const char* name) {
@@ -56,24 +63,51 @@ LiftedIlc::LiftedIlc(const Eigen::Ref<const Eigen::MatrixXd>& Tu, const IlcWeigh
     throw std::invalid_argument(msg.str());
   }
 
-  const Eigen::MatrixXd TuTWe = Tu.transpose() * we.asDiagonal();  // Tu^T We
-  Eigen::MatrixXd A1 = TuTWe * Tu;                                  // Tu^T We Tu
-  A1.diagonal().array() += weights.lambda;                          // + lambda I
-  Eigen::MatrixXd A2 = A1;
-  A2.diagonal() += wu;                                              // + Wu
-
-  Eigen::LLT<Eigen::MatrixXd> llt2(A2);
-  if (llt2.info() != Eigen::Success)
-    throw std::runtime_error("LiftedIlc: Wu + lambda I + Tu^T We Tu is not positive definite");
-  if (weights.lambda > 0.0) {
-    Eigen::LLT<Eigen::MatrixXd> llt1(A1);
-    if (llt1.info() != Eigen::Success)
-      throw std::runtime_error("LiftedIlc: lambda I + Tu^T We Tu is not positive definite");
-    L_ = llt1.solve(TuTWe);
-  } else {
-    R_ = llt2.solve(TuTWe);
+  // Every lifted closed loop's Tu is lower-triangular Toeplitz: its products then come from
+  // FFTs. Below kToeplitzMinSamples the dense products cost as little and round less.
+  std::optional<LowerToeplitzProducts> toeplitz;
+  if (N >= kToeplitzMinSamples) {
+    const Eigen::VectorXd h = lowerToeplitzColumn(Tu);
+    if (h.size() == N) toeplitz.emplace(h);
   }
-  Q_ = llt2.solve(A1);
+
+  // A1 = lambda I + Tu^T We Tu
+  Eigen::MatrixXd A1;
+  if (toeplitz) {
+    A1 = toeplitz->gram(we);
+  } else {
+    const Eigen::MatrixXd S = we.cwiseSqrt().asDiagonal() * Tu;  // Tu^T We Tu = S^T S
+    A1 = Eigen::MatrixXd::Zero(N, N);
+    A1.selfadjointView<Eigen::Lower>().rankUpdate(S.adjoint());
+    mirrorLowerTriangle(A1);
+  }
+  A1.diagonal().array() += weights.lambda;
+
+  // X2 = A2^{-1}, A2 = Wu + A1
+  Eigen::MatrixXd X2 = A1;
+  X2.diagonal() += wu;
+  if (invertSpdInPlace(X2) != Eigen::Success)
+    throw std::runtime_error("LiftedIlc: Wu + lambda I + Tu^T We Tu is not positive definite");
+
+  // X Tu^T We for a symmetric X (consumed): by FFT as its transpose We Tu X.
+  auto timesTuTWe = [&](Eigen::MatrixXd&& X) {
+    if (!toeplitz) return Eigen::MatrixXd(X * Tu.transpose() * we.asDiagonal());
+    toeplitz->applyInPlace(X);
+    X.array().colwise() *= we.array();
+    X.transposeInPlace();
+    return std::move(X);
+  };
+  if (weights.lambda > 0.0) {
+    if (invertSpdInPlace(A1) != Eigen::Success)  // A1 <- A1^{-1}
+      throw std::runtime_error("LiftedIlc: lambda I + Tu^T We Tu is not positive definite");
+    L_ = timesTuTWe(std::move(A1));  // L = A1^{-1} Tu^T We
+  } else {
+    R_ = timesTuTWe(Eigen::MatrixXd(X2));  // R = A2^{-1} Tu^T We
+  }
+  // Q = A2^{-1} A1 = A2^{-1} (A2 - Wu) = I - X2 Wu
+  Q_ = std::move(X2);
+  Q_.array().rowwise() *= -wu.transpose().array();
+  Q_.diagonal().array() += 1.0;
 }
 
 Eigen::VectorXd LiftedIlc::update(const Eigen::Ref<const Eigen::VectorXd>& U,

@@ -5,11 +5,18 @@
 ///   Q = (Wu + lambda I + Tu^T We Tu)^{-1} (lambda I + Tu^T We Tu)
 ///   L = (lambda I + Tu^T We Tu)^{-1} Tu^T We
 /// i.e. U(k+1) = argmin_U ||E(k) - Tu (U - U(k))||^2_We + ||U||^2_Wu + lambda ||U - U(k)||^2.
-/// We = diag(we), Wu = diag(wu). Q and L come from Cholesky solves, never an explicit inverse.
+/// We = diag(we), Wu = diag(wu). With A1 = lambda I + Tu^T We Tu and A2 = Wu + A1 (both
+/// symmetric positive definite):
+///   Q = A2^{-1} (A2 - Wu) = I - A2^{-1} Wu,  L = A1^{-1} Tu^T We,  R = A2^{-1} Tu^T We,
+/// from the inverses of A1 and A2 (Cholesky, then control/spd_inverse.hpp: N^3 flops each).
+/// When Tu is lower-triangular Toeplitz (every lifted closed loop) and N >= 128, Tu^T We Tu and
+/// the products X Tu^T come from FFTs (control/lower_toeplitz.hpp) in O(N^2 log N); any other
+/// Tu takes dense products (N^3 and 2 N^3 flops).
 /// With lambda = 0, lambda I + Tu^T We Tu is singular in practice (Tu is ill-conditioned) and
 /// L does not exist; the minimiser is still defined by Wu + Tu^T We Tu > 0 (every wu > 0):
 ///   U(k+1) = Q U(k) + R E(k),  R = (Wu + Tu^T We Tu)^{-1} Tu^T We.
-/// Cost: O(N^3) to construct, O(N^2) memory and per update. See RiccatiIlc for O(N).
+/// Cost: 2 N^3 flops to construct with lambda > 0, N^3 with lambda = 0 (Toeplitz Tu); O(N^2)
+/// memory and per update. See RiccatiIlc for O(N).
 
 #include <Eigen/Dense>
 

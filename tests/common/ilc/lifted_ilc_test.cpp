@@ -2,6 +2,10 @@
 
 #include <gtest/gtest.h>
 
+#include <string>
+#include <utility>
+#include <vector>
+
 #include "config/experiment_config.hpp"
 #include "config/experiment_design.hpp"
 #include "control/closed_loop.hpp"
@@ -100,6 +104,94 @@ TEST(LiftedIlc, UpdateMinimisesTheCriterion) {
   const Eigen::VectorXd grad = d.arm.Tu.transpose() * (d.arm.Tu * (Un - U) - E) + rho * Un +
                                lambda * (Un - U);
   EXPECT_LT(grad.norm(), 1e-10 * (d.arm.Tu.transpose() * E).norm());
+}
+
+// Q, L and R as first written: Cholesky solves of A2 Q = A1, A1 L = Tu^T We, A2 R = Tu^T We
+// (A1 = lambda I + Tu^T We Tu, A2 = Wu + A1), Tu^T We Tu a dense product.
+struct SolvedMatrices {
+  Eigen::MatrixXd Q, L, R;
+};
+
+SolvedMatrices solvedMatrices(const Eigen::MatrixXd& Tu, const IlcWeights& w) {
+  const Eigen::Index N = Tu.rows();
+  const Eigen::VectorXd we = w.we.size() ? w.we : Eigen::VectorXd::Ones(N);
+  const Eigen::VectorXd wu = w.wu.size() ? w.wu : Eigen::VectorXd::Constant(N, w.rho);
+  const Eigen::MatrixXd TuTWe = Tu.transpose() * we.asDiagonal();
+  Eigen::MatrixXd A1 = TuTWe * Tu;
+  A1.diagonal().array() += w.lambda;
+  Eigen::MatrixXd A2 = A1;
+  A2.diagonal() += wu;
+  const Eigen::LLT<Eigen::MatrixXd> llt2(A2);
+  EXPECT_EQ(llt2.info(), Eigen::Success);
+  SolvedMatrices out;
+  out.Q = llt2.solve(A1);
+  if (w.lambda > 0.0) {
+    const Eigen::LLT<Eigen::MatrixXd> llt1(A1);
+    EXPECT_EQ(llt1.info(), Eigen::Success);
+    out.L = llt1.solve(TuTWe);
+  } else {
+    out.R = llt2.solve(TuTWe);
+  }
+  return out;
+}
+
+double relDiff(const Eigen::MatrixXd& a, const Eigen::MatrixXd& b) {
+  return (a - b).norm() / b.norm();
+}
+
+// The report's weights, lambda = 0, Wu = 0, and time-varying We(t) (zero outside N/6 .. 2N/3)
+// and Wu(t) (ten times larger at the end).
+std::vector<std::pair<std::string, IlcWeights>> weightCases(int N) {
+  const IlcWeights paper = [] {
+    IlcWeights w;
+    w.lambda = paperConfig().ilc.lambda;
+    w.rho = paperConfig().ilc.rho;
+    return w;
+  }();
+  std::vector<std::pair<std::string, IlcWeights>> cases{{"report", paper}};
+  IlcWeights w = paper;
+  w.lambda = 0.0;
+  cases.emplace_back("lambda = 0", w);
+  w = paper;
+  w.rho = 0.0;
+  cases.emplace_back("Wu = 0", w);
+  for (double lambda : {paper.lambda, 0.0}) {
+    w = paper;
+    w.lambda = lambda;
+    w.we = Eigen::VectorXd::Zero(N);
+    w.we.segment(N / 6, N / 2).setConstant(2.0);
+    w.wu = Eigen::VectorXd::Constant(N, paper.rho);
+    w.wu.tail(N / 3).setConstant(10.0 * paper.rho);
+    cases.emplace_back(lambda > 0.0 ? "time-varying" : "time-varying, lambda = 0", w);
+  }
+  return cases;
+}
+
+// Q = I - A2^{-1} Wu and L = A1^{-1} Tu^T We from the two inverses, with the FFT products of a
+// Toeplitz Tu (the lifted closed loop, N = 375) and with dense ones (the same Tu with one entry
+// changed, so no longer Toeplitz), equal the solves of the first formulas: 1e-9 relative
+// (Frobenius; measured: 2e-14 at most). R through the update from U = 0.
+TEST(LiftedIlc, MatricesEqualTheCholeskySolves) {
+  const ExperimentDesign& d = nominal();
+  ASSERT_EQ(d.N, 375);
+  Eigen::MatrixXd dense = d.arm.Tu;
+  dense(200, 100) *= 1.0 + 1e-6;
+  const Eigen::VectorXd E = d.ref_out - d.arm.Tr * d.ref_in;
+  const Eigen::MatrixXd* toeplitz = &d.arm.Tu;
+  for (const Eigen::MatrixXd* Tu : {toeplitz, const_cast<const Eigen::MatrixXd*>(&dense)}) {
+    for (const auto& [name, w] : weightCases(d.N)) {
+      SCOPED_TRACE(name + (Tu == &dense ? ", dense Tu" : ", Toeplitz Tu"));
+      const LiftedIlc ilc(*Tu, w);
+      const SolvedMatrices want = solvedMatrices(*Tu, w);
+      EXPECT_LT(relDiff(ilc.Q(), want.Q), 1e-9);
+      if (w.lambda > 0.0) {
+        EXPECT_LT(relDiff(ilc.L(), want.L), 1e-9);
+      } else {
+        EXPECT_FALSE(ilc.hasL());
+        EXPECT_LT(relDiff(ilc.update(Eigen::VectorXd::Zero(d.N), E), want.R * E), 1e-9);
+      }
+    }
+  }
 }
 
 TEST(LiftedIlc, RejectsBadWeights) {
