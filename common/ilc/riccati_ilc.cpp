@@ -29,6 +29,53 @@ VectorXd weightVector(const VectorXd& w, Index size, double fill, const char* na
   return w;
 }
 
+// The arm's case, n = 8 states, one input and one output: the sweeps of solveIncrement with
+// fixed-size Eigen types (no temporaries, the 8 x 8 products unrolled) over the same stored
+// K_t (a row of n per sample) and sqrt(S_t). The increment's c_t is wu_t x_t (the update:
+// x = U(k), out = U(k) + v) or -x_t (solveNormal: out = v). w_t is kept in `out` between
+// the sweeps, so that no other array of N is needed.
+constexpr int kArmStates = 8;
+
+struct SisoSweep {
+  using Vec = Eigen::Matrix<double, kArmStates, 1>;
+  using Mat = Eigen::Matrix<double, kArmStates, kArmStates>;
+  Mat A, At;
+  Vec B, Ctt;  // B and Ct^T
+  double Dt = 0.0;
+  const double* K = nullptr;      // N rows of n
+  const double* lchol = nullptr;  // N entries sqrt(S_t)
+  const double* we = nullptr;
+  const double* wu = nullptr;
+  Index N = 0;
+
+  template <bool kUpdate>
+  void run(const double* x, const double* e, double* out) const {
+    // Backward: g_t = -Dt we_t e_t + c_t + B's_{t+1}, w_t = g_t / S_t,
+    //           s_t = -Ct' we_t e_t + A's_{t+1} - K_t' g_t.
+    Vec s = Vec::Zero(), s_next;
+    for (Index t = N - 1; t >= 0; --t) {
+      const Map<const Vec> Kt(K + t * kArmStates);
+      const double wee = e != nullptr ? we[t] * e[t] : 0.0;
+      const double c = kUpdate ? wu[t] * x[t] : -x[t];
+      const double g = B.dot(s) + c - Dt * wee;
+      s_next.noalias() = At * s;
+      s_next -= Ctt * wee + Kt * g;
+      s = s_next;
+      out[t] = g / (lchol[t] * lchol[t]);
+    }
+    // Forward: v_t = -K_t z_t - w_t, z_{t+1} = A z_t + B v_t.
+    Vec z = Vec::Zero(), z_next;
+    for (Index t = 0; t < N; ++t) {
+      const Map<const Vec> Kt(K + t * kArmStates);
+      const double v = -Kt.dot(z) - out[t];
+      z_next.noalias() = A * z;
+      z_next += B * v;
+      z = z_next;
+      out[t] = kUpdate ? x[t] + v : v;
+    }
+  }
+};
+
 }  // namespace
 
 RiccatiIlc::RiccatiIlc(const Eigen::Ref<const MatrixXd>& A, const Eigen::Ref<const MatrixXd>& B,
@@ -150,23 +197,46 @@ void RiccatiIlc::solveIncrement(const double* e, const double* c, double* v) con
   }
 }
 
+template <bool kUpdate>
+void RiccatiIlc::sweepArm(const double* x, const double* e, double* out) const {
+  SisoSweep sweep;
+  sweep.A = A_;
+  sweep.At = At_;
+  sweep.B = B_;
+  sweep.Ctt = Ct_.transpose();
+  sweep.Dt = Dt_(0, 0);
+  sweep.K = K_.data();
+  sweep.lchol = Lchol_.data();
+  sweep.we = we_.data();
+  sweep.wu = wu_.data();
+  sweep.N = N_;
+  sweep.run<kUpdate>(x, e, out);
+}
+
 VectorXd RiccatiIlc::update(const Eigen::Ref<const VectorXd>& U,
                             const Eigen::Ref<const VectorXd>& E) const {
   const Index nu = static_cast<Index>(N_) * m_, ne = static_cast<Index>(N_) * p_;
   if (U.size() != nu || E.size() != ne) return VectorXd();
-  const VectorXd U_copy = U, E_copy = E;  // contiguous, whatever the Ref's stride
-  const VectorXd c = wu_.cwiseProduct(U_copy);
-  VectorXd out(nu);
-  solveIncrement(E_copy.data(), c.data(), out.data());
-  out += U_copy;
+  VectorXd out(nu);  // Ref<const VectorXd> is contiguous (inner stride 1)
+  if (armCase()) {
+    sweepArm<true>(U.data(), E.data(), out.data());
+    return out;
+  }
+  const VectorXd c = wu_.cwiseProduct(U);
+  solveIncrement(E.data(), c.data(), out.data());
+  out += U;
   return out;
 }
 
 VectorXd RiccatiIlc::solveNormal(const Eigen::Ref<const VectorXd>& b) const {
   const Index nu = static_cast<Index>(N_) * m_;
   if (b.size() != nu) return VectorXd();
-  const VectorXd c = -b;
   VectorXd x(nu);
+  if (armCase()) {
+    sweepArm<false>(b.data(), nullptr, x.data());
+    return x;
+  }
+  const VectorXd c = -b;
   solveIncrement(nullptr, c.data(), x.data());
   return x;
 }
@@ -175,6 +245,20 @@ VectorXd RiccatiIlc::applyTu(const Eigen::Ref<const VectorXd>& x) const {
   const Index nu = static_cast<Index>(N_) * m_;
   if (x.size() != nu) return VectorXd();
   VectorXd y(static_cast<Index>(N_) * p_);
+  if (armCase()) {  // y(t) = Ct z + Dt x(t), z <- A z + B x(t), fixed-size
+    using Vec = SisoSweep::Vec;
+    const SisoSweep::Mat A = A_;
+    const Vec B = B_, Ctt = Ct_.transpose();
+    const double Dt = Dt_(0, 0);
+    Vec z = Vec::Zero(), z_next;
+    for (Index t = 0; t < N_; ++t) {
+      y(t) = Ctt.dot(z) + Dt * x(t);
+      z_next.noalias() = A * z;
+      z_next += B * x(t);
+      z = z_next;
+    }
+    return y;
+  }
   VectorXd z = VectorXd::Zero(n_), z_next(n_);
   for (int t = 0; t < N_; ++t) {
     const auto xt = x.segment(static_cast<Index>(t) * m_, m_);

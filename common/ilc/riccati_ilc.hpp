@@ -22,7 +22,9 @@
 /// one, which would give a wrong update there.
 ///
 /// Cost: O(N n^3) to construct, O(N n m) memory (K_t and the Cholesky factor of S_t per
-/// sample), O(N n^2) per update. n states, m inputs, p outputs.
+/// sample), O(N n^2) per update. n states, m inputs, p outputs. The arm's case, n = 8 and
+/// m = p = 1, runs update, solveNormal and applyTu with fixed-size Eigen types over the same
+/// stored K_t (a contiguous row per sample) and no work array of N besides the result.
 
 #include <Eigen/Dense>
 #include <vector>
@@ -73,6 +75,11 @@ class RiccatiIlc final : public IlcUpdater {
   /// v = argmin 1/2 v'(Wu + lambda I + Tu'We Tu) v - (Tu'We e - c)'v, i.e.
   /// (Wu + lambda I + Tu'We Tu) v = Tu'We e - c. e: N p entries (or null for 0), c: N m.
   void solveIncrement(const double* e, const double* c, double* v) const;
+  /// n = 8, m = p = 1 (the arm's closed loop): the same sweeps with fixed-size types.
+  bool armCase() const noexcept { return n_ == 8 && m_ == 1 && p_ == 1; }
+  /// update (kUpdate: out = x + v for x = U, c = Wu x) or solveNormal (out = v, c = -x, no e).
+  template <bool kUpdate>
+  void sweepArm(const double* x, const double* e, double* out) const;
 
   int n_ = 0, m_ = 0, p_ = 0, N_ = 0;
   double lambda_ = 0.0;
