@@ -1,9 +1,14 @@
-// flexarm-bench: what the ILC update costs, lifted against Riccati, and the learner serving
-// many plants. Run by `tools/lab bench [--filter REGEX] [--json]`; every benchmark runs on one
-// thread.
+// flexarm-bench: what each learning law's update costs (the norm-optimal one lifted and by
+// Riccati, the heuristic and the gradient laws), and the learner serving many plants. Run by
+// `tools/lab bench [--filter REGEX] [--json]`; every benchmark runs on one thread.
 //
 //   BM_LiftedSetup/N, BM_LiftedUpdate/N     LiftedIlc (Q and L, N x N), N = 375 .. 4000
 //   BM_RiccatiSetup/N, BM_RiccatiUpdate/N   RiccatiIlc (time-varying recursion), N = 375 .. 1e6
+//   BM_HeuristicUpdate/N                    HeuristicIlc (zero-phase Q filter, gain and lead
+//                                           of the default config), N = 375 .. 1e6
+//   BM_GradientUpdate/N                     GradientIlc (one reverse-time simulation; its
+//                                           set-up, the Arnoldi estimate of the step, is not
+//                                           timed), N = 375 .. 1e6
 //   BM_LearnerUpdate/P                      LearnerCore, P plants at the paper's N = 375: the
 //                                           records of one trial of every plant -> P inputs
 // Counters: solver_MB (bytes the solver holds), peak_rss_MB (the process's peak resident set
@@ -22,8 +27,11 @@
 #include "config/experiment_config.hpp"
 #include "config/experiment_design.hpp"
 #include "control/closed_loop.hpp"
+#include "ilc/gradient_ilc.hpp"
+#include "ilc/heuristic_ilc.hpp"
 #include "ilc/lifted_ilc.hpp"
 #include "ilc/riccati_ilc.hpp"
+#include "ilc/trial_channel.hpp"
 #include "learner/learner_core.hpp"
 
 namespace {
@@ -100,8 +108,8 @@ void BM_LiftedSetup(benchmark::State& state) {
   memoryCounters(state, bytes);
 }
 
-// U(k+1) = Q (U(k) + L E(k)) of one solver (LiftedIlc or RiccatiIlc) over N samples: the same
-// U and E for both, so their times compare.
+// U(k+1) of one law's updater (LiftedIlc, RiccatiIlc, HeuristicIlc, GradientIlc) over N
+// samples: the same U and E for all, so their times compare.
 template <class Ilc>
 void timeUpdates(benchmark::State& state, const Ilc& ilc, int N) {
   const Eigen::VectorXd U = signal(N, 0.03, 0.7), E = signal(N, 0.05, 1.1);
@@ -136,6 +144,22 @@ void BM_RiccatiUpdate(benchmark::State& state) {
   const int N = static_cast<int>(state.range(0));
   const ClosedLoop& cl = closedLoop();
   timeUpdates(state, flexarm::RiccatiIlc(cl.A, cl.B_ilc, cl.C_arm, N, paperWeights()), N);
+}
+
+void BM_HeuristicUpdate(benchmark::State& state) {
+  const int N = static_cast<int>(state.range(0));
+  const ExperimentConfig cfg;
+  timeUpdates(state, flexarm::HeuristicIlc(N, cfg.sample_time, cfg.ilc.heuristic), N);
+}
+
+void BM_GradientUpdate(benchmark::State& state) {
+  const int N = static_cast<int>(state.range(0));
+  const ExperimentConfig cfg;
+  const ClosedLoop& cl = closedLoop();
+  timeUpdates(state,
+              flexarm::GradientIlc(flexarm::TrialChannel::fromClosedLoop(cl, cl.C_arm, N),
+                                   paperWeights(), cfg.ilc.gradient),
+              N);
 }
 
 // One round: PlantTrial k and EstimateTrial k of every plant, in turn, each pair giving
@@ -187,20 +211,22 @@ void BM_LearnerUpdate(benchmark::State& state) {
 }  // namespace
 
 // The trial lengths N benchmarked: the lifted solver's dense N x N matrices stop at 4000, the
-// Riccati recursion's O(N) goes on to a million samples.
+// O(N) updates (Riccati, heuristic, gradient) go on to a million samples.
 void liftedSizes(benchmark::internal::Benchmark* b) {
   for (int n : {375, 1000, 2000, 4000}) b->Arg(n);
   b->Unit(benchmark::kMillisecond);
 }
-void riccatiSizes(benchmark::internal::Benchmark* b) {
+void linearSizes(benchmark::internal::Benchmark* b) {
   for (int n : {375, 1000, 2000, 4000, 10000, 100000, 1000000}) b->Arg(n);
   b->Unit(benchmark::kMillisecond);
 }
 
 BENCHMARK(BM_LiftedSetup)->Apply(liftedSizes);
 BENCHMARK(BM_LiftedUpdate)->Apply(liftedSizes);
-BENCHMARK(BM_RiccatiSetup)->Apply(riccatiSizes);
-BENCHMARK(BM_RiccatiUpdate)->Apply(riccatiSizes);
+BENCHMARK(BM_RiccatiSetup)->Apply(linearSizes);
+BENCHMARK(BM_RiccatiUpdate)->Apply(linearSizes);
+BENCHMARK(BM_HeuristicUpdate)->Apply(linearSizes);
+BENCHMARK(BM_GradientUpdate)->Apply(linearSizes);
 BENCHMARK(BM_LearnerUpdate)->Arg(1)->Arg(8)->Arg(32)->Unit(benchmark::kMillisecond);
 
 BENCHMARK_MAIN();
