@@ -32,7 +32,8 @@ Eigen::VectorXd HeuristicIlc::update(const Eigen::Ref<const Eigen::VectorXd>& U,
   const Eigen::Index d = settings_.lead;
   Eigen::VectorXd v = U;
   v.head(N_ - d) += settings_.gain * E.tail(N_ - d);  // v(t) += gamma E(t + delta)
-  return filterZeroPhase(sections_, v);
+  filterZeroPhaseInPlace(sections_, v);
+  return v;
 }
 
 void HeuristicIlc::updateAdjoint(const Eigen::Ref<const Eigen::VectorXd>& y, Eigen::VectorXd& qt_y,

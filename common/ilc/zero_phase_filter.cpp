@@ -57,30 +57,45 @@ std::complex<double> frequencyResponse(const std::vector<FilterSection>& section
   return h;
 }
 
+namespace {
+
+// One section over y in place, from rest, in time order (kStep = 1: B) or reversed
+// (kStep = -1: J B J).
+template <int kStep>
+void runSection(const FilterSection& s, Eigen::Ref<Eigen::VectorXd> y) {
+  const Eigen::Index N = y.size();
+  double x1 = 0.0, x2 = 0.0, y1 = 0.0, y2 = 0.0;
+  for (Eigen::Index i = 0; i < N; ++i) {
+    const Eigen::Index t = kStep > 0 ? i : N - 1 - i;
+    const double in = y(t);
+    const double out = s.b0 * in + s.b1 * x1 + s.b2 * x2 - s.a1 * y1 - s.a2 * y2;
+    x2 = x1;
+    x1 = in;
+    y2 = y1;
+    y1 = out;
+    y(t) = out;
+  }
+}
+
+}  // namespace
+
 Eigen::VectorXd filterForward(const std::vector<FilterSection>& sections,
                               const Eigen::Ref<const Eigen::VectorXd>& x) {
   Eigen::VectorXd y = x;
-  for (const FilterSection& s : sections) {
-    double x1 = 0.0, x2 = 0.0, y1 = 0.0, y2 = 0.0;  // from rest
-    for (Eigen::Index t = 0; t < y.size(); ++t) {
-      const double in = y(t);
-      const double out = s.b0 * in + s.b1 * x1 + s.b2 * x2 - s.a1 * y1 - s.a2 * y2;
-      x2 = x1;
-      x1 = in;
-      y2 = y1;
-      y1 = out;
-      y(t) = out;
-    }
-  }
+  for (const FilterSection& s : sections) runSection<1>(s, y);
   return y;
+}
+
+void filterZeroPhaseInPlace(const std::vector<FilterSection>& sections,
+                            Eigen::Ref<Eigen::VectorXd> y) {
+  for (const FilterSection& s : sections) runSection<1>(s, y);
+  for (const FilterSection& s : sections) runSection<-1>(s, y);
 }
 
 Eigen::VectorXd filterZeroPhase(const std::vector<FilterSection>& sections,
                                 const Eigen::Ref<const Eigen::VectorXd>& x) {
-  Eigen::VectorXd y = filterForward(sections, x);
-  y.reverseInPlace();
-  y = filterForward(sections, y);
-  y.reverseInPlace();
+  Eigen::VectorXd y = x;
+  filterZeroPhaseInPlace(sections, y);
   return y;
 }
 

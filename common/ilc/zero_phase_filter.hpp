@@ -43,4 +43,8 @@ Eigen::VectorXd filterForward(const std::vector<FilterSection>& sections,
 Eigen::VectorXd filterZeroPhase(const std::vector<FilterSection>& sections,
                                 const Eigen::Ref<const Eigen::VectorXd>& x);
 
+/// y <- F y, as filterZeroPhase (the same arithmetic, the same result) without another vector.
+void filterZeroPhaseInPlace(const std::vector<FilterSection>& sections,
+                            Eigen::Ref<Eigen::VectorXd> y);
+
 }  // namespace flexarm

@@ -90,6 +90,25 @@ TEST(ZeroPhaseFilter, IsSymmetricAndItsSpectrumIsTheSquaredMagnitude) {
   for (int t = 1000; t < 3000; ++t) EXPECT_NEAR(y(t), gain * x(t), 1e-9) << "t = " << t;
 }
 
+// F x is J B J B x exactly (forward, reverse, forward, reverse: the header's definition), in
+// place or not; odd and even orders (a first-order section, several sections).
+TEST(ZeroPhaseFilter, IsTheForwardFilterRunBothWays) {
+  for (int order : {1, 2, 5}) {
+    SCOPED_TRACE(order);
+    const auto sections = butterworthLowPass(order, 5.0, kT);
+    Eigen::VectorXd x(1001);
+    for (int t = 0; t < x.size(); ++t) x(t) = std::sin(0.05 * t) + 0.3 * std::cos(1.3 * t);
+    Eigen::VectorXd want = filterForward(sections, x);
+    want.reverseInPlace();
+    want = filterForward(sections, want);
+    want.reverseInPlace();
+    EXPECT_EQ(filterZeroPhase(sections, x), want);
+    Eigen::VectorXd y = x;
+    filterZeroPhaseInPlace(sections, y);
+    EXPECT_EQ(y, want);
+  }
+}
+
 TEST(ZeroPhaseFilter, ForwardIsCausalFromRest) {
   const auto sections = butterworthLowPass(4, 6.0, kT);
   const Eigen::MatrixXd B =
