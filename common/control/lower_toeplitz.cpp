@@ -84,10 +84,10 @@ LowerToeplitzProducts::LowerToeplitzProducts(const Eigen::Ref<const Eigen::Vecto
   auto plans = std::make_unique<Plans>();
   {
     const std::lock_guard<std::mutex> lock(fftwPlannerMutex());
-    plans->forward = fftw_plan_dft_r2c_1d(static_cast<int>(P_), buf.real, buf.spectrum,
-                                          FFTW_ESTIMATE);
-    plans->backward = fftw_plan_dft_c2r_1d(static_cast<int>(P_), buf.spectrum, buf.real,
-                                           FFTW_ESTIMATE);
+    plans->forward =
+        fftw_plan_dft_r2c_1d(static_cast<int>(P_), buf.real, buf.spectrum, FFTW_ESTIMATE);
+    plans->backward =
+        fftw_plan_dft_c2r_1d(static_cast<int>(P_), buf.spectrum, buf.real, FFTW_ESTIMATE);
     if (plans->forward == nullptr || plans->backward == nullptr) {
       if (plans->forward != nullptr) fftw_destroy_plan(plans->forward);
       if (plans->backward != nullptr) fftw_destroy_plan(plans->backward);
@@ -115,8 +115,7 @@ LowerToeplitzProducts::~LowerToeplitzProducts() {
 
 // Per column x: x <- first N samples of IDFT(S . DFT([x; 0])), S = H (convolution with h) or
 // conj(H) (correlation with h); P >= 2N - 1 keeps the circular products free of wrap-around.
-void LowerToeplitzProducts::transformColumns(Eigen::Ref<Eigen::MatrixXd> X,
-                                             bool conjugate) const {
+void LowerToeplitzProducts::transformColumns(Eigen::Ref<Eigen::MatrixXd> X, bool conjugate) const {
   assert(X.rows() == N_);
   FftBuffers buf(P_);
   Eigen::Map<Eigen::VectorXd> real(buf.real, P_);

@@ -29,7 +29,7 @@ class LiftedIlc final : public IlcUpdater {
   /// Sizes: Tu N x N (N >= 1), weights of length N or empty.
   /// Throws std::invalid_argument for non-square or non-finite Tu, a weight vector of another
   /// length, a negative or non-finite weight, lambda < 0, or lambda = 0 with some wu = 0;
-  /// std::runtime_error when a Cholesky factorisation fails.
+  /// std::runtime_error when a Cholesky factorisation fails (or FFTW cannot plan a transform).
   LiftedIlc(const Eigen::Ref<const Eigen::MatrixXd>& Tu, const IlcWeights& weights);
 
   int samples() const noexcept override { return static_cast<int>(Q_.rows()); }
