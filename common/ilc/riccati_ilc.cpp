@@ -39,6 +39,14 @@ constexpr int kArmStates = 8;
 struct SisoSweep {
   using Vec = Eigen::Matrix<double, kArmStates, 1>;
   using Mat = Eigen::Matrix<double, kArmStates, kArmStates>;
+
+  // M x as a balanced sum of the columns times x(k): three additions deep instead of a chain
+  // of eight (the sweeps are recursions, so their time per sample is this latency).
+  static Vec times(const Mat& M, const Vec& x) {
+    return ((M.col(0) * x(0) + M.col(1) * x(1)) + (M.col(2) * x(2) + M.col(3) * x(3))) +
+           ((M.col(4) * x(4) + M.col(5) * x(5)) + (M.col(6) * x(6) + M.col(7) * x(7)));
+  }
+
   Mat A, At;
   Vec B, Ctt;  // B and Ct^T
   double Dt = 0.0;
@@ -58,7 +66,7 @@ struct SisoSweep {
       const double wee = e != nullptr ? we[t] * e[t] : 0.0;
       const double c = kUpdate ? wu[t] * x[t] : -x[t];
       const double g = B.dot(s) + c - Dt * wee;
-      s_next.noalias() = At * s;
+      s_next = times(At, s);
       s_next -= Ctt * wee + Kt * g;
       s = s_next;
       out[t] = g / (lchol[t] * lchol[t]);
@@ -68,7 +76,7 @@ struct SisoSweep {
     for (Index t = 0; t < N; ++t) {
       const Map<const Vec> Kt(K + t * kArmStates);
       const double v = -Kt.dot(z) - out[t];
-      z_next.noalias() = A * z;
+      z_next = times(A, z);
       z_next += B * v;
       z = z_next;
       out[t] = kUpdate ? x[t] + v : v;
@@ -253,7 +261,7 @@ VectorXd RiccatiIlc::applyTu(const Eigen::Ref<const VectorXd>& x) const {
     Vec z = Vec::Zero(), z_next;
     for (Index t = 0; t < N_; ++t) {
       y(t) = Ctt.dot(z) + Dt * x(t);
-      z_next.noalias() = A * z;
+      z_next = SisoSweep::times(A, z);
       z_next += B * x(t);
       z = z_next;
     }
