@@ -34,17 +34,6 @@ VectorXd difference(const VectorXd& x) {
   return d;
 }
 
-// (D'y)(t) = y(t) - y(t+1), y(N) = 0.
-VectorXd differenceTranspose(const Eigen::Ref<const VectorXd>& y) {
-  VectorXd d(y.size());
-  double next = 0.0;
-  for (Index t = y.size() - 1; t >= 0; --t) {
-    d(t) = y(t) - next;
-    next = y(t);
-  }
-  return d;
-}
-
 // The bounds of the constraint rows: [0, N) the applied input, [N, 2N) its steps, [2N, 3N)
 // the feed-forward itself.
 struct RowLimits {
@@ -114,8 +103,10 @@ ConstrainedIlc::ConstrainedIlc(std::shared_ptr<const RiccatiIlc> criterion,
   VectorXd y = VectorXd::Ones(3 * static_cast<Index>(N_));
   y /= y.norm();
   double rayleigh = 0.0;
+  VectorXd w(y.size()), mty(N_), scratch(N_);
   for (int it = 0; it < 100; ++it) {
-    const VectorXd w = applyM(criterion_->solveNormal(applyMt(y)));
+    applyMt(y, mty, scratch);
+    applyM(criterion_->solveNormal(mty), w);
     rayleigh = y.dot(w);
     const double norm = w.norm();
     if (!std::isfinite(norm) || norm <= 0.0) break;
@@ -127,16 +118,21 @@ ConstrainedIlc::ConstrainedIlc(std::shared_ptr<const RiccatiIlc> criterion,
   L_ = 1.1 * rayleigh;
 }
 
-VectorXd ConstrainedIlc::applyTa(const Eigen::Ref<const VectorXd>& x) const {
-  if (x.size() != N_) return VectorXd();
-  VectorXd out(N_);
+void ConstrainedIlc::applyTaInto(const double* x, double* out) const {
   VectorXd z = VectorXd::Zero(applied_.A.rows()), z_next(applied_.A.rows());
   for (Index t = 0; t < N_; ++t) {
-    out(t) = x(t) + applied_.C.dot(z);
+    out[t] = x[t] + applied_.C.dot(z);
     z_next.noalias() = applied_.A * z;
-    z_next += applied_.B * x(t);
+    z_next += applied_.B * x[t];
     z.swap(z_next);
   }
+}
+
+VectorXd ConstrainedIlc::applyTa(const Eigen::Ref<const VectorXd>& x) const {
+  if (x.size() != N_) return VectorXd();
+  const VectorXd xc = x;  // contiguous, whatever the Ref's stride
+  VectorXd out(N_);
+  applyTaInto(xc.data(), out.data());
   return out;
 }
 
@@ -154,17 +150,33 @@ VectorXd ConstrainedIlc::applyTaTranspose(const Eigen::Ref<const VectorXd>& y) c
   return out;
 }
 
-VectorXd ConstrainedIlc::applyM(const VectorXd& x) const {
-  const VectorXd ta = applyTa(x);
-  VectorXd out(3 * static_cast<Index>(N_));
-  out.head(N_) = ta;
-  out.segment(N_, N_) = difference(ta);
-  out.tail(N_) = x;
-  return out;
+void ConstrainedIlc::applyM(const VectorXd& x, VectorXd& out) const {
+  const Index N = N_;
+  applyTaInto(x.data(), out.data());
+  double prev = 0.0;  // (D Ta x)(t) = (Ta x)(t) - (Ta x)(t-1)
+  for (Index t = 0; t < N; ++t) {
+    out(N + t) = out(t) - prev;
+    prev = out(t);
+  }
+  out.tail(N) = x;
 }
 
-VectorXd ConstrainedIlc::applyMt(const VectorXd& y) const {
-  return applyTaTranspose(y.head(N_) + differenceTranspose(y.segment(N_, N_))) + y.tail(N_);
+void ConstrainedIlc::applyMt(const VectorXd& y, VectorXd& out, VectorXd& scratch) const {
+  const Index N = N_;
+  // scratch = y1 + D'y2, (D'y2)(t) = y2(t) - y2(t+1)
+  double next = 0.0;
+  for (Index t = N - 1; t >= 0; --t) {
+    scratch(t) = y(t) + y(N + t) - next;
+    next = y(N + t);
+  }
+  // out = Ta' scratch + y3
+  VectorXd q = VectorXd::Zero(applied_.A.rows()), q_next(applied_.A.rows());
+  for (Index j = N - 1; j >= 0; --j) {
+    out(j) = scratch(j) + applied_.B.dot(q) + y(2 * N + j);
+    q_next.noalias() = At_ * q;
+    q_next += applied_.C.transpose() * scratch(j);
+    q.swap(q_next);
+  }
 }
 
 ConstrainedIlc::Solution ConstrainedIlc::solve(const TrialData& trial) const {
@@ -193,13 +205,17 @@ ConstrainedIlc::Solution ConstrainedIlc::solve(const TrialData& trial) const {
 
   const VectorXd Ustar = criterion_->update(trial.U, trial.E);
   if (Ustar.size() != N) return out;
-  const VectorXd v_star = o + applyM(Ustar);  // v at y = 0
+  VectorXd v_star(3 * N);
+  applyM(Ustar, v_star);
+  v_star += o;  // v at y = 0
 
   // Dual FISTA. P(y) = H^-1 M'y, MP(y) = M P(y); U(y) = U* - P(y), v(y) = v* - MP(y).
   VectorXd y = VectorXd::Zero(3 * N), y_prev = y;
-  VectorXd P = VectorXd::Zero(N), P_prev = P;
+  VectorXd P = VectorXd::Zero(N);
   VectorXd MP = VectorXd::Zero(3 * N), MP_prev = MP;
   double t_k = 1.0;
+  VectorXd w(3 * N), v_w(3 * N), y_new(3 * N), MP_new(3 * N), v(3 * N), mty(N), scratch(N);
+  VectorXd P_new(N);
   const RowLimits limit{N, u_lim_, du_lim_, ilc_lim_};
   const double scale = std::min({u_lim_, du_lim_, ilc_lim_});
   double violation = largestViolation(v_star, limit);
@@ -210,16 +226,17 @@ ConstrainedIlc::Solution ConstrainedIlc::solve(const TrialData& trial) const {
       const double t_next = 0.5 * (1.0 + std::sqrt(1.0 + 4.0 * t_k * t_k));
       const double beta = (t_k - 1.0) / t_next;
       // The extrapolated point w = y + beta (y - y_prev), and v(w) by linearity.
-      const VectorXd w = y + beta * (y - y_prev);
-      const VectorXd v_w = v_star - (MP + beta * (MP - MP_prev));
+      w = y + beta * (y - y_prev);
+      v_w = v_star - (MP + beta * (MP - MP_prev));
       // Proximal step on sigma (the box's support function): z - Proj(L z) / L.
-      VectorXd y_new = w + v_w / L_;
+      y_new = w + v_w / L_;
       for (Index i = 0; i < y_new.size(); ++i) {
         const double l = limit(i);
         y_new(i) -= std::clamp(L_ * y_new(i), -l, l) / L_;
       }
-      const VectorXd P_new = criterion_->solveNormal(applyMt(y_new));
-      const VectorXd MP_new = applyM(P_new);
+      applyMt(y_new, mty, scratch);
+      P_new = criterion_->solveNormal(mty);
+      applyM(P_new, MP_new);
       // Adaptive restart (O'Donoghue and Candes): drop the momentum when it points uphill.
       if ((w - y_new).dot(y_new - y) > 0.0) {
         t_k = 1.0;
@@ -227,13 +244,12 @@ ConstrainedIlc::Solution ConstrainedIlc::solve(const TrialData& trial) const {
         t_k = t_next;
       }
       y_prev.swap(y);
-      y = y_new;
-      P_prev.swap(P);
-      P = P_new;
+      y.swap(y_new);
+      P.swap(P_new);
       MP_prev.swap(MP);
-      MP = MP_new;
+      MP.swap(MP_new);
 
-      const VectorXd v = v_star - MP;
+      v = v_star - MP;
       violation = largestViolation(v, limit);
       gap = dualityGap(y, v, limit);
       const double cost = 0.5 * y.dot(MP);  // f(U(y)) - f(U*) = 1/2 P'H P

@@ -102,9 +102,12 @@ class ConstrainedIlc final : public LearningLaw {
   const ActuatorLimits& limits() const noexcept { return limits_; }
 
  private:
-  // M x = [Ta x; D Ta x; x] (3N) and M'y.
-  Eigen::VectorXd applyM(const Eigen::VectorXd& x) const;
-  Eigen::VectorXd applyMt(const Eigen::VectorXd& y) const;
+  // out = M x = [Ta x; D Ta x; x] (3N) and out = M'y (N), into vectors of those sizes; the
+  // dual iteration allocates nothing of size N but what the Riccati solve returns.
+  void applyM(const Eigen::VectorXd& x, Eigen::VectorXd& out) const;
+  void applyMt(const Eigen::VectorXd& y, Eigen::VectorXd& out, Eigen::VectorXd& scratch) const;
+  // out(0 .. N-1) = Ta x, written through a pointer (no temporary).
+  void applyTaInto(const double* x, double* out) const;
 
   std::shared_ptr<const RiccatiIlc> criterion_;
   AppliedInputModel applied_;

@@ -9,6 +9,10 @@
 //   BM_GradientUpdate/N                     GradientIlc (one reverse-time simulation; its
 //                                           set-up, the Arnoldi estimate of the step, is not
 //                                           timed), N = 375 .. 1e6
+//   BM_ConstrainedUpdate/N                  ConstrainedIlc with its input limit binding (80 % of
+//                                           what the unconstrained update applies): one whole
+//                                           update, its dual iterations counted (iterations),
+//                                           N = 375 .. 1e5
 //   BM_LearnerUpdate/P                      LearnerCore, P plants at the paper's N = 375: the
 //                                           records of one trial of every plant -> P inputs
 // Counters: solver_MB (bytes the solver holds), peak_rss_MB (the process's peak resident set
@@ -27,6 +31,7 @@
 #include "config/experiment_config.hpp"
 #include "config/experiment_design.hpp"
 #include "control/closed_loop.hpp"
+#include "ilc/constrained_ilc.hpp"
 #include "ilc/gradient_ilc.hpp"
 #include "ilc/heuristic_ilc.hpp"
 #include "ilc/lifted_ilc.hpp"
@@ -162,6 +167,36 @@ void BM_GradientUpdate(benchmark::State& state) {
               N);
 }
 
+// The constrained law on the report's closed loop over N samples, U = 0 and E a smooth error
+// whose unconstrained update applies max|v| = V: the limit at 0.8 V binds.
+void BM_ConstrainedUpdate(benchmark::State& state) {
+  const int N = static_cast<int>(state.range(0));
+  const ClosedLoop& cl = closedLoop();
+  const ExperimentConfig cfg;
+  const flexarm::LqgDesign lqg = flexarm::designLqg(cfg.model, cfg.sample_time, cfg.lqg);
+  auto criterion =
+      std::make_shared<const flexarm::RiccatiIlc>(cl.A, cl.B_ilc, cl.C_arm, N, paperWeights());
+  const flexarm::AppliedInputModel applied =
+      flexarm::appliedInputModel(cl, lqg, Eigen::VectorXd::Zero(N));
+  const Eigen::VectorXd U = Eigen::VectorXd::Zero(N), E = signal(N, 0.05, 1.1);
+  const flexarm::ConstrainedIlc free_law(criterion, applied, flexarm::ActuatorLimits{1e6, 1e6}, {});
+  const double v_free = free_law.solve({U, E, Eigen::VectorXd()}).applied.cwiseAbs().maxCoeff();
+  const flexarm::ConstrainedIlc law(criterion, applied,
+                                    flexarm::ActuatorLimits{0.8 * v_free / 0.97, 1e6}, {});
+  resetPeakRss();
+  int iterations = 0;
+  bool converged = true;
+  for (auto _ : state) {
+    const flexarm::ConstrainedIlc::Solution s = law.solve({U, E, Eigen::VectorXd()});
+    iterations = s.iterations;
+    converged = converged && s.converged;
+    benchmark::DoNotOptimize(s.U.data());
+  }
+  if (!converged) state.SkipWithError("the dual method did not converge");
+  state.counters["iterations"] = iterations;
+  memoryCounters(state, law.memoryBytes());
+}
+
 // One round: PlantTrial k and EstimateTrial k of every plant, in turn, each pair giving
 // U(k+1) (the estimate equals the reference, so the inputs stay within u_max forever).
 void BM_LearnerUpdate(benchmark::State& state) {
@@ -227,6 +262,14 @@ BENCHMARK(BM_RiccatiSetup)->Apply(linearSizes);
 BENCHMARK(BM_RiccatiUpdate)->Apply(linearSizes);
 BENCHMARK(BM_HeuristicUpdate)->Apply(linearSizes);
 BENCHMARK(BM_GradientUpdate)->Apply(linearSizes);
+BENCHMARK(BM_ConstrainedUpdate)
+    ->Arg(375)
+    ->Arg(1000)
+    ->Arg(2000)
+    ->Arg(4000)
+    ->Arg(10000)
+    ->Arg(100000)
+    ->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_LearnerUpdate)->Arg(1)->Arg(8)->Arg(32)->Unit(benchmark::kMillisecond);
 
 BENCHMARK_MAIN();
