@@ -22,6 +22,7 @@ add_library(flexarm_common STATIC
   ilc/zero_phase_filter.cpp
   ilc/heuristic_ilc.cpp
   ilc/gradient_ilc.cpp
+  ilc/model_free_ilc.cpp
   ilc/learning_law.cpp
   ilc/constrained_ilc.cpp
   ilc/frequency_condition.cpp

@@ -70,10 +70,11 @@ const std::vector<SectionKeys>& keyTable() {
       {"lqg.process_noise", {"motor_input", "arm_torque"}},
       {"ilc",
        {"lambda", "rho", "iterations", "solver", "law", "heuristic", "gradient", "constrained",
-        "we", "wu"}},
+        "model_free", "we", "wu"}},
       {"ilc.heuristic", {"gain", "lead", "order", "cutoff_hz"}},
       {"ilc.gradient", {"step", "rho"}},
       {"ilc.constrained", {"margin", "max_iterations", "tolerance"}},
+      {"ilc.model_free", {"step", "probe", "rho"}},
       {"ilc.we[]", window_keys},
       {"ilc.wu[]", window_keys},
       {"estimator", {"kind", "R1", "R2", "fa", "Ja", "k"}},
@@ -375,8 +376,11 @@ IlcSettings parseIlc(const YAML::Node& node, double duration, int samples, doubl
     i.law = IlcLaw::kGradient;
   } else if (law == ilcLawName(IlcLaw::kConstrained)) {
     i.law = IlcLaw::kConstrained;
+  } else if (law == ilcLawName(IlcLaw::kModelFree)) {
+    i.law = IlcLaw::kModelFree;
   } else {
-    fail("ilc.law", "must be norm_optimal, heuristic, gradient or constrained, got '" + law + "'");
+    fail("ilc.law", "must be norm_optimal, heuristic, gradient, constrained or model_free, got '" +
+                        law + "'");
   }
   if (s.has("heuristic")) {
     requireLaw(i.law, IlcLaw::kHeuristic, "ilc.heuristic");
@@ -403,6 +407,19 @@ IlcSettings parseIlc(const YAML::Node& node, double duration, int samples, doubl
         "tolerance", false, i.constrained.tolerance, [](double v) { return v > 0.0 && v <= 0.1; },
         "in (0, 0.1]");
     c.finish();
+  }
+  if (s.has("model_free")) {
+    requireLaw(i.law, IlcLaw::kModelFree, "ilc.model_free");
+    Section m(node["model_free"], "ilc.model_free");
+    i.model_free.step = m.getNumber("step", true, 0.0, positive,
+                                    "> 0 (the model-free law has no model to pick it from)");
+    i.model_free.probe = m.getNumber("probe", false, i.model_free.probe, positive,
+                                     "> 0 (the adjoint trial's largest change of the input) [V]");
+    i.model_free.rho = m.getNumber("rho", false, i.model_free.rho, non_negative, ">= 0");
+    m.finish();
+  } else if (i.law == IlcLaw::kModelFree) {
+    fail("ilc.model_free.step", "missing: required with ilc.law: model_free (the law has no "
+                                "model to pick its step from)");
   }
   if (s.has("we")) i.we = parseWindows(node["we"], "ilc.we", duration);
   if (s.has("wu")) i.wu = parseWindows(node["wu"], "ilc.wu", duration);
@@ -507,6 +524,8 @@ const char* ilcLawName(IlcLaw law) noexcept {
       return "gradient";
     case IlcLaw::kConstrained:
       return "constrained";
+    case IlcLaw::kModelFree:
+      return "model_free";
   }
   return "norm_optimal";  // not reached: every enumerator is handled above
 }

@@ -33,6 +33,7 @@
 #include "ilc/constrained_ilc.hpp"
 #include "ilc/gradient_ilc.hpp"
 #include "ilc/heuristic_ilc.hpp"
+#include "ilc/model_free_ilc.hpp"
 #include "model/flexible_joint.hpp"
 #include "model/rig_simulator.hpp"
 #include "reference/s_curve.hpp"
@@ -73,9 +74,12 @@ enum class IlcLaw {
   kHeuristic,    ///< "heuristic": U(k+1) = Q (U(k) + gamma E(k) led by delta), ilc.heuristic
   kGradient,     ///< "gradient": U(k+1) = U(k) + beta (Tu^T We E(k) - Wu U(k)), ilc.gradient
   kConstrained,  ///< "constrained": norm_optimal's criterion under controller.u_max, du_max
+  kModelFree,    ///< "model_free": gradient's step with Tu^T We E(k) measured by an adjoint
+                 ///< trial after each learning trial, ilc.model_free
 };
 
-/// The config's spelling of `law`: "norm_optimal", "heuristic", "gradient" or "constrained".
+/// The config's spelling of `law`: "norm_optimal", "heuristic", "gradient", "constrained" or
+/// "model_free".
 const char* ilcLawName(IlcLaw law) noexcept;
 
 struct IlcSettings {
@@ -93,6 +97,9 @@ struct IlcSettings {
   /// The constrained law's margin and dual solver (ilc.constrained; only with law:
   /// constrained). Its criterion is norm_optimal's; its limits are controller.u_max, du_max.
   ConstrainedIlcSettings constrained;
+  /// The model-free law's step, probe and rho (ilc.model_free; required with law: model_free,
+  /// whose step no model can pick). Its We is the one below; it uses no model.
+  ModelFreeIlcSettings model_free;
   /// Per-sample weights of eq. (16). Empty: We = I, Wu = rho I. Given: each sample takes the
   /// value of the window that holds its time, 0 outside every window (windows do not overlap).
   /// Error sample e(t) sits at t T, t = 1 .. N; input sample u(t) at t T, t = 0 .. N-1.

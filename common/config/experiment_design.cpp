@@ -85,6 +85,9 @@ ExperimentDesign designExperiment(const ExperimentConfig& cfg, const DesignOptio
         ActuatorLimits{cfg.controller.u_max, cfg.controller.du_max, cfg.controller.ilcLimit()},
         cfg.ilc.constrained);
     return d;
+  } else if (cfg.ilc.law == IlcLaw::kModelFree) {
+    d.learning_law = std::make_shared<const ModelFreeIlc>(d.N, cfg.ilc.model_free, d.weights.we);
+    return d;
   } else if (lifted_solver) {
     d.updater = d.ilc;
   } else {
@@ -112,6 +115,9 @@ LawFrequencyResponse lawFrequencyResponse(const ExperimentDesign& d, const Exper
     case IlcLaw::kConstrained:
       throw std::invalid_argument(
           "lawFrequencyResponse: the constrained law is not linear: it has no frequency response");
+    case IlcLaw::kModelFree:
+      throw std::invalid_argument(
+          "lawFrequencyResponse: the model_free law has no model: it has no frequency response");
     case IlcLaw::kNormOptimal:
       break;
   }

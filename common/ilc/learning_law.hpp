@@ -26,6 +26,9 @@ struct TrialData {
   /// The input the plant applied in trial k, u(0) .. u(N-1) (PlantTrial.u: feedback plus
   /// feed-forward after the controller's limits), N m entries; empty when not known.
   Eigen::VectorXd applied;
+  /// E of the adjoint trial that followed trial k (a law with adjointTrials(): model_free),
+  /// N p entries, r(1 .. N) minus the same signal as E; empty for the other laws.
+  Eigen::VectorXd adjoint_E;
 };
 
 class LearningLaw {
@@ -43,6 +46,19 @@ class LearningLaw {
 
   /// Bytes of the matrices and recursions the law holds.
   virtual std::size_t memoryBytes() const noexcept = 0;
+
+  /// Whether the law asks for an adjoint trial after each learning trial: then the learner
+  /// runs adjointInput(trial k) as an extra trial and passes its error as
+  /// TrialData::adjoint_E to next().
+  virtual bool adjointTrials() const noexcept { return false; }
+
+  /// The feed-forward of the adjoint trial after learning trial k (U, E of trial k); empty
+  /// for a law without adjoint trials, or when U or E has another length. Never throws,
+  /// except std::bad_alloc.
+  virtual Eigen::VectorXd adjointInput(const TrialData& trial) const {
+    (void)trial;
+    return {};
+  }
 };
 
 /// A linear law: next() = op.update(U, E); the applied input is not used.

@@ -17,6 +17,7 @@ flexarm_add_test(NAME common_tests
     ilc/heuristic_ilc_test.cpp
     ilc/gradient_ilc_test.cpp
     ilc/constrained_ilc_test.cpp
+    ilc/model_free_ilc_test.cpp
     ilc/frequency_condition_test.cpp
     ilc/heuristic_design_test.cpp
     ilc/trial_channel_test.cpp

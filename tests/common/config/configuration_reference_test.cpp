@@ -197,6 +197,10 @@ TEST(ConfigurationReference, LoaderReadsEveryListedKey) {
     if (key.rfind("ilc.heuristic.", 0) == 0) root["ilc"]["law"] = "heuristic";
     if (key.rfind("ilc.gradient.", 0) == 0) root["ilc"]["law"] = "gradient";
     if (key.rfind("ilc.constrained.", 0) == 0) root["ilc"]["law"] = "constrained";
+    if (key.rfind("ilc.model_free.", 0) == 0) {  // its step is required: a valid one first
+      root["ilc"]["law"] = "model_free";
+      root["ilc"]["model_free"]["step"] = 1.0;
+    }
     setPath(root, key, bad);
     try {
       (void)parseExperimentConfig(emit(root));

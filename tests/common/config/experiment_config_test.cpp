@@ -154,7 +154,7 @@ TEST(ExperimentConfig, IlcLawAndTheHeuristicSection) {
   EXPECT_EQ(d.ilc.heuristic.gain, HeuristicIlcSettings{}.gain);
   EXPECT_EQ(d.ilc.heuristic.lead, HeuristicIlcSettings{}.lead);
 
-  expectError(with(", law: model_free"), "ilc.law", "'model_free'");
+  expectError(with(", law: newton"), "ilc.law", "'newton'");
   expectError(with(", heuristic: {gain: 1}"), "ilc.heuristic", "ilc.law is norm_optimal");
   expectError(with(", law: heuristic, heuristic: {gain: 0}"), "ilc.heuristic.gain", "> 0");
   // N = 375 samples: a lead of at most 374.
@@ -219,6 +219,54 @@ TEST(ExperimentConfig, TheConstrainedSection) {
   EXPECT_EQ(wide.controller.ilcLimit(), 12.0);
   EXPECT_STREQ(wide.controller.ilcLimitKey(), "controller.ilc_max");
   expectError(edit("du_max: 5.0", "du_max: 5.0, ilc_max: 0"), "controller.ilc_max", "> 0");
+}
+
+// The model-free law's section: step (required), probe, rho; refused under another law.
+TEST(ExperimentConfig, TheModelFreeSection) {
+  const auto with = [](const std::string& extra) {
+    return edit("iterations: 20\\}", "iterations: 20" + extra + "}");
+  };
+  EXPECT_STREQ(ilcLawName(IlcLaw::kModelFree), "model_free");
+  const ExperimentConfig c = parseExperimentConfig(
+      with(", law: model_free, model_free: {step: 100, probe: 0.25, rho: 1e-4}"));
+  EXPECT_EQ(c.ilc.law, IlcLaw::kModelFree);
+  EXPECT_EQ(c.ilc.model_free.step, 100.0);
+  EXPECT_EQ(c.ilc.model_free.probe, 0.25);
+  EXPECT_EQ(c.ilc.model_free.rho, 1e-4);
+  // probe and rho default to 0.5 V and 0 (model_free_ilc.hpp).
+  const ExperimentConfig d =
+      parseExperimentConfig(with(", law: model_free, model_free: {step: 2}"));
+  EXPECT_EQ(d.ilc.model_free.step, 2.0);
+  EXPECT_EQ(d.ilc.model_free.probe, 0.5);
+  EXPECT_EQ(d.ilc.model_free.rho, 0.0);
+  // The step is required: the law has no model to pick it from.
+  expectError(with(", law: model_free"), "ilc.model_free.step", "required");
+  expectError(with(", law: model_free, model_free: {probe: 0.5}"), "ilc.model_free.step",
+              "required key is missing");
+  // Bad values name the key and the value.
+  expectError(with(", law: model_free, model_free: {step: 0}"), "ilc.model_free.step",
+              "> 0 (the model-free law has no model to pick it from), got '0'");
+  expectError(with(", law: model_free, model_free: {step: -3}"), "ilc.model_free.step", "got '-3'");
+  expectError(with(", law: model_free, model_free: {step: .nan}"), "ilc.model_free.step",
+              "must be finite");
+  expectError(with(", law: model_free, model_free: {step: fast}"), "ilc.model_free.step",
+              "expected a number, got");
+  expectError(with(", law: model_free, model_free: {step: 1, probe: 0}"), "ilc.model_free.probe",
+              "got '0'");
+  expectError(with(", law: model_free, model_free: {step: 1, probe: -0.5}"), "ilc.model_free.probe",
+              "got '-0.5'");
+  expectError(with(", law: model_free, model_free: {step: 1, rho: -1e-3}"), "ilc.model_free.rho",
+              ">= 0, got '-1e-3'");
+  // An unknown key is named.
+  expectError(with(", law: model_free, model_free: {step: 1, alpha: 2}"), "ilc.model_free.alpha",
+              "unknown key");
+  // The section under another law would be ignored: refused, naming the law.
+  expectError(with(", model_free: {step: 1}"), "ilc.model_free", "ilc.law is norm_optimal");
+  expectError(with(", law: gradient, model_free: {step: 1}"), "ilc.model_free",
+              "ilc.law is gradient");
+  expectError(with(", law: constrained, model_free: {step: 1}"), "ilc.model_free",
+              "set ilc.law: model_free");
+  expectError(with(", law: lasso"), "ilc.law", "model_free");
 }
 
 TEST(ExperimentConfig, OptionalSectionsAreValidatedToo) {
