@@ -89,8 +89,9 @@ LawResult compareLaw(const ExperimentConfig& cfg, IlcLaw law, int iterations,
   r.convergence = judgeConvergence(r.max_error, r.rms_error);
   r.max_abs_u = nominal.max_abs_u;
   r.clamped_learning =
-      nominal.clamped.size() > 1 ? nominal.clamped.tail(nominal.clamped.size() - 1).sum() : 0;
-  r.trials_used = iterations + 1;
+      (nominal.clamped.size() > 1 ? nominal.clamped.tail(nominal.clamped.size() - 1).sum() : 0) +
+      nominal.clamped_adjoint.sum();
+  r.trials_used = iterations + 1 + static_cast<int>(nominal.clamped_adjoint.size());
   for (double s : scales) {
     const Case c = runCase(withDesignModelScaled(base, s), iterations);
     const Convergence cv = judgeConvergence(c.run.max_error, c.run.rms_error);

@@ -7,8 +7,9 @@
 /// update), with the same noise for every law and case (the simulator reseeds per trial from
 /// the config's seed). The law is designed on the config's model; the mismatch sweep designs
 /// it (the LQG, the estimate's Ja/k and the law) on the model with Ja and k scaled by s while
-/// the simulated rig keeps simulator.model. Errors are of the true arm angle. Numerics only:
-/// no DDS, no logging.
+/// the simulated rig keeps simulator.model; the model-free law has no model, so there only the
+/// LQG and the estimate change. Errors are of the true arm angle. Numerics only: no DDS, no
+/// logging.
 
 #include <Eigen/Dense>
 #include <vector>
@@ -42,7 +43,8 @@ struct MismatchPoint {
   bool converged = false;
   /// The frequency-domain verdict (frequency_condition.hpp) of the law designed on the scaled
   /// model, with G of the simulator's true plant closed by that design's LQG, on 400
-  /// frequencies up to Nyquist: only for a linear law (has_verdict).
+  /// frequencies up to Nyquist: only for a linear law (has_verdict; not constrained nor
+  /// model_free, which have no operator).
   bool has_verdict = false;
   double frequency_max_factor = 0.0;  ///< max |Q - R G_true|
   bool frequency_holds = false;       ///< < 1: monotone convergence predicted
@@ -57,10 +59,13 @@ struct LawResult {
   Eigen::VectorXd max_error;  ///< k = 0 .. K, nominal design (scale 1)
   Eigen::VectorXd rms_error;  ///< k = 0 .. K
   Convergence convergence;
-  double max_abs_u = 0.0;  ///< the largest |u| applied over every trial [V]
-  int trials_used = 0;     ///< K + 1 (no law here asks for extra trials)
-  /// Samples the controller's limits changed in the learning trials k >= 1 (trial 0 has no
-  /// feed-forward: what it clamps no law can help).
+  /// The largest |u| applied over every trial, the adjoint trials included [V]
+  double max_abs_u = 0.0;
+  /// Trials on the rig: K + 1 learning trials, plus K adjoint trials for a law that asks for
+  /// them (model_free: 2 K + 1). max_error and rms_error are of the learning trials only.
+  int trials_used = 0;
+  /// Samples the controller's limits changed in the learning trials k >= 1 and in every
+  /// adjoint trial (trial 0 has no feed-forward: what it clamps no law can help).
   int clamped_learning = 0;
   std::vector<MismatchPoint> mismatch;
 };

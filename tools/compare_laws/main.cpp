@@ -3,15 +3,21 @@
 // and the law, as the estimator study; each law also runs through the services
 // (tools/lab run, ExperimentE2E.*Law*).
 //   flexarm-compare-laws [--config FILE] [--laws LIST] [--iterations K] [--scales LIST]
-//                        [--json] [--out FILE]
+//                        [--model-free-step BETA] [--model-free-probe V] [--json] [--out FILE]
+// The model-free law has no model to pick its step from: it takes ilc.model_free of the config
+// (present only with ilc.law: model_free), or --model-free-step / --model-free-probe, which win.
+// Without a step it is left out of the default list with a note ("skipped" in the JSON); asked
+// for by --laws without a step, it is an error (exit 2).
 // Exit status: 0; 2 for a bad config or option (naming it); 1 on a failure.
 #include <CLI/CLI.hpp>
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <fstream>
 #include <iostream>
 #include <nlohmann/json.hpp>
 #include <sstream>
+#include <utility>
 
 #include "cli/load_config.hpp"
 #include "compare_laws/law_comparison.hpp"
@@ -53,8 +59,8 @@ json lawJson(const LawResult& r) {
 }
 
 bool parseLaw(const std::string& name, IlcLaw& law) {
-  for (IlcLaw l :
-       {IlcLaw::kNormOptimal, IlcLaw::kHeuristic, IlcLaw::kGradient, IlcLaw::kConstrained}) {
+  for (IlcLaw l : {IlcLaw::kNormOptimal, IlcLaw::kHeuristic, IlcLaw::kGradient,
+                   IlcLaw::kConstrained, IlcLaw::kModelFree}) {
     if (name == flexarm::ilcLawName(l)) {
       law = l;
       return true;
@@ -68,20 +74,29 @@ bool parseLaw(const std::string& name, IlcLaw& law) {
 int main(int argc, char** argv) {
   CLI::App app{"flexarm-compare-laws: the learning laws on the simulated rig, with model error"};
   std::string config_path = FLEXARM_DEFAULT_CONFIG;
-  std::vector<std::string> law_names = {"norm_optimal", "heuristic", "gradient", "constrained"};
+  std::vector<std::string> law_names = {"norm_optimal", "heuristic", "gradient", "constrained",
+                                        "model_free"};
   std::vector<double> scales = {0.5, 0.75, 1.0, 1.25, 1.5};
   std::string out_path;
   int iterations = -1;
+  double model_free_step = 0.0;
+  double model_free_probe = 0.0;
   bool as_json = false;
   app.add_option("--config", config_path, "experiment YAML (each law's section is read)")
       ->capture_default_str();
-  app.add_option("--laws", law_names,
-                 "laws to compare: norm_optimal, heuristic, gradient, constrained")
-      ->delimiter(',');
+  CLI::Option* laws_option =
+      app.add_option("--laws", law_names,
+                     "laws to compare: norm_optimal, heuristic, gradient, constrained, "
+                     "model_free (default: all; model_free only with a step)")
+          ->delimiter(',');
   app.add_option("--iterations", iterations, "learning trials per case (default ilc.iterations)")
       ->check(CLI::NonNegativeNumber);
   app.add_option("--scales", scales, "design-model scales of Ja and k for the mismatch sweep")
       ->delimiter(',');
+  app.add_option("--model-free-step", model_free_step,
+                 "the model-free law's step beta (default: ilc.model_free.step of the config)");
+  app.add_option("--model-free-probe", model_free_probe,
+                 "the model-free law's probe [V] (default: ilc.model_free.probe, 0.5)");
   app.add_option("--out", out_path, "also write the JSON to this file");
   app.add_flag("--json", as_json, "JSON on stdout instead of the table");
   CLI11_PARSE(app, argc, argv);
@@ -92,7 +107,7 @@ int main(int argc, char** argv) {
     if (!parseLaw(name, law)) {
       std::fprintf(stderr,
                    "flexarm-compare-laws: --laws: unknown law '%s' (norm_optimal, heuristic, "
-                   "gradient)\n",
+                   "gradient, constrained, model_free)\n",
                    name.c_str());
       return 2;
     }
@@ -104,8 +119,34 @@ int main(int argc, char** argv) {
       return 2;
     }
   }
+  for (const auto& [name, value] :
+       {std::pair<const char*, double>{"--model-free-step", model_free_step},
+        {"--model-free-probe", model_free_probe}}) {
+    if (app.count(name) > 0 && !(value > 0.0 && std::isfinite(value))) {
+      std::fprintf(stderr, "flexarm-compare-laws: %s: must be finite and > 0, got %g\n", name,
+                   value);
+      return 2;
+    }
+  }
   flexarm::ExperimentConfig cfg;
   if (!flexarm::cli::loadConfigOrReport(config_path, cfg)) return 2;
+  if (model_free_step > 0.0) cfg.ilc.model_free.step = model_free_step;
+  if (model_free_probe > 0.0) cfg.ilc.model_free.probe = model_free_probe;
+  json skipped = json::array();
+  if (cfg.ilc.model_free.step <= 0.0) {
+    const auto mf = std::find(laws.begin(), laws.end(), IlcLaw::kModelFree);
+    if (mf != laws.end()) {
+      const char* why =
+          "no step: the law has no model to pick it from (set ilc.model_free.step with "
+          "ilc.law: model_free in the config, or --model-free-step)";
+      if (laws_option->count() > 0) {
+        std::fprintf(stderr, "flexarm-compare-laws: --laws: model_free: %s\n", why);
+        return 2;
+      }
+      laws.erase(mf);
+      skipped.push_back({{"law", "model_free"}, {"reason", why}});
+    }
+  }
   try {
     const int K = iterations >= 0 ? iterations : cfg.ilc.iterations;
     json j;
@@ -115,6 +156,7 @@ int main(int argc, char** argv) {
     j["measure"] = "true arm angle (simulator state); one process: rig simulator and law";
     j["scales"] = scales;
     j["laws"] = json::array();
+    j["skipped"] = skipped;
     std::vector<LawResult> results;
     for (IlcLaw law : laws) {
       results.push_back(flexarm::compare::compareLaw(cfg, law, K, scales));
@@ -151,8 +193,12 @@ int main(int argc, char** argv) {
     std::printf(
         "\nx s: final ratio with the design model's Ja and k times s (! = did not "
         "converge, as the frequency condition says; ? = the condition and the run disagree); "
-        "the rig is simulator.model. clamped: samples of the learning trials the "
-        "controller's limits changed.\n");
+        "the rig is simulator.model. clamped: samples of the learning trials (and the "
+        "adjoint trials) the controller's limits changed. trials: on the rig, model_free's "
+        "adjoint trials included (2 K + 1).\n");
+    for (const json& sk : skipped)
+      std::printf("%s skipped: %s\n", sk["law"].get<std::string>().c_str(),
+                  sk["reason"].get<std::string>().c_str());
     return 0;
   } catch (const std::exception& e) {
     std::fprintf(stderr, "flexarm-compare-laws: %s\n", e.what());

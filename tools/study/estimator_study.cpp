@@ -58,32 +58,41 @@ StudyCaseResult runStudyCase(const ExperimentConfig& cfg, const ExperimentDesign
   const Eigen::VectorXd& ref = d.reference.angle;  // r(0 .. N)
   const double u_max = cfg.controller.u_max;
   const double du_max = cfg.controller.du_max;
+  const bool adjoint = d.learning_law->adjointTrials();
   res.clamped = Eigen::VectorXi::Zero(K + 1);
+  res.clamped_adjoint = Eigen::VectorXi::Zero(adjoint ? K : 0);
   Eigen::VectorXd U = Eigen::VectorXd::Zero(N);
   Eigen::VectorXd applied(N);
   Eigen::VectorXd theta_a(N + 1), theta_hat(N + 1);
-  for (int k = 0; k <= K; ++k) {
-    rig.reset(k);
+  // One trial with feed-forward `ff` on the rig reset to `trial`; fills applied, theta_a and
+  // theta_hat; returns the samples the controller's limits changed.
+  const auto runTrial = [&](const Eigen::VectorXd& ff, int trial) {
+    rig.reset(trial);
     lqg.reset();
     estimator->reset();
+    int clamped = 0;
     double last_u = 0.0;  // u(-1): the rig at rest, as the controller starts
     for (int t = 0; t <= N; ++t) {
       const RigMeasurement m = rig.measure();
       theta_a(t) = rig.state()(0);
       theta_hat(t) = estimator->step({m.theta_m, m.arm_acc, m.theta_a_encoder});
       if (t < N) {
-        const LqgController::Step s = lqg.step(m.theta_m, ref(t), U(t));
+        const LqgController::Step s = lqg.step(m.theta_m, ref(t), ff(t));
         // The controller's limits (services/controller/controller_core.cpp).
-        const double wanted = s.u_fb + U(t);
+        const double wanted = s.u_fb + ff(t);
         const double bounded = std::clamp(wanted, -u_max, u_max);
         const double u = std::clamp(bounded, last_u - du_max, last_u + du_max);
-        if (u != wanted) ++res.clamped(k);
+        if (u != wanted) ++clamped;
         last_u = u;
         applied(t) = u;
         res.max_abs_u = std::max(res.max_abs_u, std::abs(u));
         rig.apply(u);
       }
     }
+    return clamped;
+  };
+  for (int k = 0; k <= K; ++k) {
+    res.clamped(k) = runTrial(U, k);
     const Eigen::VectorXd e = ref.tail(N) - theta_a.tail(N);
     const Eigen::VectorXd e_hat = ref.tail(N) - theta_hat.tail(N);
     res.max_error(k) = e.cwiseAbs().maxCoeff();
@@ -91,7 +100,15 @@ StudyCaseResult runStudyCase(const ExperimentConfig& cfg, const ExperimentDesign
     res.max_error_estimate(k) = e_hat.cwiseAbs().maxCoeff();
     res.estimate_rms_error(k) = std::sqrt((theta_hat - theta_a).squaredNorm() / (N + 1));
     if (k < K) {
-      Eigen::VectorXd next = d.learning_law->next(TrialData{U, e_hat, applied});
+      TrialData trial{U, e_hat, applied, Eigen::VectorXd()};
+      if (adjoint) {
+        const Eigen::VectorXd U_adj = d.learning_law->adjointInput(trial);
+        if (U_adj.size() != N)
+          throw std::runtime_error("estimator study: the adjoint trial's input has a wrong size");
+        res.clamped_adjoint(k) = runTrial(U_adj, -1 - k);
+        trial.adjoint_E = ref.tail(N) - theta_hat.tail(N);
+      }
+      Eigen::VectorXd next = d.learning_law->next(trial);
       if (next.size() != N) throw std::runtime_error("estimator study: the ILC update failed");
       U = std::move(next);
     }

@@ -8,7 +8,12 @@
 ///   u(t)      = clamp(u_fb(t) + u_k(t), +-controller.u_max),  u_fb from LqgController (lqg.hpp)
 ///   theta_a_hat(t) from the case's estimator, reset at t = 0 (arm_angle_estimator.hpp)
 ///   E_k       = [r(1) .. r(N)] - [theta_a_hat(1) .. theta_a_hat(N)]
-///   U_{k+1}   = updater.update(U_k, E_k),  U_0 = 0   (the configured ILC of designExperiment)
+///   U_{k+1}   = learning_law.next(U_k, E_k),  U_0 = 0   (the configured law of designExperiment)
+/// A law with adjoint trials (model_free) gets, after learning trial k < K, one more trial with
+/// the feed-forward learning_law.adjointInput(U_k, E_k), whose E is passed to next() as
+/// adjoint_E: 2 K + 1 trials in all. The rig reseeds it as trial -1 - k (noise independent of
+/// every learning trial's, as on a real rig, and the learning trials' noise the same as for any
+/// other law).
 /// The error in Ja_hat / k_hat is put on Ja_hat: Ja_hat = (1 + e) Ja_nominal, k_hat nominal
 /// (the nominal values are the config's estimator section, i.e. estimatorParams()). The
 /// measures use the true arm angle, the simulator's state x(0), not the quantised arm encoder:
@@ -44,10 +49,14 @@ struct StudyCaseResult {
   Eigen::VectorXd max_error_estimate;  ///< k = 0 .. K, against the estimate
   Eigen::VectorXd rms_error;           ///< k = 0 .. K, rms_{t=1..N} (r - theta_a)
   Eigen::VectorXd estimate_rms_error;  ///< k = 0 .. K
-  double max_abs_u = 0.0;              ///< max |u(t)| applied (after the clamp), every trial
+  /// max |u(t)| applied (after the clamp), every trial (the adjoint trials too)
+  double max_abs_u = 0.0;
   /// k = 0 .. K: samples of trial k the controller's limits changed (|u_fb + u_ilc| beyond
   /// controller.u_max, or a step beyond du_max), as the controller counts them.
   Eigen::VectorXi clamped;
+  /// k = 0 .. K-1: the same for the adjoint trial after learning trial k; empty for a law
+  /// without adjoint trials.
+  Eigen::VectorXi clamped_adjoint;
   bool has_prediction = false;             ///< accelerometer cases
   Eigen::VectorXd predicted_max_error;     ///< k = 0 .. K (linear, noise-free; linear laws only)
   double predicted_spectral_radius = 0.0;  ///< rho(Q (I - L Tu_learn)), Krylov estimate

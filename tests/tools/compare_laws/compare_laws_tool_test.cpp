@@ -39,6 +39,41 @@ TEST(CompareLawsTool, JsonHasEveryKeyOfEveryLaw) {
     // A verdict for the linear laws; none for the constrained one (null).
     EXPECT_EQ(l["mismatch"][1]["frequency_holds"].is_null(), i == 3);
   }
+  // paper.yaml has no ilc.model_free: the law has no step, so it is left out, said so.
+  ASSERT_EQ(j["skipped"].size(), 1u);
+  EXPECT_EQ(j["skipped"][0]["law"], "model_free");
+  EXPECT_NE(j["skipped"][0]["reason"].get<std::string>().find("--model-free-step"),
+            std::string::npos);
+}
+
+// With a step the model-free law is compared too: 2 K + 1 trials, no frequency verdict; asked
+// for without a step, it is an error naming the option.
+TEST(CompareLawsTool, ModelFreeLawWithAStep) {
+  Result r = runTool("--json --iterations 5 --scales 1.5 --model-free-step 144.5");
+  ASSERT_EQ(r.status, 0) << r.out;
+  const nlohmann::json j = nlohmann::json::parse(r.out);
+  ASSERT_EQ(j["laws"].size(), 5u);
+  EXPECT_EQ(j["skipped"].size(), 0u);
+  const nlohmann::json& l = j["laws"][4];
+  EXPECT_EQ(l["law"], "model_free");
+  EXPECT_EQ(l["trials_used"].get<int>(), 11);
+  EXPECT_EQ(l["max_error"].size(), 6u);
+  EXPECT_TRUE(l["converged"].get<bool>());
+  EXPECT_TRUE(l["mismatch"][0]["frequency_holds"].is_null());
+  EXPECT_TRUE(l["mismatch"][0]["verdict_agrees"].get<bool>());
+
+  r = runTool(
+      "--iterations 2 --laws model_free --scales 1 --model-free-step 100 "
+      "--model-free-probe 0.25");
+  ASSERT_EQ(r.status, 0) << r.out;
+  EXPECT_NE(r.out.find("model_free"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find(" 5 "), std::string::npos) << r.out;  // trials: 2 K + 1
+  r = runTool("--laws model_free");
+  EXPECT_EQ(r.status, 2) << r.out;
+  EXPECT_NE(r.out.find("--laws: model_free: no step"), std::string::npos) << r.out;
+  r = runTool("--model-free-step -1");
+  EXPECT_EQ(r.status, 2) << r.out;
+  EXPECT_NE(r.out.find("--model-free-step"), std::string::npos) << r.out;
 }
 
 TEST(CompareLawsTool, TableAndBadOptions) {

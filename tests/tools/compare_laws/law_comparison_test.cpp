@@ -116,5 +116,46 @@ TEST(LawComparison, FrequencyVerdictAgreesWithTheRuns) {
   EXPECT_TRUE(c.mismatch[0].agrees);
 }
 
+// The model-free law (model_free_ilc.hpp) on the simulated rig of paper.yaml with its
+// imperfections: two trials per learning iteration (trials_used = 2 K + 1), the errors of the
+// learning trials only, no frequency verdict (no operator). The target: within 6 % of
+// max|e_0| after 20 learning iterations with the design model's Ja and k off by +50 % (the
+// law has no model; only the LQG and the estimate are designed on the wrong one). Step 144.5:
+// the gradient law's automatic step 1 / lambda_max on this rig (monotone below 289), probe
+// 0.5 V. Measured: 0.209 % nominal, 0.191 % at x1.5, 0.222 % at x0.5; over steps 50 .. 250
+// and probes 0.05 .. 2 V every case ends below 1.2 % at x0.5, 1 and 1.5 (docs/ilc-update.md).
+TEST(LawComparison, ModelFreeLawUsesTwoTrialsPerIterationAndReachesTheTargetUnderMismatch) {
+  ExperimentConfig cfg;
+  cfg.ilc.law = IlcLaw::kModelFree;
+  cfg.ilc.model_free.step = 144.5;
+  cfg.ilc.model_free.probe = 0.5;
+  const LawResult r = compareLaw(cfg, IlcLaw::kModelFree, 20, {1.5});
+  EXPECT_EQ(r.trials_used, 41);
+  EXPECT_EQ(r.max_error.size(), 21);
+  EXPECT_EQ(r.clamped_learning, 0);
+  EXPECT_TRUE(r.convergence.converged);
+  EXPECT_LT(r.convergence.final_ratio, 0.06);
+  ASSERT_EQ(r.mismatch.size(), 1u);
+  EXPECT_FALSE(r.mismatch[0].has_verdict);
+  EXPECT_TRUE(r.mismatch[0].agrees);
+  EXPECT_TRUE(r.mismatch[0].converged);
+  EXPECT_LE(r.mismatch[0].final_ratio, 0.06);
+
+  // The study runs K adjoint trials; max|u| is over all 2 K + 1.
+  const study::StudyCaseResult s =
+      study::runStudyCase(cfg, designExperiment(cfg), study::StudyCase{}, 5);
+  EXPECT_EQ(s.max_error.size(), 6);
+  EXPECT_EQ(s.clamped.size(), 6);
+  EXPECT_EQ(s.clamped_adjoint.size(), 5);
+  const LawResult five = compareLaw(cfg, IlcLaw::kModelFree, 5, {});
+  EXPECT_EQ(five.trials_used, 11);
+  EXPECT_EQ(five.max_error, s.max_error);
+  EXPECT_EQ(five.max_abs_u, s.max_abs_u);
+  // The other laws: no adjoint trials.
+  const study::StudyCaseResult g = study::runStudyCase(
+      ExperimentConfig{}, designExperiment(ExperimentConfig{}), study::StudyCase{}, 2);
+  EXPECT_EQ(g.clamped_adjoint.size(), 0);
+}
+
 }  // namespace
 }  // namespace flexarm::compare
