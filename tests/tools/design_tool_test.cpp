@@ -125,6 +125,26 @@ TEST(DesignTool, JsonHasTheFrequencyCondition) {
   r = runTool("--config " + constrained);
   EXPECT_NE(r.out.find("nonlinear: no operator"), std::string::npos) << r.out;
 
+  // The model-free law: no operator and no model; the analysis is the gradient law's with the
+  // same step (what the law is on a noise-free rig equal to the model), said so.
+  const std::string model_free =
+      editedPaper("model_free", "iterations: 20}",
+                  "iterations: 20, law: model_free, model_free: {step: 100, probe: 0.25}}");
+  r = runTool("--json --config " + model_free);
+  ASSERT_EQ(r.status, 0) << r.out;
+  j = nlohmann::json::parse(r.out);
+  EXPECT_FALSE(j["linear_operator"].get<bool>());
+  EXPECT_EQ(j["analysis_law"], "gradient");
+  EXPECT_EQ(j["ilc"]["law"], "model_free");
+  EXPECT_FALSE(j["ilc"]["model_free"]["uses_model"].get<bool>());
+  EXPECT_DOUBLE_EQ(j["ilc"]["model_free"]["step"].get<double>(), 100.0);
+  EXPECT_DOUBLE_EQ(j["ilc"]["model_free"]["probe"].get<double>(), 0.25);
+  EXPECT_EQ(j["ilc"]["model_free"]["trials_per_iteration"].get<int>(), 2);
+  r = runTool("--config " + model_free);
+  ASSERT_EQ(r.status, 0) << r.out;
+  EXPECT_NE(r.out.find("model_free law"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("uses no model"), std::string::npos) << r.out;
+
   // The heuristic law without lead and with a high gain: violated (the design test's
   // divergent case), and the table says so.
   const std::string bad =

@@ -258,11 +258,20 @@ int main(int argc, char** argv) {
                         (analysis == "auto" && cfg.trialSamples() <= kLiftedAnalysisMaxSamples);
     const flexarm::ExperimentDesign d =
         flexarm::designExperiment(cfg, flexarm::DesignOptions{lifted});
-    // A nonlinear law (constrained) has no operator to analyse: what follows is the analysis
-    // of its criterion without the limits, the norm-optimal law (said so in both outputs).
+    // A law without an operator has nothing to analyse: what follows is the analysis of the
+    // linear law it stands for (said so in both outputs). The constrained law: its criterion
+    // without the limits, the norm-optimal law. The model-free law, which uses no model: the
+    // gradient law with its step and rho on the model, which it is on a noise-free rig equal
+    // to the model (model_free_ilc.hpp).
     const bool linear = d.updater != nullptr;
+    const bool model_free = cfg.ilc.law == flexarm::IlcLaw::kModelFree;
     flexarm::ExperimentConfig acfg = cfg;
     if (!linear) acfg.ilc.law = flexarm::IlcLaw::kNormOptimal;
+    if (model_free) {
+      acfg.ilc.law = flexarm::IlcLaw::kGradient;
+      acfg.ilc.gradient.step = cfg.ilc.model_free.step;
+      acfg.ilc.gradient.rho = cfg.ilc.model_free.rho;
+    }
     const flexarm::ExperimentDesign da =
         linear ? flexarm::ExperimentDesign{}
                : flexarm::designExperiment(acfg, flexarm::DesignOptions{lifted});
@@ -309,6 +318,12 @@ int main(int argc, char** argv) {
                                    {"du_limit", c->rateLimit()},
                                    {"ilc_limit", c->feedForwardLimit()},
                                    {"lipschitz", c->lipschitz()}};
+      if (model_free)
+        j["ilc"]["model_free"] = {{"step", cfg.ilc.model_free.step},
+                                  {"probe", cfg.ilc.model_free.probe},
+                                  {"rho", cfg.ilc.model_free.rho},
+                                  {"uses_model", false},
+                                  {"trials_per_iteration", 2}};
       const FrequencyView fv = frequencyView(acfg, a, margin);
       j["heuristic_suggestion"] = suggestionJson(fv.heuristic, margin, cfg.sample_time);
       j["frequency_condition"] = {{"omega", vec(fv.omega)},
@@ -365,6 +380,13 @@ int main(int argc, char** argv) {
           "(norm_optimal)\n",
           cfg.ilc.lambda, cfg.ilc.rho, c->inputLimit(), c->rateLimit(), c->feedForwardLimit(),
           cfg.ilc.constrained.margin);
+    } else if (model_free) {
+      std::printf(
+          "\nILC: model_free law, step beta = %g, probe %g V, rho = %g\n  uses no model: the "
+          "gradient Tu^T We E is measured by an adjoint trial after each learning trial (two "
+          "trials per iteration); no operator; the analysis below is that of the gradient law "
+          "with this step on the model (the law on a noise-free rig equal to the model)\n",
+          cfg.ilc.model_free.step, cfg.ilc.model_free.probe, cfg.ilc.model_free.rho);
     } else {
       std::printf("\nILC: norm_optimal law, lambda = %g, rho = %g\n", cfg.ilc.lambda, cfg.ilc.rho);
     }
