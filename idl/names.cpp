@@ -13,6 +13,14 @@ const char* name(TrialCommandKind c) noexcept {
   return "unknown";
 }
 
+const char* name(TrialPurpose p) noexcept {
+  switch (p) {
+    case TRIAL_LEARNING: return "learning";
+    case TRIAL_ADJOINT: return "adjoint";
+  }
+  return "unknown";
+}
+
 const char* name(TrialPhase p) noexcept {
   switch (p) {
     case PHASE_IDLE: return "idle";

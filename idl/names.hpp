@@ -8,6 +8,7 @@ const char* name(TrialCommandKind c) noexcept;
 const char* name(TrialPhase p) noexcept;
 const char* name(ServiceRole r) noexcept;
 const char* name(TrialOutcome o) noexcept;
+const char* name(TrialPurpose p) noexcept;  // "learning", "adjoint"
 
 
 }  // namespace ilc

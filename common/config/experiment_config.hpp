@@ -82,6 +82,15 @@ enum class IlcLaw {
 /// "model_free".
 const char* ilcLawName(IlcLaw law) noexcept;
 
+/// Whether `law` runs an adjoint trial after each learning trial (model_free).
+constexpr bool hasAdjointTrials(IlcLaw law) noexcept { return law == IlcLaw::kModelFree; }
+
+/// The number of the last trial of K >= 0 learning iterations: K, or 2K for a law with
+/// adjoint trials (learning iteration i in trial 2i, its adjoint trial 2i + 1).
+constexpr int lastTrialNumber(IlcLaw law, int K) noexcept {
+  return hasAdjointTrials(law) ? 2 * K : K;
+}
+
 struct IlcSettings {
   double lambda = 0.0023713737056616554;
   double rho = 0.00023713737056616554;

@@ -101,43 +101,70 @@ bool LearnerCore::hasOwnDesign(std::uint32_t plant) const noexcept {
   return own_designs_.count(plant) != 0;
 }
 
+ilc::IlcInput LearnerCore::message(std::uint32_t plant, std::int32_t trial,
+                                   const Eigen::VectorXd& u, ilc::TrialPurpose purpose,
+                                   std::int32_t learning_iteration) const {
+  ilc::IlcInput msg;
+  msg.plant_id(plant);
+  msg.iteration(trial);
+  msg.sample_time(T_);
+  msg.u(std::vector<double>(u.data(), u.data() + u.size()));
+  msg.purpose(purpose);
+  msg.learning_iteration(learning_iteration);
+  return msg;
+}
+
 ilc::IlcInput LearnerCore::initialInput(std::uint32_t plant) {
   PlantState& s = plants_[plant];
   s = PlantState{};
   s.U = Eigen::VectorXd::Zero(N_);
-  ilc::IlcInput msg;
-  msg.plant_id(plant);
-  msg.iteration(0);
-  msg.sample_time(T_);
-  msg.u(std::vector<double>(static_cast<std::size_t>(N_), 0.0));
-  return msg;
+  return message(plant, 0, s.U, ilc::TRIAL_LEARNING, 0);
 }
 
 ilc::IlcInput LearnerCore::resume(std::uint32_t plant, std::int32_t iteration,
-                                  const Eigen::VectorXd& U) {
+                                  const Eigen::VectorXd& U, ilc::TrialPurpose purpose,
+                                  std::int32_t learning_iteration, const Eigen::VectorXd& E) {
   if (iteration < 0)
     throw std::invalid_argument("learner resume: iteration = " + std::to_string(iteration) +
                                 ": must be >= 0");
+  if (learning_iteration < 0) learning_iteration = iteration;
+  const bool adjoint = purpose == ilc::TRIAL_ADJOINT;
+  if (auto bad = protocol::checkPurpose("learner state", iteration, purpose, learning_iteration,
+                                        "learning_iteration"))
+    throw std::invalid_argument("learner resume: " + bad->field + " = " + bad->value + ": " +
+                                bad->why);
   if (U.size() != N_)
     throw std::invalid_argument("learner resume: U has " + std::to_string(U.size()) +
                                 " values, expected N = " + std::to_string(N_));
+  const Design& d = designOf(plant);
   for (Eigen::Index t = 0; t < U.size(); ++t) {
-    if (!std::isfinite(U(t)) || std::abs(U(t)) > designOf(plant).u_max)
+    if (!std::isfinite(U(t)) || std::abs(U(t)) > d.u_max)
       throw std::invalid_argument("learner resume: u[" + std::to_string(t) +
                                   "] = " + std::to_string(U(t)) + ": not finite or beyond " +
-                                  designOf(plant).u_max_key + " = " +
-                                  std::to_string(designOf(plant).u_max));
+                                  d.u_max_key + " = " + std::to_string(d.u_max));
+  }
+  Eigen::VectorXd u = U;
+  if (adjoint) {
+    if (!d.law->adjointTrials())
+      throw std::invalid_argument(
+          "learner resume: purpose = adjoint: the learning law has no adjoint trials");
+    if (E.size() != N_ || !E.allFinite())
+      throw std::invalid_argument("learner resume: E has " + std::to_string(E.size()) +
+                                  " values (or one not finite), expected N = " +
+                                  std::to_string(N_) + " finite values for an adjoint trial");
+    TrialData data;
+    data.U = U;
+    data.E = E;
+    u = d.law->adjointInput(data);
   }
   PlantState& s = plants_[plant];
   s = PlantState{};
   s.iteration = iteration;
+  s.purpose = purpose;
+  s.learning_iteration = learning_iteration;
   s.U = U;
-  ilc::IlcInput msg;
-  msg.plant_id(plant);
-  msg.iteration(iteration);
-  msg.sample_time(T_);
-  msg.u(std::vector<double>(U.data(), U.data() + U.size()));
-  return msg;
+  if (adjoint) s.pending_E = E;
+  return message(plant, iteration, u, purpose, learning_iteration);
 }
 
 std::vector<std::uint32_t> LearnerCore::plants() const {
@@ -155,6 +182,21 @@ std::int32_t LearnerCore::iteration(std::uint32_t plant) const noexcept {
 Eigen::VectorXd LearnerCore::input(std::uint32_t plant) const {
   const auto it = plants_.find(plant);
   return it == plants_.end() ? Eigen::VectorXd() : it->second.U;
+}
+
+ilc::TrialPurpose LearnerCore::purpose(std::uint32_t plant) const noexcept {
+  const auto it = plants_.find(plant);
+  return it == plants_.end() ? ilc::TRIAL_LEARNING : it->second.purpose;
+}
+
+std::int32_t LearnerCore::learningIteration(std::uint32_t plant) const noexcept {
+  const auto it = plants_.find(plant);
+  return it == plants_.end() ? -1 : it->second.learning_iteration;
+}
+
+Eigen::VectorXd LearnerCore::pendingError(std::uint32_t plant) const {
+  const auto it = plants_.find(plant);
+  return it == plants_.end() ? Eigen::VectorXd() : it->second.pending_E;
 }
 
 LearnerCore::PlantState* LearnerCore::stateFor(std::uint32_t plant, std::int32_t trial,
@@ -273,36 +315,50 @@ Outcome LearnerCore::tryUpdate(std::uint32_t plant, PlantState& s,
   // E_k(t) = r(t) - theta_a_hat(t), t = 1 .. N  (hat has N + 1 entries, checked on arrival).
   const Design& d = designOf(plant);
   const Eigen::Map<const Eigen::VectorXd> hat_out(hat.data() + 1, N_);
-  data.E = d.ref_out - hat_out;
-  const Eigen::VectorXd next = d.law->next(data);
+  const bool adjoint_trial = s.purpose == ilc::TRIAL_ADJOINT;
+  const bool ask_adjoint = !adjoint_trial && d.law->adjointTrials();
+  Eigen::VectorXd next;
+  if (adjoint_trial) {
+    // The records of the adjoint trial: E of the learning trial before it is held.
+    data.E = s.pending_E;
+    data.adjoint_E = d.ref_out - hat_out;
+    next = d.law->next(data);
+  } else {
+    data.E = d.ref_out - hat_out;
+    next = ask_adjoint ? d.law->adjointInput(data) : d.law->next(data);
+  }
 
   auto refuse = [&missing](std::string field, std::string value, std::string why) {
     Outcome r = refusal(std::move(field), std::move(value), std::move(why));
     r.missing = missing;
     return r;
   };
+  const char* what = ask_adjoint ? "u_adjoint" : "u_next";
   if (next.size() != N_) {
-    return refuse("u_next.size", std::to_string(next.size()),
+    return refuse(std::string(what) + ".size", std::to_string(next.size()),
                   "the ILC update returned no input of length N = " + std::to_string(N_));
   }
   for (Eigen::Index i = 0; i < next.size(); ++i) {
-    if (!std::isfinite(next(i))) {
-      return refuse("u_next[" + std::to_string(i) + "]", printed(next(i)), "not finite");
-    }
+    const std::string field = std::string(what) + "[" + std::to_string(i) + "]";
+    if (!std::isfinite(next(i))) return refuse(field, printed(next(i)), "not finite");
     if (std::abs(next(i)) > d.u_max) {
-      return refuse("u_next[" + std::to_string(i) + "]", printed(next(i)),
+      return refuse(field, printed(next(i)),
                     std::string("|u| exceeds ") + d.u_max_key + " = " + printed(d.u_max));
     }
   }
 
-  s.U = next;
   ++s.iteration;
   s.consumed_attempt = 0;
-  ilc::IlcInput msg;
-  msg.plant_id(plant);
-  msg.iteration(s.iteration);
-  msg.sample_time(T_);
-  msg.u(std::vector<double>(next.data(), next.data() + next.size()));
+  if (ask_adjoint) {
+    s.pending_E = std::move(data.E);
+    s.purpose = ilc::TRIAL_ADJOINT;
+  } else {
+    s.U = next;
+    s.pending_E.resize(0);
+    s.purpose = ilc::TRIAL_LEARNING;
+    ++s.learning_iteration;
+  }
+  ilc::IlcInput msg = message(plant, s.iteration, next, s.purpose, s.learning_iteration);
   Outcome out;
   out.missing = std::move(missing);
   out.disposition = Disposition::kUpdated;

@@ -10,8 +10,13 @@
 //   E_k     = [r(1) .. r(N)] - theta_a_hat[1 .. N]
 //   U_{k+1} = the learning law of ilc.law on TrialData{U_k, E_k, PlantTrial.u}
 //             (norm_optimal: Q (U_k + L E_k) by RiccatiIlc, O(N) per update, or LiftedIlc)
-// and returns IlcInput{plant, k+1, T, U_{k+1}} to publish. A malformed record (what
-// protocol::checkPlantTrial / checkEstimateTrial refuse) is rejected: dropped, and
+// and returns IlcInput{plant, k+1, T, U_{k+1}} to publish.
+// Trials and learning iterations: a law without adjoint trials learns from every trial, and
+// trial k is iteration k. A law with adjoint trials (model_free) asks for one after each
+// learning trial: from learning trial k of iteration i it returns IlcInput{k+1, TRIAL_ADJOINT,
+// i, law.adjointInput(U_i, E_k)}, holds E_k, and from the records of adjoint trial k+1 it
+// computes U_{i+1} = law.next(U_i, E_k, adjoint_E = E_{k+1}) for learning trial k+2. A malformed
+// record (what protocol::checkPlantTrial / checkEstimateTrial refuse) is rejected: dropped, and
 // whatever the learner holds stays (a stranger's bad message cannot discard a good record).
 // A well-formed record that cannot be used (an aborted trial), or an update whose input
 // would exceed controller.u_max, is refused: nothing is published, both held records of
@@ -93,11 +98,18 @@ class LearnerCore {
   // IlcInput{plant, 0, T, N zeros} to publish. Never throws except std::bad_alloc.
   ilc::IlcInput initialInput(std::uint32_t plant);
 
-  // Starts serving `plant` at `iteration` with U_k = `U` (a restart from the persisted
-  // state), dropping any state it had, and returns IlcInput{plant, k, T, U} to publish again.
-  // Throws std::invalid_argument naming the value when iteration < 0, U has not N values, or
-  // a value is not finite or exceeds controller.u_max.
-  ilc::IlcInput resume(std::uint32_t plant, std::int32_t iteration, const Eigen::VectorXd& U);
+  // Starts serving `plant` at trial `iteration` with U_i = `U` (a restart from the persisted
+  // state), dropping any state it had, and returns the input of that trial to publish again:
+  // IlcInput{plant, k, T, U} for a learning trial; for an adjoint trial (`purpose`
+  // TRIAL_ADJOINT, E = E of the learning trial before it) law.adjointInput(U, E), bit for bit
+  // the one published before. Throws std::invalid_argument naming the value when iteration <
+  // 0, learning_iteration outside 0 .. iteration, U (or E for an adjoint trial) has not N
+  // values, a value is not finite, U exceeds controller.u_max (ilc_max), or an adjoint trial
+  // with a law that has none.
+  ilc::IlcInput resume(std::uint32_t plant, std::int32_t iteration, const Eigen::VectorXd& U,
+                       ilc::TrialPurpose purpose = ilc::TRIAL_LEARNING,
+                       std::int32_t learning_iteration = -1,
+                       const Eigen::VectorXd& E = Eigen::VectorXd());
 
   // A record of trial k for a served plant. `received`: when it arrived (the update time is
   // measured from the arrival of the second record of a pair). Never throws except
@@ -113,8 +125,15 @@ class LearnerCore {
   // The iteration whose records the learner waits for (= that of the newest input it
   // returned), or -1 when `plant` is not served. Never throws.
   std::int32_t iteration(std::uint32_t plant) const noexcept;
-  // U_k of `plant` (N values); empty when not served.
+  // U_i of `plant`, the input of its current learning iteration (N values); empty when not
+  // served. (An adjoint trial's input is law.adjointInput(U_i, pendingError).)
   Eigen::VectorXd input(std::uint32_t plant) const;
+  // What the trial the learner waits for is for, and the learning iteration i it belongs to
+  // (TRIAL_LEARNING, -1 when not served).
+  ilc::TrialPurpose purpose(std::uint32_t plant) const noexcept;
+  std::int32_t learningIteration(std::uint32_t plant) const noexcept;
+  // E of learning trial i while the learner waits for its adjoint trial; else empty.
+  Eigen::VectorXd pendingError(std::uint32_t plant) const;
 
   int samples() const noexcept { return N_; }
   double sampleTime() const noexcept { return T_; }
@@ -142,11 +161,17 @@ class LearnerCore {
     Eigen::VectorXd ref_out;
   };
   static std::shared_ptr<const Design> design(const ExperimentConfig& cfg);
+  // IlcInput{plant, trial, T, u, purpose, learning_iteration}.
+  ilc::IlcInput message(std::uint32_t plant, std::int32_t trial, const Eigen::VectorXd& u,
+                        ilc::TrialPurpose purpose, std::int32_t learning_iteration) const;
   const Design& designOf(std::uint32_t plant) const noexcept;
 
   struct PlantState {
-    std::int32_t iteration = 0;
-    Eigen::VectorXd U;
+    std::int32_t iteration = 0;  // the trial whose records the learner waits for
+    ilc::TrialPurpose purpose = ilc::TRIAL_LEARNING;  // that trial's
+    std::int32_t learning_iteration = 0;              // i, that trial's
+    Eigen::VectorXd U;                                // U_i
+    Eigen::VectorXd pending_E;  // E of learning trial i, while its adjoint trial is awaited
     std::optional<ilc::PlantTrial> plant_trial;
     std::optional<ilc::EstimateTrial> estimate_trial;
     std::uint32_t held_attempt = 0;      // the attempt the held records belong to; 0: none

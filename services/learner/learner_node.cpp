@@ -77,10 +77,13 @@ LearnerNode::Served& LearnerNode::serve(std::uint32_t plant) {
   if (!state_dir_.empty())
     stored = loadLearnerState(state_dir_, plant, core_.samples(), core_.sampleTime());
   if (stored) {
-    s.pending = core_.resume(plant, stored->iteration, stored->U);
-    s.handled_trial = stored->iteration - 1;  // U(k) came from trial k - 1
-    spdlog::info("plant {}: resumed at iteration {} from {}", plant, stored->iteration,
-                 learnerStatePath(state_dir_, plant));
+    s.pending = core_.resume(plant, stored->iteration, stored->U,
+                             stored->adjoint ? ilc::TRIAL_ADJOINT : ilc::TRIAL_LEARNING,
+                             stored->learning_iteration, stored->E);
+    s.handled_trial = stored->iteration - 1;  // the input of trial k came from trial k - 1
+    spdlog::info("plant {}: resumed at trial {} ({} trial of iteration {}) from {}", plant,
+                 stored->iteration, stored->adjoint ? "adjoint" : "learning",
+                 stored->learning_iteration, learnerStatePath(state_dir_, plant));
   } else {
     s.pending = core_.initialInput(plant);
     save(plant);
@@ -98,6 +101,9 @@ void LearnerNode::save(std::uint32_t plant) {
   st.iteration = core_.iteration(plant);
   st.sample_time = core_.sampleTime();
   st.U = core_.input(plant);
+  st.adjoint = core_.purpose(plant) == ilc::TRIAL_ADJOINT;
+  st.learning_iteration = core_.learningIteration(plant);
+  st.E = core_.pendingError(plant);
   try {
     saveLearnerState(state_dir_, st);
   } catch (const std::exception& e) {
@@ -186,12 +192,16 @@ void LearnerNode::handle(std::uint32_t plant, const Outcome& out, const char* to
       const ilc::IlcInput& in = *out.input;
       double peak = 0.0;
       for (double v : in.u()) peak = std::max(peak, std::abs(v));
-      spdlog::info("plant {} trial {}: U({}) computed in {:.3f} ms, max |u| = {:.4f} V{}", plant,
-                   trial, in.iteration(), millis(out.update_time), peak,
-                   out.missing.empty()
-                       ? std::string()
-                       : fmt::format(" (the estimator missed {} live samples: {})",
-                                     out.missing.size(), formatIndices(out.missing)));
+      spdlog::info(
+          "plant {} trial {}: {} computed in {:.3f} ms, max |u| = {:.4f} V{}", plant, trial,
+          in.purpose() == ilc::TRIAL_ADJOINT
+              ? fmt::format("the input of adjoint trial {} (iteration {})", in.iteration(),
+                            in.learning_iteration())
+              : fmt::format("U({})", in.iteration()),
+          millis(out.update_time), peak,
+          out.missing.empty() ? std::string()
+                              : fmt::format(" (the estimator missed {} live samples: {})",
+                                            out.missing.size(), formatIndices(out.missing)));
       if (s->pending) {
         spdlog::error("ilc_input: iteration {} for plant {} was never published; replaced by {}",
                       s->pending->iteration(), plant, in.iteration());

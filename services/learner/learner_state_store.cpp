@@ -20,6 +20,7 @@ namespace {
 namespace fs = std::filesystem;
 
 constexpr const char* kHeader = "flexarm-learner-state 1";
+constexpr const char* kHeader2 = "flexarm-learner-state 2";
 
 std::string hex(double v) {
   char buf[64];
@@ -61,13 +62,21 @@ void saveLearnerState(const std::string& dir, const LearnerState& state) {
   if (ec) throw std::runtime_error(dir + ": cannot create: " + ec.message());
   const std::string path = learnerStatePath(dir, state.plant_id);
   const std::string tmp = path + ".tmp";
+  const bool v2 = state.adjoint ||
+                  (state.learning_iteration >= 0 && state.learning_iteration != state.iteration);
   std::ostringstream text;
-  text << kHeader << "\n"
+  text << (v2 ? kHeader2 : kHeader) << "\n"
        << "plant_id " << state.plant_id << "\n"
        << "iteration " << state.iteration << "\n"
        << "sample_time " << hex(state.sample_time) << "\n"
        << "samples " << state.U.size() << "\n";
+  if (v2) {
+    text << "purpose " << (state.adjoint ? "adjoint" : "learning") << "\n"
+         << "learning_iteration " << state.learning_iteration << "\n";
+  }
   for (Eigen::Index t = 0; t < state.U.size(); ++t) text << hex(state.U(t)) << "\n";
+  if (v2 && state.adjoint)
+    for (Eigen::Index t = 0; t < state.E.size(); ++t) text << hex(state.E(t)) << "\n";
   const std::string bytes = text.str();
 
   const int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
@@ -103,10 +112,11 @@ std::optional<LearnerState> loadLearnerState(const std::string& dir, std::uint32
     if (i >= static_cast<int>(lines.size())) fail(path, i + 1, "the file ends early");
     return lines[static_cast<std::size_t>(i)];
   };
-  if (line(0) != kHeader)
+  const bool v2 = line(0) == kHeader2;
+  if (line(0) != kHeader && !v2)
     fail(path, 1,
-         "not a learner state file (expected '" + std::string(kHeader) + "', got '" + line(0) +
-             "')");
+         "not a learner state file (expected '" + std::string(kHeader) + "' or '" + kHeader2 +
+             "', got '" + line(0) + "')");
   LearnerState s;
   double v = 0.0;
   const std::string id = field(path, 2, line(1), "plant_id");
@@ -126,17 +136,41 @@ std::optional<LearnerState> loadLearnerState(const std::string& dir, std::uint32
   const std::string ns = field(path, 5, line(4), "samples");
   if (!parseNumber(ns, v) || v != samples)
     fail(path, 5, "samples = " + ns + ": the configuration's N is " + std::to_string(samples));
-  if (static_cast<int>(lines.size()) != 5 + samples)
-    fail(path, static_cast<int>(lines.size()),
-         std::to_string(static_cast<int>(lines.size()) - 5) +
-             " values, expected N = " + std::to_string(samples));
-  s.U.resize(samples);
-  for (int t = 0; t < samples; ++t) {
-    const std::string& text = line(5 + t);
-    if (!parseNumber(text, v) || !std::isfinite(v))
-      fail(path, 6 + t, "u[" + std::to_string(t) + "] = " + text + ": not a finite number");
-    s.U(t) = v;
+  int first = 5;  // the line index of u[0]
+  if (v2) {
+    const std::string purpose = field(path, 6, line(5), "purpose");
+    if (purpose != "learning" && purpose != "adjoint")
+      fail(path, 6, "purpose = " + purpose + ": must be learning or adjoint");
+    s.adjoint = purpose == "adjoint";
+    const std::string li = field(path, 7, line(6), "learning_iteration");
+    if (!parseNumber(li, v) || v != std::floor(v) || v < 0 || v > s.iteration ||
+        (s.adjoint && v >= s.iteration))
+      fail(path, 7,
+           "learning_iteration = " + li + ": must be an integer in 0 .. " +
+               std::to_string(s.adjoint ? s.iteration - 1 : s.iteration));
+    s.learning_iteration = static_cast<std::int32_t>(v);
+    first = 7;
+  } else {
+    s.learning_iteration = s.iteration;
   }
+  const int vectors = s.adjoint ? 2 : 1;
+  if (static_cast<int>(lines.size()) != first + vectors * samples)
+    fail(path, static_cast<int>(lines.size()),
+         std::to_string(static_cast<int>(lines.size()) - first) + " values, expected " +
+             (s.adjoint ? "2 N = " + std::to_string(2 * samples) + " (U and E)"
+                        : "N = " + std::to_string(samples)));
+  const auto read = [&](Eigen::VectorXd& out, int from, const char* name) {
+    out.resize(samples);
+    for (int t = 0; t < samples; ++t) {
+      const std::string& text = line(from + t);
+      if (!parseNumber(text, v) || !std::isfinite(v))
+        fail(path, from + t + 1,
+             std::string(name) + "[" + std::to_string(t) + "] = " + text + ": not a finite number");
+      out(t) = v;
+    }
+  };
+  read(s.U, first, "u");
+  if (s.adjoint) read(s.E, first + samples, "e");
   return s;
 }
 

@@ -12,6 +12,11 @@
 //   samples <N>
 //   <u_k(0)>
 //   ...                      (N lines)
+// A learner whose law runs adjoint trials (model_free) writes version 2 when its trial number
+// is not its learning iteration: after `samples`, the lines
+//   purpose <learning|adjoint>   (of the trial k it waits for)
+//   learning_iteration <i>
+// then U_i (N lines) and, for an adjoint trial, E of learning trial i (N more lines).
 // Written to a temporary file in DIR, flushed to disk, then renamed over the old one: a crash
 // at any point leaves the previous state or the new one, never a mix.
 #include <cstdint>
@@ -24,9 +29,12 @@ namespace flexarm::learner {
 
 struct LearnerState {
   std::uint32_t plant_id = 0;
-  std::int32_t iteration = 0;
+  std::int32_t iteration = 0;  ///< the trial k whose records the learner waits for
   double sample_time = 0.0;
-  Eigen::VectorXd U;  ///< N values
+  Eigen::VectorXd U;                     ///< N values: U_i
+  bool adjoint = false;                  ///< trial k is an adjoint trial
+  std::int32_t learning_iteration = -1;  ///< i; < 0: = iteration (version 1)
+  Eigen::VectorXd E;                     ///< adjoint: N values, E of learning trial i; else empty
 };
 
 /// DIR/plant_<id>.state.
@@ -38,7 +46,8 @@ void saveLearnerState(const std::string& dir, const LearnerState& state);
 
 /// Reads the state of `plant_id`; std::nullopt when DIR has none. Throws std::runtime_error
 /// naming the file, the line, the field and the value for a malformed file: a wrong header,
-/// another plant id, iteration < 0, a sample time or sample count other than `sample_time` and
+/// another plant id, iteration < 0, learning_iteration outside 0 .. iteration, a purpose other
+/// than learning or adjoint, a sample time or sample count other than `sample_time` and
 /// `samples` (the file belongs to another configuration), a value that is not a finite number,
 /// or too few or too many values.
 std::optional<LearnerState> loadLearnerState(const std::string& dir, std::uint32_t plant_id,

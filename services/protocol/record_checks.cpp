@@ -149,6 +149,26 @@ std::optional<Rejection> checkCommandTrial(const ilc::CommandTrial& m, std::uint
   return std::nullopt;
 }
 
+// A trial `trial` >= 0 of `purpose` in learning iteration `iteration`: a learning trial is
+// iteration 0 .. trial (trial 0 is iteration 0), an adjoint trial follows a learning trial
+// of its iteration (0 .. trial - 1).
+std::optional<Rejection> checkPurpose(const char* topic, std::int32_t trial,
+                                      ilc::TrialPurpose purpose, std::int32_t iteration,
+                                      const char* field) {
+  if (trial < 0) return std::nullopt;
+  const bool adjoint = purpose == ilc::TRIAL_ADJOINT;
+  if (adjoint && trial == 0)
+    return rejection(topic, "purpose", "adjoint", "trial 0 cannot be an adjoint trial");
+  const std::int32_t top = adjoint ? trial - 1 : trial;
+  if (iteration < 0 || iteration > top || (trial == 0 && iteration != 0)) {
+    return rejection(topic, field, std::to_string(iteration),
+                     std::string("outside 0 .. ") + std::to_string(top) + " for " +
+                         (adjoint ? "an adjoint" : "a learning") + " trial " +
+                         std::to_string(trial));
+  }
+  return std::nullopt;
+}
+
 std::optional<Rejection> checkIlcInput(const ilc::IlcInput& m, std::uint32_t n, double T,
                                        double u_max, const char* limit_key) {
   const char* topic = topic::kIlcInput;
@@ -159,6 +179,12 @@ std::optional<Rejection> checkIlcInput(const ilc::IlcInput& m, std::uint32_t n, 
     return rejection(topic, "sample_time", printed(m.sample_time()),
                      "differs from the configured sample time " + printed(T));
   }
+  if (!known(ilc::name(m.purpose()))) {
+    return rejection(topic, "purpose", number(m.purpose()), "unknown purpose");
+  }
+  if (auto r = checkPurpose(topic, m.iteration(), m.purpose(), m.learning_iteration(),
+                            "learning_iteration"))
+    return r;
   if (auto r = checkSeries(topic, "u", m.u(), n, n)) return r;
   for (std::size_t t = 0; t < m.u().size(); ++t) {
     if (std::abs(m.u()[t]) > u_max) {
@@ -211,7 +237,16 @@ std::optional<Rejection> checkTrialControl(const ilc::TrialControl& m, std::uint
     return rejection(topic, "samples", std::to_string(m.samples()),
                      "expected N = " + std::to_string(n));
   }
-  return std::nullopt;
+  if (!known(ilc::name(m.purpose()))) {
+    return rejection(topic, "purpose", number(m.purpose()), "unknown purpose");
+  }
+  if (m.trial() < 0) {
+    if (m.purpose() != ilc::TRIAL_LEARNING)
+      return rejection(topic, "purpose", ilc::name(m.purpose()),
+                       "the identification trial (trial < 0) has no adjoint");
+    return std::nullopt;
+  }
+  return checkPurpose(topic, m.trial(), m.purpose(), m.iteration(), "iteration");
 }
 
 std::optional<Rejection> checkTrialState(const ilc::TrialState& m, std::uint32_t n) {

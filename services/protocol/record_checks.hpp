@@ -42,8 +42,16 @@ std::optional<Rejection> checkEstimateTrial(const ilc::EstimateTrial& m, std::ui
 // non-zero stamps increasing (0: no command answered that sample).
 std::optional<Rejection> checkCommandTrial(const ilc::CommandTrial& m, std::uint32_t n);
 
-// iteration >= 0; |sample_time - T| <= 1e-12; u N values, finite, |u| <= u_max (the
-// feed-forward limit, ControllerSettings::ilcLimit(); `limit_key` names it in the rejection).
+// The purpose of trial `trial` (>= 0; a trial < 0 passes) in learning iteration `iteration`
+// (`field` names it in the rejection): a learning trial is iteration 0 .. trial (trial 0:
+// iteration 0); an adjoint trial is trial >= 1 of iteration 0 .. trial - 1.
+std::optional<Rejection> checkPurpose(const char* topic, std::int32_t trial,
+                                      ilc::TrialPurpose purpose, std::int32_t iteration,
+                                      const char* field);
+
+// iteration >= 0; |sample_time - T| <= 1e-12; purpose known and learning_iteration as
+// checkPurpose says; u N values, finite, |u| <= u_max (the feed-forward limit,
+// ControllerSettings::ilcLimit(); `limit_key` names it in the rejection).
 std::optional<Rejection> checkIlcInput(const ilc::IlcInput& m, std::uint32_t n, double T,
                                        double u_max, const char* limit_key = "controller.u_max");
 
@@ -56,6 +64,8 @@ std::optional<Rejection> checkArmAngleEstimate(const ilc::ArmAngleEstimate& m, s
 
 // A command of the enum; attempt >= 1 for RESET and START (the others may carry 0); RESET
 // and START carry samples == n.
+// (RESET and START, trial >= 0: purpose and iteration as checkPurpose says; trial < 0: a
+// learning trial.)
 std::optional<Rejection> checkTrialControl(const ilc::TrialControl& m, std::uint32_t n);
 
 // A phase of the enum; index <= n; attempt >= 1 unless the phase is IDLE.

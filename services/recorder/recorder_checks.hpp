@@ -20,7 +20,9 @@
 namespace flexarm::recorder {
 
 struct TrialBounds {
-  std::int32_t iterations = 0;             // K >= 0: the learning trials are 0 .. K
+  // The last trial >= 0: the trials are 0 .. iterations. K learning iterations, or 2K when
+  // the law runs an adjoint trial after each learning trial (lastTrialNumber()).
+  std::int32_t iterations = 0;
   std::uint32_t samples = 0;               // N of the learning trials
   std::uint32_t identification_samples = 0;  // N_id of trial -1; 0: trial -1 is refused
 

@@ -28,11 +28,12 @@ std::uint32_t identificationSamplesOf(const ExperimentConfig& cfg) {
 
 TrialBounds boundsOf(const ExperimentConfig& cfg, int iterations) {
   TrialBounds b;
-  b.iterations = iterations >= 0 ? iterations : cfg.ilc.iterations;
-  if (b.iterations < 0) {
-    throw std::invalid_argument("RecorderCore: iterations K = " + std::to_string(b.iterations) +
+  const int K = iterations >= 0 ? iterations : cfg.ilc.iterations;
+  if (K < 0) {
+    throw std::invalid_argument("RecorderCore: iterations K = " + std::to_string(K) +
                                 ": must be >= 0");
   }
+  b.iterations = lastTrialNumber(cfg.ilc.law, K);
   b.samples = static_cast<std::uint32_t>(cfg.trialSamples());
   b.identification_samples = identificationSamplesOf(cfg);
   return b;
@@ -44,6 +45,7 @@ RecorderCore::RecorderCore(recorder_db::RunDatabase& db, const ExperimentConfig&
                            std::set<std::uint32_t> plants, int iterations)
     : db_(db),
       bounds_(boundsOf(cfg, iterations)),
+      learning_iterations_(iterations >= 0 ? iterations : cfg.ilc.iterations),
       T_(cfg.sample_time),
       u_max_(cfg.controller.ilcLimit()),
       u_max_key_(cfg.controller.ilcLimitKey()),
@@ -87,7 +89,8 @@ void RecorderCore::writeMeta(const RunMeta& meta) {
   db_.set_meta("domain", std::to_string(meta.domain));
   db_.set_meta("samples", std::to_string(bounds_.samples));
   db_.set_meta("identification_samples", std::to_string(bounds_.identification_samples));
-  db_.set_meta("iterations", std::to_string(bounds_.iterations));
+  db_.set_meta("iterations", std::to_string(learning_iterations_));
+  db_.set_meta("last_trial", std::to_string(bounds_.iterations));
   std::ostringstream T;
   T.precision(17);
   T << T_;
@@ -321,7 +324,8 @@ Received RecorderCore::onTrialControl(const ilc::TrialControl& m, std::uint64_t 
     return reject(*why);
   if (auto why = protocol::checkTrialControl(m, bounds_.samplesOf(m.trial()))) return reject(*why);
   const bool written = db_.insert(recorder_db::ControlRow{
-      received_ns, m.plant_id(), m.trial(), m.attempt(), ilc::name(m.command()), m.samples()});
+      received_ns, m.plant_id(), m.trial(), m.attempt(), ilc::name(m.command()), m.samples(),
+      ilc::name(m.purpose()), m.iteration()});
   // A command of an attempt (EXPERIMENT_DONE names K, no attempt): the attempt is known.
   if (m.attempt() >= 1 && m.command() != ilc::EXPERIMENT_DONE)
     apply(s->book.seen({m.trial(), m.attempt()}), r);

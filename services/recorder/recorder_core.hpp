@@ -150,7 +150,9 @@ class RecorderCore {
   int identificationSamples() const noexcept {
     return static_cast<int>(bounds_.identification_samples);
   }
+  // The last trial: K, or 2K with adjoint trials (TrialBounds::iterations).
   int iterations() const noexcept { return bounds_.iterations; }
+  int learningIterations() const noexcept { return learning_iterations_; }
   const Eigen::VectorXd& reference() const noexcept { return reference_; }
 
  private:
@@ -175,6 +177,7 @@ class RecorderCore {
 
   recorder_db::RunDatabase& db_;
   TrialBounds bounds_;
+  int learning_iterations_ = 0;  // K
   double T_ = 0.0;
   double u_max_ = 0.0;  // the feed-forward limit of IlcInput (controller.ilc_max, or u_max)
   const char* u_max_key_ = "controller.u_max";

@@ -212,7 +212,8 @@ bool RunDatabase::insert(const TrialEstimateRow& r) {
   return impl_->write(kTrialEstimate, r.plant_id, r.trial, r.attempt, r.idx, r.theta_a_hat);
 }
 bool RunDatabase::insert(const ControlRow& r) {
-  return impl_->write(kControl, r.stamp_ns, r.plant_id, r.trial, r.attempt, r.command, r.samples);
+  return impl_->write(kControl, r.stamp_ns, r.plant_id, r.trial, r.attempt, r.command, r.samples,
+                      r.purpose, r.iteration);
 }
 bool RunDatabase::insert(const TrialStateRow& r) {
   return impl_->write(kTrialState, r.stamp_ns, r.plant_id, r.trial, r.attempt, r.phase, r.idx);
@@ -421,9 +422,11 @@ std::vector<StatusRow> RunDatabase::status_rows() {
 
 std::vector<ControlRow> RunDatabase::control_rows() {
   return impl_->select<ControlRow>(
-      "SELECT stamp_ns, plant_id, trial, attempt, command, samples FROM control ORDER BY rowid",
+      "SELECT stamp_ns, plant_id, trial, attempt, command, samples, purpose, iteration FROM "
+      "control ORDER BY rowid",
       [](const Statement& s) {
-        return ControlRow{s.u64(0), s.u32(1), s.i32(2), s.u32(3), s.text(4), s.u32(5)};
+        return ControlRow{s.u64(0),  s.u32(1), s.i32(2),  s.u32(3),
+                          s.text(4), s.u32(5), s.text(6), s.i32(7)};
       });
 }
 

@@ -25,10 +25,13 @@
 //   trial          [plant_id, iteration]       attempt, start_ns, end_ns, samples,
 //                                              max/rms errors, ratio
 //   ilc_input      [plant_id, iteration, idx]  u (IlcInput carries no attempt)
-//   control        (unique plant_id, trial, attempt, command)  stamp_ns, ..., samples
+//   control        (unique plant_id, trial, attempt, command)  stamp_ns, ..., samples,
+//                                              purpose ('learning' or 'adjoint'), iteration
+//                                              (the learning iteration the trial belongs to:
+//                                              TrialControl.purpose and .iteration)
 //   trial_state    (unique plant_id, trial, attempt, phase, idx)  stamp_ns, ...
 //   status         (unique stamp_ns, role, plant_id)  ready_trial, counters, last_error
-//   meta           [key]  value; schema_version is "2"
+//   meta           [key]  value; schema_version is "3" (3: control has purpose and iteration)
 //
 // attempt.status is one of
 //   'used'        the completed attempt whose PlantTrial and EstimateTrial the trial row, every
@@ -81,7 +84,7 @@ namespace flexarm::recorder_db {
 class RunDatabase {
  public:
   static constexpr std::size_t kDefaultBatchRows = 4096;
-  static constexpr const char* kSchemaVersion = "2";
+  static constexpr const char* kSchemaVersion = "3";
 
   // Opens `path`, creating the file and the schema if needed, in WAL mode. `batch_rows` >= 1:
   // rows per committed transaction. Throws std::runtime_error naming `path` if the file

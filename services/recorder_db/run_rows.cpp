@@ -83,8 +83,9 @@ bool TrialEstimateRow::operator==(const TrialEstimateRow& o) const {
 }
 
 bool ControlRow::operator==(const ControlRow& o) const {
-  return std::tie(stamp_ns, plant_id, trial, attempt, command, samples) ==
-         std::tie(o.stamp_ns, o.plant_id, o.trial, o.attempt, o.command, o.samples);
+  return std::tie(stamp_ns, plant_id, trial, attempt, command, samples, purpose, iteration) ==
+         std::tie(o.stamp_ns, o.plant_id, o.trial, o.attempt, o.command, o.samples, o.purpose,
+                  o.iteration);
 }
 
 bool TrialStateRow::operator==(const TrialStateRow& o) const {

@@ -142,6 +142,8 @@ struct ControlRow {
   std::uint32_t attempt = 0;  // 0: a command of no attempt (e.g. experiment_done)
   std::string command;        // "start", "stop", "abort", "reset", "experiment_done"
   std::uint32_t samples = 0;
+  std::string purpose = "learning";  // "learning" or "adjoint" (TrialControl.purpose)
+  std::int32_t iteration = 0;        // the learning iteration of the trial
   bool operator==(const ControlRow& other) const;
 };
 

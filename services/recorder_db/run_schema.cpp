@@ -61,12 +61,13 @@ CREATE TABLE IF NOT EXISTS trial_estimate (
 CREATE TABLE IF NOT EXISTS control (
   stamp_ns INTEGER NOT NULL, plant_id INTEGER NOT NULL, trial INTEGER NOT NULL,
   attempt INTEGER NOT NULL, command TEXT NOT NULL, samples INTEGER NOT NULL,
+  purpose TEXT NOT NULL, iteration INTEGER NOT NULL,
   UNIQUE (plant_id, trial, attempt, command));
 CREATE TABLE IF NOT EXISTS trial_state (
   stamp_ns INTEGER NOT NULL, plant_id INTEGER NOT NULL, trial INTEGER NOT NULL,
   attempt INTEGER NOT NULL, phase TEXT NOT NULL, idx INTEGER NOT NULL,
   UNIQUE (plant_id, trial, attempt, phase, idx));
-INSERT OR IGNORE INTO meta (key, value) VALUES ('schema_version', '2');
+INSERT OR IGNORE INTO meta (key, value) VALUES ('schema_version', '3');
 )sql";
 
 const std::array<const char*, kInsertCount> kInsertSql = {
@@ -101,8 +102,8 @@ const std::array<const char*, kInsertCount> kInsertSql = {
     "VALUES (?, ?, ?, ?, ?)",
     "INSERT OR IGNORE INTO trial_estimate (plant_id, trial, attempt, idx, theta_a_hat) "
     "VALUES (?, ?, ?, ?, ?)",
-    "INSERT OR IGNORE INTO control (stamp_ns, plant_id, trial, attempt, command, samples) "
-    "VALUES (?, ?, ?, ?, ?, ?)",
+    "INSERT OR IGNORE INTO control (stamp_ns, plant_id, trial, attempt, command, samples, "
+    "purpose, iteration) VALUES (?, ?, ?, ?, ?, ?, ?, ?)",
     "INSERT OR IGNORE INTO trial_state (stamp_ns, plant_id, trial, attempt, phase, idx) "
     "VALUES (?, ?, ?, ?, ?, ?)",
 };

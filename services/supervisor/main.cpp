@@ -30,6 +30,7 @@ int main(int argc, char** argv) {
         flexarm::supervisor::SupervisorSettings s;
         s.plant_id = o.plant_id;
         s.iterations = iterations >= 0 ? iterations : o.config.ilc.iterations;
+        s.adjoint_trials = flexarm::hasAdjointTrials(o.config.ilc.law);
         s.samples = o.config.trialSamples();
         s.max_repeats = max_repeats;
         s.start_delay = start_delay;

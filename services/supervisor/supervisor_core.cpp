@@ -32,6 +32,7 @@ constexpr const char* kStatusTopic = "flexarm/status";
 constexpr const char* kStateTopic = "flexarm/trial_state";
 constexpr const char* kPlantTrialTopic = "flexarm/plant_trial";
 constexpr const char* kEstimateTrialTopic = "flexarm/estimate_trial";
+constexpr const char* kIlcInputTopic = "flexarm/ilc_input";
 
 }  // namespace
 
@@ -79,9 +80,10 @@ std::optional<Rejection> SupervisorCore::onStatus(const ilc::ServiceStatus& s, d
     return rejection(kStatusTopic, "role", std::to_string(static_cast<std::uint32_t>(s.role())),
                      "unknown role");
   }
-  if (s.ready_trial() < -1 || s.ready_trial() > settings_.iterations + 1) {
+  if (s.ready_trial() < -1 || s.ready_trial() > lastTrial() + 1) {
     return rejection(kStatusTopic, "ready_trial", std::to_string(s.ready_trial()),
-                     "outside -1 .. K + 1 = " + std::to_string(settings_.iterations + 1));
+                     "outside -1 .. " + std::string(settings_.adjoint_trials ? "2K" : "K") +
+                         " + 1 = " + std::to_string(lastTrial() + 1));
   }
   const int role = static_cast<int>(s.role());
   const auto previous = ready_.find(role);
@@ -129,6 +131,24 @@ std::optional<Rejection> SupervisorCore::onEstimateTrial(const ilc::EstimateTria
   return std::nullopt;
 }
 
+std::optional<Rejection> SupervisorCore::onIlcInput(const ilc::IlcInput& in) {
+  if (in.plant_id() != settings_.plant_id) return std::nullopt;
+  if (!known(ilc::name(in.purpose())))
+    return rejection(kIlcInputTopic, "purpose",
+                     std::to_string(static_cast<std::uint32_t>(in.purpose())), "unknown purpose");
+  if (in.iteration() < 0 || in.iteration() > lastTrial() + 1)
+    return rejection(kIlcInputTopic, "iteration", std::to_string(in.iteration()),
+                     "outside the run's trials 0 .. " + std::to_string(lastTrial() + 1));
+  if (auto r = protocol::checkPurpose(kIlcInputTopic, in.iteration(), in.purpose(),
+                                      in.learning_iteration(), "learning_iteration"))
+    return r;
+  if (in.purpose() == ilc::TRIAL_ADJOINT && !settings_.adjoint_trials)
+    return rejection(kIlcInputTopic, "purpose", "adjoint",
+                     "this run's law has no adjoint trials (ilc.law is not model_free)");
+  requests_[in.iteration()] = Request{in.purpose(), in.learning_iteration()};
+  return std::nullopt;
+}
+
 std::int32_t SupervisorCore::ready(ilc::ServiceRole role) const {
   const auto it = ready_.find(static_cast<int>(role));
   return it == ready_.end() ? std::numeric_limits<std::int32_t>::min() : it->second;
@@ -141,7 +161,8 @@ bool SupervisorCore::follows(ilc::ServiceRole role, const protocol::AttemptId& i
 
 ilc::TrialControl SupervisorCore::control(ilc::TrialCommandKind kind) const {
   return protocol::trialControl(settings_.plant_id, protocol::AttemptId{trial_, wireAttempt()},
-                                kind, static_cast<std::uint32_t>(settings_.samples));
+                                kind, static_cast<std::uint32_t>(settings_.samples), purpose_,
+                                iteration_);
 }
 
 void SupervisorCore::enter(State s, double now) {
@@ -212,8 +233,11 @@ SupervisorCore::Action SupervisorCore::step(double now) {
           a.log.push_back("all services up; trial 0 in " + printed(settings_.start_delay) + " s");
       }
       if (missing.empty() && now - *services_up_at_ >= settings_.start_delay) {
-        a.log.push_back("all services up; starting trial 0 of " +
-                        std::to_string(settings_.iterations));
+        a.log.push_back("all services up; starting trial 0 of " + std::to_string(lastTrial()) +
+                        (settings_.adjoint_trials
+                             ? " (" + std::to_string(settings_.iterations) +
+                                   " learning iterations, each with an adjoint trial)"
+                             : std::string()));
         a.control = control(ilc::TRIAL_RESET);
         enter(State::kResetting, now);
       } else if (waited > settings_.ready_timeout) {
@@ -269,6 +293,8 @@ SupervisorCore::Action SupervisorCore::step(double now) {
       if (estimate_trial_) {
         TrialProgress p;
         p.trial = trial_;
+        p.purpose = purpose_;
+        p.iteration = iteration_;
         p.attempt = static_cast<int>(wireAttempt());
         const Eigen::VectorXd enc = asVector(plant_trial_->theta_a_encoder());
         const Eigen::VectorXd est = asVector(estimate_trial_->theta_a_hat());
@@ -276,16 +302,23 @@ SupervisorCore::Action SupervisorCore::step(double now) {
         p.max_error_estimate = trialErrors(reference_, est).max_abs;
         if (trial_ == 0) trial0_error_ = p.max_error_encoder;
         p.ratio = trial0_error_ ? p.max_error_encoder / *trial0_error_ : std::nan("");
-        char line[200];
+        char line[240];
+        char what[80] = "";
+        if (settings_.adjoint_trials)
+          std::snprintf(what, sizeof what,
+                        purpose_ == ilc::TRIAL_ADJOINT ? " (adjoint trial of iteration %d)"
+                                                       : " (iteration %d)",
+                        iteration_);
         std::snprintf(line, sizeof line,
-                      "trial %d of %d: max|e| %.4e rad (arm encoder), %.4e rad (estimate), "
+                      "trial %d of %d%s: max|e| %.4e rad (arm encoder), %.4e rad (estimate), "
                       "%.2f %% of trial 0",
-                      trial_, settings_.iterations, p.max_error_encoder, p.max_error_estimate,
+                      trial_, lastTrial(), what, p.max_error_encoder, p.max_error_estimate,
                       100.0 * p.ratio);
         a.log.push_back(line);
         a.progress = p;
         finished_.push_back(p);
-        enter(trial_ == settings_.iterations ? State::kWaitRecorder : State::kWaitInput, now);
+        const bool last = purpose_ == ilc::TRIAL_LEARNING && iteration_ >= settings_.iterations;
+        enter(last ? State::kWaitRecorder : State::kWaitInput, now);
       } else if (waited > settings_.record_timeout) {
         repeatOrFail(a, now,
                      "no estimate record after " + std::to_string(settings_.record_timeout) + " s");
@@ -297,14 +330,40 @@ SupervisorCore::Action SupervisorCore::step(double now) {
       // trial k: a plant that dies later cannot take trial k's records with it (they exist
       // only in its writers' history until the recorder has them). A recorder that has not
       // confirmed within record_timeout is waited for no longer (one log line).
-      const bool input = ready(ilc::ROLE_CONTROLLER) >= trial_ + 1;
+      const bool held = ready(ilc::ROLE_CONTROLLER) >= trial_ + 1;
       const bool stored = ready(ilc::ROLE_RECORDER) >= trial_;
+      // The learner's request for trial k + 1 must follow the sequence: with adjoint trials,
+      // after the learning trial of iteration i comes its adjoint trial, and after that the
+      // learning trial of i + 1; without, the learning trial of i + 1, which is then not
+      // waited for (a request is checked when it has come).
+      const auto req = requests_.find(trial_ + 1);
+      const Request next = settings_.adjoint_trials && purpose_ == ilc::TRIAL_LEARNING
+                               ? Request{ilc::TRIAL_ADJOINT, iteration_}
+                               : Request{ilc::TRIAL_LEARNING, iteration_ + 1};
+      bool in_sequence = !settings_.adjoint_trials;
+      if (req != requests_.end()) {
+        const Request& r = req->second;
+        const bool adjoint_next = r.purpose == ilc::TRIAL_ADJOINT;
+        in_sequence = r.purpose == next.purpose && r.iteration == next.iteration;
+        if (!in_sequence && !mismatch_logged_) {
+          a.log.push_back("the learner asks for trial " + std::to_string(trial_ + 1) + " as " +
+                          (adjoint_next ? "the adjoint" : "the learning") + " trial of iteration " +
+                          std::to_string(r.iteration) + ", out of sequence after the " +
+                          ilc::name(purpose_) + " trial of iteration " +
+                          std::to_string(iteration_) + "; waiting for another request");
+          mismatch_logged_ = true;
+        }
+      }
+      const bool input = held && in_sequence;
       if (input && (stored || waited > settings_.record_timeout)) {
         if (!stored)
           a.log.push_back("recorder has not confirmed trial " + std::to_string(trial_) + " after " +
                           printed(settings_.record_timeout) + " s; going on");
         ++trial_;
         attempt_ = 0;
+        purpose_ = next.purpose;
+        iteration_ = next.iteration;
+        mismatch_logged_ = false;
         plant_trial_.reset();
         estimate_trial_.reset();
         a.control = control(ilc::TRIAL_RESET);

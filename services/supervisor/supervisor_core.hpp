@@ -18,6 +18,13 @@
 // the last status of a process that died (it held the input, it was ready) says nothing of
 // the process restarted in its place, which must take the RESET and get its input again. The
 // RESET is sent again every reset_resend until the plant is READY and both follow it.
+// Purposes: the learner's IlcInput for trial k + 1 says what that trial is for (a learning
+// trial of iteration i + 1, or, when the law runs adjoint trials, the adjoint trial of
+// iteration i); the supervisor starts trial k + 1 with that purpose (TrialControl.purpose,
+// .iteration) once the request has come and matches the sequence: with
+// settings.adjoint_trials the adjoint trial of iteration i after its learning trial, then the
+// learning trial of i + 1; without, the learning trial of i + 1 alone (not waited for). The
+// experiment ends with the learning trial of iteration K: trial K, or 2K with adjoint trials.
 #include <cstdint>
 #include <map>
 #include <optional>
@@ -34,7 +41,10 @@ namespace flexarm::supervisor {
 
 struct SupervisorSettings {
   std::uint32_t plant_id = 0;
-  int iterations = 20;        ///< K: trials 0 .. K
+  int iterations = 20;  ///< K: learning iterations 0 .. K
+  /// The law runs an adjoint trial after each learning trial (ilc.law: model_free): trials
+  /// 0 .. 2K, learning iteration i in trial 2i, its adjoint trial 2i + 1.
+  bool adjoint_trials = false;
   int samples = 375;          ///< N
   int max_repeats = 3;        ///< per trial
   double ready_timeout = 30.0;   ///< [s] services up, plant READY, inputs arrived
@@ -56,6 +66,8 @@ using Rejection = protocol::Rejection;
 
 struct TrialProgress {
   int trial = 0;
+  ilc::TrialPurpose purpose = ilc::TRIAL_LEARNING;
+  int iteration = 0;  ///< the learning iteration the trial belongs to
   int attempt = 1;  ///< the attempt whose records gave these numbers (1: the first)
   double max_error_encoder = 0.0;
   double max_error_estimate = 0.0;
@@ -83,6 +95,14 @@ class SupervisorCore {
   std::optional<Rejection> onTrialState(const ilc::TrialState& s);
   std::optional<Rejection> onPlantTrial(const ilc::PlantTrial& t);
   std::optional<Rejection> onEstimateTrial(const ilc::EstimateTrial& t);
+  /// The learner's input for a trial, read for its purpose (the request): one that
+  /// protocol::checkPurpose refuses, for a trial outside 0 .. lastTrial() + 1, or an adjoint
+  /// trial without settings.adjoint_trials is rejected.
+  std::optional<Rejection> onIlcInput(const ilc::IlcInput& in);
+  /// The number of the last trial: K, or 2K with adjoint trials.
+  int lastTrial() const noexcept {
+    return settings_.adjoint_trials ? 2 * settings_.iterations : settings_.iterations;
+  }
 
   struct Action {
     std::optional<ilc::TrialControl> control;  ///< to publish
@@ -136,6 +156,14 @@ class SupervisorCore {
   std::optional<ilc::PlantTrial> plant_trial_;
   std::optional<ilc::EstimateTrial> estimate_trial_;
   std::optional<double> trial0_error_;
+  ilc::TrialPurpose purpose_ = ilc::TRIAL_LEARNING;  ///< of trial_
+  int iteration_ = 0;                                ///< the learning iteration of trial_
+  struct Request {
+    ilc::TrialPurpose purpose = ilc::TRIAL_LEARNING;
+    int iteration = 0;
+  };
+  std::map<int, Request> requests_;  ///< trial -> the learner's request for it
+  bool mismatch_logged_ = false;     ///< a request out of sequence was logged
   std::vector<TrialProgress> finished_;
 };
 

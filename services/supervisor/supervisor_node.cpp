@@ -29,6 +29,8 @@ SupervisorNode::SupervisorNode(const node::ServiceOptions& o, const SupervisorSe
       diagnostics_(participant_, dds::topic::kPlantDiagnostics,
                    dds::topic_spec(dds::topic::kPlantDiagnostics).reader_profile,
                    dds::ReaderMode::Queue, notifier_),
+      ilc_input_(participant_, dds::topic::kIlcInput, dds::profile::kTrialReader,
+                 dds::ReaderMode::Queue, notifier_),
       control_(participant_, dds::topic::kTrialControl, dds::profile::kControlWriter),
       reporter_(participant_, ilc::ROLE_SUPERVISOR, o.plant_id),
       plant_id_(o.plant_id),
@@ -68,6 +70,7 @@ int SupervisorNode::run() {
     for (auto& m : state_.drain()) received(core_.onTrialState(m));
     for (auto& m : plant_trial_.drain()) received(core_.onPlantTrial(m));
     for (auto& m : estimate_trial_.drain()) received(core_.onEstimateTrial(m));
+    for (auto& m : ilc_input_.drain()) received(core_.onIlcInput(m));
     for (auto& m : diagnostics_.drain())
       if (m.plant_id() == plant_id_ && m.trial_summary()) timing_[m.trial()] = m;
     const SupervisorCore::Action a = core_.step(nowSeconds());

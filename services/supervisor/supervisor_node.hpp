@@ -36,6 +36,7 @@ class SupervisorNode {
   dds::Reader<ilc::PlantTrial> plant_trial_;
   dds::Reader<ilc::EstimateTrial> estimate_trial_;
   dds::Reader<ilc::PlantDiagnostics> diagnostics_;
+  dds::Reader<ilc::IlcInput> ilc_input_;  ///< read for the learner's request (purpose)
   dds::Writer<ilc::TrialControl> control_;
   node::StatusReporter reporter_;
   std::uint32_t plant_id_;

@@ -254,6 +254,68 @@ TEST(ExperimentE2E, HeuristicLawByTheHelperBeatsTheReportOnTheArmEncoder) {
               t[5]["ratio"].get<double>(), e20 / e0);
 }
 
+// The model_free law through the services, with the design model's Ja and k off by +50 %
+// (the LQG and the estimate designed on it; the simulated rig keeps the paper's model): each
+// learning trial is followed by the adjoint trial the learner asks for, with the input
+// U_i + alpha J E_i, 20 learning iterations in 41 trials. On the wire and in run.db every
+// trial carries its purpose; summary.json separates the 21 learning trials from the 20
+// adjoint ones and counts both in trials_used. The law uses no model: max|e_20| <= 6 % of
+// max|e_0| on the arm encoder (the bound) all the same.
+TEST(ExperimentE2E, ModelFreeLawMeasuresItsGradientWithAdjointTrials) {
+  const std::string cfg_path = writeConfig(
+      "model_free",
+      {{"model:        \\{Ja: 0.0991, k: 35.1,", "model:        {Ja: 0.14865, k: 52.65,"},
+       {"simulator:\n",
+        "simulator:\n  model: {Ja: 0.0991, k: 35.1, b: 0.0924, f: 0.0713, "
+        "ktau: 0.122, Jm: 0.0021, r: 5}\n"},
+       {"iterations: 20\\}",
+        "iterations: 20, law: model_free, model_free: {step: 100, probe: 0.5}}"}});
+  const RunResult r = runExperiment("model_free", 154, "--skip-identify --config " + cfg_path);
+  ASSERT_EQ(r.status, 0) << r.output;
+  EXPECT_TRUE(r.summary["completed"].get<bool>());
+  const auto& t = r.summary["trials"];
+  ASSERT_EQ(t.size(), 21u);
+  ASSERT_EQ(r.summary["adjoint_trials"].size(), 20u);
+  EXPECT_EQ(r.summary["trials_used"].get<int>(), 41);
+  for (int i = 0; i <= 20; ++i) {
+    EXPECT_EQ(t[i]["iteration"].get<int>(), i);
+    EXPECT_EQ(t[i]["trial"].get<int>(), 2 * i);
+    EXPECT_EQ(t[i]["purpose"].get<std::string>(), "learning");
+  }
+  for (int i = 0; i < 20; ++i) {
+    const auto& a = r.summary["adjoint_trials"][i];
+    EXPECT_EQ(a["iteration"].get<int>(), i);
+    EXPECT_EQ(a["trial"].get<int>(), 2 * i + 1);
+    EXPECT_EQ(a["purpose"].get<std::string>(), "adjoint");
+  }
+  Db db(r.out / "run.db");
+  // Every RESET and START carried the purpose and the learning iteration.
+  EXPECT_EQ(db.scalar("SELECT COUNT(*) FROM control WHERE command IN ('reset', 'start') AND "
+                      "((trial % 2 = 1 AND (purpose <> 'adjoint' OR iteration <> (trial - 1) / 2))"
+                      " OR (trial % 2 = 0 AND (purpose <> 'learning' OR iteration <> trial / 2)))"),
+            0.0);
+  EXPECT_GE(db.scalar("SELECT COUNT(DISTINCT trial) FROM control WHERE command = 'start'"), 41.0);
+  // The adjoint input is U_i plus a probe of 0.5 V at most (alpha J E_i, scaled to 0.5 V).
+  for (int i : {0, 7, 19}) {
+    const std::string probe =
+        "SELECT MAX(ABS(a.u - l.u)) FROM ilc_input a JOIN ilc_input l ON l.plant_id = a.plant_id "
+        "AND l.idx = a.idx AND l.iteration = " +
+        std::to_string(2 * i) + " WHERE a.iteration = " + std::to_string(2 * i + 1);
+    EXPECT_NEAR(db.scalar(probe), 0.5, 1e-12) << "iteration " << i;
+  }
+  const double e0 = t[0]["max_error_encoder"].get<double>();
+  const double e20 = t[20]["max_error_encoder"].get<double>();
+  EXPECT_LE(e20 / e0, 0.06);
+  const std::string log = flexarm::e2e::readFile(r.out / "logs" / "learner.log");
+  EXPECT_NE(log.find("law model_free"), std::string::npos) << log;
+  EXPECT_NE(log.find("adjoint trial 39 (iteration 19)"), std::string::npos) << log;
+  RecordProperty("ratio20_encoder", std::to_string(e20 / e0));
+  std::printf(
+      "model_free, design Ja and k +50 %%: ratio(5) %.4f, ratio(20) %.4f on the arm "
+      "encoder, 41 trials\n",
+      t[5]["ratio"].get<double>(), e20 / e0);
+}
+
 // The report's result on the simulated rig, designed on the config's model (the true plant;
 // --skip-identify): 21 trials, max|e5| <= 5 % and max|e20| <= 4 % of max|e0| on the arm
 // encoder, no divergence. (Its wall time is reported in summary.json as elapsed_s, not

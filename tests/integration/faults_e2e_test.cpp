@@ -17,7 +17,7 @@
 // The plant and the controller are killed together (the loop's host going down), and the
 // plant with the recorder (a repeat while the recorder is away: attempts kept apart).
 // Domains 201-206, 208, 209 (with the fault) and 211-216, 218, 219 (the undisturbed run of
-// each case). Under the
+// each case), 167 and 177 for the model_free law's learner. Under the
 // realtime clock (domain 207) the controller is killed and the plant applies 0 V within two
 // samples. Each case
 // is written to the faults report (FLEXARM_FAULTS_REPORT, JSON): what was killed and when,
@@ -60,6 +60,10 @@ struct Fault {
   std::string config;   ///< empty: the paper experiment
   int iterations = kIterations;
   int samples = kN;
+  /// the config's law runs an adjoint trial after each learning trial (model_free): trials
+  /// 0 .. 2K
+  bool adjoint_trials = false;
+  int lastTrial() const { return adjoint_trials ? 2 * iterations : iterations; }
   /// true: the fault lands inside trial after_trial + 1 (or the first trial after it whose
   /// plant could be stopped before its end), which must then be repeated, its attempts kept
   /// apart (stopPlantInTrial)
@@ -89,7 +93,9 @@ std::string args(const Fault& f) {
   return a;
 }
 
-std::string caseName(const Fault& f) { return f.service + (f.stop_ms > 0 ? "_stopped" : ""); }
+std::string caseName(const Fault& f) {
+  return f.service + (f.stop_ms > 0 ? "_stopped" : "") + (f.adjoint_trials ? "_model_free" : "");
+}
 
 // Sends `sig` to this run's flexarm-`service` only (the binary path and the test's domain id);
 // pkill's exit status (0: a process was signalled).
@@ -252,13 +258,20 @@ void runWithFault(const Fault& f) {
   const auto& want = ref.summary["trials"];
   ASSERT_EQ(got.size(), static_cast<std::size_t>(f.iterations + 1));
   ASSERT_EQ(want.size(), got.size());
+  ASSERT_EQ(run.summary["adjoint_trials"].size(),
+            static_cast<std::size_t>(f.adjoint_trials ? f.iterations : 0));
+  ASSERT_EQ(ref.summary["adjoint_trials"].size(), run.summary["adjoint_trials"].size());
   int differing = 0;
-  for (std::size_t k = 0; k < got.size(); ++k) {
-    for (const char* key : {"max_error_encoder", "max_error_estimate", "rms_error_encoder",
-                            "rms_error_estimate", "ratio"}) {
-      const double a = got[k][key].get<double>(), b = want[k][key].get<double>();
-      if (std::abs(a - b) > 1e-12 * std::abs(b)) ++differing;
-      EXPECT_NEAR(a, b, 1e-12 * std::abs(b)) << "trial " << k << " " << key;
+  for (const char* table : {"trials", "adjoint_trials"}) {
+    const auto& g = run.summary[table];
+    const auto& w = ref.summary[table];
+    for (std::size_t k = 0; k < g.size(); ++k) {
+      for (const char* key : {"max_error_encoder", "max_error_estimate", "rms_error_encoder",
+                              "rms_error_estimate", "ratio"}) {
+        const double a = g[k][key].get<double>(), b = w[k][key].get<double>();
+        if (std::abs(a - b) > 1e-12 * std::abs(b)) ++differing;
+        EXPECT_NEAR(a, b, 1e-12 * std::abs(b)) << table << " " << k << " " << key;
+      }
     }
   }
 
@@ -268,7 +281,7 @@ void runWithFault(const Fault& f) {
   db.scalar("ATTACH DATABASE '" + (ref.out / "run.db").string() + "' AS ref");
   int lost_rows = 0;
   const int n = f.samples;
-  for (int k = 0; k <= f.iterations; ++k) {
+  for (int k = 0; k <= f.lastTrial(); ++k) {
     SCOPED_TRACE("trial " + std::to_string(k));
     const std::string w = " WHERE plant_id = 0 AND trial = " + std::to_string(k) + " AND " +
                           flexarm::e2e::usedAttempt();
@@ -287,7 +300,7 @@ void runWithFault(const Fault& f) {
   // repeated trial's used attempt is a later one here than there); each side is looked up by
   // its full key (plant_id, trial, attempt, idx).
   double sensor_diff = 0.0, applied_diff = 0.0, command_diff = 0.0;
-  for (int k = 0; k <= f.iterations; ++k) {
+  for (int k = 0; k <= f.lastTrial(); ++k) {
     const std::string t = std::to_string(k);
     const auto used = [&](const std::string& schema) {
       return std::to_string(static_cast<long>(db.scalar(
@@ -314,13 +327,13 @@ void runWithFault(const Fault& f) {
   const double inputs = db.scalar("SELECT COUNT(*) FROM main.ilc_input WHERE plant_id = 0");
   const double input_diff = db.scalar("SELECT COUNT(*) FROM main.ilc_input a JOIN ref.ilc_input b "
                                       "USING (plant_id, iteration, idx) WHERE a.u <> b.u");
-  EXPECT_EQ(inputs, (f.iterations + 2) * n);
+  EXPECT_EQ(inputs, (f.lastTrial() + 2) * n);
   EXPECT_EQ(input_diff, 0);
   // One row per trial and record: nothing stored twice, no trial missing.
-  EXPECT_EQ(db.scalar("SELECT COUNT(*) FROM trial WHERE plant_id = 0"), f.iterations + 1);
+  EXPECT_EQ(db.scalar("SELECT COUNT(*) FROM trial WHERE plant_id = 0"), f.lastTrial() + 1);
   EXPECT_EQ(db.scalar("SELECT COUNT(*) FROM plant_trial WHERE plant_id = 0 AND trial >= 0 AND " +
                       flexarm::e2e::usedAttempt()),
-            f.iterations + 1);
+            f.lastTrial() + 1);
   // What did not come live and came from the records ("sensor=S,command=C,estimate=E").
   const std::string filled = db.text("SELECT value FROM meta WHERE key = 'filled_rows'");
   std::smatch filled_commands;
@@ -389,6 +402,19 @@ void runWithFault(const Fault& f) {
 }
 
 TEST(FaultsE2E, LearnerKilledResumesFromItsState) { runWithFault(killed("learner", 3, 0, 201)); }
+
+// The model_free law (deploy/config/model_free.yaml, 10 learning iterations in 21 trials):
+// the learner killed after learning trial 2, while it waits for (or has just had) the adjoint
+// trial 3 it asked for, resumes from its persisted state (version 2: the pending E of trial 2)
+// and publishes the same adjoint input again; the run ends as the undisturbed one does, every
+// U bit for bit. Domains 167 and 177.
+TEST(FaultsE2E, LearnerKilledAroundAnAdjointTrialResumesFromItsState) {
+  Fault f = killed("learner", 2, 0, 167);
+  f.config = "deploy/config/model_free.yaml";
+  f.iterations = 10;
+  f.adjoint_trials = true;
+  runWithFault(f);
+}
 
 TEST(FaultsE2E, ControllerKilledMidTrialTheTrialIsRepeated) {
   runWithFault(killedInTrial("controller", 3, 15, 202));

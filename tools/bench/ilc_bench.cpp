@@ -180,14 +180,14 @@ void BM_ConstrainedUpdate(benchmark::State& state) {
       flexarm::appliedInputModel(cl, lqg, Eigen::VectorXd::Zero(N));
   const Eigen::VectorXd U = Eigen::VectorXd::Zero(N), E = signal(N, 0.05, 1.1);
   const flexarm::ConstrainedIlc free_law(criterion, applied, flexarm::ActuatorLimits{1e6, 1e6}, {});
-  const double v_free = free_law.solve({U, E, Eigen::VectorXd()}).applied.cwiseAbs().maxCoeff();
+  const double v_free = free_law.solve({U, E, Eigen::VectorXd(), {}}).applied.cwiseAbs().maxCoeff();
   const flexarm::ConstrainedIlc law(criterion, applied,
                                     flexarm::ActuatorLimits{0.8 * v_free / 0.97, 1e6}, {});
   resetPeakRss();
   int iterations = 0;
   bool converged = true;
   for (auto _ : state) {
-    const flexarm::ConstrainedIlc::Solution s = law.solve({U, E, Eigen::VectorXd()});
+    const flexarm::ConstrainedIlc::Solution s = law.solve({U, E, Eigen::VectorXd(), {}});
     iterations = s.iterations;
     converged = converged && s.converged;
     benchmark::DoNotOptimize(s.U.data());

@@ -27,7 +27,7 @@ import os
 import sys
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from runio import SCHEMA_VERSION, USED, RunError, connect  # noqa: E402
+from runio import SCHEMA_VERSIONS, USED, RunError, connect  # noqa: E402
 
 # How a table's rows belong to attempts: "rows" (plant_id, trial, attempt: the used attempt's
 # rows by default), "messages" (attempt 0: of no attempt, kept), None (no attempt column, or
@@ -115,9 +115,10 @@ def export(folder, topic, trial=None, plant_id=None, out=sys.stdout, all_attempt
     except RunError as e:
         raise ArgError(f"--run: {e}")
     meta = dict(db.execute("SELECT key, value FROM meta"))
-    if meta.get("schema_version") != SCHEMA_VERSION:
+    if meta.get("schema_version") not in SCHEMA_VERSIONS:
         raise ArgError(f"--run: {db_path}: schema_version {meta.get('schema_version')}, this "
-                       f"export reads schema_version {SCHEMA_VERSION} (rows keyed by attempt)")
+                       f"export reads schema_version {' or '.join(SCHEMA_VERSIONS)} (rows keyed "
+                       "by attempt)")
     T = float(meta.get("sample_time", "nan"))
     where, args = [], []
     if trial is not None:

@@ -219,6 +219,10 @@ def fig7_convergence(run):
                 label="against the estimate (what the ILC sees)")
     try:
         d = run.design()
+        if d.get("linear_operator") is False:
+            # The law run has no operator (constrained, model_free): the design's predictions
+            # are of another law (analysis_law), not drawn.
+            raise RunError(f"no prediction for a law without operator ({d.get('analysis_law')})")
         K = max(k)
         for key, label, style in (
                 ("predicted_max_error_estimate_driven", "design prediction, ILC on the estimate",
@@ -268,7 +272,9 @@ def fig_ilc_input(run):
     """u_k(t) of the trials that ran (the learner's input for the trial after the last is not
     drawn), above the motor voltage the actuator applied, u_fb + u_k."""
     ran = {p["trial"] for p in run.plant_trials() if p["outcome"] == "completed"}
-    its = [k for k in run.ilc_iterations() if k in ran]
+    # Learning trials only (the model_free law's adjoint trials carry a probe, not U_k).
+    adjoint = {t["trial"] for t in run.trials("adjoint")}
+    its = [k for k in run.ilc_iterations() if k in ran and k not in adjoint]
     if not its:
         raise Unavailable("the ilc_input table has no input of a completed trial")
     fig, (ax, ax2) = plt.subplots(2, 1, figsize=(7.5, 6.0), dpi=DPI, sharex=True)

@@ -126,8 +126,11 @@ def poles_rows(poles):
 def section_headline(run, design, trials):
     enc = [t["max_error_encoder"] for t in trials]
     K = trials[-1]["iteration"] if trials else 0
-    pred_e = (design or {}).get("predicted_max_error_estimate_driven", [])[:K + 1]
-    pred_a = (design or {}).get("predicted_max_error", [])[:K + 1]
+    # A law without operator (constrained, model_free) has no prediction of its own: the
+    # design's are of its analysis_law, not shown.
+    own = (design or {}).get("linear_operator") is not False
+    pred_e = (design or {}).get("predicted_max_error_estimate_driven", [])[:K + 1] if own else []
+    pred_a = (design or {}).get("predicted_max_error", [])[:K + 1] if own else []
 
     def ratio_at(seq, k):
         return seq[k] / seq[0] if len(seq) > k and seq[0] else None
@@ -276,9 +279,12 @@ def section_ilc(design):
 def section_trials(run, trials):
     pts = {p["trial"]: p for p in run.plant_trials()}
     rows = []
+    adjoint = any(t["purpose"] == "adjoint" for t in trials)
     for t in trials:
-        p = pts.get(t["iteration"], {})
-        rows.append([str(t["iteration"]), esc(t["attempt"]), num(t["max_error_encoder"]),
+        p = pts.get(t["trial"], {})
+        k = (f'{t["trial"]}: adjoint of {t["iteration"]}' if t["purpose"] == "adjoint" else
+             f'{t["trial"]}: iteration {t["iteration"]}' if adjoint else str(t["iteration"]))
+        rows.append([esc(k), esc(t["attempt"]), num(t["max_error_encoder"]),
                      num(t["max_error_estimate"]), num(t["rms_error_encoder"]),
                      num(t["rms_error_estimate"]), pct(t["ratio"]), esc(p.get("outcome", "?")),
                      esc(p.get("missed_commands", "?"))])
@@ -288,7 +294,11 @@ def section_trials(run, trials):
                      "missed commands"], rows)
             + '<p class="note">Each trial\'s numbers come from its used attempt: the newest '
               'completed attempt with both its plant and estimate records, the one the learner '
-              'used (see Attempts).</p>')
+              'used (see Attempts).'
+            + (' The model_free law runs an adjoint trial after each learning trial (its '
+               'input U<sub>i</sub> + &alpha; J E<sub>i</sub> measures Tu<sup>T</sup> '
+               'E<sub>i</sub>); the learning iterations alone make the convergence figure and '
+               'the headline.' if adjoint else '') + '</p>')
 
 
 def section_attempts(run):
@@ -416,12 +426,16 @@ def write_report(run):
         problems.append(f"design: {e}")
     summary = run.summary()
     trials = run.trials()
+    adjoint_trials = run.trials("adjoint")
     completed = (summary or {}).get("completed")
     title = f"flexarm-ilc run {os.path.basename(run.folder)}"
     parts = [f"<!DOCTYPE html><html lang='en'><head><meta charset='utf-8'><title>{esc(title)}"
              f"</title><style>{CSS}</style></head><body>",
              f"<h1>{esc(title)}</h1>",
-             f"<p>{len(trials)} trials recorded (k = 0 without ILC), "
+             f"<p>{len(trials)} trials recorded (k = 0 without ILC)"
+             + (f" and {len(adjoint_trials)} adjoint trials (model_free: "
+                f"{len(trials) + len(adjoint_trials)} trials used)" if adjoint_trials else "")
+             + ", "
              + ("<span class='ok'>completed</span>" if completed else
                 "<span class='bad'>not completed</span>" if summary else "no summary.json")
              + f"; N = {run.N} samples after t = 0 at T = {run.T:g} s; plant {run.plant_id}.</p>"]
@@ -431,7 +445,7 @@ def write_report(run):
     parts.append(section_headline(run, design, trials))
     parts.append(section_figures(results))
     parts.append(section_rigs(run, summary))
-    parts.append(section_trials(run, trials))
+    parts.append(section_trials(run, run.trials(None)))
     parts.append(section_attempts(run))
     parts.append(section_parameters(run, design))
     parts.append(section_lqg(design))

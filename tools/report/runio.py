@@ -27,7 +27,10 @@ import sys
 ROOT = os.path.abspath(os.path.join(os.path.dirname(__file__), "..", ".."))
 
 # The schema_version of run.db this code reads (services/recorder_db/run_database.hpp).
-SCHEMA_VERSION = "2"
+SCHEMA_VERSION = "3"
+# The versions it reads: 2 is 3 without control.purpose and .iteration (every trial a learning
+# trial of iteration = trial).
+SCHEMA_VERSIONS = ("2", "3")
 
 # SQL condition on a row with plant_id, trial, attempt columns: of the trial's used attempt.
 USED = ("(plant_id, trial, attempt) IN (SELECT plant_id, trial, attempt FROM attempt "
@@ -108,9 +111,10 @@ class Run:
         except sqlite3.DatabaseError as e:
             raise RunError(f"{self.db_path}: not a run database ({e})")
         version = self.meta.get("schema_version")
-        if version != SCHEMA_VERSION:
+        if version not in SCHEMA_VERSIONS:
             raise RunError(f"{self.db_path}: schema_version {version}, this report reads "
-                           f"schema_version {SCHEMA_VERSION} (rows keyed by attempt)")
+                           f"schema_version {' or '.join(SCHEMA_VERSIONS)} (rows keyed by "
+                           "attempt)")
         try:
             self.T = float(self.meta["sample_time"])
             self.N = int(self.meta["samples"])
@@ -266,13 +270,37 @@ class Run:
     def query(self, sql, args=()):
         return self.db.execute(sql, args).fetchall()
 
-    def trials(self):
-        """Rows of the trial table, by iteration, as dicts (attempt: the used attempt)."""
+    def purposes(self):
+        """{trial: (purpose, learning iteration)} from the supervisor's commands as the recorder
+        stored them (control.purpose, .iteration; a run recorded before they existed, schema 2:
+        {})."""
+        cols = {r[1] for r in self.query("PRAGMA table_info(control)")}
+        if "purpose" not in cols:
+            return {}
+        rows = self.query("SELECT trial, MIN(purpose), MIN(iteration) FROM control WHERE "
+                          "plant_id = ? AND command IN ('reset', 'start') GROUP BY trial",
+                          (self.plant_id,))
+        return {r[0]: (r[1], r[2]) for r in rows}
+
+    def trials(self, purpose="learning"):
+        """Rows of the trial table as dicts (attempt: the used attempt), of the trials of
+        `purpose` ("learning", "adjoint", or None: every trial), by trial. "trial" is the
+        trial's number, "iteration" its learning iteration (the same for every law but
+        model_free, whose adjoint trials sit between the learning ones), "purpose" what it was
+        for."""
         cols = ["iteration", "attempt", "start_ns", "end_ns", "samples", "max_error_encoder",
                 "max_error_estimate", "rms_error_encoder", "rms_error_estimate", "ratio"]
         rows = self.query(f"SELECT {', '.join(cols)} FROM trial WHERE plant_id = ? "
                           "AND iteration >= 0 ORDER BY iteration", (self.plant_id,))
-        return [dict(zip(cols, map(nan_if_none, r))) for r in rows]
+        purposes = self.purposes()
+        out = []
+        for r in rows:
+            t = dict(zip(cols, map(nan_if_none, r)))
+            t["trial"] = t["iteration"]
+            t["purpose"], t["iteration"] = purposes.get(t["trial"], ("learning", t["trial"]))
+            if purpose is None or t["purpose"] == purpose:
+                out.append(t)
+        return out
 
     def series(self, table, column, trial, key="trial", attempt=None):
         """(idx list, values list) of one column of a per-sample table for one trial: of

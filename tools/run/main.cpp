@@ -751,7 +751,10 @@ int main(int argc, char** argv) {
       if (p == 0) std::fprintf(stderr, "flexarm-run: cannot read %s: %s\n", db.c_str(), e.what());
     }
     r.run.iterations = K;
-    r.run.completed = ran && static_cast<int>(r.run.trials.size()) == K + 1;
+    // K + 1 learning trials, and K adjoint trials when the law runs them (model_free).
+    r.run.completed = ran && static_cast<int>(r.run.trials.size()) == K + 1 &&
+                      static_cast<int>(r.run.adjoint_trials.size()) ==
+                          (flexarm::hasAdjointTrials(cfg.ilc.law) ? K : 0);
     const Rig& rig = rigs[static_cast<std::size_t>(p)];
     r.true_model = modelJson(rig.truth);
     r.identified_model = rig.identification.is_object()

@@ -37,19 +37,27 @@ RunSummary readRunSummary(const std::string& db_path, unsigned plant_id) {
     const unsigned char* p = sqlite3_column_text(st, col);
     return p != nullptr ? std::string(reinterpret_cast<const char*>(p)) : std::string();
   };
+  // The purpose and learning iteration of each trial, from the supervisor's commands as the
+  // recorder stored them (a trial without one: a learning trial, iteration = trial).
   query(
-      "SELECT iteration, attempt, max_error_encoder, max_error_estimate, rms_error_encoder, "
-      "rms_error_estimate, ratio FROM trial WHERE plant_id = ? ORDER BY iteration",
+      "SELECT t.iteration, t.attempt, t.max_error_encoder, t.max_error_estimate, "
+      "t.rms_error_encoder, t.rms_error_estimate, t.ratio, COALESCE(c.purpose, 'learning'), "
+      "COALESCE(c.iteration, t.iteration) FROM trial t LEFT JOIN (SELECT plant_id, trial, "
+      "MIN(purpose) AS purpose, MIN(iteration) AS iteration FROM control WHERE command IN "
+      "('reset', 'start') GROUP BY plant_id, trial) c ON c.plant_id = t.plant_id AND c.trial = "
+      "t.iteration WHERE t.plant_id = ? ORDER BY t.iteration",
       [&](sqlite3_stmt* st) {
         TrialSummary t;
-        t.iteration = sqlite3_column_int(st, 0);
+        t.trial = sqlite3_column_int(st, 0);
+        t.adjoint = text(st, 7) == "adjoint";
+        t.iteration = sqlite3_column_int(st, 8);
         t.attempt = static_cast<unsigned>(sqlite3_column_int64(st, 1));
         t.max_error_encoder = real(st, 2);
         t.max_error_estimate = real(st, 3);
         t.rms_error_encoder = real(st, 4);
         t.rms_error_estimate = real(st, 5);
         t.ratio = real(st, 6);
-        s.trials.push_back(t);
+        (t.adjoint ? s.adjoint_trials : s.trials).push_back(t);
       });
   query(
       "SELECT plant_id, trial, attempt, status, reason FROM attempt WHERE plant_id = ? AND "
@@ -82,6 +90,14 @@ std::string formatTrialTable(const RunSummary& s) {
                   t.max_error_encoder, t.max_error_estimate, t.rms_error_encoder, 100.0 * t.ratio);
     out += line;
   }
+  if (!s.adjoint_trials.empty()) {
+    out += "and " + std::to_string(s.adjoint_trials.size()) +
+           " adjoint trials (the model_free law's measurements of Tu^T E, one after each "
+           "learning iteration: trials " +
+           std::to_string(s.adjoint_trials.front().trial) + " .. " +
+           std::to_string(s.adjoint_trials.back().trial) + "), " +
+           std::to_string(s.trials.size() + s.adjoint_trials.size()) + " trials in all\n";
+  }
   for (const AttemptSummary& a : s.attempts) {
     out += "trial " + std::to_string(a.trial) + " attempt " + std::to_string(a.attempt) + ": " +
            a.status + (a.reason.empty() ? "" : " (" + a.reason + ")") +
@@ -98,6 +114,8 @@ nlohmann::json trialsJson(const std::vector<TrialSummary>& trials) {
   nlohmann::json out = nlohmann::json::array();
   for (const TrialSummary& t : trials) {
     out.push_back({{"iteration", t.iteration},
+                   {"trial", t.trial},
+                   {"purpose", t.adjoint ? "adjoint" : "learning"},
                    {"attempt", t.attempt},
                    {"max_error_encoder", num(t.max_error_encoder)},
                    {"max_error_estimate", num(t.max_error_estimate)},
@@ -126,6 +144,8 @@ nlohmann::json toJson(const RunSummary& s) {
   j["restarts"] = s.restarts;
   j["final_ratio"] = finalRatio(s);
   j["trials"] = trialsJson(s.trials);
+  j["adjoint_trials"] = trialsJson(s.adjoint_trials);
+  j["trials_used"] = s.trials.size() + s.adjoint_trials.size();
   j["attempts"] = nlohmann::json::array();
   for (const AttemptSummary& a : s.attempts) {
     j["attempts"].push_back({{"plant_id", a.plant_id},

@@ -3,9 +3,13 @@
 // printed as a table and written as summary.json.
 //
 // summary.json: {"completed", "iterations", "clock", "domain_id", "elapsed_s", "config",
-//   "database", "restarts", "final_ratio", "trials": [{"iteration", "attempt",
-//   "max_error_encoder", "max_error_estimate", "rms_error_encoder", "rms_error_estimate",
-//   "ratio"}, ...], "attempts": [{"plant_id", "trial", "attempt", "status", "reason"}, ...]}
+//   "database", "restarts", "final_ratio", "trials": [{"iteration", "trial", "purpose",
+//   "attempt", "max_error_encoder", "max_error_estimate", "rms_error_encoder",
+//   "rms_error_estimate", "ratio"}, ...], "adjoint_trials": [same], "trials_used",
+//   "attempts": [{"plant_id", "trial", "attempt", "status", "reason"}, ...]}
+// `trials` are the learning trials, one per learning iteration (trial = iteration for every
+// law but model_free); `adjoint_trials` the model_free law's adjoint trials ([] otherwise);
+// trials_used counts both. final_ratio is the last learning trial's.
 // A trial's numbers come from its used attempt (`attempt`); `attempts` lists the attempts
 // that were not used (aborted, replaced by a later one, incomplete), [] when every trial ran
 // once. A run of several rigs adds "plants": [{"plant_id", "true_model", "identified_model",
@@ -24,7 +28,9 @@
 namespace flexarm::run {
 
 struct TrialSummary {
-  int iteration = 0;
+  int iteration = 0;     ///< the learning iteration (= trial for laws without adjoint trials)
+  int trial = 0;         ///< the trial's number on the wire
+  bool adjoint = false;  ///< an adjoint trial (model_free) of `iteration`
   unsigned attempt = 1;  ///< the used attempt the numbers come from
   double max_error_encoder = 0.0;
   double max_error_estimate = 0.0;
@@ -51,7 +57,8 @@ struct RunSummary {
   std::string config;
   std::string database;
   int restarts = 0;
-  std::vector<TrialSummary> trials;      ///< by iteration
+  std::vector<TrialSummary> trials;          ///< the learning trials, by iteration
+  std::vector<TrialSummary> adjoint_trials;  ///< the adjoint trials (model_free), by trial
   std::vector<AttemptSummary> attempts;  ///< not used, by trial and attempt
   /// When the recorder received the first RESET of trial 0 (its CLOCK_MONOTONIC, ns); 0 when
   /// it has none.

@@ -172,7 +172,7 @@ TEST(ConstrainedIlc, WithoutActiveLimitsItIsTheNormOptimalUpdate) {
   const ConstrainedIlc law(s.criterion, s.d.applied_input, ActuatorLimits{10.0, 5.0}, {});
   EXPECT_EQ(law.linearOperator(), nullptr);
   const VectorXd U = 0.1 * randomVector(s.d.N, 3);
-  const ConstrainedIlc::Solution sol = law.solve(TrialData{U, s.E0, VectorXd()});
+  const ConstrainedIlc::Solution sol = law.solve(TrialData{U, s.E0, VectorXd(), {}});
   EXPECT_TRUE(sol.converged);
   EXPECT_EQ(sol.iterations, 0);
   EXPECT_EQ(sol.active, 0);
@@ -196,7 +196,7 @@ TEST(ConstrainedIlc, MatchesTheDenseQpOnTheReportsFirstUpdate) {
                  ", ilc_max " + std::to_string(lim.ilc_max));
     const ConstrainedIlc law(s.criterion, s.d.applied_input, lim, ConstrainedIlcSettings{});
     const VectorXd U0 = VectorXd::Zero(N);
-    const ConstrainedIlc::Solution sol = law.solve(TrialData{U0, s.E0, VectorXd()});
+    const ConstrainedIlc::Solution sol = law.solve(TrialData{U0, s.E0, VectorXd(), {}});
     ASSERT_EQ(sol.U.size(), N);
     EXPECT_FALSE(sol.measured_base);
     EXPECT_TRUE(sol.converged) << sol.iterations << " iterations, violation " << sol.max_violation
@@ -230,22 +230,22 @@ TEST(ConstrainedIlc, MeasuredAppliedInputIsTheBaseOnlyWhenUnclamped) {
   const VectorXd measured = model + 0.01 * randomVector(N, 5).cwiseMin(1.0).cwiseMax(-1.0);
   EXPECT_GT(measured.cwiseAbs().maxCoeff(), 1.728);  // the feedback alone exceeds the limit
   const VectorXd clamped = measured.cwiseMin(1.728).cwiseMax(-1.728);
-  const ConstrainedIlc::Solution from_clamped = law.solve(TrialData{U, s.E0, clamped});
+  const ConstrainedIlc::Solution from_clamped = law.solve(TrialData{U, s.E0, clamped, {}});
   EXPECT_FALSE(from_clamped.measured_base);
-  const ConstrainedIlc::Solution from_model = law.solve(TrialData{U, s.E0, VectorXd()});
+  const ConstrainedIlc::Solution from_model = law.solve(TrialData{U, s.E0, VectorXd(), {}});
   EXPECT_LT(relDiff(from_clamped.U, from_model.U), 1e-15);
   // Unclamped (a limit of 10 V): the measurement is the base, and its offset moves U.
   const ConstrainedIlc wide(s.criterion, s.d.applied_input, ActuatorLimits{10.0, 5.0}, {});
-  EXPECT_TRUE(wide.solve(TrialData{U, s.E0, measured}).measured_base);
+  EXPECT_TRUE(wide.solve(TrialData{U, s.E0, measured, {}}).measured_base);
   // A measured base shifts the constraint: v = measured + Ta (U - U(k)) keeps the limits.
   const ConstrainedIlc tight(s.criterion, s.d.applied_input, ActuatorLimits{2.3, 5.0}, {});
-  const ConstrainedIlc::Solution m = tight.solve(TrialData{U, s.E0, measured});
+  const ConstrainedIlc::Solution m = tight.solve(TrialData{U, s.E0, measured, {}});
   ASSERT_TRUE(m.measured_base);
   const VectorXd v = measured + tight.applyTa(m.U - U);
   EXPECT_LE(v.cwiseAbs().maxCoeff(), tight.inputLimit() * (1.0 + 1e-6));
   // Wrong lengths: an empty input, never a throw.
-  EXPECT_EQ(law.next(TrialData{VectorXd::Zero(N - 1), s.E0, VectorXd()}).size(), 0);
-  EXPECT_EQ(law.next(TrialData{U, s.E0, VectorXd::Zero(3)}).size(), 0);
+  EXPECT_EQ(law.next(TrialData{VectorXd::Zero(N - 1), s.E0, VectorXd(), {}}).size(), 0);
+  EXPECT_EQ(law.next(TrialData{U, s.E0, VectorXd::Zero(3), {}}).size(), 0);
 }
 
 TEST(ConstrainedIlc, BadArgumentsNameTheValue) {

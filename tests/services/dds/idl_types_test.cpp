@@ -134,11 +134,11 @@ TEST(IdlTypes, TrialAndControlTypesAreKeyedAndNotPlain) {
     EXPECT_FALSE(type->is_plain());
   }
   // Bounded sequences and strings keep a type bounded...
-  EXPECT_TRUE(ilc_input.is_bounded());
   EXPECT_TRUE(estimate_trial.is_bounded());
   EXPECT_TRUE(command_trial.is_bounded());
   // ...but fastddsgen 2.3 reports every struct with an enum member as unbounded and not
-  // plain, even a fixed-size one such as TrialControl.
+  // plain, even a fixed-size one such as TrialControl (IlcInput since it carries its purpose).
+  EXPECT_FALSE(ilc_input.is_bounded());
   EXPECT_FALSE(plant_trial.is_bounded());
   EXPECT_FALSE(trial_control.is_bounded());
   EXPECT_FALSE(trial_state.is_bounded());

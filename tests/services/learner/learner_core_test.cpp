@@ -688,6 +688,66 @@ TEST(LearnerCoreDesigns, ADesignOfAnotherTrialLengthIsRefusedNamingThePlant) {
 }
 
 // --plant-config P=FILE: one plant id, '=', a file; anything else is refused naming the text.
+// The model_free law through the learner: learning trial 0 asks for adjoint trial 1 with the
+// input alpha J E_0 (U_0 = 0); from the adjoint trial's records it computes U_1 = beta Tu^T
+// E_0 for learning trial 2 of iteration 1. The reference for Tu^T E_0 is the lifted Tu of
+// the closed loop the records are simulated with (the same model: the measurement is exact
+// to rounding; bound 1e-9 of max|U_1|). A learner restarted while it waits for the adjoint
+// trial publishes the same adjoint input again and continues to the same U_1.
+TEST(LearnerCoreModelFree, AsksForAnAdjointTrialAndLearnsTheMeasuredGradient) {
+  ExperimentConfig cfg = shortConfig();
+  cfg.ilc.law = IlcLaw::kModelFree;
+  cfg.ilc.model_free.step = 50.0;
+  cfg.ilc.model_free.probe = 0.3;
+  LearnerCore core(cfg);
+  const ExperimentDesign& d = design();
+  const int N = d.N;
+  const Eigen::VectorXd zeros = Eigen::VectorXd::Zero(N);
+  EXPECT_EQ(core.initialInput(0).purpose(), ilc::TRIAL_LEARNING);
+  core.onPlantTrial(plantTrial(0, 0, zeros));
+  const Outcome probe = core.onEstimateTrial(estimateTrial(0, 0, zeros));
+  ASSERT_EQ(probe.disposition, Disposition::kUpdated) << probe.reason();
+  EXPECT_EQ(probe.input->iteration(), 1);
+  EXPECT_EQ(probe.input->purpose(), ilc::TRIAL_ADJOINT);
+  EXPECT_EQ(probe.input->learning_iteration(), 0);
+  EXPECT_EQ(core.iteration(0), 1);
+  EXPECT_EQ(core.purpose(0), ilc::TRIAL_ADJOINT);
+  EXPECT_EQ(core.learningIteration(0), 0);
+  const Eigen::VectorXd E0 = d.ref_out - simulatedArmAngle(zeros).tail(N);
+  const double alpha = 0.3 / E0.cwiseAbs().maxCoeff();
+  const Eigen::VectorXd u_adj = inputOf(probe);
+  EXPECT_NEAR(u_adj.cwiseAbs().maxCoeff(), 0.3, 1e-15);
+  for (int t = 0; t < N; ++t) EXPECT_DOUBLE_EQ(u_adj(t), alpha * E0(N - 1 - t)) << "t = " << t;
+
+  LearnerCore restarted(cfg);
+  const ilc::IlcInput again = restarted.resume(0, 1, zeros, ilc::TRIAL_ADJOINT, 0, E0);
+  EXPECT_EQ(again.u(), probe.input->u());
+  EXPECT_EQ(again.purpose(), ilc::TRIAL_ADJOINT);
+
+  core.onPlantTrial(plantTrial(0, 1, u_adj));
+  const Outcome next = core.onEstimateTrial(estimateTrial(0, 1, u_adj));
+  ASSERT_EQ(next.disposition, Disposition::kUpdated) << next.reason();
+  EXPECT_EQ(next.input->iteration(), 2);
+  EXPECT_EQ(next.input->purpose(), ilc::TRIAL_LEARNING);
+  EXPECT_EQ(next.input->learning_iteration(), 1);
+  const Eigen::VectorXd U1 = inputOf(next);
+  const Eigen::VectorXd want = 50.0 * d.arm.Tu.transpose() * E0;
+  EXPECT_LE((U1 - want).cwiseAbs().maxCoeff(), 1e-9 * want.cwiseAbs().maxCoeff());
+  EXPECT_EQ(core.input(0), U1);
+  EXPECT_EQ(core.pendingError(0).size(), 0);
+
+  restarted.onPlantTrial(plantTrial(0, 1, u_adj));
+  const Outcome resumed = restarted.onEstimateTrial(estimateTrial(0, 1, u_adj));
+  ASSERT_EQ(resumed.disposition, Disposition::kUpdated) << resumed.reason();
+  EXPECT_EQ(resumed.input->u(), next.input->u());
+
+  // Resuming an adjoint trial needs E, and a law that has adjoint trials.
+  EXPECT_THROW(restarted.resume(0, 1, zeros, ilc::TRIAL_ADJOINT, 0), std::invalid_argument);
+  EXPECT_THROW(restarted.resume(0, 0, zeros, ilc::TRIAL_ADJOINT, 0, E0), std::invalid_argument);
+  LearnerCore plain(shortConfig());
+  EXPECT_THROW(plain.resume(0, 1, zeros, ilc::TRIAL_ADJOINT, 0, E0), std::invalid_argument);
+}
+
 TEST(ParsePlantConfig, OnePlantAndAFile) {
   EXPECT_EQ(parsePlantConfig("3=/tmp/rig3.yaml"),
             (std::pair<std::uint32_t, std::string>{3, "/tmp/rig3.yaml"}));

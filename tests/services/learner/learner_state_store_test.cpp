@@ -102,5 +102,66 @@ TEST(LearnerStateStore, MalformedFilesNameLineFieldAndValue) {
   }
 }
 
+// A learner waiting for an adjoint trial (model_free) writes version 2: the purpose, the
+// learning iteration and E of the learning trial before it, bit for bit; a learning trial
+// whose number is not its iteration too. Version 2's own fields are checked.
+TEST(LearnerStateStore, AdjointStateRoundTripsAndIsChecked) {
+  const fs::path dir = freshDir("adjoint");
+  LearnerState s = example();
+  s.adjoint = true;
+  s.learning_iteration = 3;
+  s.E = Eigen::VectorXd(4);
+  s.E << -0.25, 1.0 / 7.0, 1e-310, 2.5;
+  saveLearnerState(dir.string(), s);
+  const std::string path = learnerStatePath(dir.string(), 3);
+  const std::string good = read(path);
+  EXPECT_EQ(good.rfind("flexarm-learner-state 2\n", 0), 0u) << good;
+  auto got = loadLearnerState(dir.string(), 3, 4, 0.016);
+  ASSERT_TRUE(got.has_value());
+  EXPECT_TRUE(got->adjoint);
+  EXPECT_EQ(got->learning_iteration, 3);
+  EXPECT_EQ(got->U, s.U);
+  EXPECT_EQ(got->E, s.E);
+  s.adjoint = false;
+  s.iteration = 8;
+  s.learning_iteration = 4;
+  saveLearnerState(dir.string(), s);
+  got = loadLearnerState(dir.string(), 3, 4, 0.016);
+  EXPECT_FALSE(got->adjoint);
+  EXPECT_EQ(got->learning_iteration, 4);
+  EXPECT_EQ(got->E.size(), 0);
+  // Version 1 files read as learning trials of iteration = trial.
+  saveLearnerState(dir.string(), example());
+  EXPECT_EQ(loadLearnerState(dir.string(), 3, 4, 0.016)->learning_iteration, 7);
+  const struct {
+    std::string from, to, expect;
+  } cases[] = {
+      {"purpose adjoint", "purpose maybe", ":6: purpose = maybe"},
+      {"learning_iteration 3", "learning_iteration 7", ":7: learning_iteration = 7"},
+      {"0x1.4p+1\n", "inf\n", "e[3] = inf"},
+  };
+  for (const auto& c : cases) {
+    std::string text = good;
+    const auto at = text.find(c.from);
+    ASSERT_NE(at, std::string::npos) << c.from << " in\n" << good;
+    text.replace(at, c.from.size(), c.to);
+    std::ofstream(path) << text;
+    try {
+      loadLearnerState(dir.string(), 3, 4, 0.016);
+      ADD_FAILURE() << "accepted: " << c.to;
+    } catch (const std::runtime_error& e) {
+      EXPECT_NE(std::string(e.what()).find(c.expect), std::string::npos) << e.what();
+    }
+  }
+  std::ofstream(path) << good.substr(0, good.rfind('\n', good.size() - 2) + 1);
+  try {
+    loadLearnerState(dir.string(), 3, 4, 0.016);
+    ADD_FAILURE() << "an adjoint state with 7 of 8 values accepted";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("7 values, expected 2 N = 8"), std::string::npos)
+        << e.what();
+  }
+}
+
 }  // namespace
 }  // namespace flexarm::learner

@@ -409,6 +409,33 @@ TEST(CheckIlcInput, RejectsANegativeIteration) {
   EXPECT_EQ(r->topic, "flexarm/ilc_input");
 }
 
+// The purpose of the trial an input is for: an adjoint trial follows a learning trial of its
+// iteration; a learning trial's iteration is at most its number; trial 0 is iteration 0.
+TEST(CheckIlcInput, ChecksThePurposeAndTheLearningIteration) {
+  ilc::IlcInput m = ilcInput();  // trial 4
+  m.purpose(ilc::TRIAL_ADJOINT);
+  m.learning_iteration(1);
+  expectAccepted(checkIlcInput(m, kN, kT, kUMax));
+  m.learning_iteration(4);
+  expectRejected(checkIlcInput(m, kN, kT, kUMax), "learning_iteration", "4",
+                 "outside 0 .. 3 for an adjoint trial 4");
+  m.purpose(ilc::TRIAL_LEARNING);
+  expectAccepted(checkIlcInput(m, kN, kT, kUMax));
+  m.learning_iteration(5);
+  expectRejected(checkIlcInput(m, kN, kT, kUMax), "learning_iteration", "5",
+                 "outside 0 .. 4 for a learning trial 4");
+  m.learning_iteration(-1);
+  expectRejected(checkIlcInput(m, kN, kT, kUMax), "learning_iteration", "-1",
+                 "outside 0 .. 4 for a learning trial 4");
+  m.learning_iteration(0);
+  m.purpose(static_cast<ilc::TrialPurpose>(9));
+  expectRejected(checkIlcInput(m, kN, kT, kUMax), "purpose", "9", "unknown purpose");
+  m.purpose(ilc::TRIAL_ADJOINT);
+  m.iteration(0);
+  expectRejected(checkIlcInput(m, kN, kT, kUMax), "purpose", "adjoint",
+                 "trial 0 cannot be an adjoint trial");
+}
+
 TEST(CheckIlcInput, RejectsAnotherSampleTime) {
   ilc::IlcInput m = ilcInput();
   m.sample_time(kT * 31.0);
@@ -548,6 +575,27 @@ TEST(CheckTrialControl, AcceptsEveryCommand) {
                                            ilc::TRIAL_RESET, ilc::EXPERIMENT_DONE}) {
     expectAccepted(checkTrialControl(control(kind), kN));
   }
+}
+
+TEST(CheckTrialControl, ChecksThePurposeOfResetAndStart) {
+  for (const ilc::TrialCommandKind kind : {ilc::TRIAL_RESET, ilc::TRIAL_START}) {
+    ilc::TrialControl m = control(kind);  // trial 3
+    m.purpose(ilc::TRIAL_ADJOINT);
+    m.iteration(1);
+    expectAccepted(checkTrialControl(m, kN));
+    m.iteration(3);
+    expectRejected(checkTrialControl(m, kN), "iteration", "3",
+                   "outside 0 .. 2 for an adjoint trial 3");
+    m.purpose(static_cast<ilc::TrialPurpose>(5));
+    expectRejected(checkTrialControl(m, kN), "purpose", "5", "unknown purpose");
+    m.trial(-1);  // the identification trial
+    m.purpose(ilc::TRIAL_ADJOINT);
+    expectRejected(checkTrialControl(m, kN), "purpose", "adjoint",
+                   "the identification trial (trial < 0) has no adjoint");
+  }
+  ilc::TrialControl done = control(ilc::EXPERIMENT_DONE);
+  done.purpose(static_cast<ilc::TrialPurpose>(5));
+  expectAccepted(checkTrialControl(done, kN));  // a command of no trial: not checked
 }
 
 TEST(CheckTrialControl, RejectsAnUnknownCommand) {

@@ -273,7 +273,7 @@ TEST_F(RecorderCoreTest, SamplesOfEveryTopicLandInTheDatabase) {
   EXPECT_EQ(estimates[3], (recorder_db::EstimateRow{0, 2, 2, 3, 0.125}));
   EXPECT_EQ(reader.count("ilc_input", 0, 2), kN);
   EXPECT_EQ(reader.control_rows(),
-            (std::vector<recorder_db::ControlRow>{{77, 0, 2, 2, "reset", kN}}));
+            (std::vector<recorder_db::ControlRow>{{77, 0, 2, 2, "reset", kN, "learning", 2}}));
   EXPECT_EQ(reader.trial_state_rows(),
             (std::vector<recorder_db::TrialStateRow>{{78, 0, 2, 2, "ready", 0}}));
   ASSERT_EQ(reader.status_rows().size(), 1u);
@@ -829,10 +829,10 @@ TEST_F(RecorderCoreTest, ControlsStatesAndStatusesAreStoredOnce) {
   EXPECT_EQ(core_->onStatus(status).verdict, Verdict::kAlreadyStored);
   EXPECT_EQ(core_->counts().already_stored, 3u);
   EXPECT_EQ(core_->counts().rejected, 0u);
-  EXPECT_EQ(db_->control_rows(),
-            (std::vector<recorder_db::ControlRow>{{10, 0, 2, 1, "start", kN},
-                                                  {12, 0, 1, 1, "start", kN},
-                                                  {13, 0, kK, 0, "experiment_done", kN}}));
+  EXPECT_EQ(db_->control_rows(), (std::vector<recorder_db::ControlRow>{
+                                     {10, 0, 2, 1, "start", kN, "learning", 2},
+                                     {12, 0, 1, 1, "start", kN, "learning", 1},
+                                     {13, 0, kK, 0, "experiment_done", kN, "learning", kK}}));
   EXPECT_EQ(db_->trial_state_rows().size(), 1u);
   EXPECT_EQ(db_->status_rows().size(), 1u);
   // EXPERIMENT_DONE names no attempt: trials 1 and 2 are known, trial K is not.

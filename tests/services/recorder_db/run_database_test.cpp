@@ -107,7 +107,7 @@ TEST_F(RunDatabaseTest, RoundTripOfEveryTable) {
   EXPECT_EQ(db.control_rows(), std::vector<ControlRow>{co});
   EXPECT_EQ(db.trial_state_rows(), std::vector<TrialStateRow>{ts});
   EXPECT_EQ(db.meta("config"), std::optional<std::string>("paper.yaml"));
-  EXPECT_EQ(db.meta("schema_version"), std::optional<std::string>("2"));
+  EXPECT_EQ(db.meta("schema_version"), std::optional<std::string>("3"));
   EXPECT_FALSE(db.meta("missing").has_value());
 
   // Other plants, trials and attempts are separate.
@@ -310,7 +310,7 @@ TEST_F(RunDatabaseTest, ReopenKeepsData) {
   EXPECT_EQ(db.sensor_rows(3, 7, 1).back(), sensor(3, 7, 375));
   EXPECT_EQ(db.trial_rows(3).size(), 1u);
   EXPECT_EQ(db.meta("run"), std::optional<std::string>("a"));
-  EXPECT_EQ(db.meta("schema_version"), std::optional<std::string>("2"));  // not duplicated
+  EXPECT_EQ(db.meta("schema_version"), std::optional<std::string>("3"));  // not duplicated
   EXPECT_TRUE(db.integrity_ok());
 }
 
@@ -367,7 +367,7 @@ TEST_F(RunDatabaseTest, AnOlderSchemaIsRefusedNamingTheFile) {
     sqlite3_close(raw);
   }
   expectOpenRefused(path_, "a schema_version 1 file",
-                    {path_, "schema_version 1", "schema_version 2"});
+                    {path_, "schema_version 1", "schema_version 3"});
 }
 
 TEST_F(RunDatabaseTest, NotADatabaseFileThrowsNamingIt) {

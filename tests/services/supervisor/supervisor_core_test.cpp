@@ -162,6 +162,97 @@ TEST(SupervisorCore, SequencesTrialsAndFinishes) {
   EXPECT_EQ(c.staleCount(), 1u);
 }
 
+// The learner's request for trial k + 1 (its IlcInput), as a law with adjoint trials sends it.
+ilc::IlcInput request(int trial, ilc::TrialPurpose purpose, int iteration) {
+  ilc::IlcInput in;
+  in.plant_id(0);
+  in.iteration(trial);
+  in.sample_time(0.016);
+  in.u(std::vector<double>(kN, 0.0));
+  in.purpose(purpose);
+  in.learning_iteration(iteration);
+  return in;
+}
+
+// With adjoint trials (model_free) K = 2 learning iterations take trials 0 .. 4: learning
+// trial 2i, its adjoint trial 2i + 1. Each trial starts with the purpose and the iteration the
+// learner asked for, only once it has asked; a request out of sequence is not followed; the
+// experiment ends after the learning trial of iteration K.
+TEST(SupervisorCore, RunsTheAdjointTrialsTheLearnerAsksFor) {
+  SupervisorSettings st = settings(2);
+  st.adjoint_trials = true;
+  SupervisorCore c(st, reference());
+  EXPECT_EQ(c.lastTrial(), 4);
+  double now = 0.0;
+  allUp(c, 0);
+  auto a = c.step(now += 0.1);
+  ASSERT_TRUE(sent(a, ilc::TRIAL_RESET, 0, 1));
+  EXPECT_EQ(a.control->purpose(), ilc::TRIAL_LEARNING);
+  EXPECT_EQ(a.control->iteration(), 0);
+  const ilc::TrialPurpose expect_purpose[] = {ilc::TRIAL_LEARNING, ilc::TRIAL_ADJOINT,
+                                              ilc::TRIAL_LEARNING, ilc::TRIAL_ADJOINT,
+                                              ilc::TRIAL_LEARNING};
+  const int expect_iteration[] = {0, 0, 1, 1, 2};
+  for (int k = 0; k <= 4; ++k) {
+    runTrial(c, k, 0.2 / (k + 1), now);
+    EXPECT_EQ(c.trials().back().purpose, expect_purpose[k]) << "trial " << k;
+    EXPECT_EQ(c.trials().back().iteration, expect_iteration[k]) << "trial " << k;
+    c.onStatus(status(ilc::ROLE_RECORDER, k));
+    if (k == 4) break;
+    c.onStatus(status(ilc::ROLE_CONTROLLER, k + 1));
+    c.onStatus(status(ilc::ROLE_ESTIMATOR, k + 1));
+    // The controller holds the input, but the learner has not said what trial k + 1 is for.
+    EXPECT_FALSE(c.step(now += 0.1).control) << "trial " << k + 1 << " started without a request";
+    if (k == 0) {
+      // Out of sequence: the learning trial of iteration 2 right after learning trial 0.
+      EXPECT_FALSE(c.onIlcInput(request(1, ilc::TRIAL_LEARNING, 1)));
+      EXPECT_FALSE(c.onIlcInput(request(1, ilc::TRIAL_LEARNING, 1)));
+      const auto w = c.step(now += 0.1);
+      EXPECT_FALSE(w.control);
+      ASSERT_EQ(w.log.size(), 1u);
+      EXPECT_NE(w.log[0].find("out of sequence"), std::string::npos) << w.log[0];
+    }
+    EXPECT_FALSE(c.onIlcInput(request(k + 1, expect_purpose[k + 1], expect_iteration[k + 1])));
+    a = c.step(now += 0.1);
+    ASSERT_TRUE(sent(a, ilc::TRIAL_RESET, k + 1, 1));
+    EXPECT_EQ(a.control->purpose(), expect_purpose[k + 1]);
+    EXPECT_EQ(a.control->iteration(), expect_iteration[k + 1]);
+  }
+  a = c.step(now += 0.1);
+  ASSERT_TRUE(a.control);
+  EXPECT_EQ(a.control->command(), ilc::EXPERIMENT_DONE);
+  EXPECT_TRUE(c.done());
+  EXPECT_EQ(c.trials().size(), 5u);
+}
+
+// Requests that cannot be: an adjoint trial for a law without them, trial 0 as an adjoint
+// trial, an iteration beyond the trial, a trial beyond the run, an unknown purpose.
+TEST(SupervisorCore, RejectsRequestsThatCannotBe) {
+  SupervisorCore plain(settings(2), reference());
+  const auto r = plain.onIlcInput(request(1, ilc::TRIAL_ADJOINT, 0));
+  ASSERT_TRUE(r);
+  EXPECT_EQ(r->field, "purpose");
+  EXPECT_NE(r->why.find("model_free"), std::string::npos) << r->why;
+  SupervisorSettings st = settings(2);
+  st.adjoint_trials = true;
+  SupervisorCore c(st, reference());
+  auto bad = c.onIlcInput(request(0, ilc::TRIAL_ADJOINT, 0));
+  ASSERT_TRUE(bad);
+  EXPECT_EQ(bad->field, "purpose");
+  bad = c.onIlcInput(request(3, ilc::TRIAL_ADJOINT, 3));
+  ASSERT_TRUE(bad);
+  EXPECT_EQ(bad->field, "learning_iteration");
+  EXPECT_EQ(bad->value, "3");
+  bad = c.onIlcInput(request(6, ilc::TRIAL_LEARNING, 3));
+  ASSERT_TRUE(bad);
+  EXPECT_EQ(bad->field, "iteration");
+  bad = c.onIlcInput(request(1, static_cast<ilc::TrialPurpose>(7), 0));
+  ASSERT_TRUE(bad);
+  EXPECT_EQ(bad->field, "purpose");
+  EXPECT_EQ(bad->value, "7");
+  EXPECT_FALSE(c.onIlcInput(request(5, ilc::TRIAL_LEARNING, 3)));  // 0 .. 2K + 1
+}
+
 TEST(SupervisorCore, RepeatsAnAbortedTrialThenGivesUp) {
   SupervisorCore c(settings(1), reference());
   double now = 0.0;
