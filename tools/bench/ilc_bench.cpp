@@ -35,6 +35,7 @@
 #include "ilc/gradient_ilc.hpp"
 #include "ilc/heuristic_ilc.hpp"
 #include "ilc/lifted_ilc.hpp"
+#include "ilc/model_free_ilc.hpp"
 #include "ilc/riccati_ilc.hpp"
 #include "ilc/trial_channel.hpp"
 #include "learner/learner_core.hpp"
@@ -197,6 +198,24 @@ void BM_ConstrainedUpdate(benchmark::State& state) {
   memoryCounters(state, law.memoryBytes());
 }
 
+// The model-free law's work per learning iteration: the adjoint trial's input from trial k
+// (U + alpha J E) and, from the adjoint trial's error, U(k+1). No model: O(N), a few passes.
+void BM_ModelFreeUpdate(benchmark::State& state) {
+  const int N = static_cast<int>(state.range(0));
+  flexarm::ModelFreeIlcSettings s;
+  s.step = 144.5;
+  const flexarm::ModelFreeIlc law(N, s);
+  flexarm::TrialData trial{signal(N, 0.03, 0.7), signal(N, 0.05, 1.1), {}, signal(N, 0.04, 0.9)};
+  resetPeakRss();
+  for (auto _ : state) {
+    Eigen::VectorXd probe = law.adjointInput(trial);
+    Eigen::VectorXd next = law.next(trial);
+    benchmark::DoNotOptimize(probe.data());
+    benchmark::DoNotOptimize(next.data());
+  }
+  memoryCounters(state, law.memoryBytes());
+}
+
 // One round: PlantTrial k and EstimateTrial k of every plant, in turn, each pair giving
 // U(k+1) (the estimate equals the reference, so the inputs stay within u_max forever).
 void BM_LearnerUpdate(benchmark::State& state) {
@@ -262,6 +281,7 @@ BENCHMARK(BM_RiccatiSetup)->Apply(linearSizes);
 BENCHMARK(BM_RiccatiUpdate)->Apply(linearSizes);
 BENCHMARK(BM_HeuristicUpdate)->Apply(linearSizes);
 BENCHMARK(BM_GradientUpdate)->Apply(linearSizes);
+BENCHMARK(BM_ModelFreeUpdate)->Apply(linearSizes);
 BENCHMARK(BM_ConstrainedUpdate)
     ->Arg(375)
     ->Arg(1000)
@@ -269,6 +289,7 @@ BENCHMARK(BM_ConstrainedUpdate)
     ->Arg(4000)
     ->Arg(10000)
     ->Arg(100000)
+    ->Arg(1000000)
     ->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_LearnerUpdate)->Arg(1)->Arg(8)->Arg(32)->Unit(benchmark::kMillisecond);
 

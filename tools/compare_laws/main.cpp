@@ -6,8 +6,10 @@
 //                        [--model-free-step BETA] [--model-free-probe V] [--json] [--out FILE]
 // The model-free law has no model to pick its step from: it takes ilc.model_free of the config
 // (present only with ilc.law: model_free), or --model-free-step / --model-free-probe, which win.
-// Without a step it is left out of the default list with a note ("skipped" in the JSON); asked
-// for by --laws without a step, it is an error (exit 2).
+// Without either, the comparison gives it the step a lab would start from on this rig: the
+// gradient law's automatic one, 1 / lambda_max of the config's design model (with the
+// model-free law's rho), computed once and kept through the mismatch sweep (the law itself
+// never sees a model). The JSON says which: "model_free_step", "model_free_step_source".
 // Exit status: 0; 2 for a bad config or option (naming it); 1 on a failure.
 #include <CLI/CLI.hpp>
 #include <algorithm>
@@ -22,6 +24,7 @@
 #include "cli/load_config.hpp"
 #include "compare_laws/law_comparison.hpp"
 #include "config/experiment_config.hpp"
+#include "config/experiment_design.hpp"
 
 namespace {
 
@@ -58,6 +61,19 @@ json lawJson(const LawResult& r) {
   return j;
 }
 
+// 1 / lambda_max(Tu^T We Tu + rho I) of cfg's design model: the gradient law's automatic step
+// with the model-free law's rho and We.
+double gradientStepOf(const flexarm::ExperimentConfig& cfg) {
+  flexarm::ExperimentConfig g = cfg;
+  g.ilc.law = IlcLaw::kGradient;
+  g.ilc.gradient.step = 0.0;
+  g.ilc.gradient.rho = cfg.ilc.model_free.rho;
+  const flexarm::ExperimentDesign d = flexarm::designExperiment(g);
+  const auto* law = dynamic_cast<const flexarm::GradientIlc*>(d.updater.get());
+  if (law == nullptr) throw std::runtime_error("the gradient law's design has no GradientIlc");
+  return law->step();
+}
+
 bool parseLaw(const std::string& name, IlcLaw& law) {
   for (IlcLaw l : {IlcLaw::kNormOptimal, IlcLaw::kHeuristic, IlcLaw::kGradient,
                    IlcLaw::kConstrained, IlcLaw::kModelFree}) {
@@ -84,17 +100,17 @@ int main(int argc, char** argv) {
   bool as_json = false;
   app.add_option("--config", config_path, "experiment YAML (each law's section is read)")
       ->capture_default_str();
-  CLI::Option* laws_option =
-      app.add_option("--laws", law_names,
-                     "laws to compare: norm_optimal, heuristic, gradient, constrained, "
-                     "model_free (default: all; model_free only with a step)")
-          ->delimiter(',');
+  app.add_option("--laws", law_names,
+                 "laws to compare: norm_optimal, heuristic, gradient, constrained, "
+                 "model_free (default: all)")
+      ->delimiter(',');
   app.add_option("--iterations", iterations, "learning trials per case (default ilc.iterations)")
       ->check(CLI::NonNegativeNumber);
   app.add_option("--scales", scales, "design-model scales of Ja and k for the mismatch sweep")
       ->delimiter(',');
   app.add_option("--model-free-step", model_free_step,
-                 "the model-free law's step beta (default: ilc.model_free.step of the config)");
+                 "the model-free law's step beta (default: ilc.model_free.step of the config, "
+                 "else 1 / lambda_max of the design model)");
   app.add_option("--model-free-probe", model_free_probe,
                  "the model-free law's probe [V] (default: ilc.model_free.probe, 0.5)");
   app.add_option("--out", out_path, "also write the JSON to this file");
@@ -132,21 +148,9 @@ int main(int argc, char** argv) {
   if (!flexarm::cli::loadConfigOrReport(config_path, cfg)) return 2;
   if (model_free_step > 0.0) cfg.ilc.model_free.step = model_free_step;
   if (model_free_probe > 0.0) cfg.ilc.model_free.probe = model_free_probe;
-  json skipped = json::array();
-  if (cfg.ilc.model_free.step <= 0.0) {
-    const auto mf = std::find(laws.begin(), laws.end(), IlcLaw::kModelFree);
-    if (mf != laws.end()) {
-      const char* why =
-          "no step: the law has no model to pick it from (set ilc.model_free.step with "
-          "ilc.law: model_free in the config, or --model-free-step)";
-      if (laws_option->count() > 0) {
-        std::fprintf(stderr, "flexarm-compare-laws: --laws: model_free: %s\n", why);
-        return 2;
-      }
-      laws.erase(mf);
-      skipped.push_back({{"law", "model_free"}, {"reason", why}});
-    }
-  }
+  std::string step_source = app.count("--model-free-step") > 0 ? "--model-free-step"
+                            : cfg.ilc.model_free.step > 0.0    ? "ilc.model_free.step"
+                                                               : "";
   try {
     const int K = iterations >= 0 ? iterations : cfg.ilc.iterations;
     json j;
@@ -156,7 +160,15 @@ int main(int argc, char** argv) {
     j["measure"] = "true arm angle (simulator state); one process: rig simulator and law";
     j["scales"] = scales;
     j["laws"] = json::array();
-    j["skipped"] = skipped;
+    if (std::find(laws.begin(), laws.end(), IlcLaw::kModelFree) != laws.end()) {
+      if (step_source.empty()) {
+        cfg.ilc.model_free.step = gradientStepOf(cfg);
+        step_source = "1 / lambda_max of the design model (the gradient law's automatic step)";
+      }
+      j["model_free_step"] = cfg.ilc.model_free.step;
+      j["model_free_probe"] = cfg.ilc.model_free.probe;
+      j["model_free_step_source"] = step_source;
+    }
     std::vector<LawResult> results;
     for (IlcLaw law : laws) {
       results.push_back(flexarm::compare::compareLaw(cfg, law, K, scales));
@@ -196,9 +208,9 @@ int main(int argc, char** argv) {
         "the rig is simulator.model. clamped: samples of the learning trials (and the "
         "adjoint trials) the controller's limits changed. trials: on the rig, model_free's "
         "adjoint trials included (2 K + 1).\n");
-    for (const json& sk : skipped)
-      std::printf("%s skipped: %s\n", sk["law"].get<std::string>().c_str(),
-                  sk["reason"].get<std::string>().c_str());
+    if (j.contains("model_free_step"))
+      std::printf("model_free: step %g (%s), probe %g V\n", cfg.ilc.model_free.step,
+                  step_source.c_str(), cfg.ilc.model_free.probe);
     return 0;
   } catch (const std::exception& e) {
     std::fprintf(stderr, "flexarm-compare-laws: %s\n", e.what());

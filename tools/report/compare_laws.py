@@ -2,6 +2,8 @@
 
     /usr/bin/python3 tools/report/compare_laws.py [--config FILE] [--laws LIST]
                                                   [--iterations K] [--scales LIST] [--json]
+                                                  [--model-free-step BETA]
+                                                  [--model-free-probe V]
                                                   [--out DIR] [--bin-dir DIR]
 
 writes DIR (default results/compare-laws-<timestamp>/): compare_laws.json (the tool's output:
@@ -87,14 +89,23 @@ def table(result):
                       for m in law["mismatch"]))
     lines.append("x s: final ratio with the design model's Ja and k times s (!: did not "
                  "converge); the rig is simulator.model; clamped: samples of the learning "
-                 "trials the controller's limits changed")
+                 "trials (and the adjoint trials) the controller's limits changed; trials: "
+                 "model_free's adjoint trials included (2 K + 1)")
+    if "model_free_step" in result:
+        lines.append(f"model_free: step {result['model_free_step']:g} "
+                     f"({result['model_free_step_source']}), probe "
+                     f"{result['model_free_probe']:g} V")
     return "\n".join(lines)
 
 
 def main(argv=None):
     ap = argparse.ArgumentParser(description="The learning laws compared, run and plotted.")
     ap.add_argument("--config", help="experiment YAML (default deploy/config/paper.yaml)")
-    ap.add_argument("--laws", help="comma-separated: norm_optimal, heuristic, gradient, constrained")
+    ap.add_argument("--laws", help="comma-separated: norm_optimal, heuristic, gradient, "
+                    "constrained, model_free (default: all)")
+    ap.add_argument("--model-free-step", help="the model-free law's step (default: "
+                    "ilc.model_free.step, else 1 / lambda_max of the design model)")
+    ap.add_argument("--model-free-probe", help="the model-free law's probe [V] (default 0.5)")
     ap.add_argument("--iterations", type=int, help="learning trials per case")
     ap.add_argument("--scales", help="comma-separated design-model scales of Ja and k")
     ap.add_argument("--json", action="store_true", help="print the JSON alone")
@@ -103,7 +114,8 @@ def main(argv=None):
     args = ap.parse_args(argv)
     extra = []
     for flag, value in (("--config", args.config), ("--laws", args.laws),
-                        ("--scales", args.scales)):
+                        ("--scales", args.scales), ("--model-free-step", args.model_free_step),
+                        ("--model-free-probe", args.model_free_probe)):
         if value:
             extra += [flag, value]
     if args.iterations is not None:

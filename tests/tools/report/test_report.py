@@ -483,8 +483,8 @@ class Attempts(unittest.TestCase):
                                 (trial, attempt, t, 5000 + t))
                     con.execute("INSERT INTO applied_input VALUES (0, ?, ?, ?, ?)",
                                 (trial, attempt, t, float(attempt)))
-            con.execute("INSERT INTO control VALUES (?, 0, ?, ?, 'start', ?)",
-                        (100 * trial + attempt, trial, attempt, cls.N))
+            con.execute("INSERT INTO control VALUES (?, 0, ?, ?, 'start', ?, 'learning', ?)",
+                        (100 * trial + attempt, trial, attempt, cls.N, trial))
             if status != "aborted":
                 con.execute("INSERT INTO estimate_trial VALUES (0, ?, ?, 'accelerometer', ?, 0, "
                             "'')", (trial, attempt, cls.N + 1))
@@ -495,7 +495,8 @@ class Attempts(unittest.TestCase):
                 con.execute("INSERT INTO trial VALUES (0, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?)",
                             (trial, attempt, 1000 * attempt, 2000 * attempt, cls.N,
                              0.1 / (trial + 1), 0.2, 0.05, 0.06, 1.0 / (trial + 1)))
-        con.execute("INSERT INTO control VALUES (999, 0, 2, 0, 'experiment_done', ?)", (cls.N,))
+        con.execute("INSERT INTO control VALUES (999, 0, 2, 0, 'experiment_done', ?, 'learning', "
+                    "2)", (cls.N,))
         con.commit()
         con.close()
 
@@ -508,6 +509,35 @@ class Attempts(unittest.TestCase):
                             "--csv", *args], capture_output=True, text=True, timeout=60)
         self.assertEqual(p.returncode, 0, p.stderr)
         return list(csv.DictReader(io.StringIO(p.stdout)))
+
+    def test_readers_keep_learning_and_adjoint_trials_apart(self):
+        """control.purpose and .iteration (schema 3) say what each trial was for: with trial 1
+        an adjoint trial of iteration 0 (the model_free law), the learning trials are 0 and 2,
+        iterations 0 and 1; a run without them (every command 'learning', iteration = trial)
+        has learning trials only."""
+        sys.path.insert(0, REPORT)
+        import runio  # noqa: E402
+        tmp = tempfile.mkdtemp(prefix="flexarm_adjoint_")
+        try:
+            shutil.copytree(self.run_dir, os.path.join(tmp, "run"))
+            run = runio.Run(os.path.join(tmp, "run"))
+            self.assertEqual([(t["trial"], t["iteration"]) for t in run.trials()],
+                             [(0, 0), (1, 1), (2, 2)])
+            self.assertEqual(run.trials("adjoint"), [])
+            run.db.close()
+            con = sqlite3.connect(os.path.join(tmp, "run", "run.db"))
+            con.execute("UPDATE control SET purpose = 'adjoint', iteration = 0 WHERE trial = 1")
+            con.execute("UPDATE control SET iteration = 1 WHERE trial = 2")
+            con.commit()
+            con.close()
+            run = runio.Run(os.path.join(tmp, "run"))
+            self.assertEqual([(t["trial"], t["iteration"], t["purpose"]) for t in run.trials()],
+                             [(0, 0, "learning"), (2, 1, "learning")])
+            self.assertEqual([(t["trial"], t["iteration"]) for t in run.trials("adjoint")],
+                             [(1, 0)])
+            self.assertEqual(len(run.trials(None)), 3)
+        finally:
+            shutil.rmtree(tmp, ignore_errors=True)
 
     def test_export_writes_the_used_attempts_unless_asked_for_all(self):
         rows = self.export("--topic", "flexarm/sensor", "--trial", "1")
@@ -674,7 +704,11 @@ class CompareLaws(unittest.TestCase):
             with open(os.path.join(tmp, "compare_laws.json")) as f:
                 result = json.load(f)
             self.assertEqual([law["law"] for law in result["laws"]],
-                             ["norm_optimal", "heuristic", "gradient", "constrained"])
+                             ["norm_optimal", "heuristic", "gradient", "constrained",
+                              "model_free"])
+            # model_free: 2 K + 1 trials, and the step the comparison gave it, said so.
+            self.assertEqual(result["laws"][4]["trials_used"], 7)
+            self.assertIn("model_free: step 144.5", p.stdout)
             for law in result["laws"]:
                 for key in ("converged", "iterations_to_converge", "final_ratio", "final_rms",
                             "max_abs_u", "trials_used", "mismatch"):
