@@ -7,6 +7,14 @@ target_include_directories(flexarm_recorder_core PUBLIC ${CMAKE_CURRENT_SOURCE_D
 target_link_libraries(flexarm_recorder_core PUBLIC flexarm_recorder_db flexarm_protocol
   flexarm_common flexarm_idl PRIVATE flexarm_warnings)
 
+# The MCAP writer (run.mcap): no DDS, no logging; chunks compressed with zstd or lz4.
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(ZSTD REQUIRED IMPORTED_TARGET libzstd)
+pkg_check_modules(LZ4 REQUIRED IMPORTED_TARGET liblz4)
+add_library(flexarm_mcap_writer STATIC mcap_writer.cpp)
+target_include_directories(flexarm_mcap_writer PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/..)
+target_link_libraries(flexarm_mcap_writer PRIVATE PkgConfig::ZSTD PkgConfig::LZ4 flexarm_warnings)
+
 add_executable(flexarm-recorder main.cpp recorder_node.cpp)
 target_link_libraries(flexarm-recorder
   PRIVATE flexarm_recorder_core flexarm_node flexarm_warnings)
