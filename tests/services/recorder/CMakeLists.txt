@@ -8,3 +8,13 @@ flexarm_add_test(NAME recorder_units_tests
   SOURCES attempt_book_test.cpp recorder_checks_test.cpp
   LIBS flexarm_recorder_core
   LABELS unit)
+# The MCAP writer read back by the test's own reader (written from the specification);
+# zstd and lz4 to decompress the chunks, zlib's crc32 to check the CRCs.
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(ZSTD REQUIRED IMPORTED_TARGET libzstd)
+pkg_check_modules(LZ4 REQUIRED IMPORTED_TARGET liblz4)
+pkg_check_modules(ZLIB REQUIRED IMPORTED_TARGET zlib)
+flexarm_add_test(NAME mcap_writer_tests
+  SOURCES mcap_writer_test.cpp
+  LIBS flexarm_mcap_writer GTest::gmock PkgConfig::ZSTD PkgConfig::LZ4 PkgConfig::ZLIB
+  LABELS unit)
