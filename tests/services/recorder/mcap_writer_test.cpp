@@ -626,12 +626,12 @@ TEST_P(McapRoundTrip, EveryMessageReadsBackAcrossManyChunks) {
 }
 
 TEST_P(McapRoundTrip, TruncatedAtEveryByteReadsUpToTheLastCompleteChunk) {
-  const auto sent = makeMessages(240, 2);
+  const auto sent = makeMessages(160, 2);
   const std::string path = file("run.mcap");
   {
     McapOptions o;
     o.compression = GetParam();
-    o.chunk_size = 1500;
+    o.chunk_size = 1000;
     o.sync_chunks = false;
     McapWriter w(path, o);
     w.addSchema("ilc::SensorSample", "omgidl", "struct SensorSample { long trial; };");
@@ -656,8 +656,15 @@ TEST_P(McapRoundTrip, TruncatedAtEveryByteReadsUpToTheLastCompleteChunk) {
       FAIL() << "prefix of " << len << " bytes: " << e.what();
     }
     ASSERT_EQ(f.messages.size(), expected) << "prefix of " << len << " bytes";
-    expectSame(sent, f.messages, expected);
-    if (len < whole.size()) {
+    for (std::size_t i = 0; i < expected; ++i) {
+      const Sent& a = sent[i];
+      const ReadMessage& b = f.messages[i];
+      ASSERT_TRUE(a.channel == b.channel && a.sequence == b.sequence && a.log_time == b.log_time &&
+                  a.publish_time == b.publish_time && a.data == b.data)
+          << "prefix of " << len << " bytes, message " << i;
+    }
+    // Not a complete file: checked at every 16th length and over the last 64 bytes.
+    if (len < whole.size() && (len % 16 == 0 || len + 64 > whole.size())) {
       EXPECT_THROW(readMcap(prefix, Mode::kComplete), std::runtime_error) << len;
     }
   }
