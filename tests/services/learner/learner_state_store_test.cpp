@@ -7,6 +7,7 @@
 #include <fstream>
 #include <sstream>
 #include <string>
+#include <vector>
 
 namespace flexarm::learner {
 namespace {
@@ -36,6 +37,31 @@ std::string read(const fs::path& p) {
   return ss.str();
 }
 
+// One edit of a good state file: the first `from` replaced by `to`.
+struct Edit {
+  std::string from, to;
+  std::string expect;  // in the loader's message
+};
+
+// Writes `good` with each edit to `path` in turn: the loader refuses every one, its message
+// holding the edit's `expect`.
+void expectEachEditRefused(const fs::path& dir, const std::string& path, const std::string& good,
+                           const std::vector<Edit>& edits) {
+  for (const Edit& c : edits) {
+    std::string text = good;
+    const auto at = text.find(c.from);
+    ASSERT_NE(at, std::string::npos) << c.from << " in\n" << good;
+    text.replace(at, c.from.size(), c.to);
+    std::ofstream(path) << text;
+    try {
+      loadLearnerState(dir.string(), 3, 4, 0.016);
+      ADD_FAILURE() << "accepted: " << c.to;
+    } catch (const std::runtime_error& e) {
+      EXPECT_NE(std::string(e.what()).find(c.expect), std::string::npos) << e.what();
+    }
+  }
+}
+
 TEST(LearnerStateStore, RoundTripIsExact) {
   const fs::path dir = freshDir("roundtrip");
   EXPECT_FALSE(loadLearnerState(dir.string(), 3, 4, 0.016).has_value()) << "no file: no state";
@@ -63,32 +89,15 @@ TEST(LearnerStateStore, MalformedFilesNameLineFieldAndValue) {
   saveLearnerState(dir.string(), example());
   const std::string path = learnerStatePath(dir.string(), 3);
   const std::string good = read(path);
-  struct Case {
-    std::string from, to;  // replace the first `from` in the good file by `to`
-    std::string expect;    // in the message
-  };
-  const Case cases[] = {
-      {"flexarm-learner-state 1", "something else", ":1: not a learner state file"},
-      {"plant_id 3", "plant_id 4", ":2: plant_id = 4"},
-      {"iteration 7", "iteration -2", ":3: iteration = -2"},
-      {"iteration 7", "iteration seven", ":3: iteration = seven"},
-      {"samples 4", "samples 5", ":5: samples = 5"},
-      {"0x1.999999999999ap-4", "nan", ":6: u[0] = nan"},
-      {"0x1.999999999999ap-4", "0.1abc", ":6: u[0] = 0.1abc"},
-  };
-  for (const Case& c : cases) {
-    std::string text = good;
-    const auto at = text.find(c.from);
-    ASSERT_NE(at, std::string::npos) << c.from << " in\n" << good;
-    text.replace(at, c.from.size(), c.to);
-    std::ofstream(path) << text;
-    try {
-      loadLearnerState(dir.string(), 3, 4, 0.016);
-      ADD_FAILURE() << "accepted: " << c.to;
-    } catch (const std::runtime_error& e) {
-      EXPECT_NE(std::string(e.what()).find(path + c.expect), std::string::npos) << e.what();
-    }
-  }
+  expectEachEditRefused(
+      dir, path, good,
+      {{"flexarm-learner-state 1", "something else", path + ":1: not a learner state file"},
+       {"plant_id 3", "plant_id 4", path + ":2: plant_id = 4"},
+       {"iteration 7", "iteration -2", path + ":3: iteration = -2"},
+       {"iteration 7", "iteration seven", path + ":3: iteration = seven"},
+       {"samples 4", "samples 5", path + ":5: samples = 5"},
+       {"0x1.999999999999ap-4", "nan", path + ":6: u[0] = nan"},
+       {"0x1.999999999999ap-4", "0.1abc", path + ":6: u[0] = 0.1abc"}});
   // Another configuration's sample time, and a file that ends early.
   std::ofstream(path) << good;
   EXPECT_THROW(loadLearnerState(dir.string(), 3, 4, 0.001), std::runtime_error);
@@ -133,26 +142,11 @@ TEST(LearnerStateStore, AdjointStateRoundTripsAndIsChecked) {
   // Version 1 files read as learning trials of iteration = trial.
   saveLearnerState(dir.string(), example());
   EXPECT_EQ(loadLearnerState(dir.string(), 3, 4, 0.016)->learning_iteration, 7);
-  const struct {
-    std::string from, to, expect;
-  } cases[] = {
-      {"purpose adjoint", "purpose maybe", ":6: purpose = maybe"},
-      {"learning_iteration 3", "learning_iteration 7", ":7: learning_iteration = 7"},
-      {"0x1.4p+1\n", "inf\n", "e[3] = inf"},
-  };
-  for (const auto& c : cases) {
-    std::string text = good;
-    const auto at = text.find(c.from);
-    ASSERT_NE(at, std::string::npos) << c.from << " in\n" << good;
-    text.replace(at, c.from.size(), c.to);
-    std::ofstream(path) << text;
-    try {
-      loadLearnerState(dir.string(), 3, 4, 0.016);
-      ADD_FAILURE() << "accepted: " << c.to;
-    } catch (const std::runtime_error& e) {
-      EXPECT_NE(std::string(e.what()).find(c.expect), std::string::npos) << e.what();
-    }
-  }
+  expectEachEditRefused(
+      dir, path, good,
+      {{"purpose adjoint", "purpose maybe", ":6: purpose = maybe"},
+       {"learning_iteration 3", "learning_iteration 7", ":7: learning_iteration = 7"},
+       {"0x1.4p+1\n", "inf\n", "e[3] = inf"}});
   std::ofstream(path) << good.substr(0, good.rfind('\n', good.size() - 2) + 1);
   try {
     loadLearnerState(dir.string(), 3, 4, 0.016);
