@@ -31,6 +31,8 @@
 #include <utility>
 #include <vector>
 
+#include <time.h>
+
 #include <fastdds/dds/subscriber/DataReader.hpp>
 #include <fastdds/dds/subscriber/SampleInfo.hpp>
 
@@ -57,11 +59,16 @@ struct WriterParticipant {
   std::string text() const;
 };
 
-// A sample and the participant that wrote it (Reader::drain_with_writers).
+// A sample, the participant that wrote it and its two times (Reader::drain_with_writers).
 template <class T>
 struct FromWriter {
   T sample;
   WriterParticipant writer;
+  // SampleInfo.source_timestamp: when the writer wrote it, ns since the Unix epoch (Fast DDS
+  // stamps it with the writer host's realtime clock); 0 when the sample carried none.
+  std::uint64_t source_timestamp_ns = 0;
+  // CLOCK_REALTIME when this reader's listener took it, ns since the Unix epoch.
+  std::uint64_t reception_ns = 0;
 };
 
 namespace detail {
@@ -138,7 +145,8 @@ class Reader {
   std::vector<T> drain() { return store_.drain(); }
 
   // Queue mode: as drain(), with the participant that wrote each sample (e.g. to see two
-  // participants announce one plant id). Latest and Callback: empty. Throws std::bad_alloc.
+  // participants announce one plant id), its source timestamp and when it was taken.
+  // Latest and Callback: empty. Throws std::bad_alloc.
   std::vector<FromWriter<T>> drain_with_writers() { return store_.drain_with_writers(); }
 
   // Waits until a sample is available or the timeout passes; returns whether one is.
@@ -210,10 +218,13 @@ class Reader {
         std::lock_guard<std::mutex> lock(mutex_);
         if (mode_ == ReaderMode::Queue) {
           queue_.push_back(std::move(sample));
-          WriterParticipant w;
+          Origin o;
           const auto& prefix = info.sample_identity.writer_guid().guidPrefix.value;
-          std::copy(std::begin(prefix), std::end(prefix), w.prefix.begin());
-          writers_.push_back(w);
+          std::copy(std::begin(prefix), std::end(prefix), o.writer.prefix.begin());
+          const std::int64_t source = info.source_timestamp.to_ns();
+          o.source_timestamp_ns = source > 0 ? static_cast<std::uint64_t>(source) : 0;
+          o.reception_ns = realtimeNs();
+          origins_.push_back(o);
         } else {
           latest_ = std::move(sample);
         }
@@ -235,7 +246,7 @@ class Reader {
       } else if (!queue_.empty()) {
         out.emplace(std::move(queue_.front()));
         queue_.pop_front();
-        writers_.pop_front();
+        origins_.pop_front();
       }
       return out;
     }
@@ -254,7 +265,7 @@ class Reader {
           out.push_back(std::move(sample));
         }
         queue_.clear();
-        writers_.clear();
+        origins_.clear();
       }
       return out;
     }
@@ -265,10 +276,12 @@ class Reader {
       if (mode_ != ReaderMode::Queue) return out;
       out.reserve(queue_.size());
       for (std::size_t i = 0; i < queue_.size(); ++i) {
-        out.push_back(FromWriter<T>{std::move(queue_[i]), writers_[i]});
+        const Origin& o = origins_[i];
+        out.push_back(
+            FromWriter<T>{std::move(queue_[i]), o.writer, o.source_timestamp_ns, o.reception_ns});
       }
       queue_.clear();
-      writers_.clear();
+      origins_.clear();
       return out;
     }
 
@@ -286,12 +299,26 @@ class Reader {
     Notifier& notifier() const noexcept { return *notifier_; }
 
    private:
+    // Queue: where a queued sample came from and when (FromWriter without the sample).
+    struct Origin {
+      WriterParticipant writer;
+      std::uint64_t source_timestamp_ns = 0;
+      std::uint64_t reception_ns = 0;
+    };
+
+    static std::uint64_t realtimeNs() noexcept {
+      timespec ts{};
+      ::clock_gettime(CLOCK_REALTIME, &ts);
+      return static_cast<std::uint64_t>(ts.tv_sec) * 1'000'000'000ULL +
+             static_cast<std::uint64_t>(ts.tv_nsec);
+    }
+
     const ReaderMode mode_;
     const std::shared_ptr<Notifier> notifier_;
     const OnSample on_sample_;  // ReaderMode::Callback only
     mutable std::mutex mutex_;
     std::deque<T> queue_;
-    std::deque<WriterParticipant> writers_;  // Queue: the writer of each queued sample
+    std::deque<Origin> origins_;  // Queue: the origin of each queued sample
     std::optional<T> latest_;
     std::uint64_t received_ = 0;
   };

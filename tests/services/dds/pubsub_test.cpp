@@ -396,6 +396,12 @@ TEST(PubSub, DrainWithWritersNamesEachSamplesParticipant) {
     s.ready_trial(ready);
     return s;
   };
+  const auto realtime_ns = [] {
+    return static_cast<std::uint64_t>(std::chrono::duration_cast<std::chrono::nanoseconds>(
+                                          std::chrono::system_clock::now().time_since_epoch())
+                                          .count());
+  };
+  const std::uint64_t before_ns = realtime_ns();
   ASSERT_TRUE(a1.write(status(0, 1)));
   ASSERT_TRUE(eventually([&] { return reader.available() == 1; }, kDataTimeout));
   ASSERT_TRUE(a2.write(status(1, 2)));
@@ -412,6 +418,15 @@ TEST(PubSub, DrainWithWritersNamesEachSamplesParticipant) {
   EXPECT_EQ(got[0].writer.text().size(), 12u * 3 - 1) << got[0].writer.text();  // "xx." x 12
   EXPECT_NE(got[0].writer.text(), got[2].writer.text());
   EXPECT_EQ(reader.available(), 0u);
+  // The times: source timestamps (the writer's realtime clock, one host here) in write order,
+  // each sample taken after it was written, all within the test's realtime window.
+  const std::uint64_t after_ns = realtime_ns();
+  for (std::size_t i = 0; i < got.size(); ++i) {
+    EXPECT_GE(got[i].source_timestamp_ns, before_ns) << i;
+    EXPECT_LE(got[i].source_timestamp_ns, got[i].reception_ns) << i;
+    EXPECT_LE(got[i].reception_ns, after_ns) << i;
+    if (i > 0) EXPECT_GE(got[i].source_timestamp_ns, got[i - 1].reception_ns) << i;
+  }
   // Mixed with drain(): whatever is left is drained with its writer, nothing is shifted.
   ASSERT_TRUE(b1.write(status(5, 0)));
   ASSERT_TRUE(eventually([&] { return reader.available() == 1; }, kDataTimeout));
