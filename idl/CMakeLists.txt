@@ -23,9 +23,21 @@ foreach(idl ${FLEXARM_IDL_FILES})
   list(APPEND gen_sources ${outs})
 endforeach()
 
-add_library(flexarm_idl STATIC ${gen_sources} names.cpp)
-# names.hpp is included as "flexarm_idl/names.hpp", beside the generated headers.
+# The IDL's text as a string (ilc::idlSource(), idl_source.hpp): the recorder's MCAP schemas.
+set(idl_source_cpp ${gen_dir}/idl_source.cpp)
+add_custom_command(
+  OUTPUT ${idl_source_cpp}
+  COMMAND ${CMAKE_COMMAND} -E make_directory ${gen_dir}
+  COMMAND ${CMAKE_COMMAND} -DIDL=${CMAKE_CURRENT_SOURCE_DIR}/flexarm.idl -DOUT=${idl_source_cpp}
+          -P ${CMAKE_CURRENT_SOURCE_DIR}/embed_idl.cmake
+  DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/flexarm.idl ${CMAKE_CURRENT_SOURCE_DIR}/embed_idl.cmake
+  COMMENT "embedding flexarm.idl"
+  VERBATIM)
+
+add_library(flexarm_idl STATIC ${gen_sources} names.cpp ${idl_source_cpp})
+# names.hpp and idl_source.hpp are included as "flexarm_idl/...", beside the generated headers.
 configure_file(names.hpp ${gen_dir}/names.hpp COPYONLY)
+configure_file(idl_source.hpp ${gen_dir}/idl_source.hpp COPYONLY)
 target_include_directories(flexarm_idl PUBLIC ${CMAKE_CURRENT_BINARY_DIR}/gen)
 target_link_libraries(flexarm_idl PUBLIC fastrtps fastcdr)
 set_target_properties(flexarm_idl PROPERTIES POSITION_INDEPENDENT_CODE ON)
