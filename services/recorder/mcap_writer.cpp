@@ -446,6 +446,12 @@ void McapWriter::close() {
   if (::close(fd) != 0) throw ioError("cannot close", path_, errno);
 }
 
+void McapWriter::abandon() noexcept {
+  if (fd_ < 0) return;
+  ::close(fd_);
+  fd_ = -1;
+}
+
 std::string nextMcapPath(const std::string& dir, const std::string& base) {
   if (dir.empty()) throw std::invalid_argument("mcap: empty directory");
   if (base.empty() || base.find('/') != std::string::npos) {

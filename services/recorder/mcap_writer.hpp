@@ -79,7 +79,14 @@ class McapWriter {
   // fsync()s and closes the file. A second call does nothing.
   void close();
 
-  // After any call above: writes after close() throw std::logic_error.
+  // Closes the file without writing anything more: it stays as a writer killed now would
+  // leave it (no summary; readable up to its last complete chunk, unless a write failed in
+  // the middle of one, which then ends the file). For a writer whose file failed (disk full):
+  // close() would write its summary after the bytes of the failed write. Never throws; a
+  // second call, or one after close(), does nothing.
+  void abandon() noexcept;
+
+  // After any call above: writes after close() or abandon() throw std::logic_error.
   bool closed() const noexcept { return fd_ < 0; }
   const std::string& path() const noexcept { return path_; }
   std::uint64_t bytesWritten() const noexcept { return offset_; }
