@@ -15,6 +15,13 @@ add_library(flexarm_mcap_writer STATIC mcap_writer.cpp)
 target_include_directories(flexarm_mcap_writer PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/..)
 target_link_libraries(flexarm_mcap_writer PRIVATE PkgConfig::ZSTD PkgConfig::LZ4 flexarm_warnings)
 
+# The recorder's run.mcap: the IDL's schemas, one channel per topic, samples serialized with
+# their PubSubTypes (services/recorder/mcap_recording.hpp).
+add_library(flexarm_mcap_recording STATIC mcap_recording.cpp)
+target_include_directories(flexarm_mcap_recording PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/..)
+target_link_libraries(flexarm_mcap_recording PUBLIC flexarm_mcap_writer flexarm_dds flexarm_idl
+  PRIVATE flexarm_warnings)
+
 add_executable(flexarm-recorder main.cpp recorder_node.cpp)
 target_link_libraries(flexarm-recorder
-  PRIVATE flexarm_recorder_core flexarm_node flexarm_warnings)
+  PRIVATE flexarm_recorder_core flexarm_mcap_recording flexarm_node flexarm_warnings)
