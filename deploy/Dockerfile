@@ -26,7 +26,7 @@ FROM debian:bookworm-slim AS runtime
 RUN apt-get update \
  && DEBIAN_FRONTEND=noninteractive apt-get install -y --no-install-recommends \
       libfastrtps2.9 libfastcdr1 libspdlog1.10 libyaml-cpp0.7 libsqlite3-0 libfftw3-double3 \
-      fastdds-tools \
+      libzstd1 liblz4-1 fastdds-tools \
  && rm -rf /var/lib/apt/lists/*
 COPY --from=build /opt/flexarm/build/bin/ /usr/local/bin/
 # The binaries look for their defaults under the source tree they were built from.

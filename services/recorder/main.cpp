@@ -1,7 +1,10 @@
 // flexarm-recorder: every sample of one plant's run, or of several plants' (a lab of many
 // rigs), into one SQLite file (protocol step 8).
-//   flexarm-recorder --db PATH [--iterations K] [--plant-ids LIST] [common options]
+//   flexarm-recorder --db PATH [--iterations K] [--plant-ids LIST]
+//                    [--mcap-compression zstd|lz4|none] [--no-mcap] [common options]
 // LIST: plant ids and ranges, e.g. 0,1,2 or 0-31; without it the recorder serves --plant-id.
+// Beside the database it writes every topic to run.mcap (run.1.mcap, ... when that exists;
+// recorder_node.hpp), unless --no-mcap.
 #include <spdlog/spdlog.h>
 
 #include <stdexcept>
@@ -15,6 +18,8 @@ int main(int argc, char** argv) {
   std::string db_path;
   int iterations = -1;
   std::string plant_ids;
+  std::string mcap_compression = "zstd";
+  bool no_mcap = false;
   return flexarm::node::runService(
       argc, argv, "recorder",
       [&](CLI::App& app) {
@@ -25,6 +30,11 @@ int main(int argc, char** argv) {
             ->check(CLI::NonNegativeNumber);
         app.add_option("--plant-ids", plant_ids,
                        "record these plants, e.g. 0,1,2 or 0-31 (default: --plant-id)");
+        app.add_option("--mcap-compression", mcap_compression,
+                       "compression of the MCAP file's chunks (<db stem>.mcap beside --db)")
+            ->check(CLI::IsMember({"zstd", "lz4", "none"}))
+            ->capture_default_str();
+        app.add_flag("--no-mcap", no_mcap, "write no MCAP file beside the database");
       },
       [&](const flexarm::node::ServiceOptions& options) {
         std::vector<std::uint32_t> plants;
@@ -36,7 +46,10 @@ int main(int argc, char** argv) {
             return 2;
           }
         }
-        flexarm::recorder::RecorderNode node(options, db_path, iterations, plants);
+        flexarm::recorder::McapSettings mcap;
+        mcap.enabled = !no_mcap;
+        mcap.compression = flexarm::recorder::parseMcapCompression(mcap_compression);
+        flexarm::recorder::RecorderNode node(options, db_path, iterations, plants, mcap);
         return node.run();
       });
 }

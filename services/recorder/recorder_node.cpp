@@ -52,7 +52,8 @@ std::vector<std::uint32_t> servedPlants(const node::ServiceOptions& options,
 }  // namespace
 
 RecorderNode::RecorderNode(const node::ServiceOptions& options, const std::string& db_path,
-                           int iterations, const std::vector<std::uint32_t>& plants)
+                           int iterations, const std::vector<std::uint32_t>& plants,
+                           const McapSettings& mcap)
     : plants_(servedPlants(options, plants)),
       ownership_(std::set<std::uint32_t>(plants.begin(), plants.end())),
       db_(openDatabase(db_path)),
@@ -94,6 +95,19 @@ RecorderNode::RecorderNode(const node::ServiceOptions& options, const std::strin
   core_.writeMeta(meta);
   db_.flush();
   last_commit_ = Clock::now();
+  if (mcap.enabled) {
+    try {
+      McapOptions o;
+      o.compression = mcap.compression;
+      mcap_ = std::make_unique<McapRecording>(mcapPathBeside(db_path), o);
+      spdlog::info("recording every topic to {} (MCAP, chunks compressed with {})", mcap_->path(),
+                   mcap.compression == McapCompression::kNone
+                       ? "nothing"
+                       : mcapCompressionName(mcap.compression));
+    } catch (const std::exception& e) {
+      spdlog::error("no MCAP file: {} (run.db is written as usual)", e.what());
+    }
+  }
   spdlog::info("recording plant{} {} to {} (trials -1 .. K = {}, N = {}, domain {})",
                plants_.size() > 1 ? "s" : "", formatIndices(plants_, 64), db_path,
                core_.iterations(), core_.samples(), options.domain_id);
@@ -113,6 +127,22 @@ RecorderNode::RecorderNode(const node::ServiceOptions& options, const std::strin
     }
     served.reporter->publish();
   }
+}
+
+template <class T>
+void RecorderNode::record(std::string_view topic, const dds::FromWriter<T>& m) {
+  if (!mcap_ || mcap_->failed()) return;
+  mcap_->write(topic, m.sample, m.reception_ns, m.source_timestamp_ns);
+  noteMcapFailure();
+}
+
+void RecorderNode::noteMcapFailure() {
+  if (!mcap_ || !mcap_->failed() || mcap_failure_logged_) return;
+  mcap_failure_logged_ = true;
+  spdlog::error(
+      "{}: {}; no more MCAP from here ({} messages in {} complete chunks before), run.db is "
+      "written as usual",
+      mcap_->path(), mcap_->error(), mcap_->messageCount(), mcap_->chunkCount());
 }
 
 std::string RecorderNode::metaKey(const char* name, std::uint32_t plant) {
@@ -169,7 +199,10 @@ std::size_t RecorderNode::drainAll() {
   // sent just after an attempt's first sample (flexarm-inject's no_such_attempt) was taken
   // for the attempt's commands when it was handled first.
   const std::uint64_t taken_ns = node::monotonicNs();
-  for (const auto& m : sensor_.drain()) {
+  bool trial_end = false;  // a trial's record or its end: the MCAP chunk is written
+  for (const auto& f : sensor_.drain_with_writers()) {
+    record(dds::topic::kSensor, f);
+    const ilc::SensorSample& m = f.sample;
     const Received r = core_.onSensor(m);
     // The lag of the samples stored: a sample the plant published again (no command within
     // 200 ms, a loaded machine) is the same sample, not one more.
@@ -178,31 +211,43 @@ std::size_t RecorderNode::drainAll() {
     handle(r, "sensor");
     ++n;
   }
-  for (const auto& m : command_.drain()) {
-    handle(core_.onCommand(m), "command");
+  for (const auto& f : command_.drain_with_writers()) {
+    record(dds::topic::kCommand, f);
+    handle(core_.onCommand(f.sample), "command");
     ++n;
   }
-  for (const auto& m : estimate_.drain()) {
-    handle(core_.onArmEstimate(m), "arm_estimate");
+  for (const auto& f : estimate_.drain_with_writers()) {
+    record(dds::topic::kArmEstimate, f);
+    handle(core_.onArmEstimate(f.sample), "arm_estimate");
     ++n;
   }
-  for (const auto& m : ilc_input_.drain()) {
-    handle(core_.onIlcInput(m), "ilc_input");
+  for (const auto& f : ilc_input_.drain_with_writers()) {
+    record(dds::topic::kIlcInput, f);
+    handle(core_.onIlcInput(f.sample), "ilc_input");
     ++n;
   }
-  for (const auto& m : plant_trial_.drain()) {
-    handle(core_.onPlantTrial(m), "plant_trial");
+  for (const auto& f : plant_trial_.drain_with_writers()) {
+    record(dds::topic::kPlantTrial, f);
+    trial_end = true;
+    handle(core_.onPlantTrial(f.sample), "plant_trial");
     ++n;
   }
-  for (const auto& m : estimate_trial_.drain()) {
-    handle(core_.onEstimateTrial(m), "estimate_trial");
+  for (const auto& f : estimate_trial_.drain_with_writers()) {
+    record(dds::topic::kEstimateTrial, f);
+    handle(core_.onEstimateTrial(f.sample), "estimate_trial");
     ++n;
   }
-  for (const auto& m : command_trial_.drain()) {
-    handle(core_.onCommandTrial(m), "command_trial");
+  for (const auto& f : command_trial_.drain_with_writers()) {
+    record(dds::topic::kCommandTrial, f);
+    handle(core_.onCommandTrial(f.sample), "command_trial");
     ++n;
   }
-  for (const auto& m : control_.drain()) {
+  for (const auto& f : control_.drain_with_writers()) {
+    record(dds::topic::kTrialControl, f);
+    const ilc::TrialControl& m = f.sample;
+    if (m.command() == ilc::TRIAL_STOP || m.command() == ilc::TRIAL_ABORT ||
+        m.command() == ilc::EXPERIMENT_DONE)
+      trial_end = true;
     handle(core_.onTrialControl(m, node::monotonicNs()), "trial_control");
     const auto it = served_.find(m.plant_id());
     if (it != served_.end() && m.command() == ilc::EXPERIMENT_DONE) {
@@ -216,14 +261,17 @@ std::size_t RecorderNode::drainAll() {
     }
     ++n;
   }
-  for (const auto& m : trial_state_.drain()) {
-    handle(core_.onTrialState(m, node::monotonicNs()), "trial_state");
+  for (const auto& f : trial_state_.drain_with_writers()) {
+    record(dds::topic::kTrialState, f);
+    handle(core_.onTrialState(f.sample, node::monotonicNs()), "trial_state");
     ++n;
   }
-  for (const auto& [m, writer] : status_.drain_with_writers()) {
+  for (const auto& f : status_.drain_with_writers()) {
+    record(dds::topic::kStatus, f);
+    const ilc::ServiceStatus& m = f.sample;
     if (m.role() == ilc::ROLE_PLANT) {
       const protocol::PlantOwnership::Observation o =
-          ownership_.observe(m.plant_id(), writer.text());
+          ownership_.observe(m.plant_id(), f.writer.text());
       using Verdict = protocol::PlantOwnership::Verdict;
       if (o.verdict == Verdict::kConflict || o.verdict == Verdict::kOutside) {
         spdlog::error("{}", o.message);
@@ -235,6 +283,10 @@ std::size_t RecorderNode::drainAll() {
     }
     handle(core_.onStatus(m), "status");
     ++n;
+  }
+  if (trial_end && mcap_) {
+    mcap_->flushChunk();
+    noteMcapFailure();
   }
   reporter_->countIn(n);
   return n;
@@ -294,6 +346,13 @@ int RecorderNode::run() {
   for (const auto& [plant, s] : served_) closePlant(plant, s);
   writeLag();
   commit();
+  if (mcap_) {
+    mcap_->close();
+    noteMcapFailure();
+    if (!mcap_->failed())
+      spdlog::info("{}: {} messages in {} chunks, closed", mcap_->path(), mcap_->messageCount(),
+                   mcap_->chunkCount());
+  }
   const RecorderCounts& c = core_.counts();
   std::string last_rows;
   for (std::uint32_t p : plants_)

@@ -23,6 +23,14 @@
 // ("sensor=S,command=C,estimate=E"; plant P > 0: filled_rows.P), the trials without a row to
 // missing_trials (missing_trials.P). The attempts that were not used (aborted, replaced,
 // incomplete) are logged at the end; they stay in the database, see the attempt table.
+// Beside the database, unless McapSettings::enabled is false (--no-mcap), the recorder writes
+// every valid sample it takes from the topics above to <db stem>.mcap (run.db -> run.mcap; a
+// restarted recorder, which finds that file, writes run.1.mcap, ...; mcap_recording.hpp): one
+// channel per topic, log_time its reception, publish_time its source timestamp. A chunk is
+// written at the end of each trial (a PlantTrial, a TrialControl STOP, ABORT or
+// EXPERIMENT_DONE) and when it is full, so a recorder killed with SIGKILL loses at most what
+// came after; the file is closed (summary, footer) when run() returns. An MCAP error (disk
+// full) is logged once and ends the MCAP file only: run.db is written as before.
 // One plant id, one rig (protocol/plant_ownership.hpp): when two participants announce the
 // same plant id at once on flexarm/status, or (with --plant-ids) a plant outside the lab's
 // ids announces itself, the recorder logs an error naming the id and the participants,
@@ -34,6 +42,7 @@
 #include <memory>
 #include <optional>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "dds/notifier.hpp"
@@ -42,10 +51,17 @@
 #include "node/service_options.hpp"
 #include "node/status_reporter.hpp"
 #include "protocol/plant_ownership.hpp"
+#include "recorder/mcap_recording.hpp"
 #include "recorder/recorder_core.hpp"
 #include "recorder_db/run_database.hpp"
 
 namespace flexarm::recorder {
+
+// The MCAP file beside the database (--no-mcap, --mcap-compression).
+struct McapSettings {
+  bool enabled = true;
+  McapCompression compression = McapCompression::kZstd;
+};
 
 class RecorderNode {
  public:
@@ -56,8 +72,10 @@ class RecorderNode {
   // entities. Throws std::runtime_error when the database cannot be opened or the config file
   // cannot be read again for the meta row, and what the DDS layer throws.
   // `iterations` < 0: the config's ilc.iterations. `plants` empty: options.plant_id alone.
+  // `mcap`: the MCAP file beside the database; one that cannot be created is logged and the
+  // recorder goes on without it.
   RecorderNode(const node::ServiceOptions& options, const std::string& db_path, int iterations = -1,
-               const std::vector<std::uint32_t>& plants = {});
+               const std::vector<std::uint32_t>& plants = {}, const McapSettings& mcap = {});
 
   RecorderNode(const RecorderNode&) = delete;
   RecorderNode& operator=(const RecorderNode&) = delete;
@@ -69,6 +87,11 @@ class RecorderNode {
   // Drains every reader once; returns the number of samples handled.
   std::size_t drainAll();
   void handle(const Received& r, const char* topic);
+  // A sample taken from `topic` into the MCAP file (nothing without one).
+  template <class T>
+  void record(std::string_view topic, const dds::FromWriter<T>& m);
+  // Logs the MCAP file's error the first time there is one.
+  void noteMcapFailure();
   using Clock = std::chrono::steady_clock;
 
   struct Served {
@@ -103,6 +126,8 @@ class RecorderNode {
   std::vector<std::uint64_t> sensor_lag_ns_;
   recorder_db::RunDatabase db_;
   RecorderCore core_;
+  std::unique_ptr<McapRecording> mcap_;  // null: --no-mcap, or the file could not be created
+  bool mcap_failure_logged_ = false;
   std::shared_ptr<dds::Notifier> notifier_;
   dds::DdsParticipant participant_;
   dds::Reader<ilc::SensorSample> sensor_;

@@ -359,6 +359,13 @@ int main(int argc, char** argv) {
   fs::copy_file(config_path, out / "config.yaml", fs::copy_options::overwrite_existing);
   const fs::path db = out / "run.db";
   fs::remove(db);
+  // The recorder's MCAP files of an earlier run into this folder (run.mcap, run.1.mcap, ...):
+  // this run's recorder writes run.mcap, and run.1.mcap, ... only when it is restarted.
+  for (const fs::directory_entry& e : fs::directory_iterator(out)) {
+    const std::string name = e.path().filename().string();
+    if (e.is_regular_file() && name.rfind("run.", 0) == 0 && e.path().extension() == ".mcap")
+      fs::remove(e.path());
+  }
 
   std::signal(SIGINT, onSignal);
   std::signal(SIGTERM, onSignal);
