@@ -80,3 +80,16 @@ flexarm_add_test(NAME many_rigs_e2e_tests
   LIBS flexarm_e2e_support flexarm_common
   LABELS e2e)
 add_dependencies(many_rigs_e2e_tests ${FLEXARM_RUN_BINARIES})
+
+# The recorder's run.mcap of a short experiment, read with the MCAP test reader and compared
+# with run.db. Domain 200.
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(ZSTD REQUIRED IMPORTED_TARGET libzstd)
+pkg_check_modules(LZ4 REQUIRED IMPORTED_TARGET liblz4)
+pkg_check_modules(ZLIB REQUIRED IMPORTED_TARGET zlib)
+flexarm_add_test(NAME mcap_e2e_tests
+  SOURCES mcap_e2e_test.cpp
+  LIBS flexarm_e2e_support flexarm_dds PkgConfig::ZSTD PkgConfig::LZ4 PkgConfig::ZLIB
+  LABELS e2e)
+target_include_directories(mcap_e2e_tests PRIVATE ${PROJECT_SOURCE_DIR}/tests/services/recorder)
+add_dependencies(mcap_e2e_tests ${FLEXARM_RUN_BINARIES})
