@@ -425,7 +425,9 @@ TEST(PubSub, DrainWithWritersNamesEachSamplesParticipant) {
     EXPECT_GE(got[i].source_timestamp_ns, before_ns) << i;
     EXPECT_LE(got[i].source_timestamp_ns, got[i].reception_ns) << i;
     EXPECT_LE(got[i].reception_ns, after_ns) << i;
-    if (i > 0) EXPECT_GE(got[i].source_timestamp_ns, got[i - 1].reception_ns) << i;
+    if (i > 0) {
+      EXPECT_GE(got[i].source_timestamp_ns, got[i - 1].reception_ns) << i;
+    }
   }
   // Mixed with drain(): whatever is left is drained with its writer, nothing is shifted.
   ASSERT_TRUE(b1.write(status(5, 0)));
