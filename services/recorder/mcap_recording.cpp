@@ -68,14 +68,21 @@ void McapRecording::writeSample(std::string_view topic, std::string_view type_na
   }
   if (writer_->closed()) return;
   Channel& c = it->second;
+  // A sample that does not serialize is skipped, the file goes on (Fast DDS deserialized it,
+  // so this is not expected: fastcdr 1 does not even check the IDL bounds when serializing).
   try {
     const std::uint32_t size = c.type->getSerializedSizeProvider(sample)();
     payload_.reserve(size);
     payload_.length = 0;
     if (!c.type->serialize(sample, &payload_)) {
-      throw std::runtime_error("cannot serialize a sample of " + std::string(type_name) + " (" +
-                               std::to_string(size) + " bytes)");
+      ++skipped_;
+      return;
     }
+  } catch (const std::exception&) {
+    ++skipped_;
+    return;
+  }
+  try {
     writer_->write(c.id, ++c.sequence, log_time_ns,
                    publish_time_ns != 0 ? publish_time_ns : log_time_ns, payload_.data,
                    payload_.length);

@@ -39,7 +39,8 @@ class McapRecording {
   McapRecording(const McapRecording&) = delete;
   McapRecording& operator=(const McapRecording&) = delete;
 
-  // One message on `topic`'s channel. Throws std::invalid_argument naming the topic when it is
+  // One message on `topic`'s channel; a sample its PubSubType refuses to serialize is counted
+  // (skippedCount()) and skipped, the file goes on. Throws std::invalid_argument naming the topic when it is
   // not a system topic of T's type (a programmer error); nothing else (I/O errors: above).
   template <class T>
   void write(std::string_view topic, const T& sample, std::uint64_t log_time_ns,
@@ -63,6 +64,8 @@ class McapRecording {
   const std::string& path() const noexcept { return path_; }
   // Messages written so far (on every channel; those of the open chunk included).
   std::uint64_t messageCount() const noexcept { return messages_; }
+  // Samples their PubSubType refused to serialize, so not written.
+  std::uint64_t skippedCount() const noexcept { return skipped_; }
   // Chunks written so far.
   std::uint32_t chunkCount() const noexcept { return writer_->chunkCount(); }
 
@@ -85,6 +88,7 @@ class McapRecording {
   eprosima::fastrtps::rtps::SerializedPayload_t payload_;  // reused for every message
   std::string error_;
   std::uint64_t messages_ = 0;
+  std::uint64_t skipped_ = 0;
 };
 
 // Where the recorder writes its MCAP file for the database `db_path`: the first free name

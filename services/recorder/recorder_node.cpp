@@ -350,8 +350,11 @@ int RecorderNode::run() {
     mcap_->close();
     noteMcapFailure();
     if (!mcap_->failed())
-      spdlog::info("{}: {} messages in {} chunks, closed", mcap_->path(), mcap_->messageCount(),
-                   mcap_->chunkCount());
+      spdlog::info("{}: {} messages in {} chunks, closed{}", mcap_->path(),
+                   mcap_->messageCount(), mcap_->chunkCount(),
+                   mcap_->skippedCount() == 0
+                       ? std::string()
+                       : fmt::format(" ({} samples did not serialize)", mcap_->skippedCount()));
   }
   const RecorderCounts& c = core_.counts();
   std::string last_rows;
