@@ -1,5 +1,5 @@
 // End-to-end: the recorder's run.mcap of a short experiment (flexarm-run --iterations 3
-// --skip-identify, DDS domain 200), read with the test reader (mcap_test_reader.hpp) and
+// --skip-identify, DDS domain 152), read with the test reader (mcap_test_reader.hpp) and
 // checked against run.db: complete (summary and footer), one omgidl schema per type and one
 // cdr channel per topic, every sensor row of the used attempts an MCAP message of the same
 // values, and per topic at least as many messages as run.db has rows.
@@ -72,7 +72,7 @@ std::map<SampleKey, ilc::SensorSample> sensorRows(const fs::path& db_path) {
 
 TEST(McapE2E, RunMcapHoldsEveryTopicAndEveryStoredSensorSample) {
   const RunResult r =
-      flexarm::e2e::runFlexarm("e2e_mcap", 200, "--iterations 3 --skip-identify", 240);
+      flexarm::e2e::runFlexarm("e2e_mcap", 152, "--iterations 3 --skip-identify", 240);
   ASSERT_EQ(r.status, 0) << r.output;
   const fs::path path = r.out / "run.mcap";
   ASSERT_TRUE(fs::exists(path)) << r.output;
