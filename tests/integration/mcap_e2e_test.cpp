@@ -16,6 +16,7 @@
 #include <tuple>
 #include <vector>
 
+#include "cdr_sample.hpp"
 #include "dds/idl_types.hpp"
 #include "e2e_support.hpp"
 #include "flexarm_idl/idl_source.hpp"
@@ -28,17 +29,6 @@ namespace {
 using flexarm::e2e::Db;
 using flexarm::e2e::RunResult;
 namespace mcap = flexarm::recorder::mcap_test;
-
-template <class T>
-T deserialize(const mcap::Bytes& data) {
-  typename flexarm::dds::IdlType<T>::PubSubType type;
-  eprosima::fastrtps::rtps::SerializedPayload_t payload(static_cast<std::uint32_t>(data.size()));
-  std::copy(data.begin(), data.end(), payload.data);
-  payload.length = static_cast<std::uint32_t>(data.size());
-  T out;
-  EXPECT_TRUE(type.deserialize(&payload, &out));
-  return out;
-}
 
 using SampleKey = std::tuple<std::uint32_t, std::int32_t, std::uint32_t, std::uint32_t>;
 
@@ -111,7 +101,7 @@ TEST(McapE2E, RunMcapHoldsEveryTopicAndEveryStoredSensorSample) {
     EXPECT_LE(m.publish_time, m.log_time) << "channel " << m.channel << " #" << m.sequence;
     EXPECT_EQ(m.sequence, count[m.channel]) << "channel " << m.channel;
     if (m.channel == channel.at("flexarm/sensor")) {
-      const ilc::SensorSample s = deserialize<ilc::SensorSample>(m.data);
+      const ilc::SensorSample s = mcap::deserialize<ilc::SensorSample>(m.data);
       sensors[{s.plant_id(), s.trial(), s.attempt(), s.index()}].push_back(s);
     }
   }

@@ -18,6 +18,7 @@
 #include <string>
 #include <vector>
 
+#include "cdr_sample.hpp"
 #include "dds/topics.hpp"
 #include "flexarm_idl/idl_source.hpp"
 #include "mcap_test_reader.hpp"
@@ -26,23 +27,11 @@ namespace flexarm::recorder {
 namespace {
 
 namespace fs = std::filesystem;
-using namespace mcap_test;  // the reader (mcap_test_reader.hpp)
+using namespace mcap_test;  // the reader (mcap_test_reader.hpp), deserialize (cdr_sample.hpp)
 
 std::string idlFile() {
   const Bytes b = readBytes(std::string(FLEXARM_SOURCE_DIR) + "/idl/flexarm.idl");
   return std::string(b.begin(), b.end());
-}
-
-// The message's bytes as a T, through T's PubSubType (the encapsulation header included).
-template <class T>
-T deserialize(const Bytes& data) {
-  typename dds::IdlType<T>::PubSubType type;
-  eprosima::fastrtps::rtps::SerializedPayload_t payload(static_cast<std::uint32_t>(data.size()));
-  std::copy(data.begin(), data.end(), payload.data);
-  payload.length = static_cast<std::uint32_t>(data.size());
-  T out;
-  EXPECT_TRUE(type.deserialize(&payload, &out));
-  return out;
 }
 
 ilc::SensorSample sensor(std::uint32_t t) {
