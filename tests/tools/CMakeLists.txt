@@ -16,6 +16,7 @@ add_subdirectory(report)
 add_subdirectory(study)
 add_subdirectory(compare_laws)
 add_subdirectory(monitor)
+add_subdirectory(export_mcap)
 
 # flexarm-bench-loop's statistics and the plant's timing log.
 flexarm_add_test(NAME bench_loop_stats_tests
