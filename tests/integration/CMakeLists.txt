@@ -93,3 +93,13 @@ flexarm_add_test(NAME mcap_e2e_tests
   LABELS e2e)
 target_include_directories(mcap_e2e_tests PRIVATE ${PROJECT_SOURCE_DIR}/tests/services/recorder)
 add_dependencies(mcap_e2e_tests ${FLEXARM_RUN_BINARIES})
+
+# run.mcap read by the viewers' own npm libraries (tools/npm/mcap_dump.mjs, packages installed
+# by tools/lab deps into FLEXARM_NPM_DIR) and compared with run.db: a normal run, a killed and
+# restarted recorder, the export of an old run.db (flexarm-export-mcap). Domains 174-176.
+flexarm_add_test(NAME mcap_npm_e2e_tests
+  SOURCES mcap_npm_e2e_test.cpp
+  LIBS flexarm_e2e_support flexarm_idl
+  LABELS "e2e;npm")
+target_compile_definitions(mcap_npm_e2e_tests PRIVATE FLEXARM_NPM_DIR="${FLEXARM_NPM_DIR}")
+add_dependencies(mcap_npm_e2e_tests ${FLEXARM_RUN_BINARIES} flexarm-export-mcap)
