@@ -2,6 +2,7 @@
 //
 //   flexarm-monitor [--config FILE] [--domain ID] [--profile XML] [--participant-profile NAME]
 //                   [--plant-id ID] [--interval S] [--seconds S] [--once] [--json]
+//                   [--security-dir DIR]
 //
 // Shows the participants and the hosts they run on (Fast DDS discovery, with the host, user
 // and process every flexarm participant announces), the topics with their writers, readers
@@ -19,6 +20,9 @@
 // FLEXARM_PARTICIPANT_PROFILE (else flexarm_participant); FLEXARM_INTERFACE and
 // FLEXARM_DISCOVERY_SERVER as for the services (behind a discovery server use the profile
 // flexarm_discovery_super_client, which is told about every participant).
+// A secured lab (tools/lab run --secure): --security-dir DIR (default FLEXARM_SECURITY_DIR) is
+// tools/lab secure-init's directory, and the monitor joins as its subscribe-only `monitor`
+// identity; without it, the secured participants do not see the monitor nor it them.
 // Exit status 0, 2 for bad options or config, 1 when DDS cannot be set up.
 #include <unistd.h>
 #include <CLI/CLI.hpp>
@@ -212,6 +216,8 @@ int main(int argc, char** argv) {
   dds.profile_file =
       envOr("FASTRTPS_DEFAULT_PROFILES_FILE", FLEXARM_SOURCE_DIR "/deploy/profiles/flexarm.xml");
   dds.participant_profile = envOr("FLEXARM_PARTICIPANT_PROFILE", "flexarm_participant");
+  // DDS Security: the subscribe-only monitor identity of tools/lab secure-init's directory.
+  dds.security_dir = envOr("FLEXARM_SECURITY_DIR", "");
   std::uint32_t plant_id = 0;
   double interval_s = 1.0;
   double seconds = -1.0;
@@ -228,6 +234,9 @@ int main(int argc, char** argv) {
                  "participant profile in the XML file")
       ->capture_default_str();
   app.add_option("--plant-id", plant_id, "the plant to follow")->capture_default_str();
+  app.add_option("--security-dir", dds.security_dir,
+                 "DDS Security: tools/lab secure-init's directory; joins a secured lab as the "
+                 "subscribe-only 'monitor' identity (default FLEXARM_SECURITY_DIR; empty: open)");
   app.add_option("--partition", dds.partitions,
                  "DDS partition to read in (repeatable; a run of several rigs: plant-* for "
                  "every rig, plant-P for one; default: none, a run of one rig)");
@@ -258,6 +267,7 @@ int main(int argc, char** argv) {
         flexarm::sampleSCurve(cfg.reference, cfg.sample_time).angle, plant_id, dds.domain_id);
     flexarm::dds::apply_deployment_environment(dds);
     dds.name = "flexarm-monitor-" + std::to_string(plant_id);
+    if (!dds.security_dir.empty()) dds.security_identity = "monitor";
     dds.listener = &listener;
     {
       // Discovery may call back before the constructor returns; the own prefix is set under

@@ -5,8 +5,10 @@
 #include <gtest/gtest.h>
 
 #include <chrono>
+#include <cstdlib>
 #include <cstdio>
 #include <filesystem>
+#include <iostream>
 #include <nlohmann/json.hpp>
 #include <set>
 #include <string>
@@ -81,14 +83,22 @@ class Services {
   flexarm::run::ProcessGroup group_;
 };
 
-TEST(MonitorE2E, DiscoversEveryServiceOfARunningExperiment) {
-  Services run("flexarm_monitor_e2e", kDomain);
-  run.start("recorder", "recorder", {"--db", (run.work() / "run.db").string()});
-  for (const char* name : {"learner", "estimator", "controller"}) run.start(name, name, {});
-  run.start("plant", "plant", {"--clock", "realtime"});
-  run.start("supervisor", "supervisor", {"--iterations", "1"});
-  const nlohmann::json j = run.monitor("", "monitor.err");
-  run.stop();
+// Starts the six services of a one-iteration experiment (the plant on the realtime clock),
+// with `extra` for each (e.g. --security-dir DIR).
+void startLab(Services& run, const std::vector<std::string>& extra = {}) {
+  auto with = [&](std::vector<std::string> v) {
+    v.insert(v.end(), extra.begin(), extra.end());
+    return v;
+  };
+  run.start("recorder", "recorder", with({"--db", (run.work() / "run.db").string()}));
+  for (const char* name : {"learner", "estimator", "controller"}) run.start(name, name, with({}));
+  run.start("plant", "plant", with({"--clock", "realtime"}));
+  run.start("supervisor", "supervisor", with({"--iterations", "1"}));
+}
+
+// What the monitor sees of the running lab of startLab: every service's participant on one
+// host, their status, the topics with their writers and readers, the loop running.
+void expectSeesTheWholeLab(const nlohmann::json& j) {
   ASSERT_TRUE(j.is_object()) << "monitor printed: " << j.dump();
   const std::string out = j.dump();
 
@@ -128,6 +138,48 @@ TEST(MonitorE2E, DiscoversEveryServiceOfARunningExperiment) {
   EXPECT_EQ(j["plant"]["trial"], 0);
   EXPECT_GT(j["loop"]["answered"].get<int>(), 0);
   EXPECT_FALSE(j["loop"]["latency_p50_us"].is_null());
+}
+
+TEST(MonitorE2E, DiscoversEveryServiceOfARunningExperiment) {
+  Services run("flexarm_monitor_e2e", kDomain);
+  startLab(run);
+  const nlohmann::json j = run.monitor("", "monitor.err");
+  run.stop();
+  expectSeesTheWholeLab(j);
+}
+
+// A secured lab (every service with its identity of tools/lab secure-init's directory, domain
+// 178): the monitor without security sees none of it; with --security-dir, as the
+// subscribe-only monitor identity, it sees what it sees of an open lab.
+TEST(MonitorE2E, ASecuredLabIsSeenWithTheMonitorIdentityAsAnOpenOne) {
+  Services run("flexarm_monitor_secure_e2e", 178);
+  const fs::path dir = run.work() / "security";
+  const std::string init = FLEXARM_SOURCE_DIR "/tools/security/secure_init.sh --dir '" +
+                           dir.string() + "' > '" + (run.work() / "secure_init.log").string() +
+                           "' 2>&1";
+  ASSERT_EQ(std::system(init.c_str()), 0) << init;
+  startLab(run, {"--security-dir", dir.string()});
+  // The secured view first, while trial 0 runs (6 s on the realtime clock).
+  const nlohmann::json secured =
+      run.monitor(" --security-dir '" + dir.string() + "'", "monitor_secure.err");
+  const nlohmann::json open = run.monitor("", "monitor_open.err");
+  run.stop();
+
+  // Without an identity: participant announcements at most (SPDP is never protected), but no
+  // endpoint, no status, no sample.
+  ASSERT_TRUE(open.is_object()) << "monitor printed: " << open.dump();
+  EXPECT_TRUE(open["services"].empty()) << open.dump();
+  EXPECT_TRUE(open["plant"].is_null()) << open.dump();
+  for (const auto& t : open["topics"]) {
+    if (t["name"].get<std::string>().rfind("flexarm/", 0) != 0) continue;
+    EXPECT_EQ(t["writers"].get<int>(), 0) << t.dump();
+    EXPECT_EQ(t["samples"].get<int>(), 0) << t.dump();
+  }
+  std::cout << "[ monitor  ] open monitor on the secured lab: " << open["participants"].size()
+            << " participants announced, " << open["topics"].size() << " topics; secured: "
+            << secured["participants"].size() << " participants, " << secured["topics"].size()
+            << " topics\n";
+  expectSeesTheWholeLab(secured);
 }
 
 TEST(MonitorE2E, RefusesABadConfig) {
