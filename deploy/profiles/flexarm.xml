@@ -144,6 +144,48 @@
       </rtps>
     </participant>
 
+    <!-- As flexarm_participant_loopback, without shared memory: every message, discovery and
+         user data, is a UDP datagram on 127.0.0.1, so a capture on `lo` sees the whole run
+         (flexarm-run --capture, docs/capture.md). A participant with no shared-memory
+         transport also creates its writers and readers with data-sharing off
+         (services/dds/participant.hpp), so the loop samples, which data-sharing could carry,
+         go over UDP too. About 8 µs more per sample at p50 than the shared-memory transport
+         (docs/real-time.md, "What the choices cost"). -->
+    <participant profile_name="flexarm_participant_udp_loopback">
+      <rtps>
+        <name>flexarm_udp_loopback</name>
+        <builtin>
+          <discovery_config>
+            <leaseDuration>
+              <sec>10</sec>
+            </leaseDuration>
+            <leaseAnnouncement>
+              <sec>0</sec>
+              <nanosec>250000000</nanosec>
+            </leaseAnnouncement>
+          </discovery_config>
+          <metatrafficUnicastLocatorList>
+            <locator>
+              <udpv4>
+                <address>127.0.0.1</address>
+              </udpv4>
+            </locator>
+          </metatrafficUnicastLocatorList>
+          <initialPeersList>
+            <locator>
+              <udpv4>
+                <address>127.0.0.1</address>
+              </udpv4>
+            </locator>
+          </initialPeersList>
+        </builtin>
+        <userTransports>
+          <transport_id>flexarm_udp_loopback</transport_id>
+        </userTransports>
+        <useBuiltinTransports>false</useBuiltinTransports>
+      </rtps>
+    </participant>
+
     <!-- Several hosts, multicast discovery (the rig's PC, the learner's, a monitor's):
          SHM between the participants of one host, UDPv4 between hosts. Give each service
          FLEXARM_INTERFACE=<this host's address on the lab network> so that UDP stays on that

@@ -126,6 +126,7 @@ struct DdsParticipant::Domain {
 
   fdds::DomainParticipant* participant = nullptr;
   DdsOptions options;  // as created (the participant id it got)
+  bool shared_memory = false;  // its QoS has a shared-memory transport (or the builtin ones)
   std::mutex topics_mutex;
   std::map<std::string, fdds::Topic*, std::less<>> topics;
   // The participant id this process holds (DdsOptions::participant_id < 0); released after
@@ -255,6 +256,16 @@ void drop_shared_memory(const DdsOptions& options, fdds::DomainParticipantQos& q
                                 "' has no transport besides shared memory: UDP only leaves "
                                 "it none");
   }
+}
+
+// Shared memory among the transports: a SHM descriptor, or Fast DDS's builtin ones (SHM and
+// UDPv4).
+bool has_shared_memory(const fdds::DomainParticipantQos& qos) {
+  if (qos.transport().use_builtin_transports) return true;
+  for (const auto& d : qos.transport().user_transports)
+    if (std::dynamic_pointer_cast<eprosima::fastdds::rtps::SharedMemTransportDescriptor>(d))
+      return true;
+  return false;
 }
 
 // Every shared-memory transport of the profile gets a segment of at least
@@ -411,6 +422,7 @@ std::shared_ptr<DdsParticipant::Domain> DdsParticipant::make_domain(const DdsOpt
   }
   load_profiles(options);
   const fdds::DomainParticipantQos qos = participant_qos(options);
+  domain->shared_memory = has_shared_memory(qos);
   // Before any participant exists: Fast DDS's TypeObjectFactory is not thread-safe, and a
   // participant's discovery threads read it as soon as a remote endpoint is discovered.
   register_idl_type_objects();
@@ -531,6 +543,8 @@ fdds::Publisher& DdsParticipant::publisher() const noexcept { return *entities_-
 fdds::Subscriber& DdsParticipant::subscriber() const noexcept { return *entities_->subscriber; }
 
 std::shared_ptr<void> DdsParticipant::keep_alive() const noexcept { return entities_; }
+
+bool DdsParticipant::shared_memory() const noexcept { return entities_->domain->shared_memory; }
 
 int DdsParticipant::domain_id() const noexcept {
   return static_cast<int>(entities_->domain->participant->get_domain_id());

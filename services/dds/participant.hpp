@@ -156,6 +156,12 @@ class DdsParticipant {
 
   int domain_id() const noexcept;
 
+  // Whether the participant has a shared-memory transport (its profile's, unless
+  // DdsOptions::shared_memory took it out). Without one, the writers and readers made from it
+  // are created with data-sharing off too (writer.cpp, reader.cpp), so everything this
+  // participant sends or receives is a datagram of its UDP transports.
+  bool shared_memory() const noexcept;
+
   // Blocks until every sample written by this participant's reliable writers has been
   // acknowledged by every matched reliable reader, or `timeout` has passed. True when all
   // were acknowledged. Called by a service before it exits, so that what it wrote last (a

@@ -95,8 +95,10 @@ ReaderEndpoint::ReaderEndpoint(DdsParticipant& participant, std::string_view top
   const fdds::StatusMask mask = fdds::StatusMask::data_available()
                                 << fdds::StatusMask::subscription_matched()
                                 << fdds::StatusMask::requested_incompatible_qos();
-  impl_->reader = impl_->subscriber->create_datareader_with_profile(&topic, profile_name,
-                                                                    impl_->listener.get(), mask);
+  // The profile's QoS, as create_datareader_with_profile would take it; no data-sharing on a
+  // participant without shared memory (DdsParticipant::shared_memory()).
+  if (!participant.shared_memory()) qos.data_sharing().off();
+  impl_->reader = impl_->subscriber->create_datareader(&topic, qos, impl_->listener.get(), mask);
   if (impl_->reader == nullptr) {
     throw std::runtime_error("cannot create a DataReader on topic '" + impl_->topic_name +
                              "' with profile '" + profile_name +

@@ -32,6 +32,8 @@ namespace profile {
 // Participant profiles.
 inline constexpr std::string_view kParticipant = "flexarm_participant";
 inline constexpr std::string_view kParticipantLoopback = "flexarm_participant_loopback";
+// UDPv4 on 127.0.0.1 only, no shared memory, no data-sharing (flexarm-run --capture).
+inline constexpr std::string_view kParticipantUdpLoopback = "flexarm_participant_udp_loopback";
 // Endpoint profiles. Each writer profile has a reader profile it matches.
 inline constexpr std::string_view kLoopWriter = "loop_writer";  // best effort, volatile
 inline constexpr std::string_view kLoopReader = "loop_reader";  // best effort, keep last 32

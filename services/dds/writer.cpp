@@ -71,8 +71,10 @@ WriterEndpoint::WriterEndpoint(DdsParticipant& participant, std::string_view top
   }
   const fdds::StatusMask mask = fdds::StatusMask::publication_matched()
                                 << fdds::StatusMask::offered_incompatible_qos();
-  impl_->writer = impl_->publisher->create_datawriter_with_profile(&topic, profile_name,
-                                                                   &impl_->listener, mask);
+  // The profile's QoS, as create_datawriter_with_profile would take it; no data-sharing on a
+  // participant without shared memory (DdsParticipant::shared_memory()).
+  if (!participant.shared_memory()) qos.data_sharing().off();
+  impl_->writer = impl_->publisher->create_datawriter(&topic, qos, &impl_->listener, mask);
   if (impl_->writer == nullptr) {
     throw std::runtime_error("cannot create a DataWriter on topic '" + impl_->topic_name +
                              "' with profile '" + profile_name +

@@ -60,6 +60,11 @@ flexarm_service_test(pubsub_test DOMAIN 102 LABELS dds
   SOURCES dds/pubsub_test.cpp
   LIBS flexarm_dds GTest::gtest)
 
+# A participant without shared memory has data-sharing off too (flexarm-run --capture).
+flexarm_service_test(udp_only_test DOMAIN 173 LABELS dds
+  SOURCES dds/udp_only_test.cpp
+  LIBS flexarm_dds GTest::gtest_main)
+
 # DDS Security with the set-up of tools/security/secure_init.sh (openssl). Domains 185-187.
 flexarm_service_test(security_test DOMAIN 185 LABELS security
   SOURCES dds/security_test.cpp
