@@ -93,3 +93,11 @@ flexarm_add_test(NAME mcap_e2e_tests
   LABELS e2e)
 target_include_directories(mcap_e2e_tests PRIVATE ${PROJECT_SOURCE_DIR}/tests/services/recorder)
 add_dependencies(mcap_e2e_tests ${FLEXARM_RUN_BINARIES})
+
+# flexarm-run --capture: tshark on lo during a short experiment, its RTPS dissector reading
+# the flexarm/sensor samples back from the file. Domain 169.
+flexarm_add_test(NAME capture_e2e_tests
+  SOURCES capture_e2e_test.cpp
+  LIBS flexarm_e2e_support
+  LABELS "e2e;capture")
+add_dependencies(capture_e2e_tests ${FLEXARM_RUN_BINARIES})

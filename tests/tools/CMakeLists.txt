@@ -51,8 +51,10 @@ set_tests_properties(bench_lab PROPERTIES
   ENVIRONMENT "FLEXARM_SOURCE_DIR=${PROJECT_SOURCE_DIR};FLEXARM_BUILD_DIR=${CMAKE_BINARY_DIR};FLEXARM_TEST_DOMAIN=226")
 
 # flexarm-run's parts: process exits and stopping, the last error line of a service's log,
-# --service-args, the relay of the supervisor's log to stdout.
+# --service-args, the relay of the supervisor's log to stdout, the ports a capture filters.
 flexarm_add_test(NAME run_launcher_tests
   SOURCES run/process_group_test.cpp run/service_failure_test.cpp run/log_relay_test.cpp
+    run/packet_capture_test.cpp
   LIBS flexarm_run_lib
   LABELS unit)
+

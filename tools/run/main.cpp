@@ -3,7 +3,7 @@
 //   flexarm-run --bin-dir DIR --root DIR [--config FILE] [--realtime] [--iterations K]
 //               [--out DIR] [--domain ID] [--timeout S] [--skip-identify] [--start-delay S]
 //               [--max-restarts N] [--secure [--security-dir DIR]]
-//               [--service-args SERVICE=ARGS ...] [--plants N]
+//               [--service-args SERVICE=ARGS ...] [--plants N] [--capture FILE.pcapng]
 //
 // Starts recorder and plant, then the identification (report §3): flexarm-identifier runs the
 // identification trial (trial -1, a PRBS) on the plant, estimates Ja, k, b, f, ktau and writes
@@ -39,6 +39,11 @@
 // estimate; one learner (--plant-config per rig) and one recorder (--plant-ids) serve all.
 // Each supervisor sequences its rig on its own. summary.json gets `plants` (one entry per
 // rig); the printed trial tables are per rig up to 4 rigs, then one line per rig.
+// --capture FILE: every participant on the UDP-only loopback profile
+// (flexarm_participant_udp_loopback: no shared memory, no data-sharing) and tshark on `lo`,
+// filtered to the domain's RTPS ports, writing FILE (pcapng); tshark is started before the
+// services and stopped (SIGINT, so the file is complete) after the last one ended. The
+// capture is in summary.json's `capture` (docs/capture.md).
 // Exit status: 0 when the identification (unless skipped) and every trial completed and were
 // recorded; 3 when the run was stopped because a service could not go on (above); 2 for a bad
 // config or command line; 130 when interrupted (SIGINT, SIGTERM, SIGHUP); 1 otherwise
@@ -72,6 +77,7 @@
 #include "identifier/identification_report.hpp"
 #include "model/rig_spread.hpp"
 #include "run/log_relay.hpp"
+#include "run/packet_capture.hpp"
 #include "run/process_group.hpp"
 #include "run/run_summary.hpp"
 #include "run/service_failure.hpp"
@@ -248,6 +254,10 @@ int main(int argc, char** argv) {
   app.add_option("--security-dir", security_dir,
                  "with --secure: tools/lab secure-init's directory (default <bin-dir>/../security, "
                  "created when missing)");
+  std::string capture_file;
+  app.add_option("--capture", capture_file,
+                 "capture the run's RTPS traffic on lo with tshark into this pcapng file "
+                 "(every service on UDP over 127.0.0.1; docs/capture.md)");
   std::string log_level;
   app.add_option("--log-level", log_level,
                  "log level of every service (default: the services' own, info); debug also "
@@ -297,6 +307,24 @@ int main(int argc, char** argv) {
 
   if (config_path.empty()) config_path = root + "/deploy/config/paper.yaml";
   if (profile.empty()) profile = root + "/deploy/profiles/flexarm.xml";
+  // A capture on lo sees the run only when every message is a datagram on 127.0.0.1.
+  constexpr const char* kCaptureProfile = "flexarm_participant_udp_loopback";
+  if (!capture_file.empty()) {
+    if (!participant_profile.empty() && participant_profile != kCaptureProfile) {
+      std::fprintf(stderr,
+                   "flexarm-run: --capture with --participant-profile %s: a capture on lo needs "
+                   "the participant profile %s (UDP on 127.0.0.1 only; leave "
+                   "--participant-profile out)\n",
+                   participant_profile.c_str(), kCaptureProfile);
+      return 2;
+    }
+    if (fs::is_directory(capture_file)) {
+      std::fprintf(stderr, "flexarm-run: --capture %s is a directory, not a file\n",
+                   capture_file.c_str());
+      return 2;
+    }
+    participant_profile = kCaptureProfile;
+  }
   if (participant_profile.empty()) participant_profile = "flexarm_participant_loopback";
   std::set<std::string> shared_roles;
   if (shared_roles_text != "none") {
@@ -370,6 +398,22 @@ int main(int argc, char** argv) {
   std::signal(SIGINT, onSignal);
   std::signal(SIGTERM, onSignal);
   std::signal(SIGHUP, onSignal);  // a closed terminal stops the run as Ctrl-C does
+
+  // tshark first: it captures before the first service announces itself.
+  std::optional<flexarm::run::PacketCapture> capture;
+  if (!capture_file.empty()) {
+    const fs::path file = fs::absolute(capture_file);
+    try {
+      if (file.has_parent_path()) fs::create_directories(file.parent_path());
+      capture.emplace(file, domain, out / "logs" / "tshark.log");
+    } catch (const std::exception& e) {
+      std::fprintf(stderr, "flexarm-run: --capture %s: %s\n", capture_file.c_str(), e.what());
+      return 1;
+    }
+    std::printf("flexarm-run: capturing %s on lo into %s\n",
+                flexarm::run::captureFilter(domain).c_str(), file.c_str());
+    std::fflush(stdout);
+  }
 
   auto commonFor = [&](const fs::path& cfg_file) {
     std::vector<std::string> args{"--config",
@@ -742,6 +786,20 @@ int main(int argc, char** argv) {
   stopped(group.stopAll(std::chrono::milliseconds(5000), {"recorder"}));
   stopped(group.stopAll(std::chrono::milliseconds(10000)));
   for (auto& relay : supervisor_output) relay->stop();
+  nlohmann::json capture_json = nullptr;
+  if (capture) {
+    const flexarm::run::CaptureSummary c = capture->stop();
+    std::printf("flexarm-run: capture %s: %ld packets, %ju bytes%s%s\n", capture->file().c_str(),
+                c.packets, c.bytes,
+                c.dropped > 0 ? (", " + std::to_string(c.dropped) + " dropped").c_str() : "",
+                c.finished ? "" : " (tshark did not finish: the file may be incomplete)");
+    capture_json = {{"file", capture->file().string()},
+                    {"filter", flexarm::run::captureFilter(domain)},
+                    {"packets", c.packets},
+                    {"dropped", c.dropped},
+                    {"bytes", c.bytes},
+                    {"complete", c.finished}};
+  }
   const double elapsed = secondsSinceStart();
   if (g_interrupted.load()) {
     std::fprintf(stderr, "flexarm-run: interrupted; partial results in %s\n", out.c_str());
@@ -798,6 +856,7 @@ int main(int argc, char** argv) {
   }
   summary_json["identification"] = identification;
   summary_json["restart_log"] = restart_log;
+  summary_json["capture"] = capture_json;
   if (plants > 1) {
     summary_json["plants"] = nlohmann::json::array();
     for (const flexarm::run::RigSummary& r : rig_summaries)
