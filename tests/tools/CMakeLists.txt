@@ -58,3 +58,10 @@ flexarm_add_test(NAME run_launcher_tests
   LIBS flexarm_run_lib
   LABELS unit)
 
+# The bridge page's CDR decoder (services/bridge/web/cdr.js, under Node) against Fast DDS's
+# serializer, type by type (tools/npm/cdr_check.mjs).
+flexarm_add_test(NAME page_cdr_tests
+  SOURCES page/page_cdr_test.cpp
+  LIBS flexarm_dds flexarm_e2e_support
+  LABELS unit)
+target_compile_definitions(page_cdr_tests PRIVATE FLEXARM_NPM_DIR="${FLEXARM_NPM_DIR}")
