@@ -2,6 +2,7 @@
 # The only library that includes Fast DDS headers; services use it and never call Fast DDS
 # directly. QoS lives in deploy/profiles/flexarm.xml and is selected by profile name.
 add_library(flexarm_dds STATIC
+  cdr_payload.cpp
   idl_types.cpp
   match_count.cpp
   notifier.cpp

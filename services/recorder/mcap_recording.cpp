@@ -3,44 +3,12 @@
 #include <filesystem>
 #include <stdexcept>
 #include <utility>
-#include <vector>
 
+#include "dds/cdr_payload.hpp"
 #include "dds/topics.hpp"
 #include "flexarm_idl/idl_source.hpp"
 
 namespace flexarm::recorder {
-namespace {
-
-using eprosima::fastdds::dds::TopicDataType;
-
-template <class T>
-std::unique_ptr<TopicDataType> makeType() {
-  return std::make_unique<typename dds::IdlType<T>::PubSubType>();
-}
-
-// The PubSubType of each IDL topic type, by DDS type name.
-std::unique_ptr<TopicDataType> typeNamed(std::string_view name) {
-  using Make = std::unique_ptr<TopicDataType> (*)();
-  static const std::vector<std::pair<std::string_view, Make>> kTypes = {
-      {dds::IdlType<ilc::SensorSample>::kTypeName, &makeType<ilc::SensorSample>},
-      {dds::IdlType<ilc::ActuatorCommand>::kTypeName, &makeType<ilc::ActuatorCommand>},
-      {dds::IdlType<ilc::ArmAngleEstimate>::kTypeName, &makeType<ilc::ArmAngleEstimate>},
-      {dds::IdlType<ilc::IlcInput>::kTypeName, &makeType<ilc::IlcInput>},
-      {dds::IdlType<ilc::PlantTrial>::kTypeName, &makeType<ilc::PlantTrial>},
-      {dds::IdlType<ilc::EstimateTrial>::kTypeName, &makeType<ilc::EstimateTrial>},
-      {dds::IdlType<ilc::CommandTrial>::kTypeName, &makeType<ilc::CommandTrial>},
-      {dds::IdlType<ilc::TrialControl>::kTypeName, &makeType<ilc::TrialControl>},
-      {dds::IdlType<ilc::TrialState>::kTypeName, &makeType<ilc::TrialState>},
-      {dds::IdlType<ilc::ServiceStatus>::kTypeName, &makeType<ilc::ServiceStatus>},
-      {dds::IdlType<ilc::PlantDiagnostics>::kTypeName, &makeType<ilc::PlantDiagnostics>},
-  };
-  for (const auto& [n, make] : kTypes) {
-    if (n == name) return make();
-  }
-  throw std::logic_error("mcap: no PubSubType for the topic type '" + std::string(name) + "'");
-}
-
-}  // namespace
 
 McapRecording::McapRecording(const std::string& path, McapOptions options)
     : path_(path), writer_(std::make_unique<McapWriter>(path, std::move(options))) {
@@ -52,7 +20,7 @@ McapRecording::McapRecording(const std::string& path, McapOptions options)
     Channel c;
     c.id = writer_->addChannel(it->second, std::string(t.name), "cdr");
     c.type_name = t.type_name;
-    c.type = typeNamed(t.type_name);
+    c.type = dds::make_pub_sub_type(t.type_name);
     channels_.emplace(std::string(t.name), std::move(c));
   }
 }
@@ -69,16 +37,8 @@ void McapRecording::writeSample(std::string_view topic, std::string_view type_na
   if (writer_->closed()) return;
   Channel& c = it->second;
   // A sample that does not serialize is skipped, the file goes on (Fast DDS deserialized it,
-  // so this is not expected: fastcdr 1 does not even check the IDL bounds when serializing).
-  try {
-    const std::uint32_t size = c.type->getSerializedSizeProvider(sample)();
-    payload_.reserve(size);
-    payload_.length = 0;
-    if (!c.type->serialize(sample, &payload_)) {
-      ++skipped_;
-      return;
-    }
-  } catch (const std::exception&) {
+  // so this is not expected).
+  if (!dds::serialize_sample(*c.type, sample, payload_)) {
     ++skipped_;
     return;
   }
