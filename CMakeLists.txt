@@ -27,6 +27,10 @@ find_package(Threads REQUIRED)
 add_library(flexarm_warnings INTERFACE)
 target_compile_options(flexarm_warnings INTERFACE -Wall -Wextra -Wpedantic)
 
+# Where `tools/lab deps` installs the npm packages of tools/npm (npm ci) and where tools/ copies
+# the npm scripts: the bridge serves uPlot from it, the tests run their Node clients in it.
+set(FLEXARM_NPM_DIR ${CMAKE_BINARY_DIR}/npm CACHE INTERNAL "npm scripts and node_modules")
+
 add_subdirectory(idl)
 add_subdirectory(common)
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/services/CMakeLists.txt)

@@ -30,3 +30,6 @@ endfunction()
 foreach(service plant estimator controller learner recorder supervisor identifier)
   add_subdirectory(${service})
 endforeach()
+
+# flexarm-bridge: not a loop service; every topic to Foxglove WebSocket clients and a browser.
+add_subdirectory(bridge)

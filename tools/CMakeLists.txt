@@ -21,12 +21,12 @@ endif()
 add_custom_target(flexarm_lab)
 add_dependencies(flexarm_lab
   flexarm-plant flexarm-estimator flexarm-controller flexarm-learner flexarm-recorder
-  flexarm-supervisor flexarm-identifier flexarm-run flexarm-design)
+  flexarm-supervisor flexarm-identifier flexarm-bridge flexarm-run flexarm-design)
 
 # The npm scripts (tools/npm/*.mjs) go beside the packages `tools/lab deps` installs into
 # BUILD_DIR/npm (npm ci of tools/npm/package-lock.json), so that node resolves node_modules from
-# the script's own folder. Tests find them through FLEXARM_NPM_DIR.
-set(FLEXARM_NPM_DIR ${CMAKE_BINARY_DIR}/npm CACHE INTERNAL "npm scripts and node_modules")
+# the script's own folder. Tests find them through FLEXARM_NPM_DIR (set in the top-level
+# CMakeLists.txt).
 file(GLOB flexarm_npm_scripts CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/npm/*.mjs)
 foreach(script IN LISTS flexarm_npm_scripts)
   get_filename_component(name ${script} NAME)

@@ -73,7 +73,7 @@ flexarm_service_test(run_database_test DOMAIN 103 LABELS unit
 # Unit tests of the services' DDS-free cores and libraries, each folder with its own
 # CMakeLists.txt.
 foreach(core_tests node protocol plant estimator controller learner recorder supervisor
-    identifier)
+    identifier bridge)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${core_tests}/CMakeLists.txt)
     add_subdirectory(${core_tests})
   endif()

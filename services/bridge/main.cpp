@@ -1,0 +1,61 @@
+// flexarm-bridge: every topic of a running experiment, live, to Foxglove or Lichtblick (the
+// Foxglove WebSocket protocol, foxglove.websocket.v1) and to a browser (HTTP), on one port.
+//
+//   flexarm-bridge [--bind ADDR] [--port P] [--web-root DIR] [--npm-dir DIR]
+//                  [--max-client-buffer BYTES] [common options: --domain, --log-level,
+//                  --security-dir, --profile, --participant-profile, ...]
+//
+// Reads with DDS only (secured: the subscribe-only identity "monitor"); never writes a topic.
+// docs/bridge.md says what it advertises, how it treats slow and bad clients, and its numbers.
+// Exit status 0 when stopped (SIGINT, SIGTERM), 2 for a bad command line, 1 when DDS or the
+// port cannot be set up.
+#include <spdlog/spdlog.h>
+
+#include <filesystem>
+#include <string>
+
+#include "bridge/bridge_node.hpp"
+
+int main(int argc, char** argv) {
+  flexarm::bridge::BridgeServerOptions server;
+  std::string npm_dir = FLEXARM_NPM_DIR;
+  std::string web_root = FLEXARM_BRIDGE_WEB_ROOT;
+  return flexarm::node::runService(
+      argc, argv, "bridge",
+      [&](CLI::App& app) {
+        app.add_option("--bind", server.bind_address,
+                       "address to listen on (0.0.0.0: every "
+                       "interface)")
+            ->capture_default_str();
+        app.add_option("--port", server.port, "TCP port of WebSocket and HTTP")
+            ->capture_default_str();
+        app.add_option("--web-root", web_root, "files served over HTTP (GET / is index.html)")
+            ->capture_default_str();
+        app.add_option("--npm-dir", npm_dir,
+                       "tools/lab deps' npm folder: GET /vendor/F serves "
+                       "node_modules/uplot/dist/F")
+            ->capture_default_str();
+        app.add_option("--max-client-buffer", server.max_client_buffer_bytes,
+                       "bytes a client may leave unread before its messages are dropped")
+            ->check(CLI::PositiveNumber)
+            ->capture_default_str();
+      },
+      [&](const flexarm::node::ServiceOptions& options) {
+        namespace fs = std::filesystem;
+        server.web_root = web_root;
+        server.vendor_dir = fs::path(npm_dir) / "node_modules" / "uplot" / "dist";
+        if (!fs::is_directory(server.web_root))
+          spdlog::warn("--web-root {} is not a directory: HTTP answers 404", web_root);
+        if (!fs::is_directory(server.vendor_dir))
+          spdlog::warn("{} is missing (tools/lab deps installs it): /vendor/ answers 404",
+                       server.vendor_dir.string());
+        flexarm::bridge::BridgeNode node(options, server);
+        spdlog::info(
+            "serving ws://{}:{} (Foxglove WebSocket, {}) and http://{}:{}/ from {}, "
+            "DDS domain {}{}",
+            server.bind_address, node.port(), flexarm::bridge::kSubprotocol, server.bind_address,
+            node.port(), web_root, options.domain_id,
+            options.security_dir.empty() ? "" : ", secured as monitor");
+        return node.run();
+      });
+}
