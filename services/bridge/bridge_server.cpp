@@ -33,6 +33,9 @@ std::uint64_t realtimeNs() noexcept {
          static_cast<std::uint64_t>(ts.tv_nsec);
 }
 
+// SO_SNDBUF of every connection (Linux doubles it): the kernel's share of a slow client.
+constexpr int kSocketSendBufferBytes = 128 * 1024;
+
 // A WebSocket close reason is at most 123 bytes.
 std::string closeReason(const std::string& text) {
   return text.size() <= 120 ? text : text.substr(0, 117) + "...";
@@ -164,6 +167,11 @@ struct BridgeServer::Impl {
 
   void onOpen(Hdl h) {
     const WsServer::connection_ptr con = ws.get_con_from_hdl(h);
+    // A fixed kernel send buffer, so that what a client leaves unread is bounded there too
+    // (Linux's autotuning grows it to megabytes on loopback); no Nagle delay.
+    asio::error_code sec;
+    con->get_socket().set_option(asio::socket_base::send_buffer_size(kSocketSendBufferBytes), sec);
+    con->get_socket().set_option(asio::ip::tcp::no_delay(true), sec);
     Client c{next_client++, peerOf(con),
              ClientSession(channel_ids, options.max_client_buffer_bytes), "",
              std::chrono::steady_clock::now()};
@@ -246,6 +254,8 @@ struct BridgeServer::Impl {
       spdlog::warn("{} disconnected: it sent a frame above the {}-byte limit", describe(c),
                    options.max_frame_bytes);
       count([](BridgeCounters& t) { ++t.refused; });
+    } else if (con->get_local_close_code() == close_code::abnormal_close) {
+      how = "connection lost (" + con->get_local_close_reason() + ")";
     } else if (con->get_local_close_code() != close_code::normal &&
                con->get_local_close_code() != close_code::going_away &&
                con->get_local_close_code() != close_code::no_status) {

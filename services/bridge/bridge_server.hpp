@@ -9,7 +9,9 @@
 // byte budget (ClientSession::budget(), measured with websocketpp's get_buffered_amount()).
 // So a client that reads slowly or not at all loses messages (counted per client and in all,
 // logged every report period and at its disconnect) and never slows the caller or grows the
-// memory without bound.
+// memory without bound. What one client can hold: its budget in websocketpp's send queue,
+// the batch being written (at most the budget and one frame), and the socket's kernel send
+// buffer (SO_SNDBUF fixed at 128 KiB, which Linux doubles).
 //
 // A client must ask for the subprotocol foxglove.websocket.v1 in its handshake (others are
 // refused, logged). On connect it gets serverInfo (name "flexarm-bridge", capabilities
