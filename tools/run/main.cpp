@@ -3,7 +3,7 @@
 //   flexarm-run --bin-dir DIR --root DIR [--config FILE] [--realtime] [--iterations K]
 //               [--out DIR] [--domain ID] [--timeout S] [--skip-identify] [--start-delay S]
 //               [--max-restarts N] [--secure [--security-dir DIR]]
-//               [--service-args SERVICE=ARGS ...] [--plants N]
+//               [--service-args SERVICE=ARGS ...] [--plants N] [--bridge [--bridge-port P]]
 //
 // Starts recorder and plant, then the identification (report §3): flexarm-identifier runs the
 // identification trial (trial -1, a PRBS) on the plant, estimates Ja, k, b, f, ktau and writes
@@ -39,6 +39,12 @@
 // estimate; one learner (--plant-config per rig) and one recorder (--plant-ids) serve all.
 // Each supervisor sequences its rig on its own. summary.json gets `plants` (one entry per
 // rig); the printed trial tables are per rig up to 4 rigs, then one line per rig.
+// --bridge: flexarm-bridge runs beside the services from the start (the live view for Foxglove,
+// Lichtblick or a browser, docs/bridge.md) on 127.0.0.1:--bridge-port (default 8765), reading
+// every topic of the run's domain (with --secure as the subscribe-only identity monitor); the
+// URL is printed, and the bridge is stopped with the others at the end. It only watches: when
+// it cannot go on (its restarts used up, a bad command line, the port taken) the run goes on
+// without it.
 // Exit status: 0 when the identification (unless skipped) and every trial completed and were
 // recorded; 3 when the run was stopped because a service could not go on (above); 2 for a bad
 // config or command line; 130 when interrupted (SIGINT, SIGTERM, SIGHUP); 1 otherwise
@@ -87,6 +93,12 @@ constexpr int kBadConfigStatus = 2;
 // The services flexarm-run starts (names of --service-args and of OUT/logs/<name>.log).
 const std::vector<std::string> kServices = {"recorder",  "plant",      "identifier", "learner",
                                             "estimator", "controller", "supervisor"};
+// What --service-args also accepts: flexarm-bridge (--bridge), which only watches the run.
+const std::vector<std::string> kServicesAndBridge = {"recorder",   "plant",      "identifier",
+                                                     "learner",    "estimator",  "controller",
+                                                     "supervisor", "bridge"};
+// The process name of flexarm-bridge (--bridge).
+const std::string kBridge = "bridge";
 // How the supervisor says it failed (supervisor_core.cpp prints these, not at an spdlog level).
 const std::vector<std::string> kSupervisorFailures = {"giving up: ", "services not up after "};
 // Rigs of one run: at most the learner's and the recorder's 32 plants. With simple discovery
@@ -248,6 +260,14 @@ int main(int argc, char** argv) {
   app.add_option("--security-dir", security_dir,
                  "with --secure: tools/lab secure-init's directory (default <bin-dir>/../security, "
                  "created when missing)");
+  bool bridge = false;
+  int bridge_port = 8765;
+  app.add_flag("--bridge", bridge,
+               "start flexarm-bridge beside the services: every topic live over the Foxglove "
+               "WebSocket protocol and HTTP on 127.0.0.1:--bridge-port (docs/bridge.md)");
+  app.add_option("--bridge-port", bridge_port, "with --bridge: its TCP port")
+      ->check(CLI::Range(1, 65535))
+      ->capture_default_str();
   std::string log_level;
   app.add_option("--log-level", log_level,
                  "log level of every service (default: the services' own, info); debug also "
@@ -267,7 +287,7 @@ int main(int argc, char** argv) {
   std::map<std::string, std::vector<std::string>> service_args;
   for (const std::string& text : service_args_text) {
     try {
-      const flexarm::run::ServiceArgs a = flexarm::run::parseServiceArgs(text, kServices);
+      const flexarm::run::ServiceArgs a = flexarm::run::parseServiceArgs(text, kServicesAndBridge);
       auto& list = service_args[a.service];
       list.insert(list.end(), a.args.begin(), a.args.end());
     } catch (const std::invalid_argument& e) {
@@ -324,10 +344,12 @@ int main(int argc, char** argv) {
   // per rig, or one for all of a shared role), the learner and the recorder.
   const auto processes = [&](const std::string& role) { return shared(role) ? 1 : plants; };
   const int learning_participants = processes("plant") + processes("estimator") +
-                                    processes("controller") + processes("supervisor") + 2;
-  const int participants = skip_identify
-                               ? learning_participants
-                               : std::max(learning_participants, processes("plant") + plants + 1);
+                                    processes("controller") + processes("supervisor") + 2 +
+                                    (bridge ? 1 : 0);
+  const int participants =
+      skip_identify ? learning_participants
+                    : std::max(learning_participants,
+                               processes("plant") + plants + 1 + (bridge ? 1 : 0));
   if (participants > kSimpleDiscoveryParticipants && !discoveryServerClient(participant_profile)) {
     std::fprintf(stderr,
                  "flexarm-run: --plants %d: with simple discovery (participant profile %s) %d "
@@ -478,6 +500,27 @@ int main(int argc, char** argv) {
   auto onExit = [&](const flexarm::run::Exit& e) {
     const double at = secondsSinceStart();
     if (e.code == 0 && e.signal == 0) return true;  // finished (EXPERIMENT_DONE)
+    if (e.name == kBridge) {
+      // It only watches: restarted while it has restarts left, else the run goes on without it.
+      std::fprintf(stderr, "flexarm-run: bridge exited with status %d at %.2f s (see %s)\n",
+                   e.code, at, logOf(e.name).c_str());
+      const bool bad_config = e.signal == 0 && e.code == kBadConfigStatus;
+      if (failure || bad_config || restarts_of[e.name] >= max_restarts) {
+        std::fprintf(stderr, "flexarm-run: the bridge cannot go on (%s); the run goes on without "
+                     "it\n", bad_config ? "a bad command line" : "restarts used up");
+        return true;
+      }
+      std::this_thread::sleep_for(std::chrono::milliseconds(200));
+      try {
+        group.start(specs.at(e.name), env);
+      } catch (const std::exception& ex) {
+        std::fprintf(stderr, "flexarm-run: restarting the bridge failed: %s\n", ex.what());
+        return true;
+      }
+      ++restarts_of[e.name];
+      restart_log.push_back({{"service", e.name}, {"exit_status", e.code}, {"at_s", at}});
+      return true;
+    }
     std::fprintf(stderr, "flexarm-run: %s exited with status %d at %.2f s (see %s)\n",
                  e.name.c_str(), e.code, at, logOf(e.name).c_str());
     if (failure) return false;  // the experiment is being stopped: nothing is restarted
@@ -552,6 +595,14 @@ int main(int argc, char** argv) {
     if (plants > 1)
       recorder_args.insert(recorder_args.end(), {"--plant-ids", "0-" + std::to_string(plants - 1)});
     launch(spec("recorder", -1, config_path, recorder_args));
+    if (bridge) {
+      // Over UDP only, as the recorder: it reads every writer of the host (see above).
+      launch(spec(kBridge, -1, config_path, {"--port", std::to_string(bridge_port), "--udp-only"}));
+      std::printf("flexarm-run: bridge on ws://127.0.0.1:%d (Foxglove WebSocket) and "
+                  "http://127.0.0.1:%d/ [log %s]\n",
+                  bridge_port, bridge_port, logOf(kBridge).c_str());
+      std::fflush(stdout);
+    }
     if (shared("plant"))
       launch(spec("plant", -1, config_path, {"--clock", realtime ? "realtime" : "lockstep"}));
     else
@@ -589,7 +640,7 @@ int main(int argc, char** argv) {
           rig.identifier_exit = e;
           if ((e.code != 0 || e.signal != 0) && !g_interrupted.load())
             fail(e, "the identification failed (it is not repeated)");
-        } else if (e.code == 0 && e.signal == 0) {
+        } else if (e.code == 0 && e.signal == 0 && e.name != kBridge) {
           fail(e, "it ended before the learning trials");
         } else {
           onExit(e);
@@ -728,7 +779,9 @@ int main(int argc, char** argv) {
   const bool finished = identified && supervisor_code == 0 && !failure;
   const auto wait_until =
       std::chrono::steady_clock::now() + std::chrono::seconds(finished ? 10 : 0);
-  while (group.runningCount() > 0 && std::chrono::steady_clock::now() < wait_until &&
+  // (The bridge does not finish by itself: it is stopped below with the others.)
+  const auto running = [&] { return group.runningCount() - (group.running(kBridge) ? 1 : 0); };
+  while (running() > 0 && std::chrono::steady_clock::now() < wait_until &&
          !g_interrupted.load()) {
     (void)group.poll();
     std::this_thread::sleep_for(std::chrono::milliseconds(50));
@@ -768,7 +821,8 @@ int main(int argc, char** argv) {
                              ? modelJson(estimateOf(rig.identification, cfg.model))
                              : nlohmann::json();
     for (const auto& [name, n] : restarts_of)
-      if (roleOf(name) != "learner" && roleOf(name) != "recorder" && !shared(roleOf(name)) &&
+      if (roleOf(name) != "learner" && roleOf(name) != "recorder" && name != kBridge &&
+          !shared(roleOf(name)) &&
           rigOf(name) == p)
         r.restarts += n;
     rig_summaries.push_back(std::move(r));
