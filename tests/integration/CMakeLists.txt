@@ -93,3 +93,13 @@ flexarm_add_test(NAME mcap_e2e_tests
   LABELS e2e)
 target_include_directories(mcap_e2e_tests PRIVATE ${PROJECT_SOURCE_DIR}/tests/services/recorder)
 add_dependencies(mcap_e2e_tests ${FLEXARM_RUN_BINARIES})
+
+# flexarm-bridge beside a short experiment (flexarm-run --bridge): a Foxglove client
+# (tools/npm/bridge_client.mjs, Node) against run.db, a client that never reads, bad clients
+# and HTTP. Domains 156-158, ports 28156-28158.
+flexarm_add_test(NAME bridge_e2e_tests
+  SOURCES bridge_e2e_test.cpp
+  LIBS flexarm_e2e_support flexarm_dds
+  LABELS e2e)
+target_compile_definitions(bridge_e2e_tests PRIVATE FLEXARM_NPM_DIR="${FLEXARM_NPM_DIR}")
+add_dependencies(bridge_e2e_tests ${FLEXARM_RUN_BINARIES} flexarm-bridge)
