@@ -111,3 +111,12 @@ flexarm_add_test(NAME bridge_e2e_tests
   LABELS e2e)
 target_compile_definitions(bridge_e2e_tests PRIVATE FLEXARM_NPM_DIR="${FLEXARM_NPM_DIR}")
 add_dependencies(bridge_e2e_tests ${FLEXARM_RUN_BINARIES} flexarm-bridge)
+
+# The bridge's page in headless Chromium during a run (flexarm-run --bridge), driven through
+# the DevTools protocol (tools/npm/page_check.mjs); keeps its screenshot. Domain 170.
+flexarm_add_test(NAME page_e2e_tests
+  SOURCES page_e2e_test.cpp
+  LIBS flexarm_e2e_support
+  LABELS e2e)
+target_compile_definitions(page_e2e_tests PRIVATE FLEXARM_NPM_DIR="${FLEXARM_NPM_DIR}")
+add_dependencies(page_e2e_tests ${FLEXARM_RUN_BINARIES} flexarm-bridge)
