@@ -103,3 +103,30 @@ flexarm_add_test(NAME mcap_npm_e2e_tests
   LABELS "e2e;npm")
 target_compile_definitions(mcap_npm_e2e_tests PRIVATE FLEXARM_NPM_DIR="${FLEXARM_NPM_DIR}")
 add_dependencies(mcap_npm_e2e_tests ${FLEXARM_RUN_BINARIES} flexarm-export-mcap)
+
+# flexarm-run --capture: tshark on lo during a short experiment, its RTPS dissector reading
+# the flexarm/sensor samples back from the file. Domain 169.
+flexarm_add_test(NAME capture_e2e_tests
+  SOURCES capture_e2e_test.cpp
+  LIBS flexarm_e2e_support
+  LABELS "e2e;capture")
+add_dependencies(capture_e2e_tests ${FLEXARM_RUN_BINARIES})
+
+# flexarm-bridge beside a short experiment (flexarm-run --bridge): a Foxglove client
+# (tools/npm/bridge_client.mjs, Node) against run.db, a client that never reads, bad clients
+# and HTTP. Domains 156-158, ports 28156-28158.
+flexarm_add_test(NAME bridge_e2e_tests
+  SOURCES bridge_e2e_test.cpp
+  LIBS flexarm_e2e_support flexarm_dds
+  LABELS e2e)
+target_compile_definitions(bridge_e2e_tests PRIVATE FLEXARM_NPM_DIR="${FLEXARM_NPM_DIR}")
+add_dependencies(bridge_e2e_tests ${FLEXARM_RUN_BINARIES} flexarm-bridge)
+
+# The bridge's page in headless Chromium during a run (flexarm-run --bridge), driven through
+# the DevTools protocol (tools/npm/page_check.mjs); keeps its screenshot. Domain 170.
+flexarm_add_test(NAME page_e2e_tests
+  SOURCES page_e2e_test.cpp
+  LIBS flexarm_e2e_support
+  LABELS e2e)
+target_compile_definitions(page_e2e_tests PRIVATE FLEXARM_NPM_DIR="${FLEXARM_NPM_DIR}")
+add_dependencies(page_e2e_tests ${FLEXARM_RUN_BINARIES} flexarm-bridge)

@@ -52,8 +52,17 @@ set_tests_properties(bench_lab PROPERTIES
   ENVIRONMENT "FLEXARM_SOURCE_DIR=${PROJECT_SOURCE_DIR};FLEXARM_BUILD_DIR=${CMAKE_BINARY_DIR};FLEXARM_TEST_DOMAIN=226")
 
 # flexarm-run's parts: process exits and stopping, the last error line of a service's log,
-# --service-args, the relay of the supervisor's log to stdout.
+# --service-args, the relay of the supervisor's log to stdout, the ports a capture filters.
 flexarm_add_test(NAME run_launcher_tests
   SOURCES run/process_group_test.cpp run/service_failure_test.cpp run/log_relay_test.cpp
+    run/packet_capture_test.cpp
   LIBS flexarm_run_lib
   LABELS unit)
+
+# The bridge page's CDR decoder (services/bridge/web/cdr.js, under Node) against Fast DDS's
+# serializer, type by type (tools/npm/cdr_check.mjs).
+flexarm_add_test(NAME page_cdr_tests
+  SOURCES page/page_cdr_test.cpp
+  LIBS flexarm_dds flexarm_e2e_support
+  LABELS unit)
+target_compile_definitions(page_cdr_tests PRIVATE FLEXARM_NPM_DIR="${FLEXARM_NPM_DIR}")
