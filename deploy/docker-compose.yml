@@ -3,6 +3,8 @@
 #   docker-compose -f deploy/docker-compose.yml build
 #   docker-compose -f deploy/docker-compose.yml up        (the whole experiment on this host)
 #   docker-compose -f deploy/docker-compose.yml run --rm monitor   (the live view)
+#   the bridge (started with `up`): Foxglove/Lichtblick on ws://127.0.0.1:8765, a browser on
+#   http://127.0.0.1:8765/
 #
 # Every container uses the host's network and IPC namespaces: Fast DDS picks shared memory
 # between participants whose host ids (derived from the IPv4 addresses) are equal, and with
@@ -21,6 +23,7 @@
 #   FLEXARM_CONFIG              experiment YAML inside the image
 #   FLEXARM_CLOCK               lockstep (default) or realtime
 #   FLEXARM_RESULTS             host folder for run.db (default ./results beside this file)
+#   FLEXARM_BRIDGE_BIND, FLEXARM_BRIDGE_PORT  the bridge's address and port (127.0.0.1, 8765)
 # To run the learner and the recorder on another host, add docker-compose.remote-learner.yml.
 #
 # Faults: a service that fails is restarted (restart: on-failure; README "Faults" says what
@@ -97,6 +100,14 @@ services:
               "--db", "/var/lib/flexarm/results/run.db"]
     volumes:
       - ${FLEXARM_RESULTS:-./results}:/var/lib/flexarm/results
+
+  # Every topic live for Foxglove/Lichtblick (ws://HOST:PORT) and a browser (http://HOST:PORT/),
+  # read-only (docs/bridge.md). FLEXARM_BRIDGE_BIND 0.0.0.0 serves the lab network.
+  bridge:
+    <<: [*flexarm, *restart]
+    command: ["flexarm-bridge", "--config", "${FLEXARM_CONFIG:-/opt/flexarm/deploy/config/paper.yaml}",
+              "--bind", "${FLEXARM_BRIDGE_BIND:-127.0.0.1}", "--port", "${FLEXARM_BRIDGE_PORT:-8765}"]
+    depends_on: [discovery]
 
   monitor:
     <<: *flexarm

@@ -4,7 +4,7 @@ flexarm_add_test(NAME deploy_compose_tests
   LIBS yaml-cpp
   LABELS deploy)
 add_dependencies(deploy_compose_tests flexarm-plant flexarm-controller flexarm-estimator
-  flexarm-learner flexarm-recorder flexarm-supervisor flexarm-monitor)
+  flexarm-learner flexarm-recorder flexarm-supervisor flexarm-bridge flexarm-monitor)
 
 # FLEXARM_INTERFACE and FLEXARM_DISCOVERY_SERVER on top of the participant profiles
 # (127.0.0.1 only, domain 166).

@@ -140,7 +140,7 @@ TEST(DeployCompose, BaseFileIsValidAndEveryServiceRunsABuiltBinary) {
   checkServices(config, "docker-compose.yml");
   // One service per process, and the discovery server.
   for (const char* s : {"discovery", "plant", "controller", "estimator", "supervisor", "learner",
-                        "recorder", "monitor"}) {
+                        "recorder", "bridge", "monitor"}) {
     EXPECT_TRUE(config["services"][s]) << s;
   }
   for (const char* s : {"plant", "controller", "estimator"}) {
