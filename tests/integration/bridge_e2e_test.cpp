@@ -7,6 +7,7 @@
 //   157  a client that subscribes to everything and never reads: the run completes, the
 //        bridge drops its messages (logged) and its memory stays bounded, while a reading
 //        client still gets its data;
+//   159  the same as 156 on a --secure run: the bridge as the monitor identity;
 //   158  bad clients (wrong or no subprotocol, garbage, an unknown op, a binary frame, a huge
 //        frame, a missing field, an unsupported op) are refused or disconnected with a logged
 //        reason, HTTP serves the web root and refuses traversal, and a good client still gets
@@ -176,14 +177,9 @@ RunResult runWithBridge(const std::string& name, int domain, const std::string& 
   return r;
 }
 
-TEST(BridgeE2E, FoxgloveClientGetsEveryChannelAndWholeSensorTrialsEqualToRunDb) {
-  const fs::path out = fs::path(::testing::TempDir()) / "flexarm_bridge_client_156.jsonl";
-  ClientRecord client;
-  const RunResult r = runWithBridge("e2e_bridge_client", 156, "--iterations 4 --start-delay 3",
-                                    [&](int port) { client = runNodeClient(port, out); });
-  ASSERT_EQ(r.status, 0) << r.output;
-  ASSERT_EQ(client.status, 0) << client.output << "\n" << bridgeLog(r);
-
+// What a Foxglove client of the bridge got of the run `r` of `trials` trials: the channels
+// of run.mcap, every topic, and whole flexarm/sensor trials equal to run.db's rows.
+void expectClientGotTheRun(const ClientRecord& client, const RunResult& r, std::size_t trials) {
   // serverInfo and one advertise: the recorder's channels of run.mcap.
   EXPECT_EQ(client.server_info["name"], "flexarm-bridge");
   EXPECT_EQ(client.server_info["capabilities"], json::array({"time"}));
@@ -214,7 +210,7 @@ TEST(BridgeE2E, FoxgloveClientGetsEveryChannelAndWholeSensorTrialsEqualToRunDb) 
 
   // Each whole trial the client got (every index 0 .. N of a used attempt) equals run.db.
   const auto rows = sensorRows(r.out / "run.db");
-  ASSERT_EQ(rows.size(), 5u) << "trials 0 .. 4";
+  ASSERT_EQ(rows.size(), trials) << "trials 0 .. K";
   std::map<TrialKey, std::map<std::uint32_t, ilc::SensorSample>> got;
   for (const json& s : client.samples) {
     const ilc::SensorSample v = sensorOf(s["value"]);
@@ -239,6 +235,35 @@ TEST(BridgeE2E, FoxgloveClientGetsEveryChannelAndWholeSensorTrialsEqualToRunDb) 
     if (p["name"] == "bridge")
       std::cout << "[ bridge   ] bridge max RSS " << p["max_rss_mb"] << " MB, CPU " << p["cpu_s"]
                 << " s\n";
+}
+
+TEST(BridgeE2E, FoxgloveClientGetsEveryChannelAndWholeSensorTrialsEqualToRunDb) {
+  const fs::path out = fs::path(::testing::TempDir()) / "flexarm_bridge_client_156.jsonl";
+  ClientRecord client;
+  const RunResult r = runWithBridge("e2e_bridge_client", 156, "--iterations 4 --start-delay 3",
+                                    [&](int port) { client = runNodeClient(port, out); });
+  ASSERT_EQ(r.status, 0) << r.output;
+  ASSERT_EQ(client.status, 0) << client.output << "\n" << bridgeLog(r);
+  expectClientGotTheRun(client, r, 5);
+}
+
+// With --secure the bridge joins as the subscribe-only monitor identity (domain 159) and its
+// client gets what it gets of an open run (above).
+TEST(BridgeE2E, OnASecuredRunTheMonitorIdentityGetsWhatAnOpenRunGives) {
+  const fs::path dir = fs::path(::testing::TempDir()) / "flexarm_bridge_secure_security";
+  fs::remove_all(dir);
+  const fs::path out = fs::path(::testing::TempDir()) / "flexarm_bridge_client_159.jsonl";
+  ClientRecord client;
+  const RunResult r =
+      runWithBridge("e2e_bridge_secure", 159,
+                    "--iterations 2 --start-delay 3 --secure --security-dir " + dir.string(),
+                    [&](int port) { client = runNodeClient(port, out); });
+  ASSERT_EQ(r.status, 0) << r.output;
+  ASSERT_EQ(client.status, 0) << client.output << "\n" << bridgeLog(r);
+  const std::string log = bridgeLog(r);
+  EXPECT_NE(log.find("secured as monitor"), std::string::npos) << "the bridge names its identity\n"
+                                                               << log;
+  expectClientGotTheRun(client, r, 3);
 }
 
 TEST(BridgeE2E, ANeverReadingClientLosesMessagesNotTheRunAndTheBridgeStaysSmall) {

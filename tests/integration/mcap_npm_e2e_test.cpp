@@ -89,14 +89,21 @@ std::vector<std::vector<json>> rows(const fs::path& db_path, const std::string& 
   EXPECT_EQ(sqlite3_open_v2(db_path.c_str(), &db, SQLITE_OPEN_READONLY, nullptr), SQLITE_OK);
   sqlite3_stmt* st = nullptr;
   EXPECT_EQ(sqlite3_prepare_v2(db, sql.c_str(), -1, &st, nullptr), SQLITE_OK)
-      << sqlite3_errmsg(db) << "\n" << sql;
+      << sqlite3_errmsg(db) << "\n"
+      << sql;
   while (st != nullptr && sqlite3_step(st) == SQLITE_ROW) {
     std::vector<json> row;
     for (int c = 0; c < sqlite3_column_count(st); ++c) {
       switch (sqlite3_column_type(st, c)) {
-        case SQLITE_INTEGER: row.emplace_back(sqlite3_column_int64(st, c)); break;
-        case SQLITE_FLOAT: row.emplace_back(sqlite3_column_double(st, c)); break;
-        case SQLITE_NULL: row.emplace_back(nullptr); break;
+        case SQLITE_INTEGER:
+          row.emplace_back(sqlite3_column_int64(st, c));
+          break;
+        case SQLITE_FLOAT:
+          row.emplace_back(sqlite3_column_double(st, c));
+          break;
+        case SQLITE_NULL:
+          row.emplace_back(nullptr);
+          break;
         default:
           row.emplace_back(std::string(reinterpret_cast<const char*>(sqlite3_column_text(st, c))));
       }
@@ -177,8 +184,9 @@ void compare(const Dump& d, const fs::path& db, Expect expect, Counts& counts) {
 
   // Loop topics, every attempt's rows.
   std::size_t missing = 0, loop_rows = 0, missing_sensors = 0, missing_estimates = 0;
-  for (const auto& r : rows(db, "SELECT plant_id, trial, attempt, idx, stamp_ns, theta_m, "
-                                "arm_acc, theta_a_encoder FROM sensor")) {
+  for (const auto& r : rows(db,
+                            "SELECT plant_id, trial, attempt, idx, stamp_ns, theta_m, "
+                            "arm_acc, theta_a_encoder FROM sensor")) {
     ++loop_rows;
     const json* m = find("flexarm/sensor", {r[0], r[1], r[2], r[3]});
     if (m == nullptr) {
@@ -196,14 +204,15 @@ void compare(const Dump& d, const fs::path& db, Expect expect, Counts& counts) {
     EXPECT_TRUE(same(real((*m)["theta_a_encoder"]), real(r[7])))
         << "sensor trial " << r[1] << " attempt " << r[2] << " idx " << r[3];
   }
-  for (const auto& r : rows(db, "SELECT plant_id, trial, attempt, idx, sensor_stamp_ns, u_fb, "
-                                "u_ilc, u FROM command")) {
+  for (const auto& r : rows(db,
+                            "SELECT plant_id, trial, attempt, idx, sensor_stamp_ns, u_fb, "
+                            "u_ilc, u FROM command")) {
     ++loop_rows;
     const json* m = find("flexarm/command", {r[0], r[1], r[2], r[3]});
     if (m == nullptr) {
       ++missing;
-      EXPECT_TRUE(!exact && inRecord("flexarm/command_trial", r,
-                                     {{"u_fb", 5}, {"u_ilc", 6}, {"u", 7}}))
+      EXPECT_TRUE(!exact &&
+                  inRecord("flexarm/command_trial", r, {{"u_fb", 5}, {"u_ilc", 6}, {"u", 7}}))
           << "command row of trial " << r[1] << " attempt " << r[2] << " idx " << r[3]
           << " is no message and not in its CommandTrial";
       continue;
@@ -236,8 +245,9 @@ void compare(const Dump& d, const fs::path& db, Expect expect, Counts& counts) {
     EXPECT_LE(missing_estimates, missing_sensors) << "estimate rows that are no message";
 
   // The trial records, with their sequences, against the rows they were stored in.
-  for (const auto& r : rows(db, "SELECT plant_id, trial, attempt, outcome, start_ns, end_ns, "
-                                "missed_commands, reason, samples FROM plant_trial")) {
+  for (const auto& r : rows(db,
+                            "SELECT plant_id, trial, attempt, outcome, start_ns, end_ns, "
+                            "missed_commands, reason, samples FROM plant_trial")) {
     const json* m = find("flexarm/plant_trial", {r[0], r[1], r[2], 0});
     ASSERT_NE(m, nullptr) << "no PlantTrial of trial " << r[1] << " attempt " << r[2];
     EXPECT_EQ(ilc::name(static_cast<ilc::TrialOutcome>((*m)["outcome"].get<int>())),
@@ -247,8 +257,10 @@ void compare(const Dump& d, const fs::path& db, Expect expect, Counts& counts) {
     EXPECT_EQ((*m)["missed_commands"], r[6]);
     EXPECT_EQ((*m)["reason"], r[7]);
     ASSERT_EQ((*m)["theta_m"].size(), r[8].get<std::size_t>());
-    const auto sensor = rows(db, "SELECT idx, theta_m, arm_acc, theta_a_encoder FROM sensor "
-                                 "WHERE plant_id = " + r[0].dump() + " AND trial = " + r[1].dump() +
+    const auto sensor = rows(db,
+                             "SELECT idx, theta_m, arm_acc, theta_a_encoder FROM sensor "
+                             "WHERE plant_id = " +
+                                 r[0].dump() + " AND trial = " + r[1].dump() +
                                  " AND attempt = " + r[2].dump() + " ORDER BY idx");
     ASSERT_EQ(sensor.size(), r[8].get<std::size_t>()) << "trial " << r[1];
     for (const auto& s : sensor) {
@@ -264,14 +276,15 @@ void compare(const Dump& d, const fs::path& db, Expect expect, Counts& counts) {
     ASSERT_EQ((*m)["u"].size(), u.size());
     for (std::size_t t = 0; t < u.size(); ++t) EXPECT_TRUE(same(real((*m)["u"][t]), real(u[t][0])));
   }
-  for (const auto& r : rows(db, "SELECT plant_id, trial, attempt, estimator, samples, "
-                                "missing FROM estimate_trial")) {
+  for (const auto& r : rows(db,
+                            "SELECT plant_id, trial, attempt, estimator, samples, "
+                            "missing FROM estimate_trial")) {
     const json* m = find("flexarm/estimate_trial", {r[0], r[1], r[2], 0});
     ASSERT_NE(m, nullptr) << "no EstimateTrial of trial " << r[1] << " attempt " << r[2];
     EXPECT_EQ((*m)["estimator"], r[3]);
-    const auto theta = rows(db, "SELECT theta_a_hat FROM trial_estimate WHERE plant_id = " +
-                                    r[0].dump() + " AND trial = " + r[1].dump() +
-                                    " AND attempt = " + r[2].dump() + " ORDER BY idx");
+    const auto theta = rows(
+        db, "SELECT theta_a_hat FROM trial_estimate WHERE plant_id = " + r[0].dump() +
+                " AND trial = " + r[1].dump() + " AND attempt = " + r[2].dump() + " ORDER BY idx");
     ASSERT_EQ((*m)["theta_a_hat"].size(), theta.size());
     ASSERT_EQ(theta.size(), r[4].get<std::size_t>());
     for (std::size_t t = 0; t < theta.size(); ++t)
@@ -283,8 +296,9 @@ void compare(const Dump& d, const fs::path& db, Expect expect, Counts& counts) {
     EXPECT_EQ((*m)["u"].size(), r[3].get<std::size_t>());
   }
   std::size_t inputs = 0;
-  for (const auto& r : rows(db, "SELECT plant_id, iteration, COUNT(*) FROM ilc_input GROUP BY "
-                                "plant_id, iteration")) {
+  for (const auto& r : rows(db,
+                            "SELECT plant_id, iteration, COUNT(*) FROM ilc_input GROUP BY "
+                            "plant_id, iteration")) {
     ++inputs;
     const json* m = find("flexarm/ilc_input", {r[0], r[1], 0, 0});
     ASSERT_NE(m, nullptr) << "no IlcInput of iteration " << r[1];
@@ -323,10 +337,9 @@ void compare(const Dump& d, const fs::path& db, Expect expect, Counts& counts) {
   // Schema 2 has no purpose and iteration: learning trials of their own number.
   const bool schema2 =
       rows(db, "SELECT value FROM meta WHERE key = 'schema_version'").at(0).at(0) == "2";
-  const auto control =
-      rows(db, std::string("SELECT plant_id, trial, attempt, command, samples, ") +
-                   (schema2 ? "'learning', trial" : "purpose, iteration") +
-                   ", stamp_ns FROM control");
+  const auto control = rows(db, std::string("SELECT plant_id, trial, attempt, command, samples, ") +
+                                    (schema2 ? "'learning', trial" : "purpose, iteration") +
+                                    ", stamp_ns FROM control");
   for (const auto& r : control) {
     const json* m = find("flexarm/trial_control", {r[0], r[1], r[2], command_of.at(r[3])});
     if (m == nullptr && mayBeLost(r[7])) continue;
@@ -346,8 +359,9 @@ void compare(const Dump& d, const fs::path& db, Expect expect, Counts& counts) {
   const auto states =
       rows(db, "SELECT plant_id, trial, attempt, phase, idx, stamp_ns FROM trial_state");
   for (const auto& r : states) {
-    const json* m = find("flexarm/trial_state",
-                         {r[0], r[1], r[2], phase_of.at(r[3]) * 1'000'000 + r[4].get<std::int64_t>()});
+    const json* m =
+        find("flexarm/trial_state",
+             {r[0], r[1], r[2], phase_of.at(r[3]) * 1'000'000 + r[4].get<std::int64_t>()});
     if (m == nullptr && mayBeLost(r[5])) continue;
     EXPECT_NE(m, nullptr) << "no TrialState " << r[3] << " of trial " << r[1];
   }
@@ -414,10 +428,10 @@ TEST(McapNpmE2E, ViewersLibrariesReadTheLiveRunMcapAsRunDbStoredIt) {
   Counts c;
   compare(d, r.out / "run.db", Expect::kLive, c);
   print("live run", d, c);
-  for (const char* topic : {"flexarm/sensor", "flexarm/command", "flexarm/arm_estimate",
-                            "flexarm/ilc_input", "flexarm/plant_trial", "flexarm/estimate_trial",
-                            "flexarm/command_trial", "flexarm/trial_control",
-                            "flexarm/trial_state", "flexarm/status"})
+  for (const char* topic :
+       {"flexarm/sensor", "flexarm/command", "flexarm/arm_estimate", "flexarm/ilc_input",
+        "flexarm/plant_trial", "flexarm/estimate_trial", "flexarm/command_trial",
+        "flexarm/trial_control", "flexarm/trial_state", "flexarm/status"})
     EXPECT_GT(c.messages.count(topic), 0u) << topic;
 }
 
@@ -429,16 +443,15 @@ TEST(McapNpmE2E, KilledAndRestartedRecorderLeavesFilesTheViewersRead) {
       [&](const std::string& line) {
         if (killed || line.rfind("trial 1 of ", 0) != 0) return;
         killed = true;
-        kill_status = std::system("pkill -KILL -f '^" FLEXARM_BIN_DIR
-                                  "/flexarm-recorder .*--domain 175 '");
+        kill_status =
+            std::system("pkill -KILL -f '^" FLEXARM_BIN_DIR "/flexarm-recorder .*--domain 175 '");
       });
   ASSERT_TRUE(killed) << r.output;
   ASSERT_EQ(kill_status, 0) << "no recorder of domain 175 to kill\n" << r.output;
   ASSERT_EQ(r.status, 0) << r.output;
   ASSERT_GE(r.summary["restarts"].get<int>(), 1) << r.output;
   ASSERT_TRUE(fs::exists(r.out / "run.1.mcap")) << r.output;
-  const Dump d =
-      npmDump({r.out / "run.mcap", r.out / "run.1.mcap"}, r.out / "run.mcap.jsonl");
+  const Dump d = npmDump({r.out / "run.mcap", r.out / "run.1.mcap"}, r.out / "run.mcap.jsonl");
   expectFiles(d, {"stream", "indexed"}, "flexarm-recorder");
   if (d.files.size() == 2) {
     EXPECT_FALSE(d.files[0]["complete"].get<bool>()) << "the killed recorder's file has no end";

@@ -31,9 +31,9 @@ using Sample = std::variant<ilc::SensorSample, ilc::ActuatorCommand, ilc::ArmAng
 
 // The topic of each type, in Sample's order (also the order of equal times).
 constexpr std::array<std::string_view, std::variant_size_v<Sample>> kTopics = {
-    dds::topic::kSensor,        dds::topic::kCommand,      dds::topic::kArmEstimate,
-    dds::topic::kIlcInput,      dds::topic::kPlantTrial,   dds::topic::kEstimateTrial,
-    dds::topic::kCommandTrial,  dds::topic::kTrialControl, dds::topic::kTrialState,
+    dds::topic::kSensor,       dds::topic::kCommand,      dds::topic::kArmEstimate,
+    dds::topic::kIlcInput,     dds::topic::kPlantTrial,   dds::topic::kEstimateTrial,
+    dds::topic::kCommandTrial, dds::topic::kTrialControl, dds::topic::kTrialState,
     dds::topic::kStatus};
 
 struct Message {
@@ -94,8 +94,8 @@ constexpr std::array kCommands = {ilc::TRIAL_START, ilc::TRIAL_STOP, ilc::TRIAL_
                                   ilc::TRIAL_RESET, ilc::EXPERIMENT_DONE};
 constexpr std::array kPhases = {ilc::PHASE_IDLE,    ilc::PHASE_RESETTING, ilc::PHASE_READY,
                                 ilc::PHASE_RUNNING, ilc::PHASE_COMPLETED, ilc::PHASE_ABORTED};
-constexpr std::array kRoles = {ilc::ROLE_PLANT,    ilc::ROLE_ESTIMATOR, ilc::ROLE_CONTROLLER,
-                               ilc::ROLE_LEARNER,  ilc::ROLE_RECORDER,  ilc::ROLE_SUPERVISOR,
+constexpr std::array kRoles = {ilc::ROLE_PLANT,     ilc::ROLE_ESTIMATOR, ilc::ROLE_CONTROLLER,
+                               ilc::ROLE_LEARNER,   ilc::ROLE_RECORDER,  ilc::ROLE_SUPERVISOR,
                                ilc::ROLE_IDENTIFIER};
 constexpr std::array kOutcomes = {ilc::TRIAL_COMPLETED, ilc::TRIAL_ABORTED};
 constexpr std::array kPurposes = {ilc::TRIAL_LEARNING, ilc::TRIAL_ADJOINT};
@@ -113,8 +113,7 @@ std::vector<std::uint32_t> indices(const ReadOnlyDb& db, const std::string& text
       used = 0;
     }
     if (used == 0 || used != item.size() || v > 0xffffffffUL)
-      badValue(db, "estimate_trial", "missing_indices", text,
-               "comma-separated sample indices");
+      badValue(db, "estimate_trial", "missing_indices", text, "comma-separated sample indices");
     out.push_back(static_cast<std::uint32_t>(v));
   }
   return out;
@@ -192,8 +191,8 @@ struct Reader {
       c.u_ilc(st.real(6));
       c.u(st.real(7));
       commands[{c.plant_id(), c.trial(), c.attempt()}].push_back(c);
-      add(c.sensor_stamp_ns() != 0 ? c.sensor_stamp_ns() : stampOf(c.plant_id(), c.trial(),
-                                                                     c.attempt(), c.index()),
+      add(c.sensor_stamp_ns() != 0 ? c.sensor_stamp_ns()
+                                   : stampOf(c.plant_id(), c.trial(), c.attempt(), c.index()),
           c);
     }
   }
@@ -254,8 +253,8 @@ struct Reader {
   }
 
   void readIlcInput() {
-    Statement st =
-        db.query("SELECT plant_id, iteration, idx, u FROM ilc_input ORDER BY plant_id, iteration, idx");
+    Statement st = db.query(
+        "SELECT plant_id, iteration, idx, u FROM ilc_input ORDER BY plant_id, iteration, idx");
     std::map<std::pair<std::uint32_t, std::int32_t>, std::vector<double>> inputs;
     while (st.next()) {
       std::vector<double>& u = inputs[{st.u32(0), st.i32(1)}];
@@ -409,8 +408,7 @@ McapExportResult exportRunDbToMcap(const std::string& db_path, const std::string
   ReadOnlyDb db(db_path);
   McapExportResult result;
   const std::string version = db.meta("schema_version");
-  if (version != "2" && version != "3")
-    badValue(db, "meta", "schema_version", version, "2 or 3");
+  if (version != "2" && version != "3") badValue(db, "meta", "schema_version", version, "2 or 3");
   result.schema_version = version == "2" ? 2 : 3;
 
   double sample_time = 0.0;

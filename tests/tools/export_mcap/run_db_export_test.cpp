@@ -36,9 +36,8 @@ class RunDbExport : public ::testing::Test {
  protected:
   void SetUp() override {
     dir_ = fs::path(::testing::TempDir()) /
-           ("flexarm_export_" + std::string(::testing::UnitTest::GetInstance()
-                                                ->current_test_info()
-                                                ->name()));
+           ("flexarm_export_" +
+            std::string(::testing::UnitTest::GetInstance()->current_test_info()->name()));
     fs::remove_all(dir_);
     fs::create_directories(dir_);
   }
@@ -74,7 +73,8 @@ class RunDbExport : public ::testing::Test {
     ASSERT_EQ(sqlite3_open(dbPath().c_str(), &h), SQLITE_OK);
     char* err = nullptr;
     EXPECT_EQ(sqlite3_exec(h, statement.c_str(), nullptr, nullptr, &err), SQLITE_OK)
-        << (err != nullptr ? err : "") << "\n" << statement;
+        << (err != nullptr ? err : "") << "\n"
+        << statement;
     sqlite3_free(err);
     sqlite3_close(h);
   }
@@ -102,7 +102,7 @@ class RunDbExport : public ::testing::Test {
   }
 
   static constexpr std::uint64_t kStart = 5'000'000'000;  // CLOCK_MONOTONIC [ns]
-  static constexpr std::uint64_t kT = 16'000'000;          // paper.yaml's T
+  static constexpr std::uint64_t kT = 16'000'000;         // paper.yaml's T
   static constexpr std::uint64_t kEnd = kStart + 3 * kT;
   fs::path dir_;
 };
@@ -217,8 +217,7 @@ TEST_F(RunDbExport, RefusesWhatItCannotExportNamingTheFieldAndTheValue) {
   sql("UPDATE meta SET value = '3' WHERE key = 'schema_version';"
       "UPDATE control SET command = 'launch' WHERE command = 'start';");
   m = message((dir_ / "b.mcap").string());
-  EXPECT_NE(m.find("control.command is 'launch', expected one of start"), std::string::npos)
-      << m;
+  EXPECT_NE(m.find("control.command is 'launch', expected one of start"), std::string::npos) << m;
 
   sql("UPDATE control SET command = 'start' WHERE command = 'launch';"
       "UPDATE estimate_trial SET missing_indices = '0,x';");
