@@ -89,7 +89,8 @@ struct BridgeServer::Impl {
       : options(std::move(o)), channels(std::move(c)), queue(options.max_queue_bytes) {
     for (const Channel& ch : channels) channel_ids.push_back(ch.id);
     advertise = advertiseJson(channels);
-    server_info = serverInfoJson("flexarm-bridge", {"time"}, std::to_string(realtimeNs()));
+    server_info =
+        serverInfoJson("flexarm-bridge", {"time"}, std::to_string(realtimeNs()), options.metadata);
   }
 
   template <class F>

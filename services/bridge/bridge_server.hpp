@@ -25,6 +25,7 @@
 #include <cstddef>
 #include <cstdint>
 #include <filesystem>
+#include <map>
 #include <memory>
 #include <string>
 #include <vector>
@@ -44,6 +45,9 @@ struct BridgeServerOptions {
   std::size_t max_frame_bytes = 64u << 10;         // a client's frame at most
   std::chrono::milliseconds time_period{250};      // Time frames
   std::chrono::milliseconds report_period{5000};   // drop reports in the log
+  // serverInfo's metadata: what no topic carries and a viewer needs (the bridge's main: K,
+  // the last trial, T and the reference, which the page draws e_k against).
+  std::map<std::string, std::string> metadata;
 
   // Throws std::invalid_argument naming the field and its value: an empty bind address, a
   // buffer, queue or frame bound of 0, a period <= 0.

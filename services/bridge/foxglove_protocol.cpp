@@ -63,12 +63,14 @@ const json& arrayField(const json& object, const char* field, const std::string&
 }  // namespace
 
 std::string serverInfoJson(std::string_view name, const std::vector<std::string>& capabilities,
-                           std::string_view session_id) {
-  return json{{"op", "serverInfo"},
-              {"name", name},
-              {"capabilities", capabilities},
-              {"sessionId", session_id}}
-      .dump();
+                           std::string_view session_id,
+                           const std::map<std::string, std::string>& metadata) {
+  json info{{"op", "serverInfo"},
+            {"name", name},
+            {"capabilities", capabilities},
+            {"sessionId", session_id}};
+  if (!metadata.empty()) info["metadata"] = metadata;
+  return info.dump();
 }
 
 std::string advertiseJson(const std::vector<Channel>& channels) {

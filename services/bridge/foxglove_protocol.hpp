@@ -8,6 +8,7 @@
 //   Time          0x02 | timestamp u64 [ns]
 #include <cstddef>
 #include <cstdint>
+#include <map>
 #include <stdexcept>
 #include <string>
 #include <string_view>
@@ -27,10 +28,12 @@ struct Channel {
   std::string schema_encoding;  // e.g. "omgidl"
 };
 
-// {"op":"serverInfo","name":name,"capabilities":capabilities,"sessionId":session_id}.
+// {"op":"serverInfo","name":name,"capabilities":capabilities,"sessionId":session_id}, with
+// "metadata": metadata (string to string) when it is not empty.
 // Throws only std::bad_alloc.
 std::string serverInfoJson(std::string_view name, const std::vector<std::string>& capabilities,
-                           std::string_view session_id);
+                           std::string_view session_id,
+                           const std::map<std::string, std::string>& metadata = {});
 
 // {"op":"advertise","channels":[{id, topic, encoding, schemaName, schema, schemaEncoding}...]}.
 // Throws only std::bad_alloc.

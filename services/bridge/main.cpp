@@ -2,24 +2,51 @@
 // Foxglove WebSocket protocol, foxglove.websocket.v1) and to a browser (HTTP), on one port.
 //
 //   flexarm-bridge [--bind ADDR] [--port P] [--web-root DIR] [--npm-dir DIR]
-//                  [--max-client-buffer BYTES] [common options: --domain, --log-level,
+//                  [--iterations K] [--max-client-buffer BYTES] [common options: --domain,
+//                  --log-level,
 //                  --security-dir, --profile, --participant-profile, ...]
 //
 // Reads with DDS only (secured: the subscribe-only identity "monitor"); never writes a topic.
+// serverInfo's metadata gives what no topic carries: iterations (K, default the config's
+// ilc.iterations), last_trial, ilc.law, sample_time and reference.final_angle, .rest_before,
+// .accel_time, .duration of --config, which the page draws e_k against.
 // docs/bridge.md says what it advertises, how it treats slow and bad clients, and its numbers.
 // Exit status 0 when stopped (SIGINT, SIGTERM), 2 for a bad command line, 1 when DDS or the
 // port cannot be set up.
 #include <spdlog/spdlog.h>
 
 #include <filesystem>
+#include <map>
 #include <string>
 
 #include "bridge/bridge_node.hpp"
+#include "config/experiment_config.hpp"
+
+namespace {
+
+// What a viewer needs and no topic carries: K and the last trial's number (2K with adjoint
+// trials), the sample time and the reference that e_k is measured against (config: reference).
+std::map<std::string, std::string> serverMetadata(const flexarm::ExperimentConfig& cfg,
+                                                  int iterations) {
+  const int K = iterations >= 0 ? iterations : cfg.ilc.iterations;
+  auto number = [](double v) { return fmt::format("{}", v); };  // shortest round trip
+  return {{"iterations", std::to_string(K)},
+          {"last_trial", std::to_string(flexarm::lastTrialNumber(cfg.ilc.law, K))},
+          {"ilc.law", flexarm::ilcLawName(cfg.ilc.law)},
+          {"sample_time", number(cfg.sample_time)},
+          {"reference.final_angle", number(cfg.reference.final_angle)},
+          {"reference.rest_before", number(cfg.reference.rest_before)},
+          {"reference.accel_time", number(cfg.reference.accel_time)},
+          {"reference.duration", number(cfg.reference.duration)}};
+}
+
+}  // namespace
 
 int main(int argc, char** argv) {
   flexarm::bridge::BridgeServerOptions server;
   std::string npm_dir = FLEXARM_NPM_DIR;
   std::string web_root = FLEXARM_BRIDGE_WEB_ROOT;
+  int iterations = -1;  // -1: the config's
   return flexarm::node::runService(
       argc, argv, "bridge",
       [&](CLI::App& app) {
@@ -35,6 +62,10 @@ int main(int argc, char** argv) {
                        "tools/lab deps' npm folder: GET /vendor/F serves "
                        "node_modules/uplot/dist/F")
             ->capture_default_str();
+        app.add_option("--iterations", iterations,
+                       "K of the experiment, for serverInfo's metadata (default: the config's "
+                       "ilc.iterations)")
+            ->check(CLI::NonNegativeNumber);
         app.add_option("--max-client-buffer", server.max_client_buffer_bytes,
                        "bytes a client may leave unread before its messages are dropped")
             ->check(CLI::PositiveNumber)
@@ -42,6 +73,7 @@ int main(int argc, char** argv) {
       },
       [&](const flexarm::node::ServiceOptions& options) {
         namespace fs = std::filesystem;
+        server.metadata = serverMetadata(options.config, iterations);
         server.web_root = web_root;
         server.vendor_dir = fs::path(npm_dir) / "node_modules" / "uplot" / "dist";
         if (!fs::is_directory(server.web_root))

@@ -183,6 +183,13 @@ void expectClientGotTheRun(const ClientRecord& client, const RunResult& r, std::
   // serverInfo and one advertise: the recorder's channels of run.mcap.
   EXPECT_EQ(client.server_info["name"], "flexarm-bridge");
   EXPECT_EQ(client.server_info["capabilities"], json::array({"time"}));
+  // What no topic carries: K (flexarm-run's --iterations), T and the reference of paper.yaml.
+  const json md = client.server_info.value("metadata", json::object());
+  EXPECT_EQ(md.value("iterations", ""), std::to_string(trials - 1)) << md.dump();
+  EXPECT_EQ(md.value("last_trial", ""), std::to_string(trials - 1)) << md.dump();
+  EXPECT_EQ(md.value("sample_time", ""), "0.016") << md.dump();
+  EXPECT_EQ(md.value("reference.final_angle", ""), "1.5") << md.dump();
+  EXPECT_EQ(md.value("reference.duration", ""), "6") << md.dump();
   ASSERT_EQ(client.channels.size(), flexarm::dds::kTopicCount);
   std::set<std::uint32_t> ids;
   for (std::size_t i = 0; i < flexarm::dds::kTopicCount; ++i) {

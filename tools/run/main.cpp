@@ -642,17 +642,15 @@ int main(int argc, char** argv) {
     launch(spec("recorder", -1, config_path, recorder_args));
     if (bridge) {
       // Over UDP only, as the recorder: it reads every writer of the host (see above).
-      launch(spec(kBridge, -1, config_path, {"--port", std::to_string(bridge_port), "--udp-only"}));
+      launch(spec(kBridge, -1, config_path,
+                  {"--port", std::to_string(bridge_port), "--udp-only", "--iterations",
+                   std::to_string(K)}));
       std::printf("flexarm-run: bridge on ws://127.0.0.1:%d (Foxglove WebSocket) and "
                   "http://127.0.0.1:%d/ [log %s]\n",
                   bridge_port, bridge_port, logOf(kBridge).c_str());
       // The page (services/bridge/web) learns K and the reference it draws e_k against from
-      // its URL: neither is on any topic.
-      std::printf(
-          "flexarm-run: live page http://127.0.0.1:%d/?iterations=%d&final_angle=%.17g"
-          "&rest_before=%.17g&accel_time=%.17g&duration=%.17g&plant=0\n",
-          bridge_port, K, cfg.reference.final_angle, cfg.reference.rest_before,
-          cfg.reference.accel_time, cfg.reference.duration);
+      // the bridge's serverInfo metadata (--iterations K, the config's reference).
+      std::printf("flexarm-run: live page http://127.0.0.1:%d/\n", bridge_port);
       std::fflush(stdout);
     }
     if (shared("plant"))

@@ -221,6 +221,7 @@
         if (v !== undefined && !params.has(k)) { st.reference[k] = Number(v); fromServer = true; }
       }
       if (fromServer) st.referenceFrom = "the bridge";
+      if (md.sample_time !== undefined && !st.sampleTime) st.sampleTime = Number(md.sample_time);
     } else if (msg.op === "advertise") {
       const wanted = new Set(Object.values(TOPICS));
       const subs = [];

@@ -40,7 +40,11 @@ TEST(BridgeProtocol, TimeFrameIsOpcodeTwoAndTheTimestamp) {
 }
 
 TEST(BridgeProtocol, ServerInfoAdvertiseAndStatusCarryTheSpecifiedFields) {
+  const json with = json::parse(flexarm::bridge::serverInfoJson(
+      "flexarm-bridge", {"time"}, "42", {{"iterations", "20"}, {"reference.final_angle", "1.5"}}));
+  EXPECT_EQ(with["metadata"], (json{{"iterations", "20"}, {"reference.final_angle", "1.5"}}));
   const json info = json::parse(flexarm::bridge::serverInfoJson("flexarm-bridge", {"time"}, "42"));
+  EXPECT_FALSE(info.contains("metadata")) << "no metadata: no key";
   EXPECT_EQ(info["op"], "serverInfo");
   EXPECT_EQ(info["name"], "flexarm-bridge");
   EXPECT_EQ(info["capabilities"], json::array({"time"}));
