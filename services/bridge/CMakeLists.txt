@@ -12,11 +12,17 @@ target_compile_features(flexarm_bridge_core PUBLIC cxx_std_17)
 
 find_path(FLEXARM_WEBSOCKETPP_INCLUDE websocketpp/server.hpp REQUIRED)
 find_path(FLEXARM_ASIO_INCLUDE asio.hpp REQUIRED)
-add_executable(flexarm-bridge main.cpp bridge_server.cpp bridge_node.cpp)
-target_include_directories(flexarm-bridge SYSTEM PRIVATE ${FLEXARM_WEBSOCKETPP_INCLUDE}
+# The WebSocket and HTTP server (websocketpp on standalone asio; no DDS).
+add_library(flexarm_bridge_server STATIC bridge_server.cpp)
+target_include_directories(flexarm_bridge_server SYSTEM PUBLIC ${FLEXARM_WEBSOCKETPP_INCLUDE}
   ${FLEXARM_ASIO_INCLUDE})
-target_compile_definitions(flexarm-bridge PRIVATE ASIO_STANDALONE
+target_compile_definitions(flexarm_bridge_server PUBLIC ASIO_STANDALONE)
+target_link_libraries(flexarm_bridge_server PUBLIC flexarm_bridge_core spdlog::spdlog
+  Threads::Threads PRIVATE flexarm_warnings)
+
+add_executable(flexarm-bridge main.cpp bridge_node.cpp)
+target_compile_definitions(flexarm-bridge PRIVATE
   FLEXARM_BRIDGE_WEB_ROOT="${CMAKE_CURRENT_SOURCE_DIR}/web"
   FLEXARM_NPM_DIR="${FLEXARM_NPM_DIR}")
-target_link_libraries(flexarm-bridge PRIVATE flexarm_bridge_core flexarm_node flexarm_dds
-  spdlog::spdlog Threads::Threads flexarm_warnings)
+target_link_libraries(flexarm-bridge PRIVATE flexarm_bridge_server flexarm_node flexarm_dds
+  flexarm_warnings)

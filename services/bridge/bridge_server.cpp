@@ -51,6 +51,7 @@ void BridgeServerOptions::validate() const {
   if (max_client_buffer_bytes == 0) bad("max_client_buffer_bytes", "0", "must be > 0");
   if (max_queue_bytes == 0) bad("max_queue_bytes", "0", "must be > 0");
   if (max_frame_bytes == 0) bad("max_frame_bytes", "0", "must be > 0");
+  if (max_clients == 0) bad("max_clients", "0", "must be > 0");
   if (time_period.count() <= 0)
     bad("time_period", std::to_string(time_period.count()) + " ms", "must be > 0");
   if (report_period.count() <= 0)
@@ -149,6 +150,15 @@ struct BridgeServer::Impl {
 
   bool onValidate(Hdl h) {
     const WsServer::connection_ptr con = ws.get_con_from_hdl(h);
+    if (clients.size() >= options.max_clients) {
+      spdlog::warn("refused the WebSocket handshake of {}: {} clients connected, at most {}",
+                   peerOf(con), clients.size(), options.max_clients);
+      count([](BridgeCounters& t) { ++t.refused; });
+      con->set_status(websocketpp::http::status_code::service_unavailable);
+      con->set_body("at most " + std::to_string(options.max_clients) +
+                    " clients at once (flexarm-bridge --max-clients)\n");
+      return false;
+    }
     const std::vector<std::string>& offered = con->get_requested_subprotocols();
     if (std::find(offered.begin(), offered.end(), std::string(kSubprotocol)) != offered.end()) {
       con->select_subprotocol(std::string(kSubprotocol));

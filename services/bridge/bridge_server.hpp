@@ -43,6 +43,7 @@ struct BridgeServerOptions {
   std::size_t max_client_buffer_bytes = 4u << 20;  // per client: unsent bytes at most
   std::size_t max_queue_bytes = 16u << 20;         // the hand-off queue's CDR bytes at most
   std::size_t max_frame_bytes = 64u << 10;         // a client's frame at most
+  std::size_t max_clients = 16;  // connected at once; the next handshake is refused (503)
   std::chrono::milliseconds time_period{250};      // Time frames
   std::chrono::milliseconds report_period{5000};   // drop reports in the log
   // serverInfo's metadata: what no topic carries and a viewer needs (the bridge's main: K,
@@ -50,7 +51,7 @@ struct BridgeServerOptions {
   std::map<std::string, std::string> metadata;
 
   // Throws std::invalid_argument naming the field and its value: an empty bind address, a
-  // buffer, queue or frame bound of 0, a period <= 0.
+  // buffer, queue, frame or client bound of 0, a period <= 0.
   void validate() const;
 };
 

@@ -2,7 +2,8 @@
 // Foxglove WebSocket protocol, foxglove.websocket.v1) and to a browser (HTTP), on one port.
 //
 //   flexarm-bridge [--bind ADDR] [--port P] [--web-root DIR] [--npm-dir DIR]
-//                  [--iterations K] [--max-client-buffer BYTES] [common options: --domain,
+//                  [--iterations K] [--max-clients N] [--max-client-buffer BYTES] [common options:
+//                  --domain,
 //                  --log-level,
 //                  --security-dir, --profile, --participant-profile, ...]
 //
@@ -66,6 +67,10 @@ int main(int argc, char** argv) {
                        "K of the experiment, for serverInfo's metadata (default: the config's "
                        "ilc.iterations)")
             ->check(CLI::NonNegativeNumber);
+        app.add_option("--max-clients", server.max_clients,
+                       "WebSocket clients at once; the next handshake is refused (HTTP 503)")
+            ->check(CLI::PositiveNumber)
+            ->capture_default_str();
         app.add_option("--max-client-buffer", server.max_client_buffer_bytes,
                        "bytes a client may leave unread before its messages are dropped")
             ->check(CLI::PositiveNumber)

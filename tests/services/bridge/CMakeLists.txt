@@ -6,3 +6,10 @@ flexarm_add_test(NAME bridge_units_tests
     http_files_test.cpp
   LIBS flexarm_bridge_core
   LABELS unit)
+
+# BridgeServer itself on a loopback port it picks (no DDS): the client bound.
+flexarm_add_test(NAME bridge_server_tests
+  SOURCES bridge_server_test.cpp
+  LIBS flexarm_bridge_server
+  LABELS unit)
+target_include_directories(bridge_server_tests PRIVATE ${PROJECT_SOURCE_DIR}/tests/integration)
