@@ -21,6 +21,7 @@
 #include "e2e_support.hpp"
 #include "flexarm_idl/idl_source.hpp"
 #include "mcap_test_reader.hpp"
+#include "used_sensor_rows.hpp"
 
 namespace fs = std::filesystem;
 
@@ -35,28 +36,8 @@ using SampleKey = std::tuple<std::uint32_t, std::int32_t, std::uint32_t, std::ui
 // The sensor rows of run.db's used attempts, by (plant, trial, attempt, idx).
 std::map<SampleKey, ilc::SensorSample> sensorRows(const fs::path& db_path) {
   std::map<SampleKey, ilc::SensorSample> rows;
-  sqlite3* db = nullptr;
-  EXPECT_EQ(sqlite3_open_v2(db_path.c_str(), &db, SQLITE_OPEN_READONLY, nullptr), SQLITE_OK);
-  const std::string sql =
-      "SELECT plant_id, trial, attempt, idx, stamp_ns, theta_m, arm_acc, theta_a_encoder "
-      "FROM sensor WHERE " +
-      flexarm::e2e::usedAttempt();
-  sqlite3_stmt* st = nullptr;
-  EXPECT_EQ(sqlite3_prepare_v2(db, sql.c_str(), -1, &st, nullptr), SQLITE_OK) << sqlite3_errmsg(db);
-  while (st != nullptr && sqlite3_step(st) == SQLITE_ROW) {
-    ilc::SensorSample s;
-    s.plant_id(static_cast<std::uint32_t>(sqlite3_column_int64(st, 0)));
-    s.trial(static_cast<std::int32_t>(sqlite3_column_int64(st, 1)));
-    s.attempt(static_cast<std::uint32_t>(sqlite3_column_int64(st, 2)));
-    s.index(static_cast<std::uint32_t>(sqlite3_column_int64(st, 3)));
-    s.stamp_ns(static_cast<std::uint64_t>(sqlite3_column_int64(st, 4)));
-    s.theta_m(sqlite3_column_double(st, 5));
-    s.arm_acc(sqlite3_column_double(st, 6));
-    s.theta_a_encoder(sqlite3_column_double(st, 7));
+  for (const ilc::SensorSample& s : flexarm::e2e::usedSensorRows(db_path))
     rows[{s.plant_id(), s.trial(), s.attempt(), s.index()}] = s;
-  }
-  sqlite3_finalize(st);
-  sqlite3_close(db);
   return rows;
 }
 
