@@ -80,7 +80,9 @@ RecorderNode::RecorderNode(const node::ServiceOptions& options, const std::strin
       control_(participant_, dds::topic::kTrialControl, dds::profile::kControlReader,
                dds::ReaderMode::Queue, notifier_),
       status_(participant_, dds::topic::kStatus, dds::profile::kStatusReader,
-              dds::ReaderMode::Queue, notifier_) {
+              dds::ReaderMode::Queue, notifier_),
+      diagnostics_(participant_, dds::topic::kPlantDiagnostics, dds::profile::kControlReader,
+                   dds::ReaderMode::Queue, notifier_) {
   for (std::uint32_t p : plants_) {
     served_[p].reporter =
         std::make_unique<node::StatusReporter>(participant_, ilc::ROLE_RECORDER, p);
@@ -284,6 +286,12 @@ std::size_t RecorderNode::drainAll() {
     handle(core_.onStatus(m), "status");
     ++n;
   }
+  // The plant's timing diagnostics go to run.mcap only (run.db has no table for them; the
+  // supervisor prints them per trial on the realtime clock).
+  for (const auto& f : diagnostics_.drain_with_writers()) {
+    record(dds::topic::kPlantDiagnostics, f);
+    ++n;
+  }
   if (trial_end && mcap_) {
     mcap_->flushChunk();
     noteMcapFailure();
@@ -350,8 +358,8 @@ int RecorderNode::run() {
     mcap_->close();
     noteMcapFailure();
     if (!mcap_->failed())
-      spdlog::info("{}: {} messages in {} chunks, closed{}", mcap_->path(),
-                   mcap_->messageCount(), mcap_->chunkCount(),
+      spdlog::info("{}: {} messages in {} chunks, closed{}", mcap_->path(), mcap_->messageCount(),
+                   mcap_->chunkCount(),
                    mcap_->skippedCount() == 0
                        ? std::string()
                        : fmt::format(" ({} samples did not serialize)", mcap_->skippedCount()));

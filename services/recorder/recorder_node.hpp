@@ -140,6 +140,7 @@ class RecorderNode {
   dds::Reader<ilc::TrialState> trial_state_;
   dds::Reader<ilc::TrialControl> control_;
   dds::Reader<ilc::ServiceStatus> status_;
+  dds::Reader<ilc::PlantDiagnostics> diagnostics_;  // run.mcap only
   // Counts and rejections of messages of any plant: the first served plant's reporter.
   node::StatusReporter* reporter_ = nullptr;
 

@@ -20,11 +20,6 @@ add_dependencies(identification_e2e_tests flexarm-plant flexarm-recorder flexarm
   flexarm-identify)
 
 # The realtime clock at 62.5 Hz against lockstep (about 30 s of wall time: label "realtime").
-flexarm_add_test(NAME realtime_e2e_tests
-  SOURCES realtime_e2e_test.cpp
-  LIBS flexarm_e2e_support flexarm_common
-  LABELS realtime)
-add_dependencies(realtime_e2e_tests ${FLEXARM_RUN_BINARIES})
 
 # Malformed messages on every topic while the experiment runs (flexarm-inject), against an
 # undisturbed run. Domains 180-181.
@@ -93,6 +88,16 @@ flexarm_add_test(NAME mcap_e2e_tests
   LABELS e2e)
 target_include_directories(mcap_e2e_tests PRIVATE ${PROJECT_SOURCE_DIR}/tests/services/recorder)
 add_dependencies(mcap_e2e_tests ${FLEXARM_RUN_BINARIES})
+
+# The realtime clock against lockstep, and the plant's timing in run.mcap (read with the MCAP
+# test reader). Domains 130-131.
+flexarm_add_test(NAME realtime_e2e_tests
+  SOURCES realtime_e2e_test.cpp
+  LIBS flexarm_e2e_support flexarm_common flexarm_dds PkgConfig::ZSTD PkgConfig::LZ4
+    PkgConfig::ZLIB
+  LABELS realtime)
+target_include_directories(realtime_e2e_tests PRIVATE ${PROJECT_SOURCE_DIR}/tests/services/recorder)
+add_dependencies(realtime_e2e_tests ${FLEXARM_RUN_BINARIES})
 
 # run.mcap read by the viewers' own npm libraries (tools/npm/mcap_dump.mjs, packages installed
 # by tools/lab deps into FLEXARM_NPM_DIR) and compared with run.db: a normal run, a killed and

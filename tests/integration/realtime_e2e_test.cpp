@@ -1,7 +1,8 @@
 // The realtime clock at the report's rate (62.5 Hz): the same ILC experiment as lockstep, run
 // by flexarm-run with the plant on absolute deadlines, reaches the same error ratios (within
 // 10 %), and the supervisor prints the plant's loop timing after every trial. A realtime trial
-// takes its 6 s of wall time, so this test takes about half a minute (label "realtime").
+// takes its 6 s of wall time, so this test takes about half a minute (label "realtime"). The
+// plant's timing diagnostics are in the recorder's run.mcap.
 #include <gtest/gtest.h>
 #include <sys/wait.h>
 
@@ -13,7 +14,9 @@
 #include <regex>
 #include <string>
 
+#include "cdr_sample.hpp"
 #include "e2e_support.hpp"
+#include "mcap_test_reader.hpp"
 
 namespace fs = std::filesystem;
 
@@ -63,6 +66,25 @@ TEST(RealtimeE2E, ReachesTheLockstepRatiosAndPrintsTheTiming) {
   EXPECT_EQ(lines, 4) << realtime.output;
   // Lockstep has no timing to report.
   EXPECT_EQ(lockstep.output.find("timing:"), std::string::npos) << lockstep.output;
+
+  // The recorder keeps the plant's timing in run.mcap (run.db has no table for it): one
+  // whole-trial summary per trial, of the trial's N + 1 samples.
+  namespace mcap = flexarm::recorder::mcap_test;
+  const mcap::ReadFile f =
+      mcap::readMcap(mcap::readBytes((realtime.out / "run.mcap").string()), mcap::Mode::kComplete);
+  std::uint16_t channel = 0;
+  for (const auto& [id, ch] : f.channels)
+    if (ch.topic == "flexarm/plant_diagnostics") channel = id;
+  ASSERT_NE(channel, 0u);
+  int summaries = 0;
+  for (const mcap::ReadMessage& m : f.messages) {
+    if (m.channel != channel) continue;
+    const auto d = mcap::deserialize<ilc::PlantDiagnostics>(m.data);
+    if (!d.trial_summary()) continue;
+    ++summaries;
+    EXPECT_EQ(d.samples(), 376u) << "trial " << d.trial();
+  }
+  EXPECT_EQ(summaries, 4);
 }
 
 }  // namespace
