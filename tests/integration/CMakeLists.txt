@@ -19,8 +19,6 @@ flexarm_add_test(NAME identification_e2e_tests
 add_dependencies(identification_e2e_tests flexarm-plant flexarm-recorder flexarm-identifier
   flexarm-identify)
 
-# The realtime clock at 62.5 Hz against lockstep (about 30 s of wall time: label "realtime").
-
 # Malformed messages on every topic while the experiment runs (flexarm-inject), against an
 # undisturbed run. Domains 180-181.
 flexarm_add_test(NAME badinput_e2e_tests
@@ -89,8 +87,8 @@ flexarm_add_test(NAME mcap_e2e_tests
 target_include_directories(mcap_e2e_tests PRIVATE ${PROJECT_SOURCE_DIR}/tests/services/recorder)
 add_dependencies(mcap_e2e_tests ${FLEXARM_RUN_BINARIES})
 
-# The realtime clock against lockstep, and the plant's timing in run.mcap (read with the MCAP
-# test reader). Domains 130-131.
+# The realtime clock at 62.5 Hz against lockstep (about 30 s of wall time: label "realtime"),
+# and the plant's timing in run.mcap (read with the MCAP test reader). Domains 130-131.
 flexarm_add_test(NAME realtime_e2e_tests
   SOURCES realtime_e2e_test.cpp
   LIBS flexarm_e2e_support flexarm_common flexarm_dds PkgConfig::ZSTD PkgConfig::LZ4
