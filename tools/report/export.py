@@ -7,7 +7,8 @@ NAME is a topic of README's topic table, with or without the "flexarm/" prefix, 
 recorder's derived tables:
   sensor, command, arm_estimate, ilc_input         one row per sample (t = idx T added)
   plant_trial, estimate_trial, command_trial       one row per trial record
-  trial_control, trial_state, status               one row per message received
+  trial_control, trial_state, status               one row per message received (trial_control
+                                                   with purpose and learning iteration)
   applied_input   PlantTrial.u, what the actuator applied, per sample
   trial_estimate  EstimateTrial.theta_a_hat, the whole-record estimate, per sample
   trial           per-iteration errors and ratio (what summary.json lists)
@@ -55,8 +56,8 @@ TOPICS = {
                       ["plant_id", "trial", "attempt", "samples", "answered"], False,
                       "plant_id, trial, attempt", "rows"),
     "trial_control": ("control", "trial",
-                      ["stamp_ns", "plant_id", "trial", "attempt", "command", "samples"], False,
-                      "rowid", "messages"),
+                      ["stamp_ns", "plant_id", "trial", "attempt", "command", "samples",
+                       "purpose", "iteration"], False, "rowid", "messages"),
     "trial_state": ("trial_state", "trial",
                     ["stamp_ns", "plant_id", "trial", "attempt", "phase", "idx"], False, "rowid",
                     "messages"),
@@ -133,7 +134,12 @@ def export(folder, topic, trial=None, plant_id=None, out=sys.stdout, all_attempt
         where.append(USED)
     elif not all_attempts and attempts == "messages":
         where.append(f"(attempt = 0 OR {USED})")
-    sql = f"SELECT {', '.join(cols)} FROM {table}"
+    # Schema 2 has no purpose and iteration: its trials are learning trials of their own number.
+    exprs = list(cols)
+    if table == "control" and meta.get("schema_version") == "2":
+        exprs = ["'learning'" if c == "purpose" else "trial" if c == "iteration" else c
+                 for c in cols]
+    sql = f"SELECT {', '.join(exprs)} FROM {table}"
     if where:
         sql += " WHERE " + " AND ".join(where)
     sql += f" ORDER BY {order}"

@@ -573,6 +573,10 @@ class Attempts(unittest.TestCase):
         self.assertEqual([(r["trial"], r["attempt"], r["command"]) for r in rows],
                          [("0", "1", "start"), ("1", "2", "start"), ("2", "2", "start"),
                           ("2", "0", "experiment_done")])
+        # The purpose and the learning iteration of each (schema 3; a gradient-law run: every
+        # trial is the learning trial of its own number).
+        self.assertEqual([(r["purpose"], r["iteration"]) for r in rows[:3]],
+                         [("learning", "0"), ("learning", "1"), ("learning", "2")])
         self.assertEqual(len(self.export("--topic", "trial_control", "--all-attempts")), 6)
         rows = self.export("--topic", "trial")
         self.assertEqual(list(rows[0].keys())[:3], ["plant_id", "iteration", "attempt"])
