@@ -302,8 +302,11 @@ int main(int argc, char** argv) {
         [](MonitorState& st, const ilc::EstimateTrial& e, double t) {
           st.estimateTrial(e.plant_id(), e.trial(), asVector(e.theta_a_hat()), t);
         }));
-    followers.push_back(std::make_unique<TopicFollower<ilc::TrialControl>>(p, topic::kTrialControl,
-                                                                           shared, nullptr));
+    followers.push_back(std::make_unique<TopicFollower<ilc::TrialControl>>(
+        p, topic::kTrialControl, shared, [](MonitorState& st, const ilc::TrialControl& c, double) {
+          if (c.command() == ilc::TRIAL_RESET || c.command() == ilc::TRIAL_START)
+            st.trialControl(c.plant_id(), c.trial(), ilc::name(c.purpose()), c.iteration());
+        }));
     followers.push_back(std::make_unique<TopicFollower<ilc::TrialState>>(
         p, topic::kTrialState, shared, [](MonitorState& st, const ilc::TrialState& s, double) {
           st.trialState(s.plant_id(), s.trial(), ilc::name(s.phase()), s.index());

@@ -77,9 +77,8 @@ void MonitorState::participantRemoved(const std::string& guid) {
 }
 
 void MonitorState::endpointDiscovered(const std::string& endpoint_guid,
-                                      const std::string& participant_guid,
-                                      const std::string& topic, const std::string& type,
-                                      bool writer) {
+                                      const std::string& participant_guid, const std::string& topic,
+                                      const std::string& type, bool writer) {
   endpoints_[endpoint_guid] = Endpoint{participant_guid, topic, type, writer};
   topic_types_.emplace(topic, type);
 }
@@ -97,8 +96,10 @@ void MonitorState::sampleRead(const std::string& topic, double t) {
 }
 
 MonitorState::TrialRecord& MonitorState::record(std::int32_t trial) {
+  const bool fresh = trials_.count(trial) == 0;
   TrialRecord& r = trials_[trial];
   r.view.iteration = trial;
+  if (fresh) r.view.learning_iteration = trial;
   return r;
 }
 
@@ -136,10 +137,18 @@ void MonitorState::trimLatency(double now) {
   }
 }
 
-void MonitorState::trialState(std::uint32_t plant_id, std::int32_t trial,
-                              const std::string& phase, std::uint32_t index) {
+void MonitorState::trialState(std::uint32_t plant_id, std::int32_t trial, const std::string& phase,
+                              std::uint32_t index) {
   if (plant_id != plant_id_) return;
   plant_ = PlantView{plant_id, trial, phase, index};
+}
+
+void MonitorState::trialControl(std::uint32_t plant_id, std::int32_t trial,
+                                const std::string& purpose, std::int32_t learning_iteration) {
+  if (plant_id != plant_id_ || trial < 0) return;
+  TrialRecord& r = record(trial);
+  r.view.purpose = purpose;
+  r.view.learning_iteration = learning_iteration;
 }
 
 void MonitorState::plantTrial(std::uint32_t plant_id, std::int32_t trial, bool completed,
@@ -173,8 +182,7 @@ void MonitorState::ilcInput(std::uint32_t plant_id, std::int32_t iteration, doub
   if (plant_id != plant_id_ || iteration < 1) return;
   const auto it = trials_.find(iteration - 1);
   if (it == trials_.end() || !it->second.plant_trial_t || !it->second.estimate_trial_t) return;
-  const double ms =
-      1e3 * (t - std::max(*it->second.plant_trial_t, *it->second.estimate_trial_t));
+  const double ms = 1e3 * (t - std::max(*it->second.plant_trial_t, *it->second.estimate_trial_t));
   it->second.view.learner_update_ms = ms;
   last_update_ms_ = ms;
 }
@@ -220,6 +228,15 @@ Snapshot MonitorState::snapshot(double now) const {
   s.statistics_topics = statistics.size();
 
   s.plant = plant_;
+  if (s.plant) {
+    const auto it = trials_.find(s.plant->trial);
+    if (it != trials_.end()) {
+      s.plant->purpose = it->second.view.purpose;
+      s.plant->learning_iteration = it->second.view.learning_iteration;
+    } else if (s.plant->trial >= 0) {
+      s.plant->learning_iteration = s.plant->trial;
+    }
+  }
   for (const auto& [trial, r] : trials_) s.iterations.push_back(r.view);
 
   std::vector<double> window;
@@ -272,7 +289,9 @@ nlohmann::json toJson(const Snapshot& s) {
   j["plant"] = s.plant ? nlohmann::json{{"plant_id", s.plant->plant_id},
                                         {"trial", s.plant->trial},
                                         {"phase", s.plant->phase},
-                                        {"index", s.plant->index}}
+                                        {"index", s.plant->index},
+                                        {"purpose", s.plant->purpose},
+                                        {"learning_iteration", s.plant->learning_iteration}}
                        : nlohmann::json(nullptr);
   j["iterations"] = nlohmann::json::array();
   for (const IterationView& i : s.iterations) {
@@ -282,7 +301,9 @@ nlohmann::json toJson(const Snapshot& s) {
                                {"ratio", opt(i.ratio)},
                                {"missed_commands", opt(i.missed_commands)},
                                {"learner_update_ms", opt(i.learner_update_ms)},
-                               {"completed", i.completed}});
+                               {"completed", i.completed},
+                               {"purpose", i.purpose},
+                               {"learning_iteration", i.learning_iteration}});
   }
   j["loop"] = {{"samples", s.loop.samples},
                {"answered", s.loop.answered},
@@ -313,8 +334,7 @@ std::string formatView(const Snapshot& s, int width) {
     if (line.size() < w) line.append(w - line.size(), '-');
     out << line << "\n";
   };
-  out << "flexarm-monitor  domain " << s.domain_id << "  " << fmt("%.1f", s.elapsed_s)
-      << " s\n";
+  out << "flexarm-monitor  domain " << s.domain_id << "  " << fmt("%.1f", s.elapsed_s) << " s\n";
 
   rule("hosts and participants (" + std::to_string(s.participants.size()) + ")");
   for (const auto& [label, names] : s.hosts) {
@@ -337,8 +357,11 @@ std::string formatView(const Snapshot& s, int width) {
 
   rule("experiment");
   if (s.plant) {
-    out << "  plant " << s.plant->plant_id << ": trial " << s.plant->trial << ", "
-        << s.plant->phase << ", sample " << s.plant->index << "\n";
+    out << "  plant " << s.plant->plant_id << ": trial " << s.plant->trial
+        << (s.plant->purpose == "adjoint" ? " (adjoint trial of iteration " +
+                                                std::to_string(s.plant->learning_iteration) + ")"
+                                          : "")
+        << ", " << s.plant->phase << ", sample " << s.plant->index << "\n";
   } else {
     out << "  no plant seen yet\n";
   }
@@ -347,8 +370,10 @@ std::string formatView(const Snapshot& s, int width) {
   const std::size_t first = s.iterations.size() > 12 ? s.iterations.size() - 12 : 0;
   for (std::size_t i = first; i < s.iterations.size(); ++i) {
     const IterationView& it = s.iterations[i];
-    out << "  " << pad(std::to_string(it.iteration), 11)
-        << pad(optFmt("%.4e", it.max_error_encoder), 18)
+    const std::string trial =
+        std::to_string(it.iteration) +
+        (it.purpose == "adjoint" ? " (adj " + std::to_string(it.learning_iteration) + ")" : "");
+    out << "  " << pad(trial, 11) << pad(optFmt("%.4e", it.max_error_encoder), 18)
         << pad(optFmt("%.4e", it.max_error_estimate), 18)
         << pad(it.ratio ? fmt("%.2f %%", 100.0 * *it.ratio) : "-", 10)
         << pad(optFmt("%.0f", it.missed_commands), 8) << optFmt("%.2f", it.learner_update_ms)
@@ -357,8 +382,8 @@ std::string formatView(const Snapshot& s, int width) {
   out << "  loop (sensor -> command at the monitor): " << s.loop.answered << " of "
       << s.loop.samples << " samples answered, p50 " << optFmt("%.0f", s.loop.latency_p50_us)
       << " us, p99 " << optFmt("%.0f", s.loop.latency_p99_us) << " us, max "
-      << optFmt("%.0f", s.loop.latency_max_us) << " us; missed commands "
-      << s.loop.missed_commands << "\n";
+      << optFmt("%.0f", s.loop.latency_max_us) << " us; missed commands " << s.loop.missed_commands
+      << "\n";
   out << "  last learner update: " << optFmt("%.2f", s.last_learner_update_ms) << " ms\n";
 
   rule("services");

@@ -24,18 +24,18 @@
 namespace flexarm::monitor {
 
 struct ParticipantInfo {
-  std::string guid;       // GUID prefix, hex
-  std::string name;       // e.g. "flexarm-plant-0"
-  std::string host;       // Fast DDS physical data (host name), may be empty
-  std::string process;    // Fast DDS physical data (process id), may be empty
+  std::string guid;                    // GUID prefix, hex
+  std::string name;                    // e.g. "flexarm-plant-0"
+  std::string host;                    // Fast DDS physical data (host name), may be empty
+  std::string process;                 // Fast DDS physical data (process id), may be empty
   std::vector<std::string> addresses;  // IPv4 unicast addresses it announced
 };
 
 struct TopicView {
   std::string name;
   std::string type;
-  int writers = 0;  // discovered remote writers
-  int readers = 0;  // discovered remote readers (the monitor's own not counted)
+  int writers = 0;            // discovered remote writers
+  int readers = 0;            // discovered remote readers (the monitor's own not counted)
   std::uint64_t samples = 0;  // read by the monitor
   double rate_hz = 0.0;
 };
@@ -46,8 +46,12 @@ struct IterationView {
   std::optional<double> max_error_estimate;  // [rad] the same on the EstimateTrial
   std::optional<double> ratio;               // max_error_encoder / trial 0's
   std::optional<std::uint32_t> missed_commands;
-  std::optional<double> learner_update_ms;   // PlantTrial/EstimateTrial k -> U(k+1)
+  std::optional<double> learner_update_ms;  // PlantTrial/EstimateTrial k -> U(k+1)
   bool completed = false;
+  // What the trial is for (its TrialControl): "learning", or "adjoint" (ilc.law model_free:
+  // the trial that measures the gradient of learning iteration learning_iteration).
+  std::string purpose = "learning";
+  int learning_iteration = 0;  // the trial number until a TrialControl says otherwise
 };
 
 struct ServiceView {
@@ -62,8 +66,8 @@ struct ServiceView {
 };
 
 struct LoopView {
-  std::uint64_t samples = 0;    // sensor samples read in the latency window
-  std::uint64_t answered = 0;   // of those, answered by a command the monitor read
+  std::uint64_t samples = 0;   // sensor samples read in the latency window
+  std::uint64_t answered = 0;  // of those, answered by a command the monitor read
   std::optional<double> latency_p50_us;
   std::optional<double> latency_p99_us;
   std::optional<double> latency_max_us;
@@ -75,12 +79,14 @@ struct PlantView {
   std::int32_t trial = -1;
   std::string phase;
   std::uint32_t index = 0;
+  std::string purpose = "learning";      // of the trial (IterationView::purpose)
+  std::int32_t learning_iteration = -1;  // the trial's learning iteration; -1 unknown
 };
 
 struct Snapshot {
   double elapsed_s = 0.0;
   int domain_id = 0;
-  std::vector<ParticipantInfo> participants;  // alive, sorted by name
+  std::vector<ParticipantInfo> participants;              // alive, sorted by name
   std::map<std::string, std::vector<std::string>> hosts;  // host label -> participant names
   std::vector<TopicView> topics;                          // sorted by name
   std::size_t statistics_topics = 0;  // Fast DDS statistics topics discovered (_fastdds_*)
@@ -113,6 +119,9 @@ class MonitorState {
   void command(std::uint32_t plant_id, std::int32_t trial, std::uint32_t index, double t);
   void trialState(std::uint32_t plant_id, std::int32_t trial, const std::string& phase,
                   std::uint32_t index);
+  // A TrialControl of `trial`: its purpose ("learning", "adjoint") and learning iteration.
+  void trialControl(std::uint32_t plant_id, std::int32_t trial, const std::string& purpose,
+                    std::int32_t learning_iteration);
   // theta_a_encoder: t = 0 .. N. A record of another size than the reference is counted but
   // gives no error.
   void plantTrial(std::uint32_t plant_id, std::int32_t trial, bool completed,
@@ -166,9 +175,10 @@ class MonitorState {
 // The JSON form of a snapshot (the contract of `flexarm-monitor --json`):
 //   {"elapsed_s", "domain_id", "participants": [{"name","guid","host","process","addresses"}],
 //    "hosts": {label: [names]}, "topics": [{"name","type","writers","readers","samples",
-//    "rate_hz"}], "statistics_topics", "plant": {"plant_id","trial","phase","index"} | null,
-//    "iterations": [{"iteration","max_error_encoder","max_error_estimate","ratio",
-//    "missed_commands","learner_update_ms","completed"}], "loop": {"samples","answered",
+//    "rate_hz"}], "statistics_topics", "plant": {"plant_id","trial","phase","index","purpose",
+//    "learning_iteration"} | null, "iterations": [{"iteration" (the trial's number),
+//    "max_error_encoder","max_error_estimate","ratio","missed_commands","learner_update_ms",
+//    "completed","purpose","learning_iteration"}], "loop": {"samples","answered",
 //    "latency_p50_us","latency_p99_us","latency_max_us","missed_commands"},
 //    "last_learner_update_ms", "services": [{"role","plant_id","ready_trial","messages_in",
 //    "messages_out","messages_rejected","last_error","age_s"}]}

@@ -102,8 +102,8 @@ TEST(MonitorState, LoopLatencyIsCommandReceiptMinusSensorReceipt) {
     st.command(0, 2, t, ts + 100e-6 * (t + 1));
   }
   st.sensor(0, 2, 10, 1.0 + 10 / 64.0);  // not answered
-  st.command(0, 2, 11, 1.2);              // no sensor sample: ignored
-  st.command(1, 2, 0, 1.2);               // another plant: ignored
+  st.command(0, 2, 11, 1.2);             // no sensor sample: ignored
+  st.command(1, 2, 0, 1.2);              // another plant: ignored
   const Snapshot s = st.snapshot(1.25);
   EXPECT_EQ(s.loop.samples, 11u);
   EXPECT_EQ(s.loop.answered, 10u);
@@ -181,9 +181,9 @@ TEST(MonitorState, JsonHasEveryKeyAndNullForWhatIsUnknown) {
   st.participantDiscovered(participant("01", "flexarm-plant-0", "rig", "10.0.0.1"));
   st.plantTrial(0, 0, false, 0, ramp(5), 1.0);  // aborted: no error
   const nlohmann::json j = toJson(st.snapshot(1.0));
-  for (const char* key : {"elapsed_s", "domain_id", "participants", "hosts", "topics",
-                          "statistics_topics", "plant", "iterations", "loop",
-                          "last_learner_update_ms", "services"}) {
+  for (const char* key :
+       {"elapsed_s", "domain_id", "participants", "hosts", "topics", "statistics_topics", "plant",
+        "iterations", "loop", "last_learner_update_ms", "services"}) {
     EXPECT_TRUE(j.contains(key)) << key;
   }
   EXPECT_EQ(j["domain_id"], 3);
@@ -194,6 +194,36 @@ TEST(MonitorState, JsonHasEveryKeyAndNullForWhatIsUnknown) {
   EXPECT_FALSE(j["iterations"][0]["completed"].get<bool>());
   EXPECT_TRUE(j["loop"]["latency_p50_us"].is_null());
   EXPECT_TRUE(j["last_learner_update_ms"].is_null());
+}
+
+// ilc.law model_free: the TrialControl says which trial is the adjoint trial of which
+// iteration; the plant line, the iteration table and the JSON say so. Other trials stay
+// learning trials of their own number.
+TEST(MonitorState, AdjointTrialsAreShownWithTheirLearningIteration) {
+  MonitorState st(ramp(5), 0, 0);
+  st.trialControl(0, 0, "learning", 0);
+  st.plantTrial(0, 0, true, 0, ramp(5), 1.0);
+  st.trialControl(0, 1, "adjoint", 0);
+  st.trialControl(1, 1, "learning", 7);  // another plant's: ignored
+  st.trialState(0, 1, "running", 12);
+  st.plantTrial(0, 2, true, 0, ramp(5), 3.0);  // no TrialControl seen
+  const Snapshot s = st.snapshot(4.0);
+  ASSERT_TRUE(s.plant);
+  EXPECT_EQ(s.plant->purpose, "adjoint");
+  EXPECT_EQ(s.plant->learning_iteration, 0);
+  ASSERT_EQ(s.iterations.size(), 3u);
+  EXPECT_EQ(s.iterations[1].purpose, "adjoint");
+  EXPECT_EQ(s.iterations[1].learning_iteration, 0);
+  EXPECT_EQ(s.iterations[2].purpose, "learning");
+  EXPECT_EQ(s.iterations[2].learning_iteration, 2);
+  const nlohmann::json j = toJson(s);
+  EXPECT_EQ(j["plant"]["purpose"], "adjoint");
+  EXPECT_EQ(j["iterations"][1]["learning_iteration"], 0);
+  const std::string view = formatView(s);
+  EXPECT_NE(view.find("trial 1 (adjoint trial of iteration 0), running, sample 12"),
+            std::string::npos)
+      << view;
+  EXPECT_NE(view.find("1 (adj 0)"), std::string::npos) << view;
 }
 
 TEST(MonitorState, ViewShowsHostsTopicsIterationsAndServices) {
