@@ -18,6 +18,8 @@
 #   FLEXARM_DOMAIN              DDS domain id (default 0)
 #   FLEXARM_PARTICIPANT_PROFILE participant profile of deploy/profiles/flexarm.xml
 #   FLEXARM_DISCOVERY_SERVER    host:port of the discovery server (default 127.0.0.1:11811)
+#   FLEXARM_DISCOVERY_LISTEN, FLEXARM_DISCOVERY_PORT  where the discovery server listens
+#                               (0.0.0.0, 11811)
 #   FLEXARM_INTERFACE           this host's address on the lab network (UDPv4 whitelist);
 #                               empty: every interface
 #   FLEXARM_CONFIG              experiment YAML inside the image
@@ -64,7 +66,7 @@ services:
     <<: [*flexarm, *restart]
     command: ["fast-discovery-server",
               "-x", "flexarm_discovery_server@/opt/flexarm/deploy/profiles/discovery_server.xml",
-              "-l", "${FLEXARM_DISCOVERY_LISTEN:-0.0.0.0}", "-p", "11811"]
+              "-l", "${FLEXARM_DISCOVERY_LISTEN:-0.0.0.0}", "-p", "${FLEXARM_DISCOVERY_PORT:-11811}"]
 
   plant:
     <<: [*flexarm, *realtime, *restart]
@@ -97,7 +99,7 @@ services:
   recorder:
     <<: [*flexarm, *restart]
     command: ["flexarm-recorder", "--config", "${FLEXARM_CONFIG:-/opt/flexarm/deploy/config/paper.yaml}",
-              "--db", "/var/lib/flexarm/results/run.db"]
+              "--db", "/var/lib/flexarm/results/run.db", "--udp-only"]
     volumes:
       - ${FLEXARM_RESULTS:-./results}:/var/lib/flexarm/results
 
@@ -106,7 +108,8 @@ services:
   bridge:
     <<: [*flexarm, *restart]
     command: ["flexarm-bridge", "--config", "${FLEXARM_CONFIG:-/opt/flexarm/deploy/config/paper.yaml}",
-              "--bind", "${FLEXARM_BRIDGE_BIND:-127.0.0.1}", "--port", "${FLEXARM_BRIDGE_PORT:-8765}"]
+              "--bind", "${FLEXARM_BRIDGE_BIND:-127.0.0.1}", "--port", "${FLEXARM_BRIDGE_PORT:-8765}",
+              "--udp-only"]
     depends_on: [discovery]
 
   monitor:

@@ -4,9 +4,9 @@
 // exist, and the Dockerfile copies every source folder the build needs.
 #include <gtest/gtest.h>
 
-#include <algorithm>
 #include <unistd.h>
 #include <yaml-cpp/yaml.h>
+#include <algorithm>
 
 #include <algorithm>
 #include <cstdio>
@@ -53,11 +53,13 @@ std::string readFile(const fs::path& p) {
 // `docker-compose config` of the given files, with the FLEXARM_* settings unset so that the
 // defaults written in the files are what is checked.
 YAML::Node composeConfig(const std::vector<std::string>& files, std::string& log) {
-  std::string cmd = "cd " + kDeploy +
-                    " && env -u FLEXARM_DOMAIN -u FLEXARM_PARTICIPANT_PROFILE "
-                    "-u FLEXARM_DISCOVERY_SERVER -u FLEXARM_INTERFACE -u FLEXARM_CONFIG "
-                    "-u FLEXARM_CLOCK -u FLEXARM_RESULTS -u FLEXARM_IMAGE "
-                    "-u FLEXARM_MONITOR_PROFILE -u FLEXARM_DISCOVERY_LISTEN docker-compose";
+  std::string cmd =
+      "cd " + kDeploy +
+      " && env -u FLEXARM_DOMAIN -u FLEXARM_PARTICIPANT_PROFILE "
+      "-u FLEXARM_DISCOVERY_SERVER -u FLEXARM_INTERFACE -u FLEXARM_CONFIG "
+      "-u FLEXARM_CLOCK -u FLEXARM_RESULTS -u FLEXARM_IMAGE "
+      "-u FLEXARM_MONITOR_PROFILE -u FLEXARM_DISCOVERY_LISTEN -u FLEXARM_DISCOVERY_PORT "
+      "docker-compose";
   for (const std::string& f : files) cmd += " -f " + f;
   cmd += " config";
   const Result r = run(cmd);
@@ -145,7 +147,8 @@ TEST(DeployCompose, BaseFileIsValidAndEveryServiceRunsABuiltBinary) {
   }
   for (const char* s : {"plant", "controller", "estimator"}) {
     bool nice = false;
-    for (const auto& c : config["services"][s]["cap_add"]) nice |= c.as<std::string>() == "SYS_NICE";
+    for (const auto& c : config["services"][s]["cap_add"])
+      nice |= c.as<std::string>() == "SYS_NICE";
     EXPECT_TRUE(nice) << s << " may not raise its scheduling priority";
   }
   // Without profiles everything but the monitor starts.
@@ -160,7 +163,8 @@ TEST(DeployCompose, BaseFileIsValidAndEveryServiceRunsABuiltBinary) {
   }
   // The restarted learner resumes from its state, kept on the results volume with run.db.
   std::vector<std::string> learner;
-  for (const auto& a : config["services"]["learner"]["command"]) learner.push_back(a.as<std::string>());
+  for (const auto& a : config["services"]["learner"]["command"])
+    learner.push_back(a.as<std::string>());
   const auto at = std::find(learner.begin(), learner.end(), "--state-dir");
   ASSERT_NE(at, learner.end());
   ASSERT_NE(at + 1, learner.end());
