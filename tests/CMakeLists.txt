@@ -40,3 +40,5 @@ add_subdirectory(fuzz)
 add_subdirectory(deploy)
 add_subdirectory(interop)
 add_subdirectory(multihost)
+# The compose deployment on podman (label compose, domains 179-181).
+add_subdirectory(compose)

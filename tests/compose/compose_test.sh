@@ -1,0 +1,276 @@
+#!/usr/bin/env bash
+# The docker-compose deployment run for real, on Debian's podman (Docker API on a private
+# socket, tests/compose/podman_env.sh) driven by Debian's docker-compose (v1):
+#
+#   compose_test.sh CASE BIN_DIR SRC_DIR WORK_DIR DOMAIN
+#
+#   image    the base image (debootstrap, cached in BUILD_DIR/compose/podman/base) and the
+#            project's image flexarm-ilc:latest from deploy/Dockerfile (podman build, host
+#            network, BUILD_DIR/ccache as the build's ccache); its size and build time in
+#            WORK_DIR/image.json
+#   lab      docker-compose up of deploy/docker-compose.yml (+ tests/compose/compose.test.yml:
+#            a 3-iteration copy of paper.yaml), waits for the supervisor to end, checks what
+#            the recorder stored (every trial 0..K once, used, with all its samples) against a
+#            host run of flexarm-run --skip-identify with the same config (the trial table
+#            within 1e-12 relative), docker-compose down, no container left
+#   restart  as lab with 6 iterations; the learner is frozen when the supervisor has all
+#            services up and its process killed (SIGKILL) 5 s later (the supervisor waits for
+#            it before or at trial 0): compose's restart policy (on-failure) brings it back, it resumes from
+#            learner_state/ on the results volume, the run ends with the undisturbed table
+#   remote   deploy/docker-compose.remote-learner.yml as two compose projects standing for
+#            two hosts (rig: discovery, loop, supervisor; learner host: learner, recorder)
+#
+# Host networking on 127.0.0.1 only (FLEXARM_INTERFACE, the discovery server's address), no
+# network is created; DOMAIN keeps the case apart (discovery server port 11811 + DOMAIN - 178,
+# the bridge's 8765 + DOMAIN - 178). Exit 0 pass, 1 fail, 77 skipped (podman or debootstrap
+# cannot run here). Every step's log is in WORK_DIR.
+set -uo pipefail
+
+CASE="$1" BIN="$2" SRC="$3" WORK="$4" DOMAIN="$5"
+HERE="$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)"
+BUILD_DIR="$(cd "$BIN/.." && pwd)"
+IMAGE="flexarm-ilc:latest"
+PROJECT="flexarm${DOMAIN}"
+DS_PORT=$((11811 + DOMAIN - 178))
+BRIDGE_PORT=$((8765 + DOMAIN - 178))
+UID_FLEXARM=10001
+# shellcheck source=podman_env.sh
+source "$HERE/podman_env.sh"
+
+log() { printf '[compose %s] %s\n' "$CASE" "$*" | tee -a "$WORK/test.log" >&2; }
+fail() { log "FAIL: $*"; cleanup; exit 1; }
+skip() { printf '[compose %s] SKIP: %s\n' "$CASE" "$*" >&2; exit 77; }
+now() { date +%s.%N; }
+since() { awk -v a="$1" -v b="$(now)" 'BEGIN { printf "%.1f", b - a }'; }
+
+reason="$(podman_missing)"
+[ -z "$reason" ] || skip "$reason"
+
+rm -rf "$WORK"
+mkdir -p "$WORK"
+WORK="$(cd "$WORK" && pwd)" SRC="$(cd "$SRC" && pwd)" BIN="$(cd "$BIN" && pwd)"
+podman_env_init "$BUILD_DIR/compose/podman"
+
+PROJECTS=()
+cleanup() {
+  local p
+  for p in "${PROJECTS[@]}"; do
+    [ -n "${LEARNER:-}" ] && podman unpause "$LEARNER" >/dev/null 2>&1
+    [ -f "$WORK/compose_logs_$p.log" ] || compose_p "$p" logs --no-color >"$WORK/compose_logs_$p.log" 2>&1
+    compose_p "$p" down --remove-orphans -t 10 >>"$WORK/down.log" 2>&1 || true
+  done
+  PROJECTS=()
+  podman_service_stop
+}
+trap 'cleanup' EXIT
+trap 'cleanup; exit 130' INT TERM
+
+# the machine's hard limits for the real-time services' ulimits (compose.test.yml says why)
+rtprio_hard="$(ulimit -Hr)" memlock_hard="$(ulimit -Hl)"
+[ "$rtprio_hard" = unlimited ] && rtprio_hard=99
+[ "$rtprio_hard" -gt 99 ] && rtprio_hard=99
+if [ "$memlock_hard" = unlimited ]; then memlock_hard=-1; else memlock_hard=$((memlock_hard * 1024)); fi
+export FLEXARM_TEST_RTPRIO="$rtprio_hard" FLEXARM_TEST_MEMLOCK="$memlock_hard"
+
+# compose_p PROJECT ARGS...: docker-compose on the project's files and settings.
+COMPOSE_FILES=(-f "$SRC/deploy/docker-compose.yml")
+compose_p() {
+  local p="$1"
+  shift
+  (cd "$SRC/deploy" && env FLEXARM_DOMAIN="$DOMAIN" FLEXARM_IMAGE="$IMAGE" \
+    FLEXARM_PARTICIPANT_PROFILE=flexarm_discovery_client FLEXARM_INTERFACE=127.0.0.1 \
+    FLEXARM_DISCOVERY_SERVER="127.0.0.1:$DS_PORT" FLEXARM_DISCOVERY_LISTEN=127.0.0.1 \
+    FLEXARM_DISCOVERY_PORT="$DS_PORT" FLEXARM_BRIDGE_PORT="$BRIDGE_PORT" \
+    FLEXARM_CONFIG=/etc/flexarm/experiment.yaml FLEXARM_TEST_CONFIG_DIR="$WORK/config" \
+    FLEXARM_RESULTS="$WORK/results" FLEXARM_CLOCK=lockstep COMPOSE_HTTP_TIMEOUT=300 \
+    docker-compose -p "$p" "${COMPOSE_FILES[@]}" -f "$HERE/compose.test.yml" "$@")
+}
+
+podman_service_start "$WORK/podman.sock" "$WORK/podman_service.log" ||
+  fail "podman system service did not start: $(tail -5 "$WORK/podman_service.log")"
+
+# ---------------------------------------------------------------------------- image
+if [ "$CASE" = image ]; then
+  t0="$(now)"
+  base_image "$WORK/base_image.log" || fail "the base image: $(tail -5 "$WORK/base_image.log")"
+  base_s="$(since "$t0")"
+  log "base image in $base_s s"
+  ccache_dir="${FLEXARM_IMAGE_CCACHE:-$BUILD_DIR/ccache}"
+  mkdir -p "$ccache_dir"
+  t1="$(now)"
+  # the machine's CA bundle (a TLS proxy's CA) for the build's one download (uPlot)
+  ca="${CURL_CA_BUNDLE:-${SSL_CERT_FILE:-/etc/ssl/certs/ca-certificates.crt}}"
+  ca_args=()
+  [ -f "$ca" ] && ca_args=(-v "$ca:/run/host-ca.crt:ro" --build-arg CURL_CA_BUNDLE=/run/host-ca.crt)
+  (cd "$SRC" && podman build --network host -v "$ccache_dir:/ccache" "${ca_args[@]}" \
+    -f deploy/Dockerfile -t "$IMAGE" .) >"$WORK/image_build.log" 2>&1 ||
+    fail "podman build: $(tail -20 "$WORK/image_build.log")"
+  build_s="$(since "$t1")"
+  size="$(podman image inspect --format '{{.Size}}' "$IMAGE")"
+  hits="$(grep -E '^ *(Hits|Misses|cache hit|cache miss)' "$WORK/image_build.log" | tr -s ' ' | paste -sd';' -)"
+  log "image $IMAGE: built in $build_s s, $((size / 1000000)) MB; ccache: $hits"
+  # the services' user, and that every binary the compose files name is in the image
+  out="$(podman run --rm --network host "$IMAGE" sh -c 'id -u; for b in flexarm-plant flexarm-controller flexarm-estimator flexarm-learner flexarm-recorder flexarm-supervisor flexarm-bridge flexarm-monitor fast-discovery-server; do command -v $b >/dev/null || echo "missing $b"; done' 2>&1)"
+  echo "$out" >"$WORK/image_check.log"
+  [ "$(head -1 <<<"$out")" = "$UID_FLEXARM" ] || fail "the image does not run as uid $UID_FLEXARM: $out"
+  grep -q missing <<<"$out" && fail "the image lacks: $out"
+  podman images >"$WORK/images.txt" 2>&1
+  printf '{"base_image_s": %s, "image_build_s": %s, "image_size_bytes": %s, "ccache": "%s"}\n' \
+    "$base_s" "$build_s" "$size" "$hits" >"$WORK/image.json"
+  cat "$WORK/image.json" >&2
+  exit 0
+fi
+
+podman image exists "$IMAGE" || skip "no image $IMAGE (the test compose_image builds it)"
+
+# ----------------------------------------------------------------------- the experiment
+case "$CASE" in
+  lab | remote) K=3 ;;
+  restart) K=6 ;;
+  *) fail "unknown case $CASE" ;;
+esac
+mkdir -p "$WORK/config" "$WORK/results" "$WORK/host"
+sed -E "s/iterations: *[0-9]+/iterations: $K/" "$SRC/deploy/config/paper.yaml" >"$WORK/config/experiment.yaml"
+grep -q "iterations: $K}" "$WORK/config/experiment.yaml" || fail "no ilc.iterations in paper.yaml"
+chmod -R a+rX "$WORK/config"
+# the services run as uid 10001 in the image: the results volume is theirs
+chown "$UID_FLEXARM:$UID_FLEXARM" "$WORK/results"
+
+# The reference: the same config and iterations on the host (flexarm-run, lockstep).
+t0="$(now)"
+"$BIN/flexarm-run" --bin-dir "$BIN" --root "$SRC" --config "$WORK/config/experiment.yaml" \
+  --skip-identify --domain "$DOMAIN" --out "$WORK/host" >"$WORK/host_run.log" 2>&1 ||
+  fail "the host run: $(tail -5 "$WORK/host_run.log")"
+log "host run ($K iterations) in $(since "$t0") s"
+
+cname() { echo "${1}_${2}_1"; }  # docker-compose v1's container name
+
+t_up="$(now)"
+if [ "$CASE" = remote ]; then
+  COMPOSE_FILES=(-f "$SRC/deploy/docker-compose.yml" -f "$SRC/deploy/docker-compose.remote-learner.yml")
+  RIG="${PROJECT}rig" LAB="${PROJECT}lab"
+  PROJECTS=("$LAB" "$RIG")
+  compose_p "$RIG" up -d --no-build >"$WORK/up_rig.log" 2>&1 || fail "up (rig): $(tail -5 "$WORK/up_rig.log")"
+  compose_p "$RIG" ps >>"$WORK/up_rig.log" 2>&1
+  grep -q "_learner_\|_recorder_" <(podman ps --filter "label=com.docker.compose.project=$RIG" --format '{{.Names}}') &&
+    fail "the rig's project started the learner or the recorder"
+  compose_p "$LAB" --profile learner-host up -d --no-build learner recorder >"$WORK/up_lab.log" 2>&1 ||
+    fail "up (learner host): $(tail -5 "$WORK/up_lab.log")"
+  SUP="$(cname "$RIG" supervisor)" LEARNER="$(cname "$LAB" learner)" REC="$(cname "$LAB" recorder)"
+else
+  PROJECTS=("$PROJECT")
+  [ "$CASE" = restart ] && COMPOSE_FILES+=(-f "$HERE/compose.restart.yml")
+  compose_p "$PROJECT" up -d --no-build >"$WORK/up.log" 2>&1 || fail "up: $(tail -5 "$WORK/up.log")"
+  SUP="$(cname "$PROJECT" supervisor)" LEARNER="$(cname "$PROJECT" learner)" REC="$(cname "$PROJECT" recorder)"
+fi
+log "up in $(since "$t_up") s"
+podman ps -a --format '{{.Names}} {{.Status}}' >"$WORK/ps_up.txt" 2>&1
+
+trials_in_db() {
+  sqlite3 -readonly "$WORK/results/run.db" \
+    "SELECT COUNT(*) FROM trial WHERE plant_id = 0" 2>/dev/null || echo 0
+}
+
+if [ "$CASE" = restart ]; then
+  # After the experiment began, without a race against the lockstep loop (a trial takes
+  # about 0.1 s): the learner is frozen (podman pause) in the 3 s between the supervisor's
+  # "all services up" and trial 0 (compose.restart.yml); its process then gets SIGKILL
+  # (delivered as it is thawed) and dies as in a crash: the container exits 137, compose's
+  # on-failure policy starts it again, and it resumes from learner_state/ on the volume.
+  for _ in $(seq 1 300); do
+    podman logs "$SUP" 2>&1 | grep -q "all services up" && break
+    sleep 0.1
+  done
+  # (podman 4.3 may report "already paused" for a pause that took effect: the state decides)
+  podman pause "$LEARNER" >>"$WORK/pause.log" 2>&1
+  [ "$(podman inspect --format '{{.State.Status}}' "$LEARNER")" = paused ] ||
+    fail "podman pause $LEARNER: $(tail -3 "$WORK/pause.log")"
+  # The supervisor does not go past trial 0 without the learner (seen: nothing stored in
+  # 20 s with the learner frozen): give it 5 s, then kill whatever it reached.
+  for _ in $(seq 1 50); do
+    [ "$(trials_in_db)" -ge 1 ] && break
+    sleep 0.1
+  done
+  stored="$(trials_in_db)"
+  pid="$(podman inspect --format '{{.State.Pid}}' "$LEARNER")"
+  [ -n "$pid" ] && [ "$pid" != 0 ] || fail "no learner process"
+  restarts_before="$(podman inspect --format '{{.RestartCount}}' "$LEARNER")"
+  kill -KILL "$pid" || fail "kill $pid"
+  podman unpause "$LEARNER" >>"$WORK/pause.log" 2>&1 || true
+  log "killed the learner's container process (pid $pid, SIGKILL) after the supervisor's start, $stored trials stored"
+fi
+
+# The supervisor ends when the experiment is done.
+code="$(timeout 240 podman wait "$SUP" 2>>"$WORK/wait.log")" || fail "the supervisor did not end within 240 s"
+log "supervisor exited $code after $(since "$t_up") s"
+podman logs "$SUP" >"$WORK/supervisor.log" 2>&1
+[ "$code" = 0 ] || fail "the supervisor exited $code: $(tail -5 "$WORK/supervisor.log")"
+# the recorder stores the last trial's record as it arrives: wait for it
+for _ in $(seq 1 100); do
+  [ "$(trials_in_db)" -ge $((K + 1)) ] && break
+  sleep 0.1
+done
+podman ps -a --format '{{.Names}} {{.Status}} restarts={{.Restarts}}' >"$WORK/ps_end.txt" 2>&1
+
+if [ "$CASE" = restart ]; then
+  restarts="$(podman inspect --format '{{.RestartCount}}' "$LEARNER")"
+  log "learner restarts: $restarts (before the kill: $restarts_before)"
+  [ "$restarts" -gt "$restarts_before" ] || fail "the learner was not restarted (restart count $restarts)"
+  podman logs "$LEARNER" >"$WORK/learner.log" 2>&1
+  grep -qi "resum" "$WORK/learner.log" || log "note: no 'resum' line in the learner's log"
+fi
+
+# Logs of every service, then down.
+for p in "${PROJECTS[@]}"; do compose_p "$p" logs --no-color >"$WORK/compose_logs_$p.log" 2>&1; done
+t_down="$(now)"
+for p in "${PROJECTS[@]}"; do
+  compose_p "$p" down --remove-orphans -t 10 >>"$WORK/down.log" 2>&1 || fail "down $p: $(tail -5 "$WORK/down.log")"
+done
+left="$(for p in "${PROJECTS[@]}"; do podman ps -a --filter "label=com.docker.compose.project=$p" --format '{{.Names}} {{.Status}}'; done)"
+PROJECTS=()
+[ -z "$left" ] || fail "containers left after down: $left"
+log "down in $(since "$t_down") s, no container left"
+
+# What the recorder stored against the host run.
+/usr/bin/python3 - "$WORK/host/run.db" "$WORK/results/run.db" "$K" >"$WORK/compare.log" 2>&1 <<'PY'
+import sqlite3, sys
+host, cont, K = sys.argv[1], sys.argv[2], int(sys.argv[3])
+def rows(db, q):
+    c = sqlite3.connect("file:%s?mode=ro" % db, uri=True)
+    r = c.execute(q).fetchall()
+    c.close()
+    return r
+bad = []
+q = ("SELECT iteration, attempt, max_error_encoder, max_error_estimate, rms_error_encoder, "
+     "rms_error_estimate, ratio FROM trial WHERE plant_id = 0 ORDER BY iteration")
+h, c = rows(host, q), rows(cont, q)
+print("iteration attempt max|e|enc max|e|est rms_enc rms_est ratio (container)")
+for r in c: print(*r)
+if [r[0] for r in c] != list(range(K + 1)): bad.append("container trials %s, want 0..%d" % ([r[0] for r in c], K))
+if [r[0] for r in h] != list(range(K + 1)): bad.append("host trials %s, want 0..%d" % ([r[0] for r in h], K))
+for a, b in zip(h, c):
+    for name, x, y in zip(("max_error_encoder", "max_error_estimate", "rms_error_encoder",
+                           "rms_error_estimate", "ratio"), a[2:], b[2:]):
+        if abs(x - y) > 1e-12 * max(abs(x), abs(y), 1e-300):
+            bad.append("trial %d %s: host %.17g, container %.17g" % (a[0], name, x, y))
+# every trial's samples: the same count per (trial, used attempt) in every per-sample table
+tables = [t for (t,) in rows(cont, "SELECT name FROM sqlite_master WHERE type = 'table'")]
+used = rows(cont, "SELECT trial, attempt FROM attempt WHERE plant_id = 0 AND status = 'used' ORDER BY trial")
+if [t for t, _ in used] != list(range(K + 1)): bad.append("used attempts %s" % used)
+for t in tables:
+    cols = [r[1] for r in rows(cont, "PRAGMA table_info(%s)" % t)]
+    if not {"plant_id", "trial", "attempt"} <= set(cols) or t == "attempt": continue
+    q = ("SELECT trial, COUNT(*) FROM %s WHERE plant_id = 0 AND (trial, attempt) IN "
+         "(SELECT trial, attempt FROM attempt WHERE plant_id = 0 AND status = 'used') "
+         "GROUP BY trial ORDER BY trial" % t)
+    hc, cc = rows(host, q), rows(cont, q)
+    print("%s: %s" % (t, cc))
+    if hc != cc: bad.append("table %s rows per trial: host %s, container %s" % (t, hc, cc))
+for b in bad: print("MISMATCH", b)
+sys.exit(1 if bad else 0)
+PY
+status=$?
+cat "$WORK/compare.log" >>"$WORK/test.log"
+[ "$status" -eq 0 ] || fail "the recorder's database differs from the host run: $(grep MISMATCH "$WORK/compare.log" | head -5)"
+log "PASS: trials 0..$K stored, every sample, the host run's table; $(since "$t_up") s from up"
+exit 0
