@@ -9,7 +9,7 @@ set_tests_properties(compose_image PROPERTIES
   LABELS compose SKIP_RETURN_CODE 77 TIMEOUT 1800 FIXTURES_SETUP compose_image
   RESOURCE_LOCK flexarm_compose)
 set(compose_cases lab restart remote)
-set(compose_domain 179)
+set(compose_domain 121)
 foreach(case ${compose_cases})
   add_test(NAME compose_${case}
     COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/compose_test.sh ${case} ${CMAKE_BINARY_DIR}/bin

@@ -21,8 +21,8 @@
 #            two hosts (rig: discovery, loop, supervisor; learner host: learner, recorder)
 #
 # Host networking on 127.0.0.1 only (FLEXARM_INTERFACE, the discovery server's address), no
-# network is created; DOMAIN keeps the case apart (discovery server port 11811 + DOMAIN - 178,
-# the bridge's 8765 + DOMAIN - 178). Exit 0 pass, 1 fail, 77 skipped (podman or debootstrap
+# network is created; DOMAIN keeps the case apart (discovery server port 11811 + DOMAIN - 120,
+# the bridge's 8765 + DOMAIN - 120). Exit 0 pass, 1 fail, 77 skipped (podman or debootstrap
 # cannot run here). Every step's log is in WORK_DIR.
 set -uo pipefail
 
@@ -31,8 +31,8 @@ HERE="$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)"
 BUILD_DIR="$(cd "$BIN/.." && pwd)"
 IMAGE="flexarm-ilc:latest"
 PROJECT="flexarm${DOMAIN}"
-DS_PORT=$((11811 + DOMAIN - 178))
-BRIDGE_PORT=$((8765 + DOMAIN - 178))
+DS_PORT=$((11811 + DOMAIN - 120))
+BRIDGE_PORT=$((8765 + DOMAIN - 120))
 UID_FLEXARM=10001
 # shellcheck source=podman_env.sh
 source "$HERE/podman_env.sh"
