@@ -100,6 +100,14 @@ constexpr std::array kRoles = {ilc::ROLE_PLANT,     ilc::ROLE_ESTIMATOR, ilc::RO
 constexpr std::array kOutcomes = {ilc::TRIAL_COMPLETED, ilc::TRIAL_ABORTED};
 constexpr std::array kPurposes = {ilc::TRIAL_LEARNING, ilc::TRIAL_ADJOINT};
 
+// A trial record's plant, trial and attempt.
+template <class Record>
+void setAttempt(Record& r, const AttemptKey& key) {
+  r.plant_id(std::get<0>(key));
+  r.trial(std::get<1>(key));
+  r.attempt(std::get<2>(key));
+}
+
 // "3,17,42" -> {3, 17, 42}; "" -> {}.
 std::vector<std::uint32_t> indices(const ReadOnlyDb& db, const std::string& text) {
   std::vector<std::uint32_t> out;
@@ -289,9 +297,7 @@ struct Reader {
     while (st.next()) {
       ilc::PlantTrial p;
       const AttemptKey key{st.u32(0), st.i32(1), st.u32(2)};
-      p.plant_id(std::get<0>(key));
-      p.trial(std::get<1>(key));
-      p.attempt(std::get<2>(key));
+      setAttempt(p, key);
       p.outcome(enumNamed(db, "plant_trial", "outcome", st.text(3), kOutcomes));
       p.start_ns(st.u64(4));
       p.end_ns(st.u64(5));
@@ -326,9 +332,7 @@ struct Reader {
     while (st.next()) {
       ilc::EstimateTrial e;
       const AttemptKey key{st.u32(0), st.i32(1), st.u32(2)};
-      e.plant_id(std::get<0>(key));
-      e.trial(std::get<1>(key));
-      e.attempt(std::get<2>(key));
+      setAttempt(e, key);
       e.estimator(st.text(3));
       e.missing(indices(db, st.text(4)));
       values.bindAll(e.plant_id(), e.trial(), e.attempt());
@@ -346,9 +350,7 @@ struct Reader {
     while (st.next()) {
       ilc::CommandTrial c;
       const AttemptKey key{st.u32(0), st.i32(1), st.u32(2)};
-      c.plant_id(std::get<0>(key));
-      c.trial(std::get<1>(key));
-      c.attempt(std::get<2>(key));
+      setAttempt(c, key);
       const std::uint32_t samples = st.u32(3);
       std::vector<std::uint64_t> stamps(samples, 0);
       std::vector<double> u_fb(samples, std::nan("")), u_ilc(samples, std::nan("")),
