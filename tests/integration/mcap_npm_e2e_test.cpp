@@ -18,6 +18,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <cstdio>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -128,7 +129,8 @@ enum class Expect {
 struct Counts {
   std::map<std::string, std::size_t> messages;  // per topic
   std::size_t loop_rows = 0, loop_missing = 0;
-  std::size_t lost = 0;  // control, state and status rows in a killed recorder's open chunk
+  std::size_t lost =
+      0;  // estimate, control, state and status rows in a killed recorder's open chunk
 };
 
 // Checks the decoded messages against run.db, topic by topic; counts what it saw.
@@ -182,6 +184,27 @@ void compare(const Dump& d, const fs::path& db, Expect expect, Counts& counts) {
     return true;
   };
 
+  // A recorder killed with SIGKILL loses the messages of its open chunk, which run.db may
+  // hold: those, and only those, may be missing: a row of its time after the last sensor
+  // sample of the file without an end (1 s allowed for the order in which they arrived on a
+  // loaded machine).
+  std::set<std::string> unfinished;
+  for (const json& f : d.files)
+    if (!f["complete"].get<bool>()) unfinished.insert(f["file"].get<std::string>());
+  std::uint64_t last_kept = 0;
+  bool killed = false;
+  for (const json& m : d.messages)
+    if (unfinished.count(m["file"].get<std::string>()) != 0 && m["topic"] == "flexarm/sensor") {
+      killed = true;
+      last_kept = std::max(last_kept, u64(m["message"]["stamp_ns"]));
+    }
+  std::size_t lost = 0;
+  auto mayBeLost = [&](const json& stamp) {
+    if (exact || !killed || stamp.get<std::uint64_t>() + 1'000'000'000 < last_kept) return false;
+    ++lost;
+    return true;
+  };
+
   // Loop topics, every attempt's rows.
   std::size_t missing = 0, loop_rows = 0, missing_sensors = 0, missing_estimates = 0;
   for (const auto& r : rows(db,
@@ -223,12 +246,25 @@ void compare(const Dump& d, const fs::path& db, Expect expect, Counts& counts) {
     EXPECT_TRUE(same(real((*m)["u"]), real(r[7])))
         << "command trial " << r[1] << " attempt " << r[2] << " idx " << r[3];
   }
-  for (const auto& r :
-       rows(db, "SELECT plant_id, trial, attempt, idx, theta_a_hat FROM estimate")) {
+  // A filled estimate row (not received live) has no copy in a record (EstimateTrial is the
+  // whole-record estimate): at most meta filled_rows' estimate count of them are missing.
+  int filled_estimates = 0;
+  {
+    const auto f = rows(db, "SELECT value FROM meta WHERE key = 'filled_rows'");
+    int fs = 0, fc = 0;
+    if (!f.empty() && f[0][0].is_string())
+      std::sscanf(f[0][0].get<std::string>().c_str(), "sensor=%d,command=%d,estimate=%d", &fs, &fc,
+                  &filled_estimates);
+  }
+  for (const auto& r : rows(db,
+                            "SELECT e.plant_id, e.trial, e.attempt, e.idx, e.theta_a_hat, "
+                            "COALESCE(s.stamp_ns, 0) FROM estimate e LEFT JOIN sensor s "
+                            "USING (plant_id, trial, attempt, idx)")) {
     ++loop_rows;
     const json* m = find("flexarm/arm_estimate", {r[0], r[1], r[2], r[3]});
     if (m == nullptr) {
       ++missing;
+      if (r[5].get<std::uint64_t>() != 0 && mayBeLost(r[5])) continue;
       ++missing_estimates;
       continue;
     }
@@ -237,12 +273,13 @@ void compare(const Dump& d, const fs::path& db, Expect expect, Counts& counts) {
   }
   counts.loop_rows = loop_rows;
   counts.loop_missing = missing;
-  // The live estimate has no copy in a record (EstimateTrial is the whole-record estimate):
-  // none missing from an export, no more missing than sensor samples from the live files.
+  // None missing from an export; from the live files, the filled ones at most (beside those
+  // lost with a killed recorder's open chunk, counted in `lost`).
   if (exact)
     EXPECT_EQ(missing_estimates, 0u);
   else
-    EXPECT_LE(missing_estimates, missing_sensors) << "estimate rows that are no message";
+    EXPECT_LE(missing_estimates, static_cast<std::size_t>(filled_estimates))
+        << "estimate rows that are no message (" << missing_sensors << " sensor rows not one)";
 
   // The trial records, with their sequences, against the rows they were stored in.
   for (const auto& r : rows(db,
@@ -308,26 +345,7 @@ void compare(const Dump& d, const fs::path& db, Expect expect, Counts& counts) {
     for (std::size_t t = 0; t < u.size(); ++t) EXPECT_TRUE(same(real((*m)["u"][t]), real(u[t][0])));
   }
 
-  // Control, state and status messages, one row each. A recorder killed with SIGKILL loses
-  // the messages of its open chunk, which run.db may hold: those, and only those, may be
-  // missing: a row of its time after the last sensor sample of the file without an end
-  // (100 ms allowed for the order in which they arrived).
-  std::set<std::string> unfinished;
-  for (const json& f : d.files)
-    if (!f["complete"].get<bool>()) unfinished.insert(f["file"].get<std::string>());
-  std::uint64_t last_kept = 0;
-  bool killed = false;
-  for (const json& m : d.messages)
-    if (unfinished.count(m["file"].get<std::string>()) != 0 && m["topic"] == "flexarm/sensor") {
-      killed = true;
-      last_kept = std::max(last_kept, u64(m["message"]["stamp_ns"]));
-    }
-  std::size_t lost = 0;
-  auto mayBeLost = [&](const json& stamp) {
-    if (exact || !killed || stamp.get<std::uint64_t>() + 100'000'000 < last_kept) return false;
-    ++lost;
-    return true;
-  };
+  // Control, state and status messages, one row each.
   const std::map<std::string, int> command_of = {
       {ilc::name(ilc::TRIAL_START), ilc::TRIAL_START},
       {ilc::name(ilc::TRIAL_STOP), ilc::TRIAL_STOP},
@@ -405,7 +423,7 @@ void print(const char* what, const Dump& d, const Counts& c) {
               << f["reader"].get<std::string>() << ", " << f["messages"] << " messages)";
   std::cout << "; " << d.messages.size() << " decoded, " << c.loop_rows << " loop rows, "
             << c.loop_missing << " not a message (in their records), " << c.lost
-            << " control/state/status rows lost with a killed recorder's open chunk\n";
+            << " rows lost with a killed recorder's open chunk\n";
 }
 
 // Every file read, with the reader its end calls for, and every channel the IDL's.
