@@ -9,7 +9,8 @@
 # then a Release build of the service binaries and flexarm-monitor only (no tests, no
 # benchmarks, none of the host tools), through ccache: with /ccache a volume of the host's
 # BUILD_DIR/ccache (podman build -v), the files the host compiled are not compiled again
-# (base_dir / makes the two source roots hit the same entries). Stage "runtime":
+# (base_dir, the source root here /opt/flexarm and in tools/lab the checkout, makes the two
+# roots hit the same entries). Stage "runtime":
 # bookworm-slim with only the shared libraries the binaries load, fast-discovery-server
 # (fastdds-tools), the binaries, the experiment configuration, the QoS profiles and the
 # bridge's web root and uPlot files; the services run as the user flexarm (uid 10001): give
@@ -24,20 +25,22 @@ COPY tools/npm tools/npm
 # e.g. podman build -v /etc/ssl/certs/ca-certificates.crt:/run/host-ca.crt:ro
 # --build-arg CURL_CA_BUNDLE=/run/host-ca.crt (only the uPlot download uses TLS).
 ARG CURL_CA_BUNDLE=
-RUN tools/lab deps --image && rm -rf /var/lib/apt/lists/*
+# (podman build -v DIR:/var/cache/apt/archives: packages already downloaded, kept for the
+# next build; without that volume no package file stays in a layer)
+RUN tools/lab deps --image && rm -rf /var/lib/apt/lists/* \
+ && { mountpoint -q /var/cache/apt/archives || apt-get clean; }
 COPY CMakeLists.txt ./
 COPY idl idl
 COPY common common
 COPY services services
 COPY tools tools
 COPY deploy deploy
-ENV CCACHE_DIR=/ccache CCACHE_BASEDIR=/ CCACHE_NOHASHDIR=1
+ENV CCACHE_DIR=/ccache CCACHE_BASEDIR=/opt/flexarm CCACHE_NOHASHDIR=1
 RUN cmake -S . -B build -G Ninja -DCMAKE_BUILD_TYPE=Release \
       -DFLEXARM_BUILD_TESTS=OFF -DFLEXARM_BUILD_BENCHMARKS=OFF \
       -DCMAKE_C_COMPILER_LAUNCHER=ccache -DCMAKE_CXX_COMPILER_LAUNCHER=ccache \
  && cmake --build build --target flexarm-plant flexarm-controller flexarm-estimator \
       flexarm-learner flexarm-recorder flexarm-supervisor flexarm-bridge flexarm-monitor \
- && (ccache --show-stats || true) \
  && mkdir -p /opt/flexarm/image-bin \
  && for b in plant controller estimator learner recorder supervisor bridge monitor; do \
       strip -o /opt/flexarm/image-bin/flexarm-$b build/bin/flexarm-$b; done
@@ -47,6 +50,7 @@ RUN apt-get update \
  && DEBIAN_FRONTEND=noninteractive apt-get install -y --no-install-recommends \
       libfastrtps2.9 libfastcdr1 libspdlog1.10 libyaml-cpp0.7 libsqlite3-0 libfftw3-double3 \
       libzstd1 liblz4-1 fastdds-tools \
+ && { mountpoint -q /var/cache/apt/archives || apt-get clean; } \
  && rm -rf /var/lib/apt/lists/* /var/cache/apt/*.bin /usr/share/doc /usr/share/man \
  && useradd --system --uid 10001 --user-group --home-dir /var/lib/flexarm --create-home \
       --shell /usr/sbin/nologin flexarm

@@ -37,6 +37,14 @@ UID_FLEXARM=10001
 # shellcheck source=podman_env.sh
 source "$HERE/podman_env.sh"
 
+# ccache_counts DIR: "HITS MISSES" of the ccache in DIR so far (0 0 without ccache)
+ccache_counts() {
+  command -v ccache >/dev/null 2>&1 || { echo "0 0"; return; }
+  CCACHE_DIR="$1" ccache --print-stats 2>/dev/null | awk '
+    $1 == "direct_cache_hit" || $1 == "preprocessed_cache_hit" { h += $2 }
+    $1 == "cache_miss" { m += $2 }
+    END { printf "%d %d\n", h, m }'
+}
 log() { printf '[compose %s] %s\n' "$CASE" "$*" | tee -a "$WORK/test.log" >&2; }
 fail() { log "FAIL: $*"; cleanup; exit 1; }
 skip() { printf '[compose %s] SKIP: %s\n' "$CASE" "$*" >&2; exit 77; }
@@ -97,26 +105,34 @@ if [ "$CASE" = image ]; then
   log "base image in $base_s s"
   ccache_dir="${FLEXARM_IMAGE_CCACHE:-$BUILD_DIR/ccache}"
   mkdir -p "$ccache_dir"
+  # the packages this machine has downloaded, for the image's apt (podman_env.sh)
+  apt_archive_seed "$PODMAN_HOME/debs"
+  debs_before="$(find "$PODMAN_HOME/debs" -maxdepth 1 -name '*.deb' | wc -l)"
+  stats0="$(ccache_counts "$ccache_dir")"
   t1="$(now)"
   # the machine's CA bundle (a TLS proxy's CA) for the build's one download (uPlot)
   ca="${CURL_CA_BUNDLE:-${SSL_CERT_FILE:-/etc/ssl/certs/ca-certificates.crt}}"
   ca_args=()
   [ -f "$ca" ] && ca_args=(-v "$ca:/run/host-ca.crt:ro" --build-arg CURL_CA_BUNDLE=/run/host-ca.crt)
-  (cd "$SRC" && podman build --network host -v "$ccache_dir:/ccache" "${ca_args[@]}" \
+  (cd "$SRC" && podman build --network host -v "$ccache_dir:/ccache" \
+    -v "$PODMAN_HOME/debs:/var/cache/apt/archives" "${ca_args[@]}" \
     -f deploy/Dockerfile -t "$IMAGE" .) >"$WORK/image_build.log" 2>&1 ||
     fail "podman build: $(tail -20 "$WORK/image_build.log")"
   build_s="$(since "$t1")"
   size="$(podman image inspect --format '{{.Size}}' "$IMAGE")"
-  hits="$(grep -E '^ *(Hits|Misses|cache hit|cache miss)' "$WORK/image_build.log" | tr -s ' ' | paste -sd';' -)"
-  log "image $IMAGE: built in $build_s s, $((size / 1000000)) MB; ccache: $hits"
+  read -r hit0 miss0 <<<"$stats0"
+  read -r hit1 miss1 <<<"$(ccache_counts "$ccache_dir")"
+  hits=$((hit1 - hit0)) misses=$((miss1 - miss0))
+  downloaded=$(($(find "$PODMAN_HOME/debs" -maxdepth 1 -name '*.deb' | wc -l) - debs_before))
+  log "image $IMAGE: built in $build_s s, $((size / 1000000)) MB; ccache: $hits hits, $misses misses; apt downloaded $downloaded packages the machine did not have"
   # the services' user, and that every binary the compose files name is in the image
   out="$(podman run --rm --network host "$IMAGE" sh -c 'id -u; for b in flexarm-plant flexarm-controller flexarm-estimator flexarm-learner flexarm-recorder flexarm-supervisor flexarm-bridge flexarm-monitor fast-discovery-server; do command -v $b >/dev/null || echo "missing $b"; done' 2>&1)"
   echo "$out" >"$WORK/image_check.log"
   [ "$(head -1 <<<"$out")" = "$UID_FLEXARM" ] || fail "the image does not run as uid $UID_FLEXARM: $out"
   grep -q missing <<<"$out" && fail "the image lacks: $out"
   podman images >"$WORK/images.txt" 2>&1
-  printf '{"base_image_s": %s, "image_build_s": %s, "image_size_bytes": %s, "ccache": "%s"}\n' \
-    "$base_s" "$build_s" "$size" "$hits" >"$WORK/image.json"
+  printf '{"base_image_s": %s, "image_build_s": %s, "image_size_bytes": %s, "ccache_hits": %s, "ccache_misses": %s, "apt_downloaded": %s}\n' \
+    "$base_s" "$build_s" "$size" "$hits" "$misses" "$downloaded" >"$WORK/image.json"
   cat "$WORK/image.json" >&2
   exit 0
 fi

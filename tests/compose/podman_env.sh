@@ -10,6 +10,8 @@
 #                                                           (CONTAINERS_REGISTRIES_CONF)
 #   PODMAN_HOME/base/             the Debian bookworm base image (debootstrap --variant=minbase,
 #                                 podman import), remade when older than FLEXARM_BASE_MAX_DAYS
+#   PODMAN_HOME/debs/             the packages debootstrap and the image's apt take before they
+#                                 download, seeded from this machine's /var/cache/apt/archives
 #
 # Nothing of the machine's own configuration (/etc/containers, /var/lib/containers) is used
 # or changed.
@@ -17,7 +19,7 @@
 # podman_env_init PODMAN_HOME: writes the configuration, exports the variables podman reads.
 podman_env_init() {
   PODMAN_HOME="$1"
-  mkdir -p "$PODMAN_HOME"/{storage,run,tmp,networks,volumes,base}
+  mkdir -p "$PODMAN_HOME"/{storage,run,tmp,networks,volumes,base,debs}
   cat >"$PODMAN_HOME/containers.conf" <<CONF
 [containers]
 default_ulimits = ["nofile=1024:1024", "nproc=1024:1024"]
@@ -91,6 +93,20 @@ podman_service_stop() {
   rm -f "${PODMAN_SOCK:-}"
 }
 
+# apt_archive_seed DIR: DIR, the packages (.deb) the image's debootstrap and apt use before
+# they download (debootstrap --cache-dir, podman build -v DIR:/var/cache/apt/archives), given
+# the ones this machine's apt has already downloaded (/var/cache/apt/archives: the packages
+# tools/lab deps installed), as hard links where it can (the same file system), else copies.
+# Only a cache: a package of another version is downloaded, and what is downloaded is kept.
+apt_archive_seed() {
+  local dir="$1" f
+  mkdir -p "$dir"
+  for f in /var/cache/apt/archives/*.deb; do
+    [ -f "$f" ] || continue
+    [ -e "$dir/${f##*/}" ] || ln "$f" "$dir/" 2>/dev/null || cp "$f" "$dir/" 2>/dev/null || true
+  done
+}
+
 # base_image LOG: the Dockerfile's bases (debian:bookworm, debian:bookworm-slim) in the local
 # storage: debootstrap --variant=minbase bookworm from the machine's Debian mirror, imported
 # with podman import, both tags on the one image. Kept while younger than
@@ -108,13 +124,17 @@ base_image() {
   [ -n "$mirror" ] || mirror="$(awk '$1 == "deb" && $3 == "bookworm" {print $2; exit}' /etc/apt/sources.list 2>/dev/null)"
   [ -n "$mirror" ] || mirror=http://deb.debian.org/debian
   rm -rf "$root"
+  apt_archive_seed "$PODMAN_HOME/debs"
   echo "base image: debootstrap --variant=minbase bookworm $mirror" >>"$log"
-  debootstrap --variant=minbase bookworm "$root" "$mirror" >>"$log" 2>&1 || return 1
-  # What the Debian images have: no apt cache kept, no recommends, the security updates.
+  debootstrap --variant=minbase --cache-dir="$PODMAN_HOME/debs" bookworm "$root" "$mirror" \
+    >>"$log" 2>&1 || return 1
+  # What the Debian images have: no recommends, dpkg without a sync per file (Debian's own
+  # images: docker-apt-speedup), the security updates.
   cat >"$root/etc/apt/apt.conf.d/90flexarm" <<'CONF'
 APT::Install-Recommends "false";
 APT::Install-Suggests "false";
 CONF
+  echo force-unsafe-io >"$root/etc/dpkg/dpkg.cfg.d/90flexarm-unsafe-io"
   cat >"$root/etc/apt/sources.list" <<CONF
 deb $mirror bookworm main
 deb $mirror bookworm-updates main
