@@ -13,8 +13,8 @@
 # roots hit the same entries). Stage "runtime":
 # bookworm-slim with only the shared libraries the binaries load, fast-discovery-server
 # (fastdds-tools), the binaries, the experiment configuration, the QoS profiles and the
-# bridge's web root and uPlot files; the services run as the user flexarm (uid 10001): give
-# it the results folder (chown 10001).
+# bridge's web root and uPlot files; the services run as the user flexarm (uid 10001, gid
+# 10001): give it the results folder (chown 10001:10001).
 FROM debian:bookworm AS build
 WORKDIR /opt/flexarm
 COPY tools/lab tools/lab
@@ -52,7 +52,8 @@ RUN apt-get update \
       libzstd1 liblz4-1 fastdds-tools \
  && { mountpoint -q /var/cache/apt/archives || apt-get clean; } \
  && rm -rf /var/lib/apt/lists/* /var/cache/apt/*.bin /usr/share/doc /usr/share/man \
- && useradd --system --uid 10001 --user-group --home-dir /var/lib/flexarm --create-home \
+ && groupadd --system --gid 10001 flexarm \
+ && useradd --system --uid 10001 --gid 10001 --home-dir /var/lib/flexarm --create-home \
       --shell /usr/sbin/nologin flexarm
 COPY --from=build /opt/flexarm/image-bin/ /usr/local/bin/
 # The binaries look for their defaults under the source tree they were built from.

@@ -13,10 +13,11 @@
 #            the recorder stored (every trial 0..K once, used, with all its samples) against a
 #            host run of flexarm-run --skip-identify with the same config (the trial table
 #            within 1e-12 relative), docker-compose down, no container left
-#   restart  as lab with 6 iterations; the learner is frozen when the supervisor has all
-#            services up and its process killed (SIGKILL) 5 s later (the supervisor waits for
-#            it before or at trial 0): compose's restart policy (on-failure) brings it back, it resumes from
-#            learner_state/ on the results volume, the run ends with the undisturbed table
+#   restart  as lab with 6 iterations; mid-run, with the plant's process stopped (SIGSTOP) inside
+#            a trial from 2 on, the learner's container process is killed (SIGKILL):
+#            compose's restart policy (on-failure) brings it back, it resumes from
+#            learner_state/ on the results volume, the plant goes on (SIGCONT), the run ends
+#            with the undisturbed table
 #   remote   deploy/docker-compose.remote-learner.yml as two compose projects standing for
 #            two hosts (rig: discovery, loop, supervisor; learner host: learner, recorder)
 #
@@ -63,7 +64,7 @@ PROJECTS=()
 cleanup() {
   local p
   for p in "${PROJECTS[@]}"; do
-    [ -n "${LEARNER:-}" ] && podman unpause "$LEARNER" >/dev/null 2>&1
+    [ -n "${STOPPED_PID:-}" ] && kill -CONT "$STOPPED_PID" 2>/dev/null
     [ -f "$WORK/compose_logs_$p.log" ] || compose_p "$p" logs --no-color >"$WORK/compose_logs_$p.log" 2>&1
     compose_p "$p" down --remove-orphans -t 10 >>"$WORK/down.log" 2>&1 || true
   done
@@ -126,9 +127,10 @@ if [ "$CASE" = image ]; then
   downloaded=$(($(find "$PODMAN_HOME/debs" -maxdepth 1 -name '*.deb' | wc -l) - debs_before))
   log "image $IMAGE: built in $build_s s, $((size / 1000000)) MB; ccache: $hits hits, $misses misses; apt downloaded $downloaded packages the machine did not have"
   # the services' user, and that every binary the compose files name is in the image
-  out="$(podman run --rm --network host "$IMAGE" sh -c 'id -u; for b in flexarm-plant flexarm-controller flexarm-estimator flexarm-learner flexarm-recorder flexarm-supervisor flexarm-bridge flexarm-monitor fast-discovery-server; do command -v $b >/dev/null || echo "missing $b"; done' 2>&1)"
+  out="$(podman run --rm --network host "$IMAGE" sh -c 'id -u; id -g; for b in flexarm-plant flexarm-controller flexarm-estimator flexarm-learner flexarm-recorder flexarm-supervisor flexarm-bridge flexarm-monitor fast-discovery-server; do command -v $b >/dev/null || echo "missing $b"; done' 2>&1)"
   echo "$out" >"$WORK/image_check.log"
-  [ "$(head -1 <<<"$out")" = "$UID_FLEXARM" ] || fail "the image does not run as uid $UID_FLEXARM: $out"
+  [ "$(sed -n 1,2p <<<"$out" | paste -sd: -)" = "$UID_FLEXARM:$UID_FLEXARM" ] ||
+    fail "the image does not run as uid:gid $UID_FLEXARM:$UID_FLEXARM: $out"
   grep -q missing <<<"$out" && fail "the image lacks: $out"
   podman images >"$WORK/images.txt" 2>&1
   printf '{"base_image_s": %s, "image_build_s": %s, "image_size_bytes": %s, "ccache_hits": %s, "ccache_misses": %s, "apt_downloaded": %s}\n' \
@@ -173,11 +175,12 @@ if [ "$CASE" = remote ]; then
   compose_p "$LAB" --profile learner-host up -d --no-build learner recorder >"$WORK/up_lab.log" 2>&1 ||
     fail "up (learner host): $(tail -5 "$WORK/up_lab.log")"
   SUP="$(cname "$RIG" supervisor)" LEARNER="$(cname "$LAB" learner)" REC="$(cname "$LAB" recorder)"
+  PLANT="$(cname "$RIG" plant)"
 else
   PROJECTS=("$PROJECT")
-  [ "$CASE" = restart ] && COMPOSE_FILES+=(-f "$HERE/compose.restart.yml")
   compose_p "$PROJECT" up -d --no-build >"$WORK/up.log" 2>&1 || fail "up: $(tail -5 "$WORK/up.log")"
   SUP="$(cname "$PROJECT" supervisor)" LEARNER="$(cname "$PROJECT" learner)" REC="$(cname "$PROJECT" recorder)"
+  PLANT="$(cname "$PROJECT" plant)"
 fi
 log "up in $(since "$t_up") s"
 podman ps -a --format '{{.Names}} {{.Status}}' >"$WORK/ps_up.txt" 2>&1
@@ -188,32 +191,46 @@ trials_in_db() {
 }
 
 if [ "$CASE" = restart ]; then
-  # After the experiment began, without a race against the lockstep loop (a trial takes
-  # about 0.1 s): the learner is frozen (podman pause) in the 3 s between the supervisor's
-  # "all services up" and trial 0 (compose.restart.yml); its process then gets SIGKILL
-  # (delivered as it is thawed) and dies as in a crash: the container exits 137, compose's
-  # on-failure policy starts it again, and it resumes from learner_state/ on the volume.
-  for _ in $(seq 1 300); do
-    podman logs "$SUP" 2>&1 | grep -q "all services up" && break
-    sleep 0.1
+  # Mid-run, without a race against the lockstep loop (a trial takes a fraction of a second):
+  # the plant's process is stopped (SIGSTOP, the lockstep loop then waits for it) inside a
+  # learning trial, from trial 2 on (2 updates learned); the learner's container process
+  # then gets SIGKILL and dies as in a crash: the container exits 137, compose's on-failure
+  # policy starts it again, it resumes from learner_state/ on the volume; once it is
+  # running again the plant goes on (SIGCONT).
+  plant_log="$(podman inspect --format '{{.HostConfig.LogConfig.Path}}' "$PLANT" 2>/dev/null)"
+  [ -f "$plant_log" ] || fail "no log file of $PLANT ($plant_log)"
+  # the container's init (catatonit, init: true) and the service, its child
+  plant_init="$(podman inspect --format '{{.State.Pid}}' "$PLANT")"
+  plant_pid="$(pgrep -P "$plant_init" | head -1)"
+  [ -n "$plant_pid" ] || fail "no plant process under $PLANT's init (pid $plant_init)"
+  stopped_in=-1
+  deadline=$(($(date +%s) + 120))
+  for k in $(seq 2 "$K"); do
+    until grep -q "plant 0: trial $k started" "$plant_log"; do
+      [ "$(date +%s)" -lt "$deadline" ] || fail "the plant did not start trial $k within 120 s"
+      sleep 0.005
+    done
+    kill -STOP "$plant_pid" || fail "kill -STOP $plant_pid"
+    # the plant logs a trial's end after publishing its record: not in the log, not over
+    if ! grep -q "plant 0: trial $k completed" "$plant_log"; then stopped_in=$k; break; fi
+    kill -CONT "$plant_pid"
   done
-  # (podman 4.3 may report "already paused" for a pause that took effect: the state decides)
-  podman pause "$LEARNER" >>"$WORK/pause.log" 2>&1
-  [ "$(podman inspect --format '{{.State.Status}}' "$LEARNER")" = paused ] ||
-    fail "podman pause $LEARNER: $(tail -3 "$WORK/pause.log")"
-  # The supervisor does not go past trial 0 without the learner (seen: nothing stored in
-  # 20 s with the learner frozen): give it 5 s, then kill whatever it reached.
-  for _ in $(seq 1 50); do
-    [ "$(trials_in_db)" -ge 1 ] && break
-    sleep 0.1
-  done
+  [ "$stopped_in" -ge 2 ] || fail "the plant could not be stopped inside a trial 2..$K"
+  STOPPED_PID="$plant_pid"
   stored="$(trials_in_db)"
   pid="$(podman inspect --format '{{.State.Pid}}' "$LEARNER")"
   [ -n "$pid" ] && [ "$pid" != 0 ] || fail "no learner process"
   restarts_before="$(podman inspect --format '{{.RestartCount}}' "$LEARNER")"
   kill -KILL "$pid" || fail "kill $pid"
-  podman unpause "$LEARNER" >>"$WORK/pause.log" 2>&1 || true
-  log "killed the learner's container process (pid $pid, SIGKILL) after the supervisor's start, $stored trials stored"
+  log "the plant stopped in trial $stopped_in ($stored trials stored); killed the learner's container process (pid $pid, SIGKILL)"
+  for _ in $(seq 1 300); do
+    [ "$(podman inspect --format '{{.RestartCount}} {{.State.Status}}' "$LEARNER")" = \
+      "$((restarts_before + 1)) running" ] && break
+    sleep 0.1
+  done
+  log "learner: $(podman inspect --format 'restarts {{.RestartCount}}, {{.State.Status}}' "$LEARNER")"
+  kill -CONT "$plant_pid"
+  STOPPED_PID=""
 fi
 
 # The supervisor ends when the experiment is done.

@@ -84,6 +84,9 @@ podman_service_start() {
   return 1
 }
 
+# podman_service_stop: ends the service, then takes down what podman left mounted under
+# PODMAN_HOME (its storage's own bind mount, a container's shm): podman mounts them again when
+# it needs them, and the build tree can be removed with a plain rm -rf.
 podman_service_stop() {
   if [ -n "${PODMAN_SERVICE_PID:-}" ]; then
     kill -TERM "$PODMAN_SERVICE_PID" 2>/dev/null || true
@@ -91,6 +94,10 @@ podman_service_stop() {
     PODMAN_SERVICE_PID=""
   fi
   rm -f "${PODMAN_SOCK:-}"
+  [ -n "${PODMAN_HOME:-}" ] || return 0
+  local m
+  awk -v home="$PODMAN_HOME/" 'index($2, home) == 1 {print $2}' /proc/self/mounts | sort -r |
+    while IFS= read -r m; do umount "$m" 2>/dev/null || umount -l "$m" 2>/dev/null || true; done
 }
 
 # apt_archive_seed DIR: DIR, the packages (.deb) the image's debootstrap and apt use before
