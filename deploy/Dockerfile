@@ -35,7 +35,7 @@ COPY common common
 COPY services services
 COPY tools tools
 COPY deploy deploy
-ENV CCACHE_DIR=/ccache CCACHE_BASEDIR=/opt/flexarm CCACHE_NOHASHDIR=1
+ENV CCACHE_DIR=/ccache CCACHE_BASEDIR=/opt/flexarm CCACHE_NOHASHDIR=1 CCACHE_SLOPPINESS=locale
 RUN cmake -S . -B build -G Ninja -DCMAKE_BUILD_TYPE=Release \
       -DFLEXARM_BUILD_TESTS=OFF -DFLEXARM_BUILD_BENCHMARKS=OFF \
       -DCMAKE_C_COMPILER_LAUNCHER=ccache -DCMAKE_CXX_COMPILER_LAUNCHER=ccache \
