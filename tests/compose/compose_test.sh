@@ -6,7 +6,8 @@
 #
 #   image    the base image (debootstrap, cached in BUILD_DIR/compose/podman/base) and the
 #            project's image flexarm-ilc:latest from deploy/Dockerfile (podman build, host
-#            network, BUILD_DIR/ccache as the build's ccache); its size and build time in
+#            network, the host build's ccache as the build's, the packages this machine's apt
+#            downloaded as its apt cache); its size, build time and ccache hits in
 #            WORK_DIR/image.json
 #   lab      docker-compose up of deploy/docker-compose.yml (+ tests/compose/compose.test.yml:
 #            a 3-iteration copy of paper.yaml), waits for the supervisor to end, checks what
@@ -104,7 +105,8 @@ if [ "$CASE" = image ]; then
   base_image "$WORK/base_image.log" || fail "the base image: $(tail -5 "$WORK/base_image.log")"
   base_s="$(since "$t0")"
   log "base image in $base_s s"
-  ccache_dir="${FLEXARM_IMAGE_CCACHE:-$BUILD_DIR/ccache}"
+  # the host build's ccache (tools/lab: CCACHE_DIR, default BUILD_DIR/ccache)
+  ccache_dir="${FLEXARM_IMAGE_CCACHE:-${CCACHE_DIR:-$BUILD_DIR/ccache}}"
   mkdir -p "$ccache_dir"
   # the packages this machine has downloaded, for the image's apt (podman_env.sh)
   apt_archive_seed "$PODMAN_HOME/debs"
