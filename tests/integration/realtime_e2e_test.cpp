@@ -10,9 +10,11 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <nlohmann/json.hpp>
 #include <regex>
 #include <string>
+#include <vector>
 
 #include "cdr_sample.hpp"
 #include "e2e_support.hpp"
@@ -68,7 +70,10 @@ TEST(RealtimeE2E, ReachesTheLockstepRatiosAndPrintsTheTiming) {
   EXPECT_EQ(lockstep.output.find("timing:"), std::string::npos) << lockstep.output;
 
   // The recorder keeps the plant's timing in run.mcap (run.db has no table for it): one
-  // whole-trial summary per trial, of the trial's N + 1 samples.
+  // whole-trial summary per attempt of a trial. On a loaded machine a realtime attempt may be
+  // aborted by the plant (seen: "no command for 2 samples in a row" at t = 335, under both
+  // cores' load) and repeated: its summary, of the samples it reached, comes before the
+  // repeat's. The last summary of each trial is its used attempt's, of all N + 1 samples.
   namespace mcap = flexarm::recorder::mcap_test;
   const mcap::ReadFile f =
       mcap::readMcap(mcap::readBytes((realtime.out / "run.mcap").string()), mcap::Mode::kComplete);
@@ -76,15 +81,23 @@ TEST(RealtimeE2E, ReachesTheLockstepRatiosAndPrintsTheTiming) {
   for (const auto& [id, ch] : f.channels)
     if (ch.topic == "flexarm/plant_diagnostics") channel = id;
   ASSERT_NE(channel, 0u);
-  int summaries = 0;
+  std::map<int, std::vector<std::uint32_t>> summaries;  // trial -> samples, in file order
   for (const mcap::ReadMessage& m : f.messages) {
     if (m.channel != channel) continue;
     const auto d = mcap::deserialize<ilc::PlantDiagnostics>(m.data);
-    if (!d.trial_summary()) continue;
-    ++summaries;
-    EXPECT_EQ(d.samples(), 376u) << "trial " << d.trial();
+    if (d.trial_summary()) summaries[d.trial()].push_back(d.samples());
   }
-  EXPECT_EQ(summaries, 4);
+  flexarm::e2e::Db db(realtime.out / "run.db");
+  ASSERT_EQ(summaries.size(), 4u);
+  for (const auto& [trial, samples] : summaries) {
+    const std::string k = std::to_string(trial);
+    EXPECT_EQ(static_cast<double>(samples.size()),
+              db.scalar("SELECT COUNT(*) FROM attempt WHERE plant_id = 0 AND trial = " + k))
+        << "trial " << k << ": one summary per attempt";
+    EXPECT_EQ(samples.back(), 376u) << "trial " << k << " (used attempt)";
+    for (std::size_t a = 0; a + 1 < samples.size(); ++a)
+      EXPECT_LT(samples[a], 376u) << "trial " << k << ", aborted attempt " << a + 1;
+  }
 }
 
 }  // namespace
