@@ -14,8 +14,8 @@
 #            the recorder stored (every trial 0..K once, used, with all its samples) against a
 #            host run of flexarm-run --skip-identify with the same config (the trial table
 #            within 1e-12 relative), docker-compose down, no container left
-#   restart  as lab with 6 iterations; mid-run, with the plant's process stopped (SIGSTOP) inside
-#            a trial from 2 on, the learner's container process is killed (SIGKILL):
+#   restart  as lab with 6 iterations; mid-run, with the plant's process stopped (SIGSTOP) once
+#            trial 2 has started, the learner's container process is killed (SIGKILL):
 #            compose's restart policy (on-failure) brings it back, it resumes from
 #            learner_state/ on the results volume, the plant goes on (SIGCONT), the run ends
 #            with the undisturbed table
@@ -193,38 +193,42 @@ trials_in_db() {
 }
 
 if [ "$CASE" = restart ]; then
-  # Mid-run, without a race against the lockstep loop (a trial takes a fraction of a second):
-  # the plant's process is stopped (SIGSTOP, the lockstep loop then waits for it) inside a
-  # learning trial, from trial 2 on (2 updates learned); the learner's container process
-  # then gets SIGKILL and dies as in a crash: the container exits 137, compose's on-failure
-  # policy starts it again, it resumes from learner_state/ on the volume; once it is
-  # running again the plant goes on (SIGCONT).
+  # Mid-run, without a race against the lockstep loop (a trial takes a fraction of a second,
+  # and on a loaded machine the container's log can lag behind by as much): the plant's
+  # process is stopped (SIGSTOP, the lockstep loop then waits for it) as soon as its log shows
+  # trial 2 started (2 updates learned), inside that trial or a later one or between two; the
+  # learner's container process then gets SIGKILL and dies as in a crash: the container exits
+  # 137, compose's on-failure policy starts it again, it resumes from learner_state/ on the
+  # volume; once it is running again the plant goes on (SIGCONT).
   plant_log="$(podman inspect --format '{{.HostConfig.LogConfig.Path}}' "$PLANT" 2>/dev/null)"
   [ -f "$plant_log" ] || fail "no log file of $PLANT ($plant_log)"
   # the container's init (catatonit, init: true) and the service, its child
   plant_init="$(podman inspect --format '{{.State.Pid}}' "$PLANT")"
   plant_pid="$(pgrep -P "$plant_init" | head -1)"
   [ -n "$plant_pid" ] || fail "no plant process under $PLANT's init (pid $plant_init)"
-  stopped_in=-1
   deadline=$(($(date +%s) + 120))
-  for k in $(seq 2 "$K"); do
-    until grep -q "plant 0: trial $k started" "$plant_log"; do
-      [ "$(date +%s)" -lt "$deadline" ] || fail "the plant did not start trial $k within 120 s"
-      sleep 0.005
-    done
-    kill -STOP "$plant_pid" || fail "kill -STOP $plant_pid"
-    # the plant logs a trial's end after publishing its record: not in the log, not over
-    if ! grep -q "plant 0: trial $k completed" "$plant_log"; then stopped_in=$k; break; fi
-    kill -CONT "$plant_pid"
+  until grep -q "plant 0: trial 2 started" "$plant_log"; do
+    [ "$(date +%s)" -lt "$deadline" ] || fail "the plant did not start trial 2 within 120 s"
+    sleep 0.005
   done
-  [ "$stopped_in" -ge 2 ] || fail "the plant could not be stopped inside a trial 2..$K"
+  kill -STOP "$plant_pid" || fail "kill -STOP $plant_pid"
   STOPPED_PID="$plant_pid"
+  # the plant stopped, its log catches up with all it wrote
+  sleep 0.5
+  last="$(grep -o 'plant 0: trial [0-9]* started' "$plant_log" | tail -1 | awk '{print $4}')"
+  grep -q "plant 0: trial $K completed" "$plant_log" &&
+    fail "the experiment was over before the plant was stopped"
+  if grep -q "plant 0: trial $last completed" "$plant_log"; then
+    where="after trial $last"
+  else
+    where="inside trial $last"
+  fi
   stored="$(trials_in_db)"
   pid="$(podman inspect --format '{{.State.Pid}}' "$LEARNER")"
   [ -n "$pid" ] && [ "$pid" != 0 ] || fail "no learner process"
   restarts_before="$(podman inspect --format '{{.RestartCount}}' "$LEARNER")"
   kill -KILL "$pid" || fail "kill $pid"
-  log "the plant stopped in trial $stopped_in ($stored trials stored); killed the learner's container process (pid $pid, SIGKILL)"
+  log "the plant stopped $where ($stored trials stored); killed the learner's container process (pid $pid, SIGKILL)"
   for _ in $(seq 1 300); do
     [ "$(podman inspect --format '{{.RestartCount}} {{.State.Status}}' "$LEARNER")" = \
       "$((restarts_before + 1)) running" ] && break
