@@ -6,17 +6,19 @@
 #
 #   image    the base image (debootstrap, cached in BUILD_DIR/compose/podman/base) and the
 #            project's image flexarm-ilc:latest from deploy/Dockerfile (podman build, host
-#            network, BUILD_DIR/ccache as the build's ccache); its size and build time in
+#            network, the host build's ccache as the build's, the packages this machine's apt
+#            downloaded as its apt cache); its size, build time and ccache hits in
 #            WORK_DIR/image.json
 #   lab      docker-compose up of deploy/docker-compose.yml (+ tests/compose/compose.test.yml:
 #            a 3-iteration copy of paper.yaml), waits for the supervisor to end, checks what
 #            the recorder stored (every trial 0..K once, used, with all its samples) against a
 #            host run of flexarm-run --skip-identify with the same config (the trial table
 #            within 1e-12 relative), docker-compose down, no container left
-#   restart  as lab with 6 iterations; the learner is frozen when the supervisor has all
-#            services up and its process killed (SIGKILL) 5 s later (the supervisor waits for
-#            it before or at trial 0): compose's restart policy (on-failure) brings it back, it resumes from
-#            learner_state/ on the results volume, the run ends with the undisturbed table
+#   restart  as lab with 6 iterations; mid-run, with the plant's process stopped (SIGSTOP) once
+#            trial 2 has started, the learner's container process is killed (SIGKILL):
+#            compose's restart policy (on-failure) brings it back, it resumes from
+#            learner_state/ on the results volume, the plant goes on (SIGCONT), the run ends
+#            with the undisturbed table
 #   remote   deploy/docker-compose.remote-learner.yml as two compose projects standing for
 #            two hosts (rig: discovery, loop, supervisor; learner host: learner, recorder)
 #
@@ -37,6 +39,14 @@ UID_FLEXARM=10001
 # shellcheck source=podman_env.sh
 source "$HERE/podman_env.sh"
 
+# ccache_counts DIR: "HITS MISSES" of the ccache in DIR so far (0 0 without ccache)
+ccache_counts() {
+  command -v ccache >/dev/null 2>&1 || { echo "0 0"; return; }
+  CCACHE_DIR="$1" ccache --print-stats 2>/dev/null | awk '
+    $1 == "direct_cache_hit" || $1 == "preprocessed_cache_hit" { h += $2 }
+    $1 == "cache_miss" { m += $2 }
+    END { printf "%d %d\n", h, m }'
+}
 log() { printf '[compose %s] %s\n' "$CASE" "$*" | tee -a "$WORK/test.log" >&2; }
 fail() { log "FAIL: $*"; cleanup; exit 1; }
 skip() { printf '[compose %s] SKIP: %s\n' "$CASE" "$*" >&2; exit 77; }
@@ -55,7 +65,7 @@ PROJECTS=()
 cleanup() {
   local p
   for p in "${PROJECTS[@]}"; do
-    [ -n "${LEARNER:-}" ] && podman unpause "$LEARNER" >/dev/null 2>&1
+    [ -n "${STOPPED_PID:-}" ] && kill -CONT "$STOPPED_PID" 2>/dev/null
     [ -f "$WORK/compose_logs_$p.log" ] || compose_p "$p" logs --no-color >"$WORK/compose_logs_$p.log" 2>&1
     compose_p "$p" down --remove-orphans -t 10 >>"$WORK/down.log" 2>&1 || true
   done
@@ -95,28 +105,38 @@ if [ "$CASE" = image ]; then
   base_image "$WORK/base_image.log" || fail "the base image: $(tail -5 "$WORK/base_image.log")"
   base_s="$(since "$t0")"
   log "base image in $base_s s"
-  ccache_dir="${FLEXARM_IMAGE_CCACHE:-$BUILD_DIR/ccache}"
+  # the host build's ccache (tools/lab: CCACHE_DIR, default BUILD_DIR/ccache)
+  ccache_dir="${FLEXARM_IMAGE_CCACHE:-${CCACHE_DIR:-$BUILD_DIR/ccache}}"
   mkdir -p "$ccache_dir"
+  # the packages this machine has downloaded, for the image's apt (podman_env.sh)
+  apt_archive_seed "$PODMAN_HOME/debs"
+  debs_before="$(find "$PODMAN_HOME/debs" -maxdepth 1 -name '*.deb' | wc -l)"
+  stats0="$(ccache_counts "$ccache_dir")"
   t1="$(now)"
   # the machine's CA bundle (a TLS proxy's CA) for the build's one download (uPlot)
   ca="${CURL_CA_BUNDLE:-${SSL_CERT_FILE:-/etc/ssl/certs/ca-certificates.crt}}"
   ca_args=()
   [ -f "$ca" ] && ca_args=(-v "$ca:/run/host-ca.crt:ro" --build-arg CURL_CA_BUNDLE=/run/host-ca.crt)
-  (cd "$SRC" && podman build --network host -v "$ccache_dir:/ccache" "${ca_args[@]}" \
+  (cd "$SRC" && podman build --network host -v "$ccache_dir:/ccache" \
+    -v "$PODMAN_HOME/debs:/var/cache/apt/archives" "${ca_args[@]}" \
     -f deploy/Dockerfile -t "$IMAGE" .) >"$WORK/image_build.log" 2>&1 ||
     fail "podman build: $(tail -20 "$WORK/image_build.log")"
   build_s="$(since "$t1")"
   size="$(podman image inspect --format '{{.Size}}' "$IMAGE")"
-  hits="$(grep -E '^ *(Hits|Misses|cache hit|cache miss)' "$WORK/image_build.log" | tr -s ' ' | paste -sd';' -)"
-  log "image $IMAGE: built in $build_s s, $((size / 1000000)) MB; ccache: $hits"
+  read -r hit0 miss0 <<<"$stats0"
+  read -r hit1 miss1 <<<"$(ccache_counts "$ccache_dir")"
+  hits=$((hit1 - hit0)) misses=$((miss1 - miss0))
+  downloaded=$(($(find "$PODMAN_HOME/debs" -maxdepth 1 -name '*.deb' | wc -l) - debs_before))
+  log "image $IMAGE: built in $build_s s, $((size / 1000000)) MB; ccache: $hits hits, $misses misses; apt downloaded $downloaded packages the machine did not have"
   # the services' user, and that every binary the compose files name is in the image
-  out="$(podman run --rm --network host "$IMAGE" sh -c 'id -u; for b in flexarm-plant flexarm-controller flexarm-estimator flexarm-learner flexarm-recorder flexarm-supervisor flexarm-bridge flexarm-monitor fast-discovery-server; do command -v $b >/dev/null || echo "missing $b"; done' 2>&1)"
+  out="$(podman run --rm --network host "$IMAGE" sh -c 'id -u; id -g; for b in flexarm-plant flexarm-controller flexarm-estimator flexarm-learner flexarm-recorder flexarm-supervisor flexarm-bridge flexarm-monitor fast-discovery-server; do command -v $b >/dev/null || echo "missing $b"; done' 2>&1)"
   echo "$out" >"$WORK/image_check.log"
-  [ "$(head -1 <<<"$out")" = "$UID_FLEXARM" ] || fail "the image does not run as uid $UID_FLEXARM: $out"
+  [ "$(sed -n 1,2p <<<"$out" | paste -sd: -)" = "$UID_FLEXARM:$UID_FLEXARM" ] ||
+    fail "the image does not run as uid:gid $UID_FLEXARM:$UID_FLEXARM: $out"
   grep -q missing <<<"$out" && fail "the image lacks: $out"
   podman images >"$WORK/images.txt" 2>&1
-  printf '{"base_image_s": %s, "image_build_s": %s, "image_size_bytes": %s, "ccache": "%s"}\n' \
-    "$base_s" "$build_s" "$size" "$hits" >"$WORK/image.json"
+  printf '{"base_image_s": %s, "image_build_s": %s, "image_size_bytes": %s, "ccache_hits": %s, "ccache_misses": %s, "apt_downloaded": %s}\n' \
+    "$base_s" "$build_s" "$size" "$hits" "$misses" "$downloaded" >"$WORK/image.json"
   cat "$WORK/image.json" >&2
   exit 0
 fi
@@ -157,11 +177,12 @@ if [ "$CASE" = remote ]; then
   compose_p "$LAB" --profile learner-host up -d --no-build learner recorder >"$WORK/up_lab.log" 2>&1 ||
     fail "up (learner host): $(tail -5 "$WORK/up_lab.log")"
   SUP="$(cname "$RIG" supervisor)" LEARNER="$(cname "$LAB" learner)" REC="$(cname "$LAB" recorder)"
+  PLANT="$(cname "$RIG" plant)"
 else
   PROJECTS=("$PROJECT")
-  [ "$CASE" = restart ] && COMPOSE_FILES+=(-f "$HERE/compose.restart.yml")
   compose_p "$PROJECT" up -d --no-build >"$WORK/up.log" 2>&1 || fail "up: $(tail -5 "$WORK/up.log")"
   SUP="$(cname "$PROJECT" supervisor)" LEARNER="$(cname "$PROJECT" learner)" REC="$(cname "$PROJECT" recorder)"
+  PLANT="$(cname "$PROJECT" plant)"
 fi
 log "up in $(since "$t_up") s"
 podman ps -a --format '{{.Names}} {{.Status}}' >"$WORK/ps_up.txt" 2>&1
@@ -172,32 +193,50 @@ trials_in_db() {
 }
 
 if [ "$CASE" = restart ]; then
-  # After the experiment began, without a race against the lockstep loop (a trial takes
-  # about 0.1 s): the learner is frozen (podman pause) in the 3 s between the supervisor's
-  # "all services up" and trial 0 (compose.restart.yml); its process then gets SIGKILL
-  # (delivered as it is thawed) and dies as in a crash: the container exits 137, compose's
-  # on-failure policy starts it again, and it resumes from learner_state/ on the volume.
-  for _ in $(seq 1 300); do
-    podman logs "$SUP" 2>&1 | grep -q "all services up" && break
-    sleep 0.1
+  # Mid-run, without a race against the lockstep loop (a trial takes a fraction of a second,
+  # and on a loaded machine the container's log can lag behind by as much): the plant's
+  # process is stopped (SIGSTOP, the lockstep loop then waits for it) as soon as its log shows
+  # trial 2 started (2 updates learned), inside that trial or a later one or between two; the
+  # learner's container process then gets SIGKILL and dies as in a crash: the container exits
+  # 137, compose's on-failure policy starts it again, it resumes from learner_state/ on the
+  # volume; once it is running again the plant goes on (SIGCONT).
+  plant_log="$(podman inspect --format '{{.HostConfig.LogConfig.Path}}' "$PLANT" 2>/dev/null)"
+  [ -f "$plant_log" ] || fail "no log file of $PLANT ($plant_log)"
+  # the container's init (catatonit, init: true) and the service, its child
+  plant_init="$(podman inspect --format '{{.State.Pid}}' "$PLANT")"
+  plant_pid="$(pgrep -P "$plant_init" | head -1)"
+  [ -n "$plant_pid" ] || fail "no plant process under $PLANT's init (pid $plant_init)"
+  deadline=$(($(date +%s) + 120))
+  until grep -q "plant 0: trial 2 started" "$plant_log"; do
+    [ "$(date +%s)" -lt "$deadline" ] || fail "the plant did not start trial 2 within 120 s"
+    sleep 0.005
   done
-  # (podman 4.3 may report "already paused" for a pause that took effect: the state decides)
-  podman pause "$LEARNER" >>"$WORK/pause.log" 2>&1
-  [ "$(podman inspect --format '{{.State.Status}}' "$LEARNER")" = paused ] ||
-    fail "podman pause $LEARNER: $(tail -3 "$WORK/pause.log")"
-  # The supervisor does not go past trial 0 without the learner (seen: nothing stored in
-  # 20 s with the learner frozen): give it 5 s, then kill whatever it reached.
-  for _ in $(seq 1 50); do
-    [ "$(trials_in_db)" -ge 1 ] && break
-    sleep 0.1
-  done
+  kill -STOP "$plant_pid" || fail "kill -STOP $plant_pid"
+  STOPPED_PID="$plant_pid"
+  # the plant stopped, its log catches up with all it wrote
+  sleep 0.5
+  last="$(grep -o 'plant 0: trial [0-9]* started' "$plant_log" | tail -1 | awk '{print $4}')"
+  grep -q "plant 0: trial $K completed" "$plant_log" &&
+    fail "the experiment was over before the plant was stopped"
+  if grep -q "plant 0: trial $last completed" "$plant_log"; then
+    where="after trial $last"
+  else
+    where="inside trial $last"
+  fi
   stored="$(trials_in_db)"
   pid="$(podman inspect --format '{{.State.Pid}}' "$LEARNER")"
   [ -n "$pid" ] && [ "$pid" != 0 ] || fail "no learner process"
   restarts_before="$(podman inspect --format '{{.RestartCount}}' "$LEARNER")"
   kill -KILL "$pid" || fail "kill $pid"
-  podman unpause "$LEARNER" >>"$WORK/pause.log" 2>&1 || true
-  log "killed the learner's container process (pid $pid, SIGKILL) after the supervisor's start, $stored trials stored"
+  log "the plant stopped $where ($stored trials stored); killed the learner's container process (pid $pid, SIGKILL)"
+  for _ in $(seq 1 300); do
+    [ "$(podman inspect --format '{{.RestartCount}} {{.State.Status}}' "$LEARNER")" = \
+      "$((restarts_before + 1)) running" ] && break
+    sleep 0.1
+  done
+  log "learner: $(podman inspect --format 'restarts {{.RestartCount}}, {{.State.Status}}' "$LEARNER")"
+  kill -CONT "$plant_pid"
+  STOPPED_PID=""
 fi
 
 # The supervisor ends when the experiment is done.
