@@ -64,8 +64,8 @@ podman_env_init "$BUILD_DIR/compose/podman"
 PROJECTS=()
 cleanup() {
   local p
+  [ -n "${STOPPED_PID:-}" ] && kill -CONT "$STOPPED_PID" 2>/dev/null
   for p in "${PROJECTS[@]}"; do
-    [ -n "${STOPPED_PID:-}" ] && kill -CONT "$STOPPED_PID" 2>/dev/null
     [ -f "$WORK/compose_logs_$p.log" ] || compose_p "$p" logs --no-color >"$WORK/compose_logs_$p.log" 2>&1
     compose_p "$p" down --remove-orphans -t 10 >>"$WORK/down.log" 2>&1 || true
   done
@@ -102,14 +102,14 @@ podman_service_start "$WORK/podman.sock" "$WORK/podman_service.log" ||
 # ---------------------------------------------------------------------------- image
 if [ "$CASE" = image ]; then
   t0="$(now)"
+  # the packages this machine has downloaded, for debootstrap and the image's apt
+  apt_archive_seed "$PODMAN_HOME/debs"
   base_image "$WORK/base_image.log" || fail "the base image: $(tail -5 "$WORK/base_image.log")"
   base_s="$(since "$t0")"
   log "base image in $base_s s"
   # the host build's ccache (tools/lab: CCACHE_DIR, default BUILD_DIR/ccache)
   ccache_dir="${FLEXARM_IMAGE_CCACHE:-${CCACHE_DIR:-$BUILD_DIR/ccache}}"
   mkdir -p "$ccache_dir"
-  # the packages this machine has downloaded, for the image's apt (podman_env.sh)
-  apt_archive_seed "$PODMAN_HOME/debs"
   debs_before="$(find "$PODMAN_HOME/debs" -maxdepth 1 -name '*.deb' | wc -l)"
   stats0="$(ccache_counts "$ccache_dir")"
   t1="$(now)"
@@ -176,12 +176,11 @@ if [ "$CASE" = remote ]; then
     fail "the rig's project started the learner or the recorder"
   compose_p "$LAB" --profile learner-host up -d --no-build learner recorder >"$WORK/up_lab.log" 2>&1 ||
     fail "up (learner host): $(tail -5 "$WORK/up_lab.log")"
-  SUP="$(cname "$RIG" supervisor)" LEARNER="$(cname "$LAB" learner)" REC="$(cname "$LAB" recorder)"
-  PLANT="$(cname "$RIG" plant)"
+  SUP="$(cname "$RIG" supervisor)" LEARNER="$(cname "$LAB" learner)" PLANT="$(cname "$RIG" plant)"
 else
   PROJECTS=("$PROJECT")
   compose_p "$PROJECT" up -d --no-build >"$WORK/up.log" 2>&1 || fail "up: $(tail -5 "$WORK/up.log")"
-  SUP="$(cname "$PROJECT" supervisor)" LEARNER="$(cname "$PROJECT" learner)" REC="$(cname "$PROJECT" recorder)"
+  SUP="$(cname "$PROJECT" supervisor)" LEARNER="$(cname "$PROJECT" learner)"
   PLANT="$(cname "$PROJECT" plant)"
 fi
 log "up in $(since "$t_up") s"

@@ -114,7 +114,8 @@ apt_archive_seed() {
   done
 }
 
-# base_image LOG: the Dockerfile's bases (debian:bookworm, debian:bookworm-slim) in the local
+# base_image LOG: (PODMAN_HOME/debs as debootstrap's package cache: apt_archive_seed first)
+# the Dockerfile's bases (debian:bookworm, debian:bookworm-slim) in the local
 # storage: debootstrap --variant=minbase bookworm from the machine's Debian mirror, imported
 # with podman import, both tags on the one image. Kept while younger than
 # FLEXARM_BASE_MAX_DAYS days (default 7: a week's Debian updates), stamp in PODMAN_HOME/base.
@@ -131,7 +132,6 @@ base_image() {
   [ -n "$mirror" ] || mirror="$(awk '$1 == "deb" && $3 == "bookworm" {print $2; exit}' /etc/apt/sources.list 2>/dev/null)"
   [ -n "$mirror" ] || mirror=http://deb.debian.org/debian
   rm -rf "$root"
-  apt_archive_seed "$PODMAN_HOME/debs"
   echo "base image: debootstrap --variant=minbase bookworm $mirror" >>"$log"
   debootstrap --variant=minbase --cache-dir="$PODMAN_HOME/debs" bookworm "$root" "$mirror" \
     >>"$log" 2>&1 || return 1
